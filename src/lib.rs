@@ -1,0 +1,52 @@
+//! habitbot: a testbed for personalised home robots.
+//!
+//! A simulated TurtleBot patrols a real floor plan (ROS map_server format) in rapier2d, looks at
+//! household objects, and — in later stages — learns its occupant's habits from the changes they
+//! make (Li & Meng, "Personalizing a Service Robot by Learning Human Habits from Behavioral
+//! Footprints", Engineering 2015). Everything is recorded with rerun.
+//!
+//! Stages, in data-flow order (each uses only earlier ones):
+//! [`map`] → [`sim`] → [`nav`] → [`scenario`] → [`log`] → [`run`].
+
+pub mod geometry;
+pub mod log;
+pub mod map;
+pub mod nav;
+pub mod run;
+pub mod scenario;
+pub mod seed;
+pub mod sim;
+
+pub use geometry::Pose;
+pub use map::{Map, MapError};
+pub use run::{PatrolOptions, PatrolSummary, run_patrol};
+pub use scenario::{Scenario, ScenarioError};
+
+/// Any error of the library, by stage.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A bad map.
+    #[error(transparent)]
+    Map(#[from] MapError),
+    /// A bad scenario.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The recording failed.
+    #[error(transparent)]
+    Log(#[from] log::LogError),
+    /// An output file could not be written.
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// Whether the error is the user's input (exit code 2) rather than the run failing (1).
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, Self::Map(_) | Self::Scenario(_))
+    }
+}

@@ -1,0 +1,23 @@
+//! The rerun recording: every stage's data on one `sim_time` timeline.
+//!
+//! In: what the stages produce (map, poses, scans, paths, events). Out: a `.rrd` file, or a
+//! stream to a viewer. Entity paths are constants in [`paths`]; the map and object poses are
+//! logged static. The recording id comes from the scenario and seed and no wall-clock timeline
+//! is logged, so the same run gives the same recording.
+
+mod recorder;
+
+pub use recorder::{Recorder, RecordingTarget, paths};
+
+/// What can go wrong writing the recording.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    /// The recording could not be opened or written.
+    #[error("recording {target}: {message}")]
+    Recording {
+        /// The file or address.
+        target: String,
+        /// What went wrong.
+        message: String,
+    },
+}

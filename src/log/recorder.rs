@@ -1,0 +1,275 @@
+//! The rerun recording stream and what is logged on it.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use rapier2d::math::Vector;
+use rerun::components::{Colormap, ImageFormat};
+use rerun::{ChannelDatatype, ColorModel, RecordingStream, RecordingStreamBuilder};
+
+use crate::geometry::Pose;
+use crate::map::Map;
+use crate::scenario::ObjectSpec;
+use crate::sim::Scan;
+
+use super::LogError;
+
+/// Entity paths, hierarchical: `world/...` in the map frame (metres, z up).
+pub mod paths {
+    /// The map frame's coordinate convention.
+    pub const WORLD: &str = "world";
+    /// The occupancy grid (static).
+    pub const MAP_GRID: &str = "world/map/grid";
+    /// Wall rectangles as used by physics (static).
+    pub const MAP_WALLS: &str = "world/map/walls";
+    /// Boxes the map does not show (static).
+    pub const OBSTACLES: &str = "world/obstacles";
+    /// The robot's true pose (a transform; children are in the robot frame).
+    pub const ROBOT: &str = "world/robot";
+    /// The robot's body (static, robot frame).
+    pub const ROBOT_BODY: &str = "world/robot/body";
+    /// Lidar returns (robot frame).
+    pub const LIDAR: &str = "world/robot/lidar";
+    /// Where the robot has been on the current leg.
+    pub const TRAIL: &str = "world/trail";
+    /// Where wheel odometry thinks the robot is.
+    pub const ODOMETRY: &str = "world/odometry";
+    /// The planned path.
+    pub const PATH: &str = "world/nav/path";
+    /// Household objects, one child per object (static).
+    pub const OBJECTS: &str = "world/objects";
+    /// The dock (static).
+    pub const DOCK: &str = "world/dock";
+    /// Patrol and navigation events as a text log.
+    pub const EVENTS: &str = "events";
+}
+
+/// Where the recording goes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RecordingTarget {
+    /// An `.rrd` file.
+    File(PathBuf),
+    /// A viewer spawned for this run.
+    Spawn,
+    /// A running viewer at a gRPC address (`rerun+http://127.0.0.1:9876/proxy`).
+    Connect(String),
+}
+
+impl std::fmt::Display for RecordingTarget {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::File(path) => write!(f, "{}", path.display()),
+            Self::Spawn => write!(f, "(spawned viewer)"),
+            Self::Connect(url) => write!(f, "{url}"),
+        }
+    }
+}
+
+/// Height of the lidar plane above the floor in the 3-D view [m].
+const LIDAR_HEIGHT_M: f32 = 0.17;
+
+/// The open recording.
+pub struct Recorder {
+    stream: RecordingStream,
+    target: String,
+}
+
+impl Recorder {
+    /// Opens a recording for scenario `name` run with `seed`.
+    pub fn open(target: &RecordingTarget, name: &str, seed: u64) -> Result<Self, LogError> {
+        let target_text = target.to_string();
+        let fail = |e: &dyn std::fmt::Display| LogError::Recording { target: target_text.clone(), message: e.to_string() };
+        // Batches flush by size, never by wall-clock ticks, so chunk boundaries do not depend on
+        // how fast the machine is.
+        let batcher = rerun::log::ChunkBatcherConfig {
+            flush_tick: Duration::from_secs(365 * 24 * 3600),
+            ..rerun::log::ChunkBatcherConfig::DEFAULT
+        };
+        let builder = RecordingStreamBuilder::new("habitbot")
+            .recording_id(format!("{name}-seed-{seed}"))
+            .recording_name(format!("{name} (seed {seed})"))
+            .recording_started(rerun::components::Timestamp(rerun::datatypes::TimeInt(0)))
+            .batcher_config(batcher);
+        let stream = match target {
+            RecordingTarget::File(path) => {
+                if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+                    std::fs::create_dir_all(parent).map_err(|e| fail(&e))?;
+                }
+                builder.save(path).map_err(|e| fail(&e))?
+            }
+            RecordingTarget::Spawn => builder.spawn().map_err(|e| fail(&e))?,
+            RecordingTarget::Connect(url) => builder.connect_grpc_opts(url.clone()).map_err(|e| fail(&e))?,
+        };
+        stream.set_log_time_enabled(false);
+        let recorder = Self { stream, target: target_text };
+        recorder.log_static(paths::WORLD, &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        Ok(recorder)
+    }
+
+    fn fail(&self, e: impl std::fmt::Display) -> LogError {
+        LogError::Recording { target: self.target.clone(), message: e.to_string() }
+    }
+
+    fn log(&self, path: &str, what: &impl rerun::AsComponents) -> Result<(), LogError> {
+        self.stream.log(path, what).map_err(|e| self.fail(e))
+    }
+
+    fn log_static(&self, path: &str, what: &impl rerun::AsComponents) -> Result<(), LogError> {
+        self.stream.log_static(path, what).map_err(|e| self.fail(e))
+    }
+
+    /// Sets the `sim_time` of what is logged next [s].
+    pub fn set_time(&self, sim_secs: f64) {
+        self.stream.set_duration_secs("sim_time", sim_secs);
+    }
+
+    /// The map as an occupancy grid in the world and its walls as physics sees them (static).
+    pub fn log_map(&self, map: &Map) -> Result<(), LogError> {
+        let grid = &map.grid;
+        // ROS convention, as GridMap expects: −1 → 255 (unknown), 0..100 occupancy, row 0 at the origin.
+        let data: Vec<u8> = grid.values().iter().map(|&v| v as u8).collect();
+        let format = ImageFormat::from_color_model([grid.width(), grid.height()], ColorModel::L, ChannelDatatype::U8);
+        let origin = grid.origin_m();
+        self.log_static(
+            paths::MAP_GRID,
+            &rerun::GridMap::new(data, format, grid.resolution_m())
+                .with_translation([origin.x, origin.y, 0.0])
+                .with_colormap(Colormap::RvizMap),
+        )?;
+        let (centres, half_sizes): (Vec<_>, Vec<_>) = map
+            .walls
+            .iter()
+            .map(|rect| {
+                let c = rect.center_m(grid);
+                let h = rect.half_extents_m(grid);
+                ([c.x, c.y, 0.25], [h.x, h.y, 0.25])
+            })
+            .unzip();
+        self.log_static(
+            paths::MAP_WALLS,
+            &rerun::Boxes3D::from_centers_and_half_sizes(centres, half_sizes)
+                .with_colors([rerun::Color::from_rgb(120, 120, 130)])
+                .with_fill_mode(rerun::components::FillMode::Solid),
+        )
+    }
+
+    /// Boxes the map does not show (static).
+    pub fn log_obstacles(&self, boxes: &[(Pose, Vector)]) -> Result<(), LogError> {
+        if boxes.is_empty() {
+            return Ok(());
+        }
+        let centres: Vec<_> = boxes.iter().map(|(p, _)| [p.x, p.y, 0.2]).collect();
+        let half_sizes: Vec<_> = boxes.iter().map(|(_, h)| [h.x, h.y, 0.2]).collect();
+        let rotations: Vec<_> = boxes
+            .iter()
+            .map(|(p, _)| rerun::RotationAxisAngle::new([0.0, 0.0, 1.0], rerun::Angle::from_radians(p.yaw_rad)))
+            .collect();
+        self.log_static(
+            paths::OBSTACLES,
+            &rerun::Boxes3D::from_centers_and_half_sizes(centres, half_sizes)
+                .with_rotation_axis_angles(rotations)
+                .with_colors([rerun::Color::from_rgb(200, 120, 40)])
+                .with_fill_mode(rerun::components::FillMode::Solid),
+        )
+    }
+
+    /// Objects with their names and viewing poses, the dock, and the robot's body (static).
+    pub fn log_layout(&self, objects: &[ObjectSpec], dock: Pose, robot_radius_m: f32) -> Result<(), LogError> {
+        for object in objects {
+            let pose = object.pose.pose();
+            let view = object.view.pose();
+            let path = format!("{}/{}", paths::OBJECTS, object.name);
+            self.log_static(
+                &path,
+                &rerun::Points3D::new([[pose.x, pose.y, 0.5]])
+                    .with_labels([format!("{} ({:?})", object.name, object.kind)])
+                    .with_radii([0.08])
+                    .with_colors([rerun::Color::from_rgb(230, 80, 60)]),
+            )?;
+            self.log_static(&format!("{path}/view"), &pose_arrow(view, 0.3, [60, 160, 230]))?;
+        }
+        self.log_static(paths::DOCK, &pose_arrow(dock, 0.3, [80, 200, 120]).with_labels(["dock"]))?;
+        self.log_static(
+            paths::ROBOT_BODY,
+            &rerun::Ellipsoids3D::from_half_sizes([[robot_radius_m, robot_radius_m, 0.07]])
+                .with_centers([[0.0, 0.0, 0.07]])
+                .with_colors([rerun::Color::from_rgb(40, 40, 40)])
+                .with_fill_mode(rerun::components::FillMode::Solid),
+        )?;
+        self.log_static(
+            &format!("{}/heading", paths::ROBOT),
+            &rerun::Arrows3D::from_vectors([[robot_radius_m * 1.5, 0.0, 0.0]]).with_origins([[0.0, 0.0, 0.15]]),
+        )
+    }
+
+    /// The robot's true pose.
+    pub fn log_robot_pose(&self, pose: Pose) -> Result<(), LogError> {
+        self.log(
+            paths::ROBOT,
+            &rerun::Transform3D::from_translation_rotation(
+                [pose.x, pose.y, 0.0],
+                rerun::RotationAxisAngle::new([0.0, 0.0, 1.0], rerun::Angle::from_radians(pose.yaw_rad)),
+            ),
+        )
+    }
+
+    /// Where wheel odometry thinks the robot is.
+    pub fn log_odometry(&self, pose: Pose) -> Result<(), LogError> {
+        self.log(paths::ODOMETRY, &pose_arrow(pose, 0.2, [200, 80, 200]))
+    }
+
+    /// The trail of the current leg.
+    pub fn log_trail(&self, trail: &[Vector]) -> Result<(), LogError> {
+        let strip: Vec<[f32; 3]> = trail.iter().map(|p| [p.x, p.y, 0.02]).collect();
+        self.log(
+            paths::TRAIL,
+            &rerun::LineStrips3D::new([strip]).with_colors([rerun::Color::from_rgb(90, 90, 220)]).with_radii([0.015]),
+        )
+    }
+
+    /// A lidar scan, in the robot frame.
+    pub fn log_scan(&self, scan: &Scan) -> Result<(), LogError> {
+        let points: Vec<[f32; 3]> = scan.points_local().map(|p| [p.x, p.y, LIDAR_HEIGHT_M]).collect();
+        self.log(
+            paths::LIDAR,
+            &rerun::Points3D::new(points).with_radii([0.02]).with_colors([rerun::Color::from_rgb(240, 40, 40)]),
+        )
+    }
+
+    /// The planned path.
+    pub fn log_path(&self, path: &[Vector]) -> Result<(), LogError> {
+        let strip: Vec<[f32; 3]> = path.iter().map(|p| [p.x, p.y, 0.03]).collect();
+        self.log(
+            paths::PATH,
+            &rerun::LineStrips3D::new([strip]).with_colors([rerun::Color::from_rgb(40, 200, 80)]).with_radii([0.02]),
+        )
+    }
+
+    /// A patrol or navigation event.
+    pub fn log_event(&self, warning: bool, text: &str) -> Result<(), LogError> {
+        let level = if warning { rerun::TextLogLevel::WARN } else { rerun::TextLogLevel::INFO };
+        self.log(paths::EVENTS, &rerun::TextLog::new(text).with_level(level))
+    }
+
+    /// Writes everything logged so far; the recording stays readable if the process dies next.
+    pub fn flush(&self) -> Result<(), LogError> {
+        self.stream.flush_blocking().map_err(|e| self.fail(e))
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        // Drop finalises the file (footer included); flushing first surfaces nothing on error
+        // because there is no one left to tell.
+        let _ = self.stream.flush_blocking();
+        self.stream.disconnect();
+    }
+}
+
+/// An arrow from a pose along its heading.
+fn pose_arrow(pose: Pose, length_m: f32, rgb: [u8; 3]) -> rerun::Arrows3D {
+    let h = pose.heading() * length_m;
+    rerun::Arrows3D::from_vectors([[h.x, h.y, 0.0]])
+        .with_origins([[pose.x, pose.y, 0.05]])
+        .with_colors([rerun::Color::from_rgb(rgb[0], rgb[1], rgb[2])])
+}

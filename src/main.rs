@@ -1,0 +1,150 @@
+//! The `habitbot` command: parses arguments, calls the library, prints errors once.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clap::{Args, Parser, Subcommand};
+use habitbot::log::RecordingTarget;
+use habitbot::{Error, Map, PatrolOptions, Scenario, run_patrol};
+
+/// A testbed for personalised home robots: a simulated TurtleBot patrols a home and records it.
+#[derive(Parser)]
+#[command(name = "habitbot", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Inspect map_server maps.
+    Map {
+        #[command(subcommand)]
+        command: MapCommand,
+    },
+    /// Patrol a scenario's home on schedule, recording everything.
+    Patrol(PatrolArgs),
+    /// The demo: a one-day patrol of the small house, written to out/demo.rrd and out/demo/.
+    Demo {
+        /// The scenario to demonstrate.
+        #[arg(long, default_value = "assets/scenarios/small_house.toml")]
+        scenario: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum MapCommand {
+    /// Print a map's size, origin, cell counts and wall colliders as JSON.
+    Info {
+        /// The map_server YAML file.
+        map: PathBuf,
+    },
+}
+
+#[derive(Args)]
+struct PatrolArgs {
+    /// The scenario TOML file.
+    #[arg(long, default_value = "assets/scenarios/small_house.toml")]
+    scenario: PathBuf,
+    /// Simulated days to patrol.
+    #[arg(long, default_value_t = 1.0)]
+    days: f64,
+    /// Overrides the scenario's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Write the recording to this file [default: out/<scenario>.rrd].
+    #[arg(long, conflicts_with_all = ["spawn", "connect"])]
+    rrd: Option<PathBuf>,
+    /// Stream the recording to a newly spawned viewer instead.
+    #[arg(long, conflicts_with = "connect")]
+    spawn: bool,
+    /// Stream the recording to a running viewer at this address (rerun+http://HOST:PORT/proxy).
+    #[arg(long)]
+    connect: Option<String>,
+    /// Write the JSON summary to this file (it is always printed).
+    #[arg(long)]
+    summary: Option<PathBuf>,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&interrupt);
+    // A failed handler only means Ctrl-C ends the process the hard way.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    match run(cli, &interrupt) {
+        Ok(()) if interrupt.load(Ordering::Relaxed) => ExitCode::from(130),
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("habitbot: error: {error}");
+            let mut source = std::error::Error::source(&error);
+            while let Some(cause) = source {
+                eprintln!("  caused by: {cause}");
+                source = cause.source();
+            }
+            ExitCode::from(if error.is_bad_input() { 2 } else { 1 })
+        }
+    }
+}
+
+fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
+    match cli.command {
+        Command::Map { command: MapCommand::Info { map } } => {
+            let map = Map::load(&map)?;
+            println!("{}", to_json(&map.info()));
+            Ok(())
+        }
+        Command::Patrol(args) => patrol(args, interrupt),
+        Command::Demo { scenario } => {
+            let args = PatrolArgs {
+                scenario,
+                days: 1.0,
+                seed: None,
+                rrd: Some(PathBuf::from("out/demo.rrd")),
+                spawn: false,
+                connect: None,
+                summary: Some(PathBuf::from("out/demo/summary.json")),
+            };
+            patrol(args, interrupt)
+        }
+    }
+}
+
+fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
+    let mut scenario = Scenario::load(&args.scenario)?;
+    if let Some(seed) = args.seed {
+        scenario = scenario.with_seed(seed);
+    }
+    let recording = if args.spawn {
+        RecordingTarget::Spawn
+    } else if let Some(url) = args.connect {
+        RecordingTarget::Connect(url)
+    } else {
+        RecordingTarget::File(args.rrd.unwrap_or_else(|| PathBuf::from(format!("out/{}.rrd", scenario.file.name))))
+    };
+    let options = PatrolOptions { days: args.days, recording: Some(recording), progress: true };
+    let summary = run_patrol(&scenario, &options, interrupt)?;
+    let json = to_json(&summary);
+    if let Some(path) = &args.summary {
+        write_file(path, &json)?;
+    }
+    println!("{json}");
+    Ok(())
+}
+
+fn to_json(value: &impl serde::Serialize) -> String {
+    // Serialising plain structs of numbers and strings cannot fail.
+    serde_json::to_string_pretty(value).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}
+
+fn write_file(path: &Path, text: &str) -> Result<(), Error> {
+    let write = || -> std::io::Result<()> {
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent)?;
+        }
+        std::fs::write(path, format!("{text}\n"))
+    };
+    write().map_err(|source| Error::Write { path: path.to_path_buf(), source })
+}

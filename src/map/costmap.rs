@@ -1,0 +1,142 @@
+//! The inflated costmap the planner and controller use, with Nav2's cost values.
+//!
+//! Nav2's inflation layer (`nav2_costmap_2d/src/inflation_layer.cpp`): cost 254 (lethal) on an
+//! occupied cell, 253 (inscribed) within the robot's radius of one, and
+//! 252·exp(−k·(d − r)) beyond, up to the inflation radius, where d is the distance to the
+//! nearest occupied cell [m], r the inscribed radius [m] and k the cost scaling factor [1/m].
+//! Unknown cells cost 255 (no information) and are not entered.
+
+use serde::{Deserialize, Serialize};
+
+use super::distance::DistanceField;
+use super::grid::OccupancyGrid;
+use super::image_rules::UNKNOWN;
+
+/// Cost of a cell nothing is known about.
+pub const NO_INFORMATION: u8 = 255;
+/// Cost of an occupied cell.
+pub const LETHAL: u8 = 254;
+/// Cost of a cell within the robot's radius of an obstacle: the robot's centre may not go there.
+pub const INSCRIBED: u8 = 253;
+
+/// How obstacles are inflated. Defaults are TurtleBot3's Nav2 parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InflationConfig {
+    /// Distance from an obstacle beyond which cost is 0 [m] (TurtleBot3 Nav2: 0.5).
+    pub inflation_radius_m: f32,
+    /// Exponential decay rate k of the cost [1/m] (TurtleBot3 Nav2: 5.0).
+    pub cost_scaling_factor: f32,
+}
+
+impl Default for InflationConfig {
+    fn default() -> Self {
+        Self { inflation_radius_m: 0.5, cost_scaling_factor: 5.0 }
+    }
+}
+
+/// One cost per cell, 0..=255, row-major like the grid.
+#[derive(Debug, Clone)]
+pub struct Costmap {
+    width: u32,
+    height: u32,
+    costs: Vec<u8>,
+}
+
+impl Costmap {
+    /// Inflates a grid's obstacles for a robot of `inscribed_radius_m`.
+    pub fn inflate(
+        grid: &OccupancyGrid,
+        field: &DistanceField,
+        inscribed_radius_m: f32,
+        config: &InflationConfig,
+    ) -> Self {
+        let resolution = grid.resolution_m();
+        let costs = grid
+            .values()
+            .iter()
+            .zip(field.values())
+            .map(|(&value, &distance_cells)| {
+                if value == UNKNOWN {
+                    NO_INFORMATION
+                } else {
+                    inflation_cost(distance_cells * resolution, inscribed_radius_m, config)
+                }
+            })
+            .collect();
+        Self { width: grid.width(), height: grid.height(), costs }
+    }
+
+    /// Number of columns.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Number of rows.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// All costs, row-major.
+    pub fn costs(&self) -> &[u8] {
+        &self.costs
+    }
+
+    /// Cost at a row-major index.
+    #[inline]
+    pub fn at_index(&self, index: usize) -> u8 {
+        self.costs[index]
+    }
+}
+
+/// Nav2's inflation cost for a cell `distance_m` from the nearest obstacle.
+///
+/// ```
+/// # use habitbot::map::{inflation_cost, InflationConfig};
+/// let config = InflationConfig::default();
+/// assert_eq!(inflation_cost(0.0, 0.105, &config), 254);
+/// assert_eq!(inflation_cost(0.1, 0.105, &config), 253);
+/// // 252 * exp(-5 * (0.205 - 0.105)) = 252 * 0.6065 = 152.8 -> 152
+/// assert_eq!(inflation_cost(0.205, 0.105, &config), 152);
+/// assert_eq!(inflation_cost(0.6, 0.105, &config), 0);
+/// ```
+pub fn inflation_cost(distance_m: f32, inscribed_radius_m: f32, config: &InflationConfig) -> u8 {
+    if distance_m <= 0.0 {
+        LETHAL
+    } else if distance_m <= inscribed_radius_m {
+        INSCRIBED
+    } else if distance_m <= config.inflation_radius_m {
+        let factor = (-config.cost_scaling_factor * (distance_m - inscribed_radius_m)).exp();
+        // Truncation, as Nav2's cast to unsigned char.
+        (f32::from(INSCRIBED - 1) * factor) as u8
+    } else {
+        0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rapier2d::math::Vector;
+
+    #[test]
+    fn costs_fall_off_from_a_wall() {
+        // One row of 14 cells at 0.05 m with a wall at column 0 and unknown at the end.
+        let mut cells = vec![0i8; 14];
+        cells[0] = 100;
+        cells[13] = -1;
+        let grid = OccupancyGrid::new(14, 1, 0.05, Vector::ZERO, cells);
+        let field = DistanceField::from_grid(&grid);
+        let map = Costmap::inflate(&grid, &field, 0.105, &InflationConfig::default());
+        let c = map.costs();
+        assert_eq!(c[0], LETHAL);
+        assert_eq!(c[2], INSCRIBED); // 0.10 m <= 0.105 m
+        // 0.15 m: 252 * exp(-5 * 0.045) = 252 * 0.79852 = 201.2 -> 201
+        assert_eq!(c[3], 201);
+        assert!(c[3] > c[4] && c[4] > c[5]);
+        // 0.45 m: 252 * exp(-5 * 0.345) = 252 * 0.17817 = 44.9 -> 44
+        assert_eq!(c[9], 44);
+        assert_eq!(c[11], 0); // 0.55 m, beyond the inflation radius
+        assert_eq!(c[13], NO_INFORMATION);
+    }
+}

@@ -1,0 +1,167 @@
+//! The home's floor plan: a ROS map_server map (YAML + PGM/PNG) read by map_server's exact rules.
+//!
+//! In: a map YAML path. Out: the [`Map`] — occupancy grid, distance field, wall rectangles for
+//! physics — and, for a given robot radius, an inflated [`Costmap`] for planning.
+
+mod costmap;
+mod distance;
+mod grid;
+mod image_rules;
+mod metadata;
+mod walls;
+
+use std::path::{Path, PathBuf};
+
+use rapier2d::math::Vector;
+use serde::Serialize;
+
+pub use costmap::{Costmap, INSCRIBED, InflationConfig, LETHAL, NO_INFORMATION, inflation_cost};
+pub use distance::DistanceField;
+pub use grid::{Cell, CellCounts, OccupancyGrid};
+pub use image_rules::{FREE, OCCUPIED, UNKNOWN, cell_value, cells_from_image};
+pub use metadata::{MapMetadata, MapMode};
+pub use walls::{WallRect, merge_wall_rectangles};
+
+/// What can go wrong reading a map.
+#[derive(Debug, thiserror::Error)]
+pub enum MapError {
+    /// The YAML file could not be read.
+    #[error("{}: cannot read: {source}", file.display())]
+    Read {
+        /// The YAML file.
+        file: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The YAML file is not valid YAML.
+    #[error("{}: not valid YAML: {message}", file.display())]
+    Yaml {
+        /// The YAML file.
+        file: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+    /// A key is missing or has a bad value.
+    #[error("{}: {field} {problem}", file.display())]
+    Field {
+        /// The YAML file.
+        file: PathBuf,
+        /// The key.
+        field: String,
+        /// What is wrong with it, quoting the value.
+        problem: String,
+    },
+    /// The image named by `image` is missing or cannot be decoded.
+    #[error("{}: image {}: {message}", file.display(), image.display())]
+    Image {
+        /// The YAML file.
+        file: PathBuf,
+        /// The image file.
+        image: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// A loaded map: its metadata, grid, distance field and wall rectangles.
+#[derive(Debug, Clone)]
+pub struct Map {
+    /// The YAML file it was read from.
+    pub source: PathBuf,
+    /// The parsed YAML.
+    pub metadata: MapMetadata,
+    /// Cell values by map_server's rules.
+    pub grid: OccupancyGrid,
+    /// Distance from each cell to the nearest occupied one.
+    pub distance: DistanceField,
+    /// Occupied cells merged into rectangles, one physics collider each.
+    pub walls: Vec<WallRect>,
+}
+
+impl Map {
+    /// Reads a map_server YAML file and its image.
+    pub fn load(yaml_path: &Path) -> Result<Self, MapError> {
+        let metadata = MapMetadata::from_yaml_file(yaml_path)?;
+        let image_error = |message: String| MapError::Image {
+            file: yaml_path.to_path_buf(),
+            image: metadata.image.clone(),
+            message,
+        };
+        let reader = image::ImageReader::open(&metadata.image)
+            .map_err(|e| image_error(format!("cannot open: {e}")))?
+            .with_guessed_format()
+            .map_err(|e| image_error(format!("cannot read: {e}")))?;
+        let image = reader.decode().map_err(|e| image_error(format!("cannot decode: {e}")))?;
+        if image.width() == 0 || image.height() == 0 {
+            return Err(image_error("has no pixels".into()));
+        }
+        let cells = cells_from_image(&image, &metadata);
+        let origin = Vector::new(metadata.origin[0] as f32, metadata.origin[1] as f32);
+        let grid = OccupancyGrid::new(image.width(), image.height(), metadata.resolution_m as f32, origin, cells);
+        Ok(Self::from_grid(yaml_path.to_path_buf(), metadata, grid))
+    }
+
+    /// Builds the derived layers of an already decoded grid.
+    pub fn from_grid(source: PathBuf, metadata: MapMetadata, grid: OccupancyGrid) -> Self {
+        let distance = DistanceField::from_grid(&grid);
+        let walls = merge_wall_rectangles(&grid);
+        Self { source, metadata, grid, distance, walls }
+    }
+
+    /// The costmap for a round robot of `radius_m`.
+    pub fn costmap(&self, radius_m: f32, inflation: &InflationConfig) -> Costmap {
+        Costmap::inflate(&self.grid, &self.distance, radius_m, inflation)
+    }
+
+    /// The summary `habitbot map info` prints.
+    pub fn info(&self) -> MapInfo {
+        let counts = self.grid.counts();
+        let resolution = f64::from(self.grid.resolution_m());
+        MapInfo {
+            file: self.source.display().to_string(),
+            image: self.metadata.image.display().to_string(),
+            width: self.grid.width(),
+            height: self.grid.height(),
+            resolution: self.metadata.resolution_m,
+            origin: self.metadata.origin,
+            mode: self.metadata.mode,
+            negate: self.metadata.negate,
+            occupied_thresh: self.metadata.occupied_thresh,
+            free_thresh: self.metadata.free_thresh,
+            cells: counts,
+            free_area_m2: counts.free as f64 * resolution * resolution,
+            wall_colliders: self.walls.len(),
+        }
+    }
+}
+
+/// A map's summary, as JSON for `habitbot map info`.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapInfo {
+    /// The YAML file.
+    pub file: String,
+    /// The image file.
+    pub image: String,
+    /// Columns.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+    /// Cell size [m].
+    pub resolution: f64,
+    /// Lower-left pixel pose [x m, y m, yaw rad].
+    pub origin: [f64; 3],
+    /// Shade interpretation.
+    pub mode: MapMode,
+    /// Whether white is occupied.
+    pub negate: bool,
+    /// Occupied threshold.
+    pub occupied_thresh: f64,
+    /// Free threshold.
+    pub free_thresh: f64,
+    /// Cell counts by kind.
+    pub cells: CellCounts,
+    /// Free cells × cell area [m²].
+    pub free_area_m2: f64,
+    /// Number of rectangles the walls became (one physics collider each).
+    pub wall_colliders: usize,
+}

@@ -1,0 +1,357 @@
+//! Going to one goal: plan, follow, re-plan when the path is blocked, recover when stuck, and
+//! give up with a typed reason instead of trying forever.
+//!
+//! States: follow the path; within the position tolerance, turn to the goal heading; arrived.
+//! The path is checked against the combined costs after every scan, up to
+//! `blocked_check_distance_m` ahead: a blocked path is re-planned. No progress (less than
+//! `stuck_distance_m` moved and `stuck_turn_rad` turned in `stuck_window_secs`) starts a
+//! recovery: back up a little, then re-plan; after `max_recoveries` the goal fails as stuck.
+//! Every goal has a time budget: three times the planned path at top speed plus a minute.
+
+use rapier2d::math::Vector;
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::{Pose, wrap_angle};
+use crate::map::{INSCRIBED, InflationConfig, Map};
+use crate::sim::{LidarSpec, RobotSpec, Scan, Twist};
+
+use super::controller::{ControllerConfig, PurePursuit, remaining_length_m};
+use super::layers::{CostLayers, ObstacleLayerConfig};
+use super::planner::{GridPlanner, PlanError};
+use super::smoother::{path_length_m, smooth_path};
+
+/// Navigation parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NavConfig {
+    /// Goal reached when the centre is this close [m].
+    pub xy_goal_tolerance_m: f32,
+    /// Goal heading reached within this [rad].
+    pub yaw_goal_tolerance_rad: f32,
+    /// Weight of cell cost in the planner's step cost.
+    pub travel_cost_weight: f32,
+    /// How far ahead the path is checked for new obstacles [m].
+    pub blocked_check_distance_m: f32,
+    /// Window over which progress is judged [s].
+    pub stuck_window_secs: f64,
+    /// Least movement in a window that counts as progress [m].
+    pub stuck_distance_m: f32,
+    /// Least turn in a window that counts as progress [rad].
+    pub stuck_turn_rad: f32,
+    /// Recoveries before a goal fails as stuck.
+    pub max_recoveries: u32,
+    /// Re-plans before a goal fails.
+    pub max_replans: u32,
+    /// Inflation of map and obstacle-layer costs.
+    pub inflation: InflationConfig,
+    /// The obstacle layer.
+    pub obstacles: ObstacleLayerConfig,
+    /// The local controller.
+    pub controller: ControllerConfig,
+}
+
+impl Default for NavConfig {
+    fn default() -> Self {
+        Self {
+            xy_goal_tolerance_m: 0.08,
+            yaw_goal_tolerance_rad: 0.1,
+            travel_cost_weight: 2.0,
+            blocked_check_distance_m: 1.5,
+            stuck_window_secs: 6.0,
+            stuck_distance_m: 0.05,
+            stuck_turn_rad: 0.3,
+            max_recoveries: 3,
+            max_replans: 20,
+            inflation: InflationConfig::default(),
+            obstacles: ObstacleLayerConfig::default(),
+            controller: ControllerConfig::default(),
+        }
+    }
+}
+
+/// Why a goal was given up.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum NavFailure {
+    /// No path exists (or the goal is not a free cell).
+    #[error("unreachable: {0}")]
+    Unreachable(PlanError),
+    /// No progress despite recoveries.
+    #[error("stuck after {recoveries} recoveries")]
+    Stuck {
+        /// Recoveries tried.
+        recoveries: u32,
+    },
+    /// The path kept being blocked.
+    #[error("path blocked: gave up after {replans} re-plans")]
+    Blocked {
+        /// Re-plans tried.
+        replans: u32,
+    },
+    /// The time budget ran out.
+    #[error("timed out after {elapsed_secs:.0} s")]
+    TimedOut {
+        /// Time spent on the goal [s].
+        elapsed_secs: f64,
+    },
+}
+
+/// What the navigator wants this step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NavStatus {
+    /// Drive with this command.
+    Driving(Twist),
+    /// At the goal within both tolerances.
+    Arrived,
+    /// Given up.
+    Failed(NavFailure),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Phase {
+    Follow,
+    TurnToGoal,
+    /// Backing up until the time [s].
+    Recover { until_secs: f64 },
+}
+
+/// Counters over a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct NavStats {
+    /// Plans computed (first plans and re-plans).
+    pub plans: u64,
+    /// Re-plans because the path was blocked.
+    pub replans: u64,
+    /// Recoveries started.
+    pub recoveries: u64,
+}
+
+/// The navigator: costs, planner, controller and the state of the current goal.
+pub struct Navigator {
+    config: NavConfig,
+    spec: RobotSpec,
+    layers: CostLayers,
+    planner: GridPlanner,
+    controller: PurePursuit,
+    path: Vec<Vector>,
+    goal: Option<Pose>,
+    phase: Phase,
+    started_secs: f64,
+    deadline_secs: f64,
+    window_start: (f64, Pose),
+    recoveries: u32,
+    replans: u32,
+    needs_replan: bool,
+    stats: NavStats,
+}
+
+impl Navigator {
+    /// A navigator for a robot of `spec` on `map`.
+    pub fn new(map: &Map, spec: RobotSpec, config: NavConfig) -> Self {
+        let layers = CostLayers::new(map, spec.radius_m, config.inflation, config.obstacles);
+        let planner = GridPlanner::new(map.grid.width(), map.grid.height(), config.travel_cost_weight);
+        Self {
+            config,
+            spec,
+            layers,
+            planner,
+            controller: PurePursuit::new(config.controller),
+            path: Vec::new(),
+            goal: None,
+            phase: Phase::Follow,
+            started_secs: 0.0,
+            deadline_secs: 0.0,
+            window_start: (0.0, Pose::default()),
+            recoveries: 0,
+            replans: 0,
+            needs_replan: false,
+            stats: NavStats::default(),
+        }
+    }
+
+    /// The current smoothed path.
+    pub fn path(&self) -> &[Vector] {
+        &self.path
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> NavStats {
+        self.stats
+    }
+
+    /// The combined costs (map and obstacle layer).
+    pub fn layers(&self) -> &CostLayers {
+        &self.layers
+    }
+
+    /// A plan on the current costs, without driving: the smoothed path from `from` to `to`.
+    pub fn plan_path(&mut self, map: &Map, from: Pose, to: Pose) -> Result<Vec<Vector>, PlanError> {
+        let start = map.grid.cell_at(from.position()).ok_or(PlanError::StartOffMap)?;
+        let goal = map.grid.cell_at(to.position()).ok_or(PlanError::GoalOffMap)?;
+        let cells = self.planner.plan(self.layers.costs(), start, goal)?;
+        self.stats.plans += 1;
+        let mut path = smooth_path(&cells, &map.grid, self.layers.costs());
+        // End exactly at the goal, not at its cell's centre.
+        if let Some(last) = path.last_mut() {
+            *last = to.position();
+        }
+        Ok(path)
+    }
+
+    /// Starts toward `goal` from `pose` at `now_secs`; fails at once if no path exists.
+    pub fn start(&mut self, map: &Map, goal: Pose, pose: Pose, now_secs: f64) -> Result<(), NavFailure> {
+        self.goal = Some(goal);
+        self.phase = Phase::Follow;
+        self.recoveries = 0;
+        self.replans = 0;
+        self.needs_replan = false;
+        self.started_secs = now_secs;
+        self.window_start = (now_secs, pose);
+        self.replan(map, pose)?;
+        let budget = 3.0 * f64::from(path_length_m(&self.path)) / f64::from(self.spec.max_linear_mps) + 60.0;
+        self.deadline_secs = now_secs + budget;
+        Ok(())
+    }
+
+    /// Takes in a lidar scan: updates the obstacle layer and flags a re-plan if the path ahead
+    /// became blocked.
+    pub fn observe(&mut self, map: &Map, scan: &Scan, lidar: &LidarSpec) {
+        if self.layers.update(map, scan, lidar) && self.goal.is_some() && self.path_blocked(map) {
+            self.needs_replan = true;
+        }
+    }
+
+    /// The command for this step, given the robot's pose and speed.
+    pub fn update(&mut self, map: &Map, pose: Pose, current: Twist, now_secs: f64) -> NavStatus {
+        let Some(goal) = self.goal else { return NavStatus::Arrived };
+        if now_secs > self.deadline_secs {
+            return self.fail(NavFailure::TimedOut { elapsed_secs: now_secs - self.started_secs });
+        }
+        if let Some(failure) = self.check_progress(pose, now_secs) {
+            return self.fail(failure);
+        }
+        if let Phase::Recover { until_secs } = self.phase {
+            if now_secs < until_secs {
+                return NavStatus::Driving(self.recovery_command(map, pose));
+            }
+            self.phase = Phase::Follow;
+            self.needs_replan = true;
+        }
+        if self.needs_replan {
+            self.needs_replan = false;
+            self.replans += 1;
+            self.stats.replans += 1;
+            if self.replans > self.config.max_replans {
+                return self.fail(NavFailure::Blocked { replans: self.replans - 1 });
+            }
+            if let Err(failure) = self.replan(map, pose) {
+                return self.fail(failure);
+            }
+        }
+
+        let to_goal = (goal.position() - pose.position()).length();
+        if self.phase == Phase::Follow && to_goal <= self.config.xy_goal_tolerance_m {
+            self.phase = Phase::TurnToGoal;
+        }
+        if self.phase == Phase::TurnToGoal {
+            let error = wrap_angle(goal.yaw_rad - pose.yaw_rad);
+            if error.abs() <= self.config.yaw_goal_tolerance_rad {
+                self.goal = None;
+                return NavStatus::Arrived;
+            }
+            // Proportional turn, at least fast enough to overcome the last few degrees.
+            let rate = (2.0 * error.abs()).clamp(0.3, self.config.controller.rotate_to_heading_radps);
+            return NavStatus::Driving(Twist::new(0.0, rate.copysign(error)));
+        }
+
+        let obstacle_m = self.obstacle_distance_m(map, pose.position());
+        NavStatus::Driving(self.controller.command(pose, current, &self.path, obstacle_m, &self.spec))
+    }
+
+    fn fail(&mut self, failure: NavFailure) -> NavStatus {
+        self.goal = None;
+        NavStatus::Failed(failure)
+    }
+
+    /// Plans from `pose` to the goal. With obstacle marks on the way, a failed plan drops the
+    /// marks and tries once more: marks may be stale, and the robot will see again.
+    fn replan(&mut self, map: &Map, pose: Pose) -> Result<(), NavFailure> {
+        let goal = self.goal.unwrap_or(pose);
+        let path = match self.plan_path(map, pose, goal) {
+            Ok(path) => path,
+            Err(PlanError::NoPath { .. } | PlanError::GoalOccupied { .. }) if self.layers.mark_count() > 0 => {
+                self.layers.clear_marks();
+                self.plan_path(map, pose, goal).map_err(NavFailure::Unreachable)?
+            }
+            Err(e) => return Err(NavFailure::Unreachable(e)),
+        };
+        self.path = path;
+        self.controller.reset();
+        Ok(())
+    }
+
+    /// Whether a path point within the check distance ahead now lies in a blocked cell.
+    fn path_blocked(&self, map: &Map) -> bool {
+        let costs = self.layers.costs();
+        let mut travelled = 0.0;
+        let start = self.controller.progress();
+        for (i, p) in self.path.iter().enumerate().skip(start) {
+            if i > start {
+                travelled += (*p - self.path[i - 1]).length();
+            }
+            if travelled > self.config.blocked_check_distance_m {
+                break;
+            }
+            if let Some(cell) = map.grid.cell_at(*p)
+                && costs[map.grid.index(cell)] >= INSCRIBED
+                && travelled > self.spec.radius_m
+            {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Starts a recovery when the last window shows no progress; fails when recoveries run out.
+    fn check_progress(&mut self, pose: Pose, now_secs: f64) -> Option<NavFailure> {
+        let (since, then) = self.window_start;
+        if now_secs - since < self.config.stuck_window_secs {
+            return None;
+        }
+        let moved = (pose.position() - then.position()).length();
+        let turned = wrap_angle(pose.yaw_rad - then.yaw_rad).abs();
+        self.window_start = (now_secs, pose);
+        let recovering = matches!(self.phase, Phase::Recover { .. });
+        if recovering || moved >= self.config.stuck_distance_m || turned >= self.config.stuck_turn_rad {
+            return None;
+        }
+        if self.recoveries >= self.config.max_recoveries {
+            return Some(NavFailure::Stuck { recoveries: self.recoveries });
+        }
+        self.recoveries += 1;
+        self.stats.recoveries += 1;
+        self.phase = Phase::Recover { until_secs: now_secs + 2.0 };
+        None
+    }
+
+    /// Back up slowly if the space behind is free, otherwise turn in place.
+    fn recovery_command(&self, map: &Map, pose: Pose) -> Twist {
+        let behind = pose.position() - pose.heading() * (self.spec.radius_m + 0.1);
+        let free_behind = map
+            .grid
+            .cell_at(behind)
+            .is_some_and(|cell| self.layers.costs()[map.grid.index(cell)] < INSCRIBED);
+        if free_behind { Twist::new(-0.05, 0.0) } else { Twist::new(0.0, 0.6) }
+    }
+
+    /// Distance from a point to the nearest map obstacle [m], from the distance field.
+    fn obstacle_distance_m(&self, map: &Map, point: Vector) -> f32 {
+        map.grid
+            .cell_at(point)
+            .map_or(0.0, |cell| map.distance.at_index(map.grid.index(cell)) * map.grid.resolution_m())
+    }
+
+    /// Remaining path length from `position` [m].
+    pub fn remaining_m(&self, position: Vector) -> f32 {
+        remaining_length_m(&self.path, self.controller.progress(), position)
+    }
+}

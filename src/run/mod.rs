@@ -1,0 +1,9 @@
+//! The commands: the stages wired into runs a researcher starts from the command line.
+//!
+//! In: a scenario and options. Out: summaries (JSON-serialisable) and recordings.
+
+mod patrol;
+mod summary;
+
+pub use patrol::{PatrolOptions, run_patrol};
+pub use summary::{MissedVisit, PatrolSummary};

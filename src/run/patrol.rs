@@ -1,0 +1,295 @@
+//! `habitbot patrol`: the robot patrols the home on schedule and everything is recorded.
+//!
+//! Each patrol visits every object's viewing pose and returns to the dock. Physics, lidar and
+//! control run only while the robot is out; while it is parked the clock jumps to the next
+//! patrol. The loop per step: scan when due (5 Hz) → navigator → physics step → odometry → log.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use rapier2d::math::Vector;
+
+use crate::Error;
+use crate::geometry::Pose;
+use crate::log::{Recorder, RecordingTarget};
+use crate::nav::{NavFailure, NavStatus, Navigator, Waypoint};
+use crate::scenario::Scenario;
+use crate::seed::{Stream, rng_for};
+use crate::sim::{BoxObstacle, GridRayCaster, Lidar, Odometry, Twist, World};
+
+use super::summary::{MissedVisit, PatrolSummary};
+
+/// How to run a patrol.
+#[derive(Debug, Clone, Default)]
+pub struct PatrolOptions {
+    /// Simulated days.
+    pub days: f64,
+    /// Where the recording goes; `None` records nothing.
+    pub recording: Option<RecordingTarget>,
+    /// Show a progress bar on a terminal.
+    pub progress: bool,
+}
+
+/// Runs the scenario's patrols for `options.days`. `interrupt` ends the run early (Ctrl-C);
+/// the summary then says `interrupted` and the recording is closed properly.
+pub fn run_patrol(scenario: &Scenario, options: &PatrolOptions, interrupt: &AtomicBool) -> Result<PatrolSummary, Error> {
+    let wall_start = Instant::now();
+    let recorder = options
+        .recording
+        .as_ref()
+        .map(|target| Recorder::open(target, &scenario.file.name, scenario.file.seed))
+        .transpose()?;
+    let mut run = PatrolRun::new(scenario, recorder)?;
+    let duration_secs = options.days * 86_400.0;
+    let starts = scenario.file.patrol.start_times_secs(duration_secs);
+    let progress = progress_bar(options.progress, duration_secs);
+    let route = route(scenario);
+
+    let mut patrols = 0;
+    let mut visits_reached = 0;
+    let mut missed = Vec::new();
+    'patrols: for (k, &start) in starts.iter().enumerate() {
+        if interrupt.load(Ordering::Relaxed) {
+            break;
+        }
+        if run.now_secs < start {
+            run.now_secs = start; // parked: skip idle time without stepping physics
+        }
+        patrols += 1;
+        run.event(false, &format!("patrol {k} started"))?;
+        for waypoint in &route {
+            match run.go_to(waypoint, interrupt)? {
+                Outcome::Arrived => {
+                    if waypoint.dwell {
+                        visits_reached += 1;
+                        run.event(false, &format!("patrol {k}: reached {}", waypoint.name))?;
+                        run.dwell(scenario.file.patrol.dwell_secs, interrupt)?;
+                    } else {
+                        run.event(false, &format!("patrol {k}: back at {}", waypoint.name))?;
+                    }
+                }
+                Outcome::Failed(failure) => {
+                    let reason = failure.to_string();
+                    run.event(true, &format!("patrol {k}: {} {reason}", waypoint.name))?;
+                    missed.push(MissedVisit { patrol: k, target: waypoint.name.clone(), sim_time_secs: run.now_secs, reason });
+                }
+                Outcome::Interrupted => break 'patrols,
+            }
+        }
+        run.world.park();
+        progress.set_position(run.now_secs as u64);
+    }
+    progress.finish_and_clear();
+    let interrupted = interrupt.load(Ordering::Relaxed);
+    if interrupted {
+        run.event(true, "interrupted")?;
+    }
+    if let Some(recorder) = &run.recorder {
+        recorder.flush()?;
+    }
+
+    let stats = run.world.stats();
+    let nav = run.nav.stats();
+    let truth = run.world.robot_pose().position();
+    Ok(PatrolSummary {
+        scenario: scenario.file.name.clone(),
+        seed: scenario.file.seed,
+        sim_seconds: if interrupted { run.now_secs } else { duration_secs.max(run.now_secs) },
+        moving_sim_seconds: stats.physics_steps as f64 * f64::from(run.world.dt_secs()),
+        wall_seconds: wall_start.elapsed().as_secs_f64(),
+        patrols,
+        visits_planned: patrols * scenario.file.objects.len(),
+        visits_reached,
+        unreachable: missed,
+        wall_contacts: stats.wall_contacts,
+        min_wall_clearance_m: stats.min_wall_clearance_m,
+        distance_m: stats.distance_m,
+        physics_steps: stats.physics_steps,
+        lidar_rays: run.lidar.rays_cast(),
+        plans: nav.plans,
+        replans: nav.replans,
+        recoveries: nav.recoveries,
+        odometry_error_m: (run.odometry.pose().position() - truth).length(),
+        interrupted,
+    })
+}
+
+/// Every object's viewing pose in the scenario's order, then the dock.
+fn route(scenario: &Scenario) -> Vec<Waypoint> {
+    let mut route: Vec<Waypoint> = scenario
+        .file
+        .objects
+        .iter()
+        .map(|o| Waypoint { name: o.name.clone(), pose: o.view.pose(), dwell: true })
+        .collect();
+    route.push(Waypoint { name: "dock".into(), pose: scenario.file.dock.pose(), dwell: false });
+    route
+}
+
+fn progress_bar(enabled: bool, duration_secs: f64) -> ProgressBar {
+    if !enabled {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(duration_secs as u64);
+    if let Ok(style) = ProgressStyle::with_template("{spinner} sim {msg} [{bar:40}] {percent}% ({elapsed})") {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+enum Outcome {
+    Arrived,
+    Failed(NavFailure),
+    Interrupted,
+}
+
+/// The state of one run: world, sensors, navigator, clock and recording.
+struct PatrolRun<'a> {
+    scenario: &'a Scenario,
+    world: World,
+    lidar: Lidar,
+    odometry: Odometry,
+    nav: Navigator,
+    recorder: Option<Recorder>,
+    now_secs: f64,
+    next_scan_secs: f64,
+    next_pose_log_secs: f64,
+    next_scan_log_secs: f64,
+    logged_plans: u64,
+    trail: Vec<Vector>,
+}
+
+impl<'a> PatrolRun<'a> {
+    fn new(scenario: &'a Scenario, recorder: Option<Recorder>) -> Result<Self, Error> {
+        let file = &scenario.file;
+        let spec = file.robot.model.spec();
+        let start = file.robot.start.pose();
+        let mut world = World::new(&scenario.map, spec, start, file.dt_secs);
+        let obstacles: Vec<BoxObstacle> = file
+            .obstacles
+            .iter()
+            .map(|o| BoxObstacle { pose: o.pose.pose(), half_extents_m: Vector::new(o.size_m[0], o.size_m[1]) / 2.0 })
+            .collect();
+        for obstacle in &obstacles {
+            world.add_box_obstacle(obstacle);
+        }
+        if let Some(recorder) = &recorder {
+            recorder.set_time(0.0);
+            recorder.log_map(&scenario.map)?;
+            let boxes: Vec<(Pose, Vector)> = obstacles.iter().map(|o| (o.pose, o.half_extents_m)).collect();
+            recorder.log_obstacles(&boxes)?;
+            recorder.log_layout(&file.objects, file.dock.pose(), spec.radius_m)?;
+            recorder.log_robot_pose(start)?;
+        }
+        Ok(Self {
+            scenario,
+            world,
+            lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
+            odometry: Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start),
+            nav: Navigator::new(&scenario.map, spec, file.nav),
+            recorder,
+            now_secs: 0.0,
+            next_scan_secs: 0.0,
+            next_pose_log_secs: 0.0,
+            next_scan_log_secs: 0.0,
+            logged_plans: 0,
+            trail: Vec::new(),
+        })
+    }
+
+    fn event(&self, warning: bool, text: &str) -> Result<(), Error> {
+        if let Some(recorder) = &self.recorder {
+            recorder.set_time(self.now_secs);
+            recorder.log_event(warning, text)?;
+        }
+        Ok(())
+    }
+
+    /// Drives to a waypoint until the navigator arrives or gives up.
+    fn go_to(&mut self, waypoint: &Waypoint, interrupt: &AtomicBool) -> Result<Outcome, Error> {
+        let map = &self.scenario.map;
+        self.trail.clear();
+        let pose = self.world.robot_pose();
+        if let Err(failure) = self.nav.start(map, waypoint.pose, pose, self.now_secs) {
+            return Ok(Outcome::Failed(failure));
+        }
+        loop {
+            if interrupt.load(Ordering::Relaxed) {
+                return Ok(Outcome::Interrupted);
+            }
+            self.sense()?;
+            let status = self.nav.update(map, self.world.robot_pose(), self.world.robot_twist(), self.now_secs);
+            self.log_path_if_new()?;
+            match status {
+                NavStatus::Driving(command) => self.step(command)?,
+                NavStatus::Arrived => return Ok(Outcome::Arrived),
+                NavStatus::Failed(failure) => return Ok(Outcome::Failed(failure)),
+            }
+        }
+    }
+
+    /// Stands still for `secs`, still sensing (the time to look at an object).
+    fn dwell(&mut self, secs: f64, interrupt: &AtomicBool) -> Result<(), Error> {
+        let until = self.now_secs + secs;
+        while self.now_secs < until && !interrupt.load(Ordering::Relaxed) {
+            self.sense()?;
+            self.step(Twist::default())?;
+        }
+        Ok(())
+    }
+
+    /// Scans when a scan is due and feeds it to the navigator.
+    fn sense(&mut self) -> Result<(), Error> {
+        if self.now_secs + 1e-9 < self.next_scan_secs {
+            return Ok(());
+        }
+        let map = &self.scenario.map;
+        let caster = GridRayCaster::new(&map.grid, &map.distance);
+        let scan = self.lidar.scan(&caster, &self.world, self.world.robot_pose(), self.now_secs);
+        self.nav.observe(map, &scan, self.lidar.spec());
+        self.next_scan_secs = self.now_secs + 1.0 / f64::from(self.lidar.spec().rate_hz);
+        if let Some(recorder) = &self.recorder
+            && self.now_secs + 1e-9 >= self.next_scan_log_secs
+        {
+            recorder.set_time(self.now_secs);
+            recorder.log_robot_pose(scan.pose)?;
+            recorder.log_scan(&scan)?;
+            recorder.log_trail(&self.trail)?;
+            self.next_scan_log_secs = self.now_secs + self.scenario.file.log.lidar_every_secs;
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, command: Twist) -> Result<(), Error> {
+        self.world.step(command);
+        let dt = self.world.dt_secs();
+        self.odometry.update(self.world.robot_twist(), dt, self.world.spec());
+        self.now_secs += f64::from(dt);
+        if let Some(recorder) = &self.recorder
+            && self.now_secs + 1e-9 >= self.next_pose_log_secs
+        {
+            let pose = self.world.robot_pose();
+            if self.trail.last().is_none_or(|p| (*p - pose.position()).length() > 0.05) {
+                self.trail.push(pose.position());
+            }
+            recorder.set_time(self.now_secs);
+            recorder.log_robot_pose(pose)?;
+            recorder.log_odometry(self.odometry.pose())?;
+            self.next_pose_log_secs = self.now_secs + self.scenario.file.log.pose_every_secs;
+        }
+        Ok(())
+    }
+
+    fn log_path_if_new(&mut self) -> Result<(), Error> {
+        let plans = self.nav.stats().plans;
+        if plans != self.logged_plans {
+            self.logged_plans = plans;
+            if let Some(recorder) = &self.recorder {
+                recorder.set_time(self.now_secs);
+                recorder.log_path(self.nav.path())?;
+            }
+        }
+        Ok(())
+    }
+}

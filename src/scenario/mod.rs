@@ -1,0 +1,231 @@
+//! The scenario: one TOML file that says which home, which robot, what to look at, when to
+//! patrol, and the one seed behind every random draw.
+//!
+//! In: a scenario path. Out: a validated [`Scenario`] with its [`Map`] loaded. Paths inside the
+//! file are relative to the file's folder. Every field has a default except the map; unknown
+//! fields are errors, so a typo is never silently ignored. docs/FORMATS.md lists the fields.
+
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::Pose;
+use crate::map::{Map, MapError};
+use crate::nav::{NavConfig, PatrolConfig};
+use crate::sim::{LidarSpec, OdometryConfig, RobotModel};
+
+/// What can go wrong reading a scenario.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{}: cannot read: {source}", file.display())]
+    Read {
+        /// The scenario file.
+        file: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML for a scenario (wrong type, unknown field, bad syntax).
+    #[error("{}: {message}", file.display())]
+    Parse {
+        /// The scenario file.
+        file: PathBuf,
+        /// The TOML parser's message, which names the field and line.
+        message: String,
+    },
+    /// A field has a value that parses but makes no sense.
+    #[error("{}: {field} {problem}", file.display())]
+    Field {
+        /// The scenario file.
+        file: PathBuf,
+        /// The field, as a path (`objects[2].view`).
+        field: String,
+        /// What is wrong with it, quoting the value.
+        problem: String,
+    },
+    /// The map the scenario names is bad.
+    #[error(transparent)]
+    Map(#[from] MapError),
+}
+
+/// A pose as written in a scenario: metres and degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// x [m] in the map frame.
+    pub x: f32,
+    /// y [m] in the map frame.
+    pub y: f32,
+    /// Heading [deg], counter-clockwise from +x.
+    #[serde(default)]
+    pub yaw_deg: f32,
+}
+
+impl PoseSpec {
+    /// The pose in metres and radians.
+    pub fn pose(&self) -> Pose {
+        Pose::new(self.x, self.y, self.yaw_deg.to_radians())
+    }
+}
+
+/// The kinds of household objects the robot looks at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectKind {
+    /// A door: closed, half open or open.
+    Door,
+    /// An air-conditioner switch: on or off.
+    AcSwitch,
+    /// A thermometer showing the indoor temperature.
+    Thermometer,
+}
+
+/// A household object and where the robot stands to look at it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// A unique name (`front_door`).
+    pub name: String,
+    /// What it is.
+    pub kind: ObjectKind,
+    /// Where it is; its heading is the direction its face looks.
+    pub pose: PoseSpec,
+    /// Where the robot stands to see it.
+    pub view: PoseSpec,
+}
+
+/// A box in the home that the map does not show.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Centre and rotation.
+    pub pose: PoseSpec,
+    /// Width and depth [m].
+    pub size_m: [f32; 2],
+}
+
+/// The robot.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotConfig {
+    /// Which robot.
+    pub model: RobotModel,
+    /// Where it starts.
+    pub start: PoseSpec,
+    /// Wheel odometry noise.
+    pub odometry: OdometryConfig,
+}
+
+/// What goes into the recording, and how often.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LogConfig {
+    /// Interval between logged robot poses [s].
+    pub pose_every_secs: f64,
+    /// Interval between logged lidar scans [s] (every scan is used by navigation; logging all
+    /// of a day's scans would make a recording of hundreds of MB).
+    pub lidar_every_secs: f64,
+}
+
+impl Default for LogConfig {
+    fn default() -> Self {
+        Self { pose_every_secs: 0.2, lidar_every_secs: 1.0 }
+    }
+}
+
+/// The scenario file's contents.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// A name for recordings and summaries.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// The one seed behind every random draw.
+    #[serde(default)]
+    pub seed: u64,
+    /// The map_server YAML, relative to the scenario file.
+    pub map: PathBuf,
+    /// Physics and control step [s].
+    #[serde(default = "default_dt")]
+    pub dt_secs: f32,
+    /// The robot.
+    #[serde(default)]
+    pub robot: RobotConfig,
+    /// The lidar.
+    #[serde(default)]
+    pub lidar: LidarSpec,
+    /// Navigation.
+    #[serde(default)]
+    pub nav: NavConfig,
+    /// The patrol timing.
+    #[serde(default)]
+    pub patrol: PatrolConfig,
+    /// Where the robot parks between patrols.
+    pub dock: PoseSpec,
+    /// What the robot looks at.
+    #[serde(default)]
+    pub objects: Vec<ObjectSpec>,
+    /// Boxes the map does not show.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// The recording.
+    #[serde(default)]
+    pub log: LogConfig,
+}
+
+/// One line: where the error is, the line itself (which names the field), and what is wrong.
+fn describe_toml_error(error: &toml::de::Error, text: &str) -> String {
+    let message = error.message().trim_end().replace('\n', " ");
+    let Some(span) = error.span() else { return message };
+    let line_number = text[..span.start.min(text.len())].matches('\n').count() + 1;
+    let line = text.lines().nth(line_number - 1).unwrap_or("").trim();
+    format!("line {line_number} (`{line}`): {message}")
+}
+
+fn default_name() -> String {
+    "scenario".into()
+}
+
+fn default_dt() -> f32 {
+    0.05
+}
+
+/// A validated scenario with its map.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The file it came from.
+    pub source: PathBuf,
+    /// Its contents.
+    pub file: ScenarioFile,
+    /// The map it names, loaded.
+    pub map: Map,
+}
+
+impl Scenario {
+    /// Reads, parses and validates a scenario file and loads its map.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ScenarioError::Read { file: path.to_path_buf(), source })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Parses scenario text; `path` names the file in errors and anchors relative paths.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(text)
+            .map_err(|e| ScenarioError::Parse { file: path.to_path_buf(), message: describe_toml_error(&e, text) })?;
+        let folder = path.parent().unwrap_or_else(|| Path::new(""));
+        let map = Map::load(&folder.join(&file.map))?;
+        let scenario = Self { source: path.to_path_buf(), file, map };
+        validate::validate(&scenario)?;
+        Ok(scenario)
+    }
+
+    /// The same scenario with another seed.
+    #[must_use]
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.file.seed = seed;
+        self
+    }
+}

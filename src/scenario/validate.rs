@@ -1,0 +1,97 @@
+//! Checks a parsed scenario against its map, once, naming the field of anything wrong.
+
+use std::collections::BTreeSet;
+
+use crate::map::INSCRIBED;
+
+use super::{PoseSpec, Scenario, ScenarioError};
+
+pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
+    let file = &scenario.file;
+    let bad = |field: &str, problem: String| ScenarioError::Field {
+        file: scenario.source.clone(),
+        field: field.to_string(),
+        problem,
+    };
+
+    if !(file.dt_secs > 0.0 && file.dt_secs <= 0.2) {
+        return Err(bad("dt_secs", format!("must be in (0, 0.2] s, got {}", file.dt_secs)));
+    }
+    let lidar = &file.lidar;
+    if lidar.beams == 0 {
+        return Err(bad("lidar.beams", "must be at least 1, got 0".into()));
+    }
+    if !(lidar.min_range_m >= 0.0 && lidar.min_range_m < lidar.max_range_m) {
+        return Err(bad(
+            "lidar.min_range_m",
+            format!("must be >= 0 and below max_range_m {}, got {}", lidar.max_range_m, lidar.min_range_m),
+        ));
+    }
+    if !(lidar.rate_hz > 0.0) {
+        return Err(bad("lidar.rate_hz", format!("must be > 0, got {}", lidar.rate_hz)));
+    }
+    let patrol = &file.patrol;
+    if !(patrol.period_min > 0.0) {
+        return Err(bad("patrol.period_min", format!("must be > 0, got {}", patrol.period_min)));
+    }
+    if !(patrol.dwell_secs >= 0.0 && patrol.first_patrol_min >= 0.0) {
+        return Err(bad("patrol", "dwell_secs and first_patrol_min must be >= 0".into()));
+    }
+    if !(file.log.pose_every_secs > 0.0 && file.log.lidar_every_secs > 0.0) {
+        return Err(bad("log", "pose_every_secs and lidar_every_secs must be > 0".into()));
+    }
+
+    let spec = file.robot.model.spec();
+    let costmap = scenario.map.costmap(spec.radius_m, &file.nav.inflation);
+    let grid = &scenario.map.grid;
+    let check_robot_pose = |field: &str, pose: &PoseSpec| -> Result<(), ScenarioError> {
+        let Some(cell) = grid.cell_at(pose.pose().position()) else {
+            let (lo, hi) = grid.bounds_m();
+            return Err(bad(
+                field,
+                format!(
+                    "({}, {}) is off the map, which spans x {}..{} and y {}..{}",
+                    pose.x, pose.y, lo.x, hi.x, lo.y, hi.y
+                ),
+            ));
+        };
+        let cost = costmap.at_index(grid.index(cell));
+        if cost >= INSCRIBED {
+            let what = match cost {
+                255 => "in unknown space",
+                254 => "inside a wall",
+                _ => "too close to a wall for the robot",
+            };
+            return Err(bad(field, format!("({}, {}) lies {what} (cell cost {cost})", pose.x, pose.y)));
+        }
+        Ok(())
+    };
+    check_robot_pose("robot.start", &file.robot.start)?;
+    check_robot_pose("dock", &file.dock)?;
+
+    let mut names = BTreeSet::new();
+    for (i, object) in file.objects.iter().enumerate() {
+        if object.name.trim().is_empty() {
+            return Err(bad(&format!("objects[{i}].name"), "must not be empty".into()));
+        }
+        if !names.insert(object.name.as_str()) {
+            return Err(bad(&format!("objects[{i}].name"), format!("\"{}\" is used twice", object.name)));
+        }
+        if object.name == "dock" {
+            return Err(bad(&format!("objects[{i}].name"), "\"dock\" is reserved for the dock".into()));
+        }
+        if grid.cell_at(object.pose.pose().position()).is_none() {
+            return Err(bad(
+                &format!("objects[{i}].pose"),
+                format!("({}, {}) is off the map", object.pose.x, object.pose.y),
+            ));
+        }
+        check_robot_pose(&format!("objects[{i}].view"), &object.view)?;
+    }
+    for (i, obstacle) in file.obstacles.iter().enumerate() {
+        if !obstacle.size_m.iter().all(|&s| s > 0.0) {
+            return Err(bad(&format!("obstacles[{i}].size_m"), format!("must be > 0, got {:?}", obstacle.size_m)));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,265 @@
+//! The 2-D lidar: an LDS-01 by default (360 beams at 1°, 0.12–3.5 m, 5 Hz).
+//!
+//! Beams are cast against the map by stepping along the distance field, and against every body
+//! the map does not show with parry's exact ray tests. Along a beam, a point inside a cell whose
+//! centre lies D cells from the nearest occupied centre is at least D − √2 cells from any occupied
+//! cell's square (half a diagonal for the point's offset in its cell, half for the square), so the
+//! beam may jump that far without missing a wall. Near walls, where the jump would be less than a
+//! cell, an exact cell walk (Amanatides & Woo, "A Fast Voxel Traversal Algorithm", 1987) takes
+//! over; the range is the entry into the first occupied cell, which is exactly where the wall
+//! rectangles of the physics world begin.
+//!
+//! Range noise is Gaussian with σ = accuracy / 2, reading the datasheet's accuracy (±15 mm below
+//! 0.5 m, ±5 % from 0.5 to 3.5 m) as a two-sigma bound.
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use rapier2d::prelude::Ray;
+use rapier2d::math::Vector;
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::Pose;
+use crate::map::{DistanceField, OccupancyGrid};
+
+use super::world::World;
+
+/// Lidar parameters. Defaults are the LDS-01 on TurtleBot3 (ROBOTIS e-Manual).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LidarSpec {
+    /// Beams per revolution, evenly spaced over 360°.
+    pub beams: u32,
+    /// Shortest measurable range [m].
+    pub min_range_m: f32,
+    /// Longest measurable range [m].
+    pub max_range_m: f32,
+    /// Revolutions per second [Hz].
+    pub rate_hz: f32,
+    /// Accuracy below `near_limit_m` [m].
+    pub near_accuracy_m: f32,
+    /// Range up to which `near_accuracy_m` applies [m].
+    pub near_limit_m: f32,
+    /// Accuracy beyond `near_limit_m`, as a fraction of the range.
+    pub far_accuracy_fraction: f32,
+}
+
+impl Default for LidarSpec {
+    fn default() -> Self {
+        Self {
+            beams: 360,
+            min_range_m: 0.12,
+            max_range_m: 3.5,
+            rate_hz: 5.0,
+            near_accuracy_m: 0.015,
+            near_limit_m: 0.5,
+            far_accuracy_fraction: 0.05,
+        }
+    }
+}
+
+impl LidarSpec {
+    /// The datasheet accuracy at a range [m].
+    pub fn accuracy_m(&self, range_m: f32) -> f32 {
+        if range_m < self.near_limit_m { self.near_accuracy_m } else { self.far_accuracy_fraction * range_m }
+    }
+
+    /// Angle between beams [rad].
+    pub fn angle_increment_rad(&self) -> f32 {
+        std::f32::consts::TAU / self.beams as f32
+    }
+}
+
+/// One revolution of ranges. Beam i points at `pose.yaw_rad + i · angle_increment_rad`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scan {
+    /// Sim time of the scan [s].
+    pub time_secs: f64,
+    /// Where the sensor was (the robot's centre and heading).
+    pub pose: Pose,
+    /// Angle between beams [rad].
+    pub angle_increment_rad: f32,
+    /// Ranges [m]: `f32::INFINITY` where nothing was within range, `f32::NAN` where an object
+    /// was closer than the minimum range (as a real sensor, no valid reading).
+    pub ranges_m: Vec<f32>,
+}
+
+impl Scan {
+    /// The angle of beam `i` in the sensor frame [rad].
+    pub fn beam_angle_rad(&self, i: usize) -> f32 {
+        i as f32 * self.angle_increment_rad
+    }
+
+    /// Valid returns as points in the sensor frame (x forward, y left) [m].
+    pub fn points_local(&self) -> impl Iterator<Item = Vector> + '_ {
+        self.ranges_m.iter().enumerate().filter(|(_, r)| r.is_finite()).map(|(i, &r)| {
+            let a = self.beam_angle_rad(i);
+            Vector::new(a.cos(), a.sin()) * r
+        })
+    }
+
+    /// Valid returns as points in the map frame [m].
+    pub fn points_world(&self) -> impl Iterator<Item = Vector> + '_ {
+        self.points_local().map(|p| self.pose.world_from_local(p))
+    }
+}
+
+/// Casts rays against the map's occupied cells.
+#[derive(Debug, Clone, Copy)]
+pub struct GridRayCaster<'a> {
+    grid: &'a OccupancyGrid,
+    field: &'a DistanceField,
+}
+
+/// Cells an exact walk covers before the distance field is consulted again.
+const WALK_CELLS: usize = 6;
+
+impl<'a> GridRayCaster<'a> {
+    /// A caster over a grid and its distance field.
+    pub fn new(grid: &'a OccupancyGrid, field: &'a DistanceField) -> Self {
+        Self { grid, field }
+    }
+
+    /// Distance [m] along the unit vector `direction` from `origin_m` to the first occupied cell,
+    /// or `None` if there is none within `max_range_m` (or the beam leaves the map).
+    pub fn cast(&self, origin_m: Vector, direction: Vector, max_range_m: f32) -> Option<f32> {
+        let inv_res = 1.0 / self.grid.resolution_m();
+        let start = (origin_m - self.grid.origin_m()) * inv_res;
+        let max_t = max_range_m * inv_res;
+        let (width, height) = (self.grid.width() as f32, self.grid.height() as f32);
+        let mut t = 0.0f32;
+        loop {
+            if t > max_t {
+                return None;
+            }
+            let p = start + direction * t;
+            if !(p.x >= 0.0 && p.y >= 0.0 && p.x < width && p.y < height) {
+                return None;
+            }
+            let safe_step = self.field.at(p.x as u32, p.y as u32) - std::f32::consts::SQRT_2;
+            if safe_step >= 1.0 {
+                t += safe_step;
+                continue;
+            }
+            match self.walk(p, direction, t, max_t) {
+                Walk::Hit(t_hit) => return Some(t_hit * self.grid.resolution_m()),
+                Walk::Miss => return None,
+                Walk::Continue(t_next) => t = t_next,
+            }
+        }
+    }
+
+    /// Walks cell by cell from `p` (at ray parameter `t`, in cells) for up to [`WALK_CELLS`].
+    fn walk(&self, p: Vector, direction: Vector, t: f32, max_t: f32) -> Walk {
+        let (width, height) = (self.grid.width() as i32, self.grid.height() as i32);
+        let (mut col, mut row) = (p.x as i32, p.y as i32);
+        let axis = |pos: f32, cell: i32, dir: f32| -> (i32, f32, f32) {
+            if dir > 0.0 {
+                (1, t + (cell as f32 + 1.0 - pos) / dir, 1.0 / dir)
+            } else if dir < 0.0 {
+                (-1, t + (cell as f32 - pos) / dir, -1.0 / dir)
+            } else {
+                (0, f32::INFINITY, f32::INFINITY)
+            }
+        };
+        let (step_x, mut next_x, delta_x) = axis(p.x, col, direction.x);
+        let (step_y, mut next_y, delta_y) = axis(p.y, row, direction.y);
+        let mut t_entry = t;
+        for _ in 0..WALK_CELLS {
+            if self.field.at(col as u32, row as u32) == 0.0 {
+                return Walk::Hit(t_entry);
+            }
+            if next_x < next_y {
+                col += step_x;
+                t_entry = next_x;
+                next_x += delta_x;
+            } else {
+                row += step_y;
+                t_entry = next_y;
+                next_y += delta_y;
+            }
+            if t_entry > max_t || col < 0 || row < 0 || col >= width || row >= height {
+                return Walk::Miss;
+            }
+        }
+        Walk::Continue(t_entry)
+    }
+}
+
+enum Walk {
+    Hit(f32),
+    Miss,
+    Continue(f32),
+}
+
+/// The lidar on the robot: a spec, its noise stream, and a buffer of beam directions.
+pub struct Lidar {
+    spec: LidarSpec,
+    rng: ChaCha8Rng,
+    /// (cos, sin) of each beam's angle in the sensor frame.
+    beam_directions: Vec<(f32, f32)>,
+    rays_cast: u64,
+}
+
+impl Lidar {
+    /// A lidar drawing its noise from `rng`.
+    pub fn new(spec: LidarSpec, rng: ChaCha8Rng) -> Self {
+        let beam_directions =
+            (0..spec.beams).map(|i| (i as f32 * spec.angle_increment_rad()).sin_cos()).map(|(s, c)| (c, s)).collect();
+        Self { spec, rng, beam_directions, rays_cast: 0 }
+    }
+
+    /// The spec.
+    pub fn spec(&self) -> &LidarSpec {
+        &self.spec
+    }
+
+    /// Rays cast so far.
+    pub fn rays_cast(&self) -> u64 {
+        self.rays_cast
+    }
+
+    /// True ranges [m] from `pose` against the map and the world's unmapped bodies:
+    /// `None` where nothing lies within the maximum range.
+    pub fn true_ranges(&mut self, caster: &GridRayCaster<'_>, world: &World, pose: Pose, out: &mut Vec<Option<f32>>) {
+        out.clear();
+        let (s, c) = pose.yaw_rad.sin_cos();
+        let origin = pose.position();
+        let max = self.spec.max_range_m;
+        let unmapped: Vec<_> = world.unmapped_colliders().collect();
+        for &(bc, bs) in &self.beam_directions {
+            let direction = Vector::new(c * bc - s * bs, s * bc + c * bs);
+            let mut range = caster.cast(origin, direction, max);
+            if !unmapped.is_empty() {
+                let ray = Ray::new(origin, direction);
+                for collider in &unmapped {
+                    let limit = range.unwrap_or(max);
+                    if let Some(hit) = collider.shape().cast_ray(collider.position(), &ray, limit, true) {
+                        range = Some(hit);
+                    }
+                }
+            }
+            out.push(range);
+        }
+        self.rays_cast += self.beam_directions.len() as u64;
+    }
+
+    /// One noisy revolution from the robot's pose.
+    pub fn scan(&mut self, caster: &GridRayCaster<'_>, world: &World, pose: Pose, time_secs: f64) -> Scan {
+        let mut truth = Vec::with_capacity(self.beam_directions.len());
+        self.true_ranges(caster, world, pose, &mut truth);
+        let ranges_m = truth.into_iter().map(|range| self.measure(range)).collect();
+        Scan { time_secs, pose, angle_increment_rad: self.spec.angle_increment_rad(), ranges_m }
+    }
+
+    /// What the sensor reports for a true range.
+    fn measure(&mut self, true_range_m: Option<f32>) -> f32 {
+        let Some(range) = true_range_m else { return f32::INFINITY };
+        if range < self.spec.min_range_m {
+            return f32::NAN;
+        }
+        let z: f32 = self.rng.sample(StandardNormal);
+        let measured = range + z * self.spec.accuracy_m(range) / 2.0;
+        if measured > self.spec.max_range_m { f32::INFINITY } else { measured.max(self.spec.min_range_m) }
+    }
+}

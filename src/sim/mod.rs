@@ -1,0 +1,16 @@
+//! The simulated world: rapier2d physics for walls, unmapped bodies and the robot; the robot's
+//! drive, lidar and wheel odometry.
+//!
+//! In: a [`crate::map::Map`], a robot model, poses. Out: a steppable [`World`], lidar
+//! [`Scan`]s and odometry poses. Ground truth (the true pose) lives here and goes only to
+//! scoring; the robot's own estimates come from its sensors.
+
+mod lidar;
+mod odometry;
+mod robot;
+mod world;
+
+pub use lidar::{GridRayCaster, Lidar, LidarSpec, Scan};
+pub use odometry::{Odometry, OdometryConfig};
+pub use robot::{RobotModel, RobotSpec, Twist};
+pub use world::{BoxObstacle, World, WorldStats};

@@ -1,0 +1,207 @@
+//! The rapier2d world: the map's walls as fixed rectangles, bodies the map does not show, and
+//! the robot as a dynamic disc driven by velocity commands.
+//!
+//! The plane has no gravity; the robot's wheels are modelled by setting its velocity each step
+//! from the (limited) command, so contacts with walls are resolved by the physics solver and a
+//! robot that drives into a wall stops there instead of passing through (CCD is on).
+
+use rapier2d::prelude::*;
+
+use crate::geometry::Pose;
+use crate::map::Map;
+
+use super::robot::{RobotSpec, Twist};
+
+/// Running measurements of the robot's physical run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldStats {
+    /// Times the robot came into contact with a wall (rising edges of contact).
+    pub wall_contacts: u64,
+    /// Smallest distance from the robot's centre to a wall seen after any step [m].
+    pub min_wall_clearance_m: f32,
+    /// Distance the robot's centre travelled [m].
+    pub distance_m: f64,
+    /// Physics steps taken.
+    pub physics_steps: u64,
+}
+
+/// A box the map does not show (furniture moved since mapping, a parcel on the floor).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoxObstacle {
+    /// Centre and rotation of the box.
+    pub pose: Pose,
+    /// Half width and half depth [m].
+    pub half_extents_m: Vector,
+}
+
+/// The simulated world.
+pub struct World {
+    physics: PhysicsWorld,
+    wall_body: RigidBodyHandle,
+    robot_body: RigidBodyHandle,
+    robot_collider: ColliderHandle,
+    /// Colliders the map does not show; the lidar must see them.
+    unmapped: Vec<ColliderHandle>,
+    spec: RobotSpec,
+    dt_secs: f32,
+    command: Twist,
+    touching_wall: bool,
+    stats: WorldStats,
+}
+
+impl World {
+    /// Builds the world of `map` with the robot at `start`, stepping by `dt_secs`.
+    pub fn new(map: &Map, spec: RobotSpec, start: Pose, dt_secs: f32) -> Self {
+        let mut physics = PhysicsWorld { gravity: Vector::ZERO, ..PhysicsWorld::default() };
+        physics.integration_parameters.dt = dt_secs;
+
+        let wall_body = physics.insert_body(RigidBodyBuilder::fixed());
+        for rect in &map.walls {
+            let half = rect.half_extents_m(&map.grid);
+            let collider = ColliderBuilder::cuboid(half.x, half.y)
+                .translation(rect.center_m(&map.grid))
+                .friction(0.0);
+            physics.insert_collider(collider, Some(wall_body));
+        }
+
+        let (robot_body, robot_collider) = physics.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(start.position())
+                .rotation(start.yaw_rad)
+                .ccd_enabled(true),
+            ColliderBuilder::ball(spec.radius_m).mass(spec.mass_kg).friction(0.0),
+        );
+
+        let stats = WorldStats {
+            wall_contacts: 0,
+            min_wall_clearance_m: f32::INFINITY,
+            distance_m: 0.0,
+            physics_steps: 0,
+        };
+        let mut world = Self {
+            physics,
+            wall_body,
+            robot_body,
+            robot_collider,
+            unmapped: Vec::new(),
+            spec,
+            dt_secs,
+            command: Twist::default(),
+            touching_wall: false,
+            stats,
+        };
+        // Contacts and the query tree exist only after collision detection has run once.
+        world.physics.detect_collisions(&(), &());
+        world.stats.min_wall_clearance_m = world.wall_clearance_m();
+        world
+    }
+
+    /// Adds a fixed box that the map does not show.
+    pub fn add_box_obstacle(&mut self, obstacle: &BoxObstacle) {
+        let body = self.physics.insert_body(
+            RigidBodyBuilder::fixed().translation(obstacle.pose.position()).rotation(obstacle.pose.yaw_rad),
+        );
+        let collider = ColliderBuilder::cuboid(obstacle.half_extents_m.x, obstacle.half_extents_m.y);
+        let handle = self.physics.insert_collider(collider, Some(body));
+        self.unmapped.push(handle);
+        self.physics.detect_collisions(&(), &());
+    }
+
+    /// Advances one step of `dt_secs` with the robot following `command` within its limits.
+    /// Returns the command actually applied.
+    pub fn step(&mut self, command: Twist) -> Twist {
+        let applied = command.limited(self.command, self.dt_secs, &self.spec);
+        let before = self.robot_pose().position();
+        let body = &mut self.physics.bodies[self.robot_body];
+        let heading = Vector::new(body.rotation().angle().cos(), body.rotation().angle().sin());
+        body.set_linvel(heading * applied.linear_mps, true);
+        body.set_angvel(applied.angular_radps, true);
+        self.physics.step();
+        self.command = applied;
+
+        let touching = self.touches_wall();
+        if touching && !self.touching_wall {
+            self.stats.wall_contacts += 1;
+        }
+        self.touching_wall = touching;
+        let after = self.robot_pose().position();
+        self.stats.distance_m += f64::from((after - before).length());
+        self.stats.min_wall_clearance_m = self.stats.min_wall_clearance_m.min(self.wall_clearance_m());
+        self.stats.physics_steps += 1;
+        applied
+    }
+
+    /// Parks the robot: motors off, velocities zero. The clock may then jump without physics.
+    pub fn park(&mut self) {
+        let body = &mut self.physics.bodies[self.robot_body];
+        body.set_linvel(Vector::ZERO, false);
+        body.set_angvel(0.0, false);
+        self.command = Twist::default();
+    }
+
+    /// The robot's true pose (ground truth: the world and scoring only).
+    pub fn robot_pose(&self) -> Pose {
+        let body = &self.physics.bodies[self.robot_body];
+        let p = body.translation();
+        Pose::new(p.x, p.y, body.rotation().angle())
+    }
+
+    /// The robot's true velocity in its own frame, as the wheels turn.
+    pub fn robot_twist(&self) -> Twist {
+        let body = &self.physics.bodies[self.robot_body];
+        let heading = Vector::new(body.rotation().angle().cos(), body.rotation().angle().sin());
+        Twist::new(body.linvel().dot(heading), body.angvel())
+    }
+
+    /// The robot's specification.
+    pub fn spec(&self) -> &RobotSpec {
+        &self.spec
+    }
+
+    /// The physics time step [s].
+    pub fn dt_secs(&self) -> f32 {
+        self.dt_secs
+    }
+
+    /// The run's measurements so far.
+    pub fn stats(&self) -> WorldStats {
+        self.stats
+    }
+
+    /// Distance from the robot's centre to the nearest wall surface [m]: an exact query on
+    /// the wall colliders, independent of the grid.
+    pub fn wall_clearance_m(&self) -> f32 {
+        let wall_body = self.wall_body;
+        let walls_only = |_: ColliderHandle, c: &Collider| c.parent() == Some(wall_body);
+        let centre = self.robot_pose().position();
+        let filter = QueryFilter::default().predicate(&walls_only);
+        match self.physics.project_point(centre, f32::MAX, true, filter) {
+            Some((_, projection)) if projection.is_inside => 0.0,
+            Some((_, projection)) => (projection.point - centre).length(),
+            None => f32::INFINITY,
+        }
+    }
+
+    /// Whether the robot is in contact with any wall collider now.
+    fn touches_wall(&self) -> bool {
+        self.physics.narrow_phase.contact_pairs_with(self.robot_collider).any(|pair| {
+            let other = if pair.collider1 == self.robot_collider { pair.collider2 } else { pair.collider1 };
+            pair.has_any_active_contact()
+                && self.physics.colliders.get(other).and_then(Collider::parent) == Some(self.wall_body)
+        })
+    }
+
+    /// Colliders the map does not show, with their shapes and poses, for the lidar.
+    pub fn unmapped_colliders(&self) -> impl Iterator<Item = &Collider> {
+        self.unmapped.iter().filter_map(|&h| self.physics.colliders.get(h))
+    }
+
+    /// The first hit of a ray on any collider but the robot, by rapier's own query: a second,
+    /// independent ray caster against which the lidar is checked.
+    pub fn cast_ray_exact(&self, origin: Vector, direction: Vector, max_range_m: f32) -> Option<f32> {
+        let filter = QueryFilter::default().exclude_rigid_body(self.robot_body);
+        self.physics
+            .cast_ray(&Ray::new(origin, direction), max_range_m, true, filter)
+            .map(|(_, toi)| toi)
+    }
+}
