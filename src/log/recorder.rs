@@ -79,10 +79,12 @@ impl Recorder {
     pub fn open(target: &RecordingTarget, name: &str, seed: u64) -> Result<Self, LogError> {
         let target_text = target.to_string();
         let fail = |e: &dyn std::fmt::Display| LogError::Recording { target: target_text.clone(), message: e.to_string() };
-        // Batches flush by size, never by wall-clock ticks, so chunk boundaries do not depend on
-        // how fast the machine is.
+        // Batches flush only when the run says so (after every patrol and at the end), never on
+        // wall-clock ticks or byte counts, so chunk boundaries are the same on every run.
         let batcher = rerun::log::ChunkBatcherConfig {
-            flush_tick: Duration::from_secs(365 * 24 * 3600),
+            flush_tick: Duration::MAX,
+            flush_num_bytes: u64::MAX,
+            flush_num_rows: u64::MAX,
             ..rerun::log::ChunkBatcherConfig::DEFAULT
         };
         let builder = RecordingStreamBuilder::new("habitbot")

@@ -78,6 +78,9 @@ pub fn run_patrol(scenario: &Scenario, options: &PatrolOptions, interrupt: &Atom
             }
         }
         run.world.park();
+        if let Some(recorder) = &run.recorder {
+            recorder.flush()?;
+        }
         progress.set_position(run.now_secs as u64);
     }
     progress.finish_and_clear();
