@@ -5,6 +5,11 @@
 //! 252·exp(−k·(d − r)) beyond, up to the inflation radius, where d is the distance to the
 //! nearest occupied cell [m], r the inscribed radius [m] and k the cost scaling factor [1/m].
 //! Unknown cells cost 255 (no information) and are not entered.
+//!
+//! One deliberate difference from Nav2: d is measured from the cell's centre to the near *edge*
+//! of the occupied cell (centre distance − half a cell), not to its centre. Walls are the cells'
+//! squares in physics, and with centre distances a robot on a cell just outside the inscribed
+//! zone could overlap a wall by up to half a cell.
 
 use serde::{Deserialize, Serialize};
 
@@ -60,7 +65,7 @@ impl Costmap {
                 if value == UNKNOWN {
                     NO_INFORMATION
                 } else {
-                    inflation_cost(distance_cells * resolution, inscribed_radius_m, config)
+                    inflation_cost(edge_distance_m(distance_cells, resolution), inscribed_radius_m, config)
                 }
             })
             .collect();
@@ -87,6 +92,12 @@ impl Costmap {
     pub fn at_index(&self, index: usize) -> u8 {
         self.costs[index]
     }
+}
+
+/// Distance from a cell's centre to the near edge of an occupied cell `distance_cells` away
+/// (centre to centre) [m]; 0 for the occupied cell itself.
+pub fn edge_distance_m(distance_cells: f32, resolution_m: f32) -> f32 {
+    if distance_cells <= 0.0 { 0.0 } else { (distance_cells - 0.5) * resolution_m }
 }
 
 /// Nav2's inflation cost for a cell `distance_m` from the nearest obstacle.
@@ -130,13 +141,14 @@ mod tests {
         let map = Costmap::inflate(&grid, &field, 0.105, &InflationConfig::default());
         let c = map.costs();
         assert_eq!(c[0], LETHAL);
-        assert_eq!(c[2], INSCRIBED); // 0.10 m <= 0.105 m
-        // 0.15 m: 252 * exp(-5 * 0.045) = 252 * 0.79852 = 201.2 -> 201
-        assert_eq!(c[3], 201);
+        assert_eq!(c[1], INSCRIBED); // edge 0.025 m away
+        assert_eq!(c[2], INSCRIBED); // edge 0.075 m <= 0.105 m
+        // Edge 0.125 m: 252 * exp(-5 * 0.02) = 252 * 0.904837 = 228.02 -> 228
+        assert_eq!(c[3], 228);
         assert!(c[3] > c[4] && c[4] > c[5]);
-        // 0.45 m: 252 * exp(-5 * 0.345) = 252 * 0.17817 = 44.9 -> 44
-        assert_eq!(c[9], 44);
-        assert_eq!(c[11], 0); // 0.55 m, beyond the inflation radius
+        // Edge 0.425 m: 252 * exp(-5 * 0.32) = 252 * 0.201897 = 50.88 -> 50
+        assert_eq!(c[9], 50);
+        assert_eq!(c[11], 0); // edge 0.525 m, beyond the inflation radius
         assert_eq!(c[13], NO_INFORMATION);
     }
 }

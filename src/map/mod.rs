@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use rapier2d::math::Vector;
 use serde::Serialize;
 
-pub use costmap::{Costmap, INSCRIBED, InflationConfig, LETHAL, NO_INFORMATION, inflation_cost};
+pub use costmap::{Costmap, INSCRIBED, InflationConfig, LETHAL, NO_INFORMATION, edge_distance_m, inflation_cost};
 pub use distance::DistanceField;
 pub use grid::{Cell, CellCounts, OccupancyGrid};
 pub use image_rules::{FREE, OCCUPIED, UNKNOWN, cell_value, cells_from_image};

@@ -62,17 +62,20 @@ pub struct PurePursuit {
     config: ControllerConfig,
     /// Index of the path point nearest the robot; only moves forward.
     progress: usize,
+    /// Whether the next command is the first on this path (then the whole path is searched).
+    fresh: bool,
 }
 
 impl PurePursuit {
     /// A controller starting at the beginning of a path.
     pub fn new(config: ControllerConfig) -> Self {
-        Self { config, progress: 0 }
+        Self { config, progress: 0, fresh: true }
     }
 
     /// Starts over on a new path.
     pub fn reset(&mut self) {
         self.progress = 0;
+        self.fresh = true;
     }
 
     /// Index of the path point nearest the robot.
@@ -129,10 +132,12 @@ impl PurePursuit {
         Twist::new(speed, turn)
     }
 
-    /// Moves `progress` to the nearest path point within a window ahead.
+    /// Moves `progress` to the nearest path point within a window ahead (the whole path on the
+    /// first call, so a robot joining a path midway starts in the right place).
     fn advance(&mut self, position: Vector, path: &[Vector]) {
         const WINDOW: usize = 40;
-        let end = (self.progress + WINDOW).min(path.len());
+        let end = if self.fresh { path.len() } else { (self.progress + WINDOW).min(path.len()) };
+        self.fresh = false;
         let mut best = (self.progress, f32::INFINITY);
         for (i, p) in path.iter().enumerate().take(end).skip(self.progress) {
             let d = (*p - position).length_squared();

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::map::{Cell, Costmap, InflationConfig, Map, inflation_cost};
+use crate::map::{Cell, Costmap, InflationConfig, Map, edge_distance_m, inflation_cost};
 use crate::sim::{LidarSpec, Scan};
 
 /// Obstacle-layer parameters.
@@ -138,7 +138,7 @@ impl CostLayers {
                     if c < 0 || r < 0 || c >= i64::from(grid.width()) || r >= i64::from(grid.height()) {
                         continue;
                     }
-                    let distance_m = ((dc * dc + dr * dr) as f32).sqrt() * res;
+                    let distance_m = edge_distance_m(((dc * dc + dr * dr) as f32).sqrt(), res);
                     let cost = inflation_cost(distance_m, self.inscribed_radius_m, &self.inflation);
                     let slot = &mut self.combined[r as usize * grid.width() as usize + c as usize];
                     *slot = (*slot).max(cost);

@@ -50,6 +50,8 @@ pub struct GridPlanner {
     parent: Vec<u32>,
     /// Search generation that last touched each cell, so buffers need no clearing between plans.
     touched: Vec<u32>,
+    /// Search generation that expanded each cell.
+    closed: Vec<u32>,
     generation: u32,
     heap: BinaryHeap<Reverse<(u32, u32)>>,
 }
@@ -67,6 +69,7 @@ impl GridPlanner {
             g: vec![f32::INFINITY; n],
             parent: vec![NO_PARENT; n],
             touched: vec![0; n],
+            closed: vec![0; n],
             generation: 0,
             heap: BinaryHeap::new(),
         }
@@ -98,6 +101,7 @@ impl GridPlanner {
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
             self.touched.fill(0);
+            self.closed.fill(0);
             self.generation = 1;
         }
         self.heap.clear();
@@ -123,13 +127,14 @@ impl GridPlanner {
             (-1, -1, std::f32::consts::SQRT_2),
         ];
 
-        while let Some(Reverse((f_bits, i))) = self.heap.pop() {
+        while let Some(Reverse((_, i))) = self.heap.pop() {
             let i = i as usize;
-            let g = self.g[i];
-            // A stale heap entry: this cell was reached more cheaply since it was pushed.
-            if f32::from_bits(f_bits) > g + heuristic(i) + 1e-3 {
+            // A stale heap entry: the cell was expanded already, by a cheaper route.
+            if self.closed[i] == generation {
                 continue;
             }
+            self.closed[i] = generation;
+            let g = self.g[i];
             if i == goal_i {
                 return Ok(self.trace(goal_i));
             }
@@ -142,7 +147,7 @@ impl GridPlanner {
                 }
                 let j = r as usize * w + c as usize;
                 let cost = costs[j];
-                if cost >= INSCRIBED {
+                if cost >= INSCRIBED || self.closed[j] == generation {
                     continue;
                 }
                 let candidate = g + length * (1.0 + step_weight * f32::from(cost));

@@ -15,7 +15,7 @@ use super::robot::{RobotSpec, Twist};
 /// Running measurements of the robot's physical run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldStats {
-    /// Times the robot came into contact with a wall (rising edges of contact).
+    /// Times the robot came into contact with a wall or another fixed body (rising edges).
     pub wall_contacts: u64,
     /// Smallest distance from the robot's centre to a wall seen after any step [m].
     pub min_wall_clearance_m: f32,
@@ -182,12 +182,18 @@ impl World {
         }
     }
 
-    /// Whether the robot is in contact with any wall collider now.
+    /// Whether the robot is in contact with a wall or another fixed body now.
     fn touches_wall(&self) -> bool {
         self.physics.narrow_phase.contact_pairs_with(self.robot_collider).any(|pair| {
             let other = if pair.collider1 == self.robot_collider { pair.collider2 } else { pair.collider1 };
-            pair.has_any_active_contact()
-                && self.physics.colliders.get(other).and_then(Collider::parent) == Some(self.wall_body)
+            let fixed = self
+                .physics
+                .colliders
+                .get(other)
+                .and_then(Collider::parent)
+                .and_then(|body| self.physics.bodies.get(body))
+                .is_some_and(RigidBody::is_fixed);
+            pair.has_any_active_contact() && fixed
         })
     }
 

@@ -1,0 +1,101 @@
+//! Bad input: one clear message naming the file and the field, exit code 2, no panic.
+
+use crate::support::{habitbot, repo};
+
+/// Runs the CLI and returns (exit code, stderr).
+fn run(args: &[&str]) -> (Option<i32>, String) {
+    let out = habitbot().args(args).current_dir(repo("")).output().unwrap();
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+fn assert_map_error(fixture: &str, expected: &[&str]) {
+    let path = format!("tests/fixtures/maps/{fixture}");
+    let (code, stderr) = run(&["map", "info", &path]);
+    assert_eq!(code, Some(2), "{fixture}: {stderr}");
+    assert!(stderr.starts_with(&format!("habitbot: error: {path}: ")), "{fixture}: {stderr}");
+    for part in expected {
+        assert!(stderr.contains(part), "{fixture}: expected {part:?} in {stderr}");
+    }
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+fn assert_scenario_error(fixture: &str, expected: &[&str]) {
+    let path = format!("tests/fixtures/scenarios/{fixture}");
+    let (code, stderr) = run(&["patrol", "--scenario", &path, "--days", "0.01", "--rrd", "/dev/null"]);
+    assert_eq!(code, Some(2), "{fixture}: {stderr}");
+    assert!(stderr.starts_with(&format!("habitbot: error: {path}: ")), "{fixture}: {stderr}");
+    for part in expected {
+        assert!(stderr.contains(part), "{fixture}: expected {part:?} in {stderr}");
+    }
+}
+
+#[test]
+fn missing_image() {
+    assert_map_error("missing_image.yaml", &["image", "does_not_exist.pgm", "cannot open"]);
+}
+
+#[test]
+fn truncated_pgm() {
+    assert_map_error("truncated_image.yaml", &["image", "truncated.pgm", "cannot decode"]);
+}
+
+#[test]
+fn unknown_mode() {
+    assert_map_error("unknown_mode.yaml", &["mode must be trinary, scale or raw, got \"fancy\""]);
+}
+
+#[test]
+fn resolution_not_positive() {
+    assert_map_error("negative_resolution.yaml", &["resolution must be > 0, got -0.05"]);
+}
+
+#[test]
+fn threshold_out_of_range() {
+    assert_map_error("threshold_out_of_range.yaml", &["occupied_thresh must be in 0..1, got 1.65"]);
+}
+
+#[test]
+fn thresholds_crossed() {
+    assert_map_error("thresholds_crossed.yaml", &["free_thresh must be below occupied_thresh", "0.7", "0.65"]);
+}
+
+#[test]
+fn origin_of_wrong_length() {
+    assert_map_error("origin_wrong_length.yaml", &["origin must have 3 values", "got 2"]);
+}
+
+#[test]
+fn missing_map_file() {
+    let (code, stderr) = run(&["map", "info", "tests/fixtures/maps/no_such_map.yaml"]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("no_such_map.yaml: cannot read"), "{stderr}");
+}
+
+#[test]
+fn scenario_pose_inside_a_wall() {
+    assert_scenario_error("start_in_wall.toml", &["robot.start", "(0.02, 1)", "inside a wall"]);
+}
+
+#[test]
+fn scenario_pose_off_the_map() {
+    assert_scenario_error("view_off_map.toml", &["objects[0].view", "(5, 1)", "off the map"]);
+}
+
+#[test]
+fn scenario_field_of_wrong_type() {
+    assert_scenario_error("wrong_type.toml", &["line 3", "seed = \"seven\"", "invalid type", "expected u64"]);
+}
+
+#[test]
+fn scenario_unknown_field() {
+    assert_scenario_error("unknown_field.toml", &["period_hours", "unknown field"]);
+}
+
+#[test]
+fn every_command_has_help() {
+    for args in [vec!["--help"], vec!["map", "info", "--help"], vec!["patrol", "--help"], vec!["demo", "--help"]] {
+        let out = habitbot().args(&args).output().unwrap();
+        assert!(out.status.success(), "{args:?}");
+        assert!(String::from_utf8_lossy(&out.stdout).contains("Usage"), "{args:?}");
+    }
+}

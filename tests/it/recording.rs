@@ -1,0 +1,81 @@
+//! Recordings: readable by rerun's own tool, identical for the same seed, and still readable
+//! after Ctrl-C.
+
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+use crate::support::{habitbot, repo, rerun_cli};
+
+fn record(scenario: &str, days: &str, rrd: &std::path::Path) {
+    let status = habitbot()
+        .args(["patrol", "--scenario"])
+        .arg(repo(scenario))
+        .args(["--days", days, "--rrd"])
+        .arg(rrd)
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
+#[test]
+fn the_same_seed_gives_recordings_rerun_calls_equal() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"));
+    record("tests/fixtures/scenarios/unmapped_box.toml", "0.01", &a);
+    record("tests/fixtures/scenarios/unmapped_box.toml", "0.01", &b);
+    let verify = rerun_cli().args(["rrd", "verify"]).arg(&a).output().unwrap();
+    assert!(verify.status.success(), "{}", String::from_utf8_lossy(&verify.stderr));
+    let compare = rerun_cli().args(["rrd", "compare"]).arg(&a).arg(&b).output().unwrap();
+    assert!(compare.status.success(), "{}", String::from_utf8_lossy(&compare.stderr));
+}
+
+#[test]
+fn another_seed_gives_a_different_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"));
+    record("tests/fixtures/scenarios/unmapped_box.toml", "0.01", &a);
+    let status = habitbot()
+        .args(["patrol", "--scenario"])
+        .arg(repo("tests/fixtures/scenarios/unmapped_box.toml"))
+        .args(["--days", "0.01", "--seed", "12", "--rrd"])
+        .arg(&b)
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let compare = rerun_cli().args(["rrd", "compare"]).arg(&a).arg(&b).output().unwrap();
+    assert!(!compare.status.success(), "the comparison must be able to fail");
+}
+
+#[test]
+fn an_interrupted_run_leaves_a_readable_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("interrupted.rrd");
+    let summary = dir.path().join("summary.json");
+    let mut child = habitbot()
+        .args(["patrol", "--scenario"])
+        .arg(repo("assets/scenarios/small_house.toml"))
+        .args(["--days", "30", "--rrd"])
+        .arg(&rrd)
+        .arg("--summary")
+        .arg(&summary)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Let it write for a while, then Ctrl-C.
+    let started = Instant::now();
+    while std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0) < 100_000 && started.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let kill = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(json["interrupted"], true);
+    assert!(json["sim_seconds"].as_f64().unwrap() < 30.0 * 86_400.0);
+    let verify = rerun_cli().args(["rrd", "verify"]).arg(&rrd).output().unwrap();
+    assert!(verify.status.success(), "{}", String::from_utf8_lossy(&verify.stderr));
+}
