@@ -32,8 +32,10 @@ pub mod paths {
     pub const LIDAR: &str = "world/robot/lidar";
     /// Where the robot has been on the current leg.
     pub const TRAIL: &str = "world/trail";
-    /// Where wheel odometry thinks the robot is.
+    /// Where wheel odometry thinks the robot is (a transform, like the robot's).
     pub const ODOMETRY: &str = "world/odometry";
+    /// The odometry estimate's heading arrow (static, odometry frame).
+    pub const ODOMETRY_ARROW: &str = "world/odometry/heading";
     /// The planned path.
     pub const PATH: &str = "world/nav/path";
     /// Household objects, one child per object (static).
@@ -201,6 +203,18 @@ impl Recorder {
         self.log_static(
             &format!("{}/heading", paths::ROBOT),
             &rerun::Arrows3D::from_vectors([[robot_radius_m * 1.5, 0.0, 0.0]]).with_origins([[0.0, 0.0, 0.15]]),
+        )?;
+        self.log_static(
+            paths::LIDAR,
+            &rerun::Points3D::update_fields()
+                .with_radii([0.02])
+                .with_colors([rerun::Color::from_rgb(240, 40, 40)]),
+        )?;
+        self.log_static(
+            paths::ODOMETRY_ARROW,
+            &rerun::Arrows3D::from_vectors([[0.2, 0.0, 0.0]])
+                .with_origins([[0.0, 0.0, 0.05]])
+                .with_colors([rerun::Color::from_rgb(200, 80, 200)]),
         )
     }
 
@@ -215,9 +229,23 @@ impl Recorder {
         )
     }
 
-    /// Where wheel odometry thinks the robot is.
-    pub fn log_odometry(&self, pose: Pose) -> Result<(), LogError> {
-        self.log(paths::ODOMETRY, &pose_arrow(pose, 0.2, [200, 80, 200]))
+    /// A stretch of poses of one entity at once, as columns: one chunk instead of a log call
+    /// per pose (`path` is [`paths::ROBOT`] or [`paths::ODOMETRY`]).
+    pub fn log_pose_track(&self, path: &str, times_secs: &[f64], poses: &[Pose]) -> Result<(), LogError> {
+        if times_secs.is_empty() {
+            return Ok(());
+        }
+        let time = rerun::TimeColumn::new_duration_secs("sim_time", times_secs.iter().copied());
+        let transforms = rerun::Transform3D::update_fields()
+            .with_many_translation(poses.iter().map(|p| [p.x, p.y, 0.0]))
+            .with_many_rotation_axis_angle(
+                poses
+                    .iter()
+                    .map(|p| rerun::RotationAxisAngle::new([0.0, 0.0, 1.0], rerun::Angle::from_radians(p.yaw_rad))),
+            )
+            .columns_of_unit_batches()
+            .map_err(|e| self.fail(e))?;
+        self.stream.send_columns(path, [time], transforms).map_err(|e| self.fail(e))
     }
 
     /// The trail of the current leg.
@@ -229,13 +257,23 @@ impl Recorder {
         )
     }
 
-    /// A lidar scan, in the robot frame.
-    pub fn log_scan(&self, scan: &Scan) -> Result<(), LogError> {
-        let points: Vec<[f32; 3]> = scan.points_local().map(|p| [p.x, p.y, LIDAR_HEIGHT_M]).collect();
-        self.log(
-            paths::LIDAR,
-            &rerun::Points3D::new(points).with_radii([0.02]).with_colors([rerun::Color::from_rgb(240, 40, 40)]),
-        )
+    /// Lidar scans at once, as columns, in the robot frame: `points` holds every scan's returns
+    /// one after another, `lengths` how many belong to each scan.
+    pub fn log_scan_track(&self, times_secs: &[f64], points: &[[f32; 3]], lengths: &[usize]) -> Result<(), LogError> {
+        if times_secs.is_empty() {
+            return Ok(());
+        }
+        let time = rerun::TimeColumn::new_duration_secs("sim_time", times_secs.iter().copied());
+        let columns = rerun::Points3D::update_fields()
+            .with_positions(points.iter().copied())
+            .columns(lengths.iter().copied())
+            .map_err(|e| self.fail(e))?;
+        self.stream.send_columns(paths::LIDAR, [time], columns).map_err(|e| self.fail(e))
+    }
+
+    /// A scan's returns in the robot frame, at the lidar's height, for [`Self::log_scan_track`].
+    pub fn scan_points(scan: &Scan) -> impl Iterator<Item = [f32; 3]> + '_ {
+        scan.points_local().map(|p| [p.x, p.y, LIDAR_HEIGHT_M])
     }
 
     /// The planned path.
@@ -253,7 +291,13 @@ impl Recorder {
         self.log(paths::EVENTS, &rerun::TextLog::new(text).with_level(level))
     }
 
-    /// Writes everything logged so far; the recording stays readable if the process dies next.
+    /// Cuts the chunks logged so far and hands them to the writer without waiting for it
+    /// (a deterministic chunk boundary; the writer works on another thread).
+    pub fn cut(&self) -> Result<(), LogError> {
+        self.stream.flush_async().map_err(|e| self.fail(e))
+    }
+
+    /// Writes everything logged so far and waits until it is on disk.
     pub fn flush(&self) -> Result<(), LogError> {
         self.stream.flush_blocking().map_err(|e| self.fail(e))
     }

@@ -79,7 +79,7 @@ pub fn run_patrol(scenario: &Scenario, options: &PatrolOptions, interrupt: &Atom
         }
         run.world.park();
         if let Some(recorder) = &run.recorder {
-            recorder.flush()?;
+            recorder.cut()?;
         }
         progress.set_position(run.now_secs as u64);
     }
@@ -160,7 +160,10 @@ struct PatrolRun<'a> {
     next_pose_log_secs: f64,
     next_scan_log_secs: f64,
     logged_plans: u64,
-    trail: Vec<Vector>,
+    /// Poses of the current leg not yet logged: times [s], true poses, odometry poses.
+    track: (Vec<f64>, Vec<Pose>, Vec<Pose>),
+    /// Scans of the current leg not yet logged: times [s], returns, returns per scan.
+    scans: (Vec<f64>, Vec<[f32; 3]>, Vec<usize>),
 }
 
 impl<'a> PatrolRun<'a> {
@@ -197,7 +200,8 @@ impl<'a> PatrolRun<'a> {
             next_pose_log_secs: 0.0,
             next_scan_log_secs: 0.0,
             logged_plans: 0,
-            trail: Vec::new(),
+            track: (Vec::new(), Vec::new(), Vec::new()),
+            scans: (Vec::new(), Vec::new(), Vec::new()),
         })
     }
 
@@ -209,10 +213,16 @@ impl<'a> PatrolRun<'a> {
         Ok(())
     }
 
-    /// Drives to a waypoint until the navigator arrives or gives up.
+    /// Drives to a waypoint until the navigator arrives or gives up; the leg's poses and trail
+    /// are logged when it ends.
     fn go_to(&mut self, waypoint: &Waypoint, interrupt: &AtomicBool) -> Result<Outcome, Error> {
+        let outcome = self.drive_to(waypoint, interrupt)?;
+        self.log_track(true)?;
+        Ok(outcome)
+    }
+
+    fn drive_to(&mut self, waypoint: &Waypoint, interrupt: &AtomicBool) -> Result<Outcome, Error> {
         let map = &self.scenario.map;
-        self.trail.clear();
         let pose = self.world.robot_pose();
         if let Err(failure) = self.nav.start(map, waypoint.pose, pose, self.now_secs) {
             return Ok(Outcome::Failed(failure));
@@ -239,6 +249,36 @@ impl<'a> PatrolRun<'a> {
             self.sense()?;
             self.step(Twist::default())?;
         }
+        self.log_track(false)
+    }
+
+    /// Logs the buffered poses as columns, and the leg's trail if `with_trail`.
+    fn log_track(&mut self, with_trail: bool) -> Result<(), Error> {
+        let (times, truth, odometry) = &mut self.track;
+        if let Some(recorder) = &self.recorder {
+            recorder.log_pose_track(crate::log::paths::ROBOT, times, truth)?;
+            recorder.log_pose_track(crate::log::paths::ODOMETRY, times, odometry)?;
+            if with_trail && let Some(&end) = times.last() {
+                let mut trail: Vec<Vector> = Vec::new();
+                for pose in truth.iter() {
+                    if trail.last().is_none_or(|p| (*p - pose.position()).length() > 0.05) {
+                        trail.push(pose.position());
+                    }
+                }
+                recorder.set_time(end);
+                recorder.log_trail(&trail)?;
+            }
+        }
+        times.clear();
+        truth.clear();
+        odometry.clear();
+        let (scan_times, points, lengths) = &mut self.scans;
+        if let Some(recorder) = &self.recorder {
+            recorder.log_scan_track(scan_times, points, lengths)?;
+        }
+        scan_times.clear();
+        points.clear();
+        lengths.clear();
         Ok(())
     }
 
@@ -252,13 +292,11 @@ impl<'a> PatrolRun<'a> {
         let scan = self.lidar.scan(&caster, &self.world, self.world.robot_pose(), self.now_secs);
         self.nav.observe(map, &scan, self.lidar.spec());
         self.next_scan_secs = self.now_secs + 1.0 / f64::from(self.lidar.spec().rate_hz);
-        if let Some(recorder) = &self.recorder
-            && self.now_secs + 1e-9 >= self.next_scan_log_secs
-        {
-            recorder.set_time(self.now_secs);
-            recorder.log_robot_pose(scan.pose)?;
-            recorder.log_scan(&scan)?;
-            recorder.log_trail(&self.trail)?;
+        if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_scan_log_secs {
+            let before = self.scans.1.len();
+            self.scans.1.extend(Recorder::scan_points(&scan));
+            self.scans.2.push(self.scans.1.len() - before);
+            self.scans.0.push(self.now_secs);
             self.next_scan_log_secs = self.now_secs + self.scenario.file.log.lidar_every_secs;
         }
         Ok(())
@@ -269,16 +307,10 @@ impl<'a> PatrolRun<'a> {
         let dt = self.world.dt_secs();
         self.odometry.update(self.world.robot_twist(), dt, self.world.spec());
         self.now_secs += f64::from(dt);
-        if let Some(recorder) = &self.recorder
-            && self.now_secs + 1e-9 >= self.next_pose_log_secs
-        {
-            let pose = self.world.robot_pose();
-            if self.trail.last().is_none_or(|p| (*p - pose.position()).length() > 0.05) {
-                self.trail.push(pose.position());
-            }
-            recorder.set_time(self.now_secs);
-            recorder.log_robot_pose(pose)?;
-            recorder.log_odometry(self.odometry.pose())?;
+        if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_pose_log_secs {
+            self.track.0.push(self.now_secs);
+            self.track.1.push(self.world.robot_pose());
+            self.track.2.push(self.odometry.pose());
             self.next_pose_log_secs = self.now_secs + self.scenario.file.log.pose_every_secs;
         }
         Ok(())

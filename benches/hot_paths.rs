@@ -1,0 +1,112 @@
+//! Criterion benchmarks of the hot paths, on the small house. Results: docs/PERFORMANCE.md.
+
+use std::hint::black_box;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use habitbot::geometry::Pose;
+use habitbot::map::{INSCRIBED, InflationConfig, Map};
+use habitbot::nav::GridPlanner;
+use habitbot::seed::{Stream, rng_for};
+use habitbot::sim::{GridRayCaster, Lidar, LidarSpec, RobotModel, Twist, World};
+use habitbot::{PatrolOptions, Scenario, run_patrol};
+use rand::Rng;
+
+fn small_house() -> Map {
+    Map::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/maps/small_house/map.yaml"))).unwrap()
+}
+
+/// 100 free poses drawn from a fixed seed.
+fn free_poses(map: &Map, count: usize) -> Vec<Pose> {
+    let costmap = map.costmap(0.105, &InflationConfig::default());
+    let mut rng = rng_for(2015, Stream::Lidar);
+    let mut poses = Vec::new();
+    while poses.len() < count {
+        let i = rng.random_range(0..map.grid.len());
+        if costmap.at_index(i) < INSCRIBED {
+            let c = map.grid.center_of(map.grid.cell_of_index(i));
+            poses.push(Pose::new(c.x, c.y, rng.random_range(-3.1..3.1)));
+        }
+    }
+    poses
+}
+
+fn map_load(c: &mut Criterion) {
+    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/maps/small_house/map.yaml"));
+    c.bench_function("map_load_small_house", |b| b.iter(|| Map::load(black_box(path)).unwrap()));
+}
+
+fn lidar(c: &mut Criterion) {
+    let map = small_house();
+    let world = World::new(&map, RobotModel::Burger.spec(), Pose::new(0.5, -4.4, 0.0), 0.05);
+    let caster = GridRayCaster::new(&map.grid, &map.distance);
+    let poses = free_poses(&map, 100);
+    let mut lidar = Lidar::new(LidarSpec::default(), rng_for(1, Stream::Lidar));
+    let mut group = c.benchmark_group("lidar");
+    group.throughput(Throughput::Elements(360 * poses.len() as u64));
+    let mut ranges = Vec::new();
+    group.bench_function("true_ranges_100_scans", |b| {
+        b.iter(|| {
+            for &pose in &poses {
+                lidar.true_ranges(&caster, &world, pose, &mut ranges);
+                black_box(&ranges);
+            }
+        });
+    });
+    group.bench_function("noisy_scans_100", |b| {
+        b.iter(|| {
+            for &pose in &poses {
+                black_box(lidar.scan(&caster, &world, pose, 0.0));
+            }
+        });
+    });
+    group.finish();
+}
+
+fn planner(c: &mut Criterion) {
+    let map = small_house();
+    let costmap = map.costmap(0.105, &InflationConfig::default());
+    let mut planner = GridPlanner::new(map.grid.width(), map.grid.height(), 2.0);
+    // Room to room: the dock, the living room's north end, the west wing, the east wing.
+    let rooms = [(0.5, -4.4), (-1.7, 3.6), (-8.4, -2.0), (8.4, 2.3), (-5.0, 0.0), (3.0, -3.5)];
+    let cells: Vec<_> = rooms
+        .iter()
+        .map(|&(x, y)| map.grid.cell_at(rapier2d::math::Vector::new(x, y)).unwrap())
+        .collect();
+    c.bench_function("plan_room_to_room_small_house", |b| {
+        b.iter(|| {
+            for pair in cells.windows(2) {
+                black_box(planner.plan(costmap.costs(), pair[0], pair[1]).unwrap());
+            }
+        });
+    });
+}
+
+fn physics(c: &mut Criterion) {
+    let map = small_house();
+    let mut world = World::new(&map, RobotModel::Burger.spec(), Pose::new(0.5, -4.4, 0.0), 0.05);
+    let mut k = 0u32;
+    c.bench_function("physics_step_robot_driving", |b| {
+        b.iter(|| {
+            // Drive in a slow circle in the open living room.
+            k += 1;
+            black_box(world.step(Twist::new(0.1, 0.3)));
+        });
+    });
+}
+
+fn patrol(c: &mut Criterion) {
+    let scenario =
+        Scenario::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenarios/small_house.toml"))).unwrap();
+    let options = PatrolOptions { days: 1.0 / 48.0, recording: None, progress: false };
+    let mut group = c.benchmark_group("patrol");
+    group.sample_size(10);
+    group.bench_function("one_patrol_small_house_unrecorded", |b| {
+        b.iter(|| black_box(run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap()));
+    });
+    group.finish();
+}
+
+criterion_group!(benches, map_load, lidar, planner, physics, patrol);
+criterion_main!(benches);
