@@ -1,4 +1,5 @@
 //! Criterion benchmarks of the hot paths, on the small house. Results: docs/PERFORMANCE.md.
+#![allow(clippy::unwrap_used, missing_docs, reason = "benchmarks fail loudly on unexpected errors")]
 
 use std::hint::black_box;
 use std::path::Path;
@@ -54,6 +55,19 @@ fn lidar(c: &mut Criterion) {
             }
         });
     });
+    // The reference: rapier's own ray query over the wall rectangles.
+    let step = LidarSpec::default().angle_increment_rad();
+    group.bench_function("rapier_query_100_scans", |b| {
+        b.iter(|| {
+            for &pose in &poses {
+                for beam in 0..360 {
+                    let angle = pose.yaw_rad + beam as f32 * step;
+                    let direction = rapier2d::math::Vector::new(angle.cos(), angle.sin());
+                    black_box(world.cast_ray_exact(pose.position(), direction, 3.5));
+                }
+            }
+        });
+    });
     group.bench_function("noisy_scans_100", |b| {
         b.iter(|| {
             for &pose in &poses {
@@ -70,10 +84,8 @@ fn planner(c: &mut Criterion) {
     let mut planner = GridPlanner::new(map.grid.width(), map.grid.height(), 2.0);
     // Room to room: the dock, the living room's north end, the west wing, the east wing.
     let rooms = [(0.5, -4.4), (-1.7, 3.6), (-8.4, -2.0), (8.4, 2.3), (-5.0, 0.0), (3.0, -3.5)];
-    let cells: Vec<_> = rooms
-        .iter()
-        .map(|&(x, y)| map.grid.cell_at(rapier2d::math::Vector::new(x, y)).unwrap())
-        .collect();
+    let cells: Vec<_> =
+        rooms.iter().map(|&(x, y)| map.grid.cell_at(rapier2d::math::Vector::new(x, y)).unwrap()).collect();
     c.bench_function("plan_room_to_room_small_house", |b| {
         b.iter(|| {
             for pair in cells.windows(2) {

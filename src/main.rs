@@ -107,7 +107,11 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
                 connect: None,
                 summary: Some(PathBuf::from("out/demo/summary.json")),
             };
-            patrol(args, interrupt)
+            patrol(args, interrupt)?;
+            eprintln!(
+                "habitbot: demo recording in out/demo.rrd (open it with `rerun out/demo.rrd`), summary in out/demo/summary.json"
+            );
+            Ok(())
         }
     }
 }

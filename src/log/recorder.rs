@@ -80,7 +80,8 @@ impl Recorder {
     /// Opens a recording for scenario `name` run with `seed`.
     pub fn open(target: &RecordingTarget, name: &str, seed: u64) -> Result<Self, LogError> {
         let target_text = target.to_string();
-        let fail = |e: &dyn std::fmt::Display| LogError::Recording { target: target_text.clone(), message: e.to_string() };
+        let fail =
+            |e: &dyn std::fmt::Display| LogError::Recording { target: target_text.clone(), message: e.to_string() };
         // Batches flush only when the run says so (after every patrol and at the end), never on
         // wall-clock ticks or byte counts, so chunk boundaries are the same on every run.
         let batcher = rerun::log::ChunkBatcherConfig {
@@ -206,9 +207,7 @@ impl Recorder {
         )?;
         self.log_static(
             paths::LIDAR,
-            &rerun::Points3D::update_fields()
-                .with_radii([0.02])
-                .with_colors([rerun::Color::from_rgb(240, 40, 40)]),
+            &rerun::Points3D::update_fields().with_radii([0.02]).with_colors([rerun::Color::from_rgb(240, 40, 40)]),
         )?;
         self.log_static(
             paths::ODOMETRY_ARROW,

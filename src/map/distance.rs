@@ -110,10 +110,8 @@ mod tests {
     /// Brute force: the minimum over every occupied cell.
     fn brute_force(grid: &OccupancyGrid) -> Vec<f32> {
         let w = grid.width() as usize;
-        let occupied: Vec<(f32, f32)> = (0..grid.len())
-            .filter(|&i| grid.values()[i] == 100)
-            .map(|i| ((i % w) as f32, (i / w) as f32))
-            .collect();
+        let occupied: Vec<(f32, f32)> =
+            (0..grid.len()).filter(|&i| grid.values()[i] == 100).map(|i| ((i % w) as f32, (i / w) as f32)).collect();
         (0..grid.len())
             .map(|i| {
                 let (x, y) = ((i % w) as f32, (i / w) as f32);

@@ -45,19 +45,15 @@ pub struct MapMetadata {
 impl MapMetadata {
     /// Reads and validates a map_server YAML file. Every error names the file and the key.
     pub fn from_yaml_file(path: &Path) -> Result<Self, MapError> {
-        let text = std::fs::read_to_string(path).map_err(|source| MapError::Read {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| MapError::Read { file: path.to_path_buf(), source })?;
         Self::from_yaml_str(&text, path)
     }
 
     /// Parses YAML text; `path` names the file in errors and anchors the relative image path.
     pub fn from_yaml_str(text: &str, path: &Path) -> Result<Self, MapError> {
-        let doc: Value = serde_yaml_ng::from_str(text).map_err(|e| MapError::Yaml {
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let doc: Value = serde_yaml_ng::from_str(text)
+            .map_err(|e| MapError::Yaml { file: path.to_path_buf(), message: e.to_string() })?;
         let keys = Keys { doc: &doc, file: path };
         if !doc.is_mapping() {
             return Err(keys.bad("(top level)", "must be a mapping of keys to values".into()));
@@ -116,9 +112,7 @@ impl Keys<'_> {
 
     fn number(&self, key: &str) -> Result<f64, MapError> {
         let value = self.required(key)?;
-        value
-            .as_f64()
-            .ok_or_else(|| self.bad(key, format!("must be a number, got {}", describe(value))))
+        value.as_f64().ok_or_else(|| self.bad(key, format!("must be a number, got {}", describe(value))))
     }
 
     fn threshold(&self, key: &str) -> Result<f64, MapError> {
@@ -135,10 +129,7 @@ impl Keys<'_> {
             return Err(self.bad("origin", format!("must be a list [x, y, yaw], got {}", describe(value))));
         };
         if items.len() != 3 {
-            return Err(self.bad(
-                "origin",
-                format!("must have 3 values [x, y, yaw], got {}", items.len()),
-            ));
+            return Err(self.bad("origin", format!("must have 3 values [x, y, yaw], got {}", items.len())));
         }
         let mut origin = [0.0; 3];
         for (slot, item) in origin.iter_mut().zip(items) {
@@ -150,10 +141,9 @@ impl Keys<'_> {
         // A rotated origin would turn the grid against the world axes; Nav2's costmap does not
         // support it either, so it is refused rather than silently ignored.
         if origin[2].abs() > 1e-9 {
-            return Err(self.bad(
-                "origin",
-                format!("yaw must be 0 (rotated maps are not supported), got {}", origin[2]),
-            ));
+            return Err(
+                self.bad("origin", format!("yaw must be 0 (rotated maps are not supported), got {}", origin[2]))
+            );
         }
         Ok(origin)
     }
@@ -177,10 +167,7 @@ impl Keys<'_> {
                 "trinary" => Ok(MapMode::Trinary),
                 "scale" => Ok(MapMode::Scale),
                 "raw" => Ok(MapMode::Raw),
-                other => Err(self.bad(
-                    "mode",
-                    format!("must be trinary, scale or raw, got \"{other}\""),
-                )),
+                other => Err(self.bad("mode", format!("must be trinary, scale or raw, got \"{other}\""))),
             },
             Some(v) => Err(self.bad("mode", format!("must be trinary, scale or raw, got {}", describe(v)))),
         }

@@ -82,11 +82,8 @@ impl Map {
     /// Reads a map_server YAML file and its image.
     pub fn load(yaml_path: &Path) -> Result<Self, MapError> {
         let metadata = MapMetadata::from_yaml_file(yaml_path)?;
-        let image_error = |message: String| MapError::Image {
-            file: yaml_path.to_path_buf(),
-            image: metadata.image.clone(),
-            message,
-        };
+        let image_error =
+            |message: String| MapError::Image { file: yaml_path.to_path_buf(), image: metadata.image.clone(), message };
         let reader = image::ImageReader::open(&metadata.image)
             .map_err(|e| image_error(format!("cannot open: {e}")))?
             .with_guessed_format()

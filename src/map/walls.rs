@@ -26,10 +26,7 @@ pub struct WallRect {
 impl WallRect {
     /// Centre of the rectangle in the world [m].
     pub fn center_m(&self, grid: &OccupancyGrid) -> Vector {
-        let offset = Vector::new(
-            self.col as f32 + self.cols as f32 / 2.0,
-            self.row as f32 + self.rows as f32 / 2.0,
-        );
+        let offset = Vector::new(self.col as f32 + self.cols as f32 / 2.0, self.row as f32 + self.rows as f32 / 2.0);
         grid.origin_m() + offset * grid.resolution_m()
     }
 
@@ -56,9 +53,7 @@ pub fn merge_wall_rectangles(grid: &OccupancyGrid) -> Vec<WallRect> {
                 cols += 1;
             }
             let mut rows = 1;
-            while row + rows < height
-                && (col..col + cols).all(|c| free_wall((row + rows) * width + c, &claimed))
-            {
+            while row + rows < height && (col..col + cols).all(|c| free_wall((row + rows) * width + c, &claimed)) {
                 rows += 1;
             }
             for r in row..row + rows {
@@ -79,9 +74,7 @@ mod tests {
         let (w, h) = (9u32, 7u32);
         // An L-shaped wall, a pillar and stray cells.
         let mut cells = vec![0i8; (w * h) as usize];
-        for c in 0..9 {
-            cells[c] = 100;
-        }
+        cells[..9].fill(100);
         for r in 0..7 {
             cells[r * 9] = 100;
         }

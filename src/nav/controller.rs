@@ -97,7 +97,8 @@ impl PurePursuit {
         let Some(&goal) = path.last() else { return Twist::default() };
         self.advance(pose.position(), path);
 
-        let lookahead_m = (current.linear_mps.abs() * c.lookahead_time_secs).clamp(c.min_lookahead_m, c.max_lookahead_m);
+        let lookahead_m =
+            (current.linear_mps.abs() * c.lookahead_time_secs).clamp(c.min_lookahead_m, c.max_lookahead_m);
         let target = lookahead_point(path, self.progress, pose.position(), lookahead_m).unwrap_or(goal);
         let local = pose.local_from_world(target);
         let bearing = local.y.atan2(local.x);

@@ -111,7 +111,9 @@ enum Phase {
     Follow,
     TurnToGoal,
     /// Backing up until the time [s].
-    Recover { until_secs: f64 },
+    Recover {
+        until_secs: f64,
+    },
 }
 
 /// Counters over a run.
@@ -336,10 +338,8 @@ impl Navigator {
     /// Back up slowly if the space behind is free, otherwise turn in place.
     fn recovery_command(&self, map: &Map, pose: Pose) -> Twist {
         let behind = pose.position() - pose.heading() * (self.spec.radius_m + 0.1);
-        let free_behind = map
-            .grid
-            .cell_at(behind)
-            .is_some_and(|cell| self.layers.costs()[map.grid.index(cell)] < INSCRIBED);
+        let free_behind =
+            map.grid.cell_at(behind).is_some_and(|cell| self.layers.costs()[map.grid.index(cell)] < INSCRIBED);
         if free_behind { Twist::new(-0.05, 0.0) } else { Twist::new(0.0, 0.6) }
     }
 

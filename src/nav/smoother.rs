@@ -29,9 +29,8 @@ pub fn smooth_path(cells: &[Cell], grid: &OccupancyGrid, costs: &[u8]) -> Vec<Ve
     for _ in 0..MAX_ITERATIONS {
         let mut largest_move = 0.0f32;
         for i in 1..path.len() - 1 {
-            let proposal = path[i]
-                + (original[i] - path[i]) * W_DATA
-                + (path[i - 1] + path[i + 1] - path[i] * 2.0) * W_SMOOTH;
+            let proposal =
+                path[i] + (original[i] - path[i]) * W_DATA + (path[i - 1] + path[i + 1] - path[i] * 2.0) * W_SMOOTH;
             if passable(proposal) {
                 largest_move = largest_move.max((proposal - path[i]).length());
                 path[i] = proposal;
@@ -79,7 +78,7 @@ mod tests {
         let grid = OccupancyGrid::new(w, h, 0.1, Vector::ZERO, vec![0; 100]);
         let mut costs = vec![0u8; 100];
         // An obstacle in the inner corner of an L-shaped path.
-        costs[(1 * w + 8) as usize] = 254;
+        costs[(w + 8) as usize] = 254;
         let mut cells: Vec<Cell> = (0..=9).map(|c| Cell { col: c, row: 0 }).collect();
         cells.extend((1..=9).map(|r| Cell { col: 9, row: r }));
         for p in smooth_path(&cells, &grid, &costs) {

@@ -33,7 +33,11 @@ pub struct PatrolOptions {
 
 /// Runs the scenario's patrols for `options.days`. `interrupt` ends the run early (Ctrl-C);
 /// the summary then says `interrupted` and the recording is closed properly.
-pub fn run_patrol(scenario: &Scenario, options: &PatrolOptions, interrupt: &AtomicBool) -> Result<PatrolSummary, Error> {
+pub fn run_patrol(
+    scenario: &Scenario,
+    options: &PatrolOptions,
+    interrupt: &AtomicBool,
+) -> Result<PatrolSummary, Error> {
     let wall_start = Instant::now();
     let recorder = options
         .recording
@@ -72,7 +76,12 @@ pub fn run_patrol(scenario: &Scenario, options: &PatrolOptions, interrupt: &Atom
                 Outcome::Failed(failure) => {
                     let reason = failure.to_string();
                     run.event(true, &format!("patrol {k}: {} {reason}", waypoint.name))?;
-                    missed.push(MissedVisit { patrol: k, target: waypoint.name.clone(), sim_time_secs: run.now_secs, reason });
+                    missed.push(MissedVisit {
+                        patrol: k,
+                        target: waypoint.name.clone(),
+                        sim_time_secs: run.now_secs,
+                        reason,
+                    });
                 }
                 Outcome::Interrupted => break 'patrols,
             }

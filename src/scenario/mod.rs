@@ -206,8 +206,8 @@ pub struct Scenario {
 impl Scenario {
     /// Reads, parses and validates a scenario file and loads its map.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ScenarioError::Read { file: path.to_path_buf(), source })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { file: path.to_path_buf(), source })?;
         Self::from_toml_str(&text, path)
     }
 

@@ -27,11 +27,11 @@ pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
             format!("must be >= 0 and below max_range_m {}, got {}", lidar.max_range_m, lidar.min_range_m),
         ));
     }
-    if !(lidar.rate_hz > 0.0) {
+    if lidar.rate_hz.is_nan() || lidar.rate_hz <= 0.0 {
         return Err(bad("lidar.rate_hz", format!("must be > 0, got {}", lidar.rate_hz)));
     }
     let patrol = &file.patrol;
-    if !(patrol.period_min > 0.0) {
+    if patrol.period_min.is_nan() || patrol.period_min <= 0.0 {
         return Err(bad("patrol.period_min", format!("must be > 0, got {}", patrol.period_min)));
     }
     if !(patrol.dwell_secs >= 0.0 && patrol.first_patrol_min >= 0.0) {

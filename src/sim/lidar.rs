@@ -15,8 +15,8 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use rapier2d::prelude::Ray;
 use rapier2d::math::Vector;
+use rapier2d::prelude::Ray;
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::Pose;
@@ -111,8 +111,9 @@ pub struct GridRayCaster<'a> {
     field: &'a DistanceField,
 }
 
-/// Cells an exact walk covers before the distance field is consulted again.
-const WALK_CELLS: usize = 6;
+/// The walk hands back to distance-field steps once a cell is this far from any wall [cells],
+/// so the next step is at least 2 cells long.
+const WALK_UNTIL_CELLS: f32 = 2.0 + std::f32::consts::SQRT_2;
 
 impl<'a> GridRayCaster<'a> {
     /// A caster over a grid and its distance field.
@@ -127,6 +128,8 @@ impl<'a> GridRayCaster<'a> {
         let start = (origin_m - self.grid.origin_m()) * inv_res;
         let max_t = max_range_m * inv_res;
         let (width, height) = (self.grid.width() as f32, self.grid.height() as f32);
+        let stride = self.grid.width() as usize;
+        let field = self.field.values();
         let mut t = 0.0f32;
         loop {
             if t > max_t {
@@ -136,7 +139,7 @@ impl<'a> GridRayCaster<'a> {
             if !(p.x >= 0.0 && p.y >= 0.0 && p.x < width && p.y < height) {
                 return None;
             }
-            let safe_step = self.field.at(p.x as u32, p.y as u32) - std::f32::consts::SQRT_2;
+            let safe_step = field[p.y as usize * stride + p.x as usize] - std::f32::consts::SQRT_2;
             if safe_step >= 1.0 {
                 t += safe_step;
                 continue;
@@ -144,14 +147,17 @@ impl<'a> GridRayCaster<'a> {
             match self.walk(p, direction, t, max_t) {
                 Walk::Hit(t_hit) => return Some(t_hit * self.grid.resolution_m()),
                 Walk::Miss => return None,
-                Walk::Continue(t_next) => t = t_next,
+                // A nudge past the cell boundary, so rounding cannot put the beam back a cell.
+                Walk::Continue(t_next) => t = t_next + 1e-3,
             }
         }
     }
 
-    /// Walks cell by cell from `p` (at ray parameter `t`, in cells) for up to [`WALK_CELLS`].
+    /// Walks cell by cell from `p` (at ray parameter `t`, in cells) until a wall, the end of the
+    /// beam, or a cell far enough from walls for distance-field steps again.
     fn walk(&self, p: Vector, direction: Vector, t: f32, max_t: f32) -> Walk {
         let (width, height) = (self.grid.width() as i32, self.grid.height() as i32);
+        let field = self.field.values();
         let (mut col, mut row) = (p.x as i32, p.y as i32);
         let axis = |pos: f32, cell: i32, dir: f32| -> (i32, f32, f32) {
             if dir > 0.0 {
@@ -165,10 +171,16 @@ impl<'a> GridRayCaster<'a> {
         let (step_x, mut next_x, delta_x) = axis(p.x, col, direction.x);
         let (step_y, mut next_y, delta_y) = axis(p.y, row, direction.y);
         let mut t_entry = t;
-        for _ in 0..WALK_CELLS {
-            if self.field.at(col as u32, row as u32) == 0.0 {
+        let mut first = true;
+        loop {
+            let distance = field[row as usize * width as usize + col as usize];
+            if distance == 0.0 {
                 return Walk::Hit(t_entry);
             }
+            if !first && distance >= WALK_UNTIL_CELLS {
+                return Walk::Continue(t_entry);
+            }
+            first = false;
             if next_x < next_y {
                 col += step_x;
                 t_entry = next_x;
@@ -182,7 +194,6 @@ impl<'a> GridRayCaster<'a> {
                 return Walk::Miss;
             }
         }
-        Walk::Continue(t_entry)
     }
 }
 

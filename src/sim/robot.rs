@@ -69,7 +69,7 @@ impl RobotModel {
                 wheel_separation_m: 0.230,
                 wheel_radius_m: 0.035,
                 max_linear_mps: 0.7,
-                max_angular_radps: 3.14,
+                max_angular_radps: std::f32::consts::PI, // 180 deg/s
                 max_linear_accel_mps2: 1.0,
                 max_angular_accel_radps2: 2.0,
                 mass_kg: 2.35,
@@ -112,10 +112,7 @@ impl Twist {
     /// The wheel speeds (left, right) [rad/s] that produce this twist.
     pub fn to_wheels(self, spec: &RobotSpec) -> (f32, f32) {
         let half_turn = self.angular_radps * spec.wheel_separation_m / 2.0;
-        (
-            (self.linear_mps - half_turn) / spec.wheel_radius_m,
-            (self.linear_mps + half_turn) / spec.wheel_radius_m,
-        )
+        ((self.linear_mps - half_turn) / spec.wheel_radius_m, (self.linear_mps + half_turn) / spec.wheel_radius_m)
     }
 
     /// This command clamped to the robot's speed limits and to what its accelerations allow

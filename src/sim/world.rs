@@ -58,26 +58,17 @@ impl World {
         let wall_body = physics.insert_body(RigidBodyBuilder::fixed());
         for rect in &map.walls {
             let half = rect.half_extents_m(&map.grid);
-            let collider = ColliderBuilder::cuboid(half.x, half.y)
-                .translation(rect.center_m(&map.grid))
-                .friction(0.0);
+            let collider = ColliderBuilder::cuboid(half.x, half.y).translation(rect.center_m(&map.grid)).friction(0.0);
             physics.insert_collider(collider, Some(wall_body));
         }
 
         let (robot_body, robot_collider) = physics.insert(
-            RigidBodyBuilder::dynamic()
-                .translation(start.position())
-                .rotation(start.yaw_rad)
-                .ccd_enabled(true),
+            RigidBodyBuilder::dynamic().translation(start.position()).rotation(start.yaw_rad).ccd_enabled(true),
             ColliderBuilder::ball(spec.radius_m).mass(spec.mass_kg).friction(0.0),
         );
 
-        let stats = WorldStats {
-            wall_contacts: 0,
-            min_wall_clearance_m: f32::INFINITY,
-            distance_m: 0.0,
-            physics_steps: 0,
-        };
+        let stats =
+            WorldStats { wall_contacts: 0, min_wall_clearance_m: f32::INFINITY, distance_m: 0.0, physics_steps: 0 };
         let mut world = Self {
             physics,
             wall_body,
@@ -206,8 +197,6 @@ impl World {
     /// independent ray caster against which the lidar is checked.
     pub fn cast_ray_exact(&self, origin: Vector, direction: Vector, max_range_m: f32) -> Option<f32> {
         let filter = QueryFilter::default().exclude_rigid_body(self.robot_body);
-        self.physics
-            .cast_ray(&Ray::new(origin, direction), max_range_m, true, filter)
-            .map(|(_, toi)| toi)
+        self.physics.cast_ray(&Ray::new(origin, direction), max_range_m, true, filter).map(|(_, toi)| toi)
     }
 }

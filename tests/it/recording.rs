@@ -66,7 +66,8 @@ fn an_interrupted_run_leaves_a_readable_recording() {
         .unwrap();
     // Let it write for a while, then Ctrl-C.
     let started = Instant::now();
-    while std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0) < 100_000 && started.elapsed() < Duration::from_secs(60) {
+    while std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0) < 100_000 && started.elapsed() < Duration::from_secs(60)
+    {
         std::thread::sleep(Duration::from_millis(100));
     }
     let kill = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
