@@ -4,24 +4,24 @@
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
-/// A pose in the map frame: position [m] and heading [rad, counter-clockwise from +x].
+/// A pose in the map frame: position \[m\] and heading \[rad, counter-clockwise from +x\].
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Pose {
-    /// x [m].
+    /// x \[m\].
     pub x: f32,
-    /// y [m].
+    /// y \[m\].
     pub y: f32,
-    /// Heading [rad], counter-clockwise from +x.
+    /// Heading \[rad\], counter-clockwise from +x.
     pub yaw_rad: f32,
 }
 
 impl Pose {
-    /// A pose from position [m] and heading [rad].
+    /// A pose from position \[m\] and heading \[rad\].
     pub fn new(x: f32, y: f32, yaw_rad: f32) -> Self {
         Self { x, y, yaw_rad }
     }
 
-    /// The position [m].
+    /// The position \[m\].
     pub fn position(&self) -> Vector {
         Vector::new(self.x, self.y)
     }
@@ -53,7 +53,7 @@ impl Pose {
     }
 }
 
-/// An angle wrapped into (−π, π] [rad].
+/// An angle wrapped into (−π, π] \[rad\].
 ///
 /// ```
 /// # use habitbot::geometry::wrap_angle;

@@ -54,7 +54,7 @@ struct PatrolArgs {
     /// Overrides the scenario's seed.
     #[arg(long)]
     seed: Option<u64>,
-    /// Write the recording to this file [default: out/<scenario>.rrd].
+    /// Write the recording to this file \[default: out/<scenario>.rrd\].
     #[arg(long, conflicts_with_all = ["spawn", "connect"])]
     rrd: Option<PathBuf>,
     /// Stream the recording to a newly spawned viewer instead.

@@ -67,7 +67,7 @@ impl std::fmt::Display for RecordingTarget {
     }
 }
 
-/// Height of the lidar plane above the floor in the 3-D view [m].
+/// Height of the lidar plane above the floor in the 3-D view \[m\].
 const LIDAR_HEIGHT_M: f32 = 0.17;
 
 /// The open recording.
@@ -123,7 +123,7 @@ impl Recorder {
         self.stream.log_static(path, what).map_err(|e| self.fail(e))
     }
 
-    /// Sets the `sim_time` of what is logged next [s].
+    /// Sets the `sim_time` of what is logged next \[s\].
     pub fn set_time(&self, sim_secs: f64) {
         self.stream.set_duration_secs("sim_time", sim_secs);
     }

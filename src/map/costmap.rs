@@ -3,7 +3,7 @@
 //! Nav2's inflation layer (`nav2_costmap_2d/src/inflation_layer.cpp`): cost 254 (lethal) on an
 //! occupied cell, 253 (inscribed) within the robot's radius of one, and
 //! 252·exp(−k·(d − r)) beyond, up to the inflation radius, where d is the distance to the
-//! nearest occupied cell [m], r the inscribed radius [m] and k the cost scaling factor [1/m].
+//! nearest occupied cell \[m\], r the inscribed radius \[m\] and k the cost scaling factor \[1/m\].
 //! Unknown cells cost 255 (no information) and are not entered.
 //!
 //! One deliberate difference from Nav2: d is measured from the cell's centre to the near *edge*
@@ -28,9 +28,9 @@ pub const INSCRIBED: u8 = 253;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct InflationConfig {
-    /// Distance from an obstacle beyond which cost is 0 [m] (TurtleBot3 Nav2: 0.5).
+    /// Distance from an obstacle beyond which cost is 0 \[m\] (TurtleBot3 Nav2: 0.5).
     pub inflation_radius_m: f32,
-    /// Exponential decay rate k of the cost [1/m] (TurtleBot3 Nav2: 5.0).
+    /// Exponential decay rate k of the cost \[1/m\] (TurtleBot3 Nav2: 5.0).
     pub cost_scaling_factor: f32,
 }
 
@@ -95,7 +95,7 @@ impl Costmap {
 }
 
 /// Distance from a cell's centre to the near edge of an occupied cell `distance_cells` away
-/// (centre to centre) [m]; 0 for the occupied cell itself.
+/// (centre to centre) \[m\]; 0 for the occupied cell itself.
 pub fn edge_distance_m(distance_cells: f32, resolution_m: f32) -> f32 {
     if distance_cells <= 0.0 { 0.0 } else { (distance_cells - 0.5) * resolution_m }
 }

@@ -61,7 +61,7 @@ impl DistanceField {
     }
 }
 
-/// 1-D squared distance transform: out[q] = min_p (q − p)² + f[p], over the finite f[p].
+/// 1-D squared distance transform: out\[q\] = min_p (q − p)² + f\[p\], over the finite f\[p\].
 fn transform_1d(f: &[f32], out: &mut Vec<f32>) {
     let n = f.len();
     out.clear();

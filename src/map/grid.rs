@@ -1,5 +1,5 @@
 //! The occupancy grid: cell values in rows from the bottom, and the conversions between world
-//! points [m] and cells.
+//! points \[m\] and cells.
 
 use rapier2d::math::Vector;
 
@@ -31,7 +31,7 @@ pub struct OccupancyGrid {
     width: u32,
     height: u32,
     resolution_m: f32,
-    /// World position of the lower-left corner of cell (0, 0) [m].
+    /// World position of the lower-left corner of cell (0, 0) \[m\].
     origin_m: Vector,
     cells: Vec<i8>,
 }
@@ -56,12 +56,12 @@ impl OccupancyGrid {
         self.height
     }
 
-    /// Edge length of a cell [m].
+    /// Edge length of a cell \[m\].
     pub fn resolution_m(&self) -> f32 {
         self.resolution_m
     }
 
-    /// World position of the map's lower-left corner [m].
+    /// World position of the map's lower-left corner \[m\].
     pub fn origin_m(&self) -> Vector {
         self.origin_m
     }
@@ -119,7 +119,7 @@ impl OccupancyGrid {
         (col < self.width && row < self.height).then_some(Cell { col, row })
     }
 
-    /// The world position of a cell's centre [m].
+    /// The world position of a cell's centre \[m\].
     pub fn center_of(&self, cell: Cell) -> Vector {
         self.origin_m + Vector::new(cell.col as f32 + 0.5, cell.row as f32 + 0.5) * self.resolution_m
     }
@@ -138,7 +138,7 @@ impl OccupancyGrid {
         counts
     }
 
-    /// The map's extent in the world: lower-left and upper-right corners [m].
+    /// The map's extent in the world: lower-left and upper-right corners \[m\].
     pub fn bounds_m(&self) -> (Vector, Vector) {
         let size = Vector::new(self.width as f32, self.height as f32) * self.resolution_m;
         (self.origin_m, self.origin_m + size)

@@ -28,9 +28,9 @@ pub enum MapMode {
 pub struct MapMetadata {
     /// The image file, resolved against the YAML file's folder.
     pub image: PathBuf,
-    /// Edge length of one cell [m].
+    /// Edge length of one cell \[m\].
     pub resolution_m: f64,
-    /// Pose of the lower-left pixel's corner in the world: x [m], y [m], yaw [rad].
+    /// Pose of the lower-left pixel's corner in the world: x \[m\], y \[m\], yaw \[rad\].
     pub origin: [f64; 3],
     /// Occupancy above which a cell is occupied (0..1).
     pub occupied_thresh: f64,

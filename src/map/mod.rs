@@ -143,9 +143,9 @@ pub struct MapInfo {
     pub width: u32,
     /// Rows.
     pub height: u32,
-    /// Cell size [m].
+    /// Cell size \[m\].
     pub resolution: f64,
-    /// Lower-left pixel pose [x m, y m, yaw rad].
+    /// Lower-left pixel pose \[x m, y m, yaw rad\].
     pub origin: [f64; 3],
     /// Shade interpretation.
     pub mode: MapMode,
@@ -157,7 +157,7 @@ pub struct MapInfo {
     pub free_thresh: f64,
     /// Cell counts by kind.
     pub cells: CellCounts,
-    /// Free cells × cell area [m²].
+    /// Free cells × cell area \[m²\].
     pub free_area_m2: f64,
     /// Number of rectangles the walls became (one physics collider each).
     pub wall_colliders: usize,

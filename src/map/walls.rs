@@ -24,13 +24,13 @@ pub struct WallRect {
 }
 
 impl WallRect {
-    /// Centre of the rectangle in the world [m].
+    /// Centre of the rectangle in the world \[m\].
     pub fn center_m(&self, grid: &OccupancyGrid) -> Vector {
         let offset = Vector::new(self.col as f32 + self.cols as f32 / 2.0, self.row as f32 + self.rows as f32 / 2.0);
         grid.origin_m() + offset * grid.resolution_m()
     }
 
-    /// Half the rectangle's width and height [m].
+    /// Half the rectangle's width and height \[m\].
     pub fn half_extents_m(&self, grid: &OccupancyGrid) -> Vector {
         Vector::new(self.cols as f32, self.rows as f32) * (grid.resolution_m() / 2.0)
     }

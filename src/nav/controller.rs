@@ -17,23 +17,23 @@ use crate::sim::{RobotSpec, Twist};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerConfig {
-    /// Lookahead distance is the speed times this [s] (Nav2: 1.5).
+    /// Lookahead distance is the speed times this \[s\] (Nav2: 1.5).
     pub lookahead_time_secs: f32,
-    /// Shortest lookahead [m] (Nav2: 0.3).
+    /// Shortest lookahead \[m\] (Nav2: 0.3).
     pub min_lookahead_m: f32,
-    /// Longest lookahead [m] (Nav2: 0.9).
+    /// Longest lookahead \[m\] (Nav2: 0.9).
     pub max_lookahead_m: f32,
-    /// Turn in place when the lookahead point is more than this off the heading [rad] (Nav2: 0.785).
+    /// Turn in place when the lookahead point is more than this off the heading \[rad\] (Nav2: 0.785).
     pub rotate_to_heading_min_angle_rad: f32,
-    /// Turn rate when turning in place [rad/s] (Nav2: 1.8).
+    /// Turn rate when turning in place \[rad/s\] (Nav2: 1.8).
     pub rotate_to_heading_radps: f32,
-    /// Below this turning radius speed is scaled down proportionally [m] (Nav2: 0.9).
+    /// Below this turning radius speed is scaled down proportionally \[m\] (Nav2: 0.9).
     pub regulated_min_radius_m: f32,
-    /// Within this path distance of the goal speed is scaled down [m] (Nav2: 0.6).
+    /// Within this path distance of the goal speed is scaled down \[m\] (Nav2: 0.6).
     pub approach_distance_m: f32,
-    /// Slowest speed on the approach [m/s] (Nav2: 0.05).
+    /// Slowest speed on the approach \[m/s\] (Nav2: 0.05).
     pub min_approach_mps: f32,
-    /// Closer than this (robot centre to obstacle) speed is scaled down [m].
+    /// Closer than this (robot centre to obstacle) speed is scaled down \[m\].
     pub near_obstacle_distance_m: f32,
     /// Smallest speed factor near obstacles.
     pub near_obstacle_min_scale: f32,
@@ -173,7 +173,7 @@ fn lookahead_point(path: &[Vector], start: usize, position: Vector, lookahead_m:
     None
 }
 
-/// Path length from the robot (via the nearest point) to the end [m].
+/// Path length from the robot (via the nearest point) to the end \[m\].
 pub fn remaining_length_m(path: &[Vector], progress: usize, position: Vector) -> f32 {
     let Some(&nearest) = path.get(progress) else { return 0.0 };
     (nearest - position).length() + path[progress..].windows(2).map(|w| (w[1] - w[0]).length()).sum::<f32>()

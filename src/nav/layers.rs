@@ -18,9 +18,9 @@ use crate::sim::{LidarSpec, Scan};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ObstacleLayerConfig {
-    /// Returns farther than this do not mark [m] (Nav2 `obstacle_max_range` 2.5).
+    /// Returns farther than this do not mark \[m\] (Nav2 `obstacle_max_range` 2.5).
     pub mark_range_m: f32,
-    /// A mark not seen again for this long is dropped [s].
+    /// A mark not seen again for this long is dropped \[s\].
     pub mark_lifetime_secs: f64,
 }
 
@@ -34,7 +34,7 @@ impl Default for ObstacleLayerConfig {
 pub struct CostLayers {
     static_costs: Costmap,
     combined: Vec<u8>,
-    /// Marked cells (row-major index) and when each was last seen [s].
+    /// Marked cells (row-major index) and when each was last seen \[s\].
     marks: BTreeMap<usize, f64>,
     inscribed_radius_m: f32,
     inflation: InflationConfig,

@@ -24,19 +24,19 @@ use super::smoother::{path_length_m, smooth_path};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NavConfig {
-    /// Goal reached when the centre is this close [m].
+    /// Goal reached when the centre is this close \[m\].
     pub xy_goal_tolerance_m: f32,
-    /// Goal heading reached within this [rad].
+    /// Goal heading reached within this \[rad\].
     pub yaw_goal_tolerance_rad: f32,
     /// Weight of cell cost in the planner's step cost.
     pub travel_cost_weight: f32,
-    /// How far ahead the path is checked for new obstacles [m].
+    /// How far ahead the path is checked for new obstacles \[m\].
     pub blocked_check_distance_m: f32,
-    /// Window over which progress is judged [s].
+    /// Window over which progress is judged \[s\].
     pub stuck_window_secs: f64,
-    /// Least movement in a window that counts as progress [m].
+    /// Least movement in a window that counts as progress \[m\].
     pub stuck_distance_m: f32,
-    /// Least turn in a window that counts as progress [rad].
+    /// Least turn in a window that counts as progress \[rad\].
     pub stuck_turn_rad: f32,
     /// Recoveries before a goal fails as stuck.
     pub max_recoveries: u32,
@@ -90,7 +90,7 @@ pub enum NavFailure {
     /// The time budget ran out.
     #[error("timed out after {elapsed_secs:.0} s")]
     TimedOut {
-        /// Time spent on the goal [s].
+        /// Time spent on the goal \[s\].
         elapsed_secs: f64,
     },
 }
@@ -110,7 +110,7 @@ pub enum NavStatus {
 enum Phase {
     Follow,
     TurnToGoal,
-    /// Backing up until the time [s].
+    /// Backing up until the time \[s\].
     Recover {
         until_secs: f64,
     },
@@ -343,14 +343,14 @@ impl Navigator {
         if free_behind { Twist::new(-0.05, 0.0) } else { Twist::new(0.0, 0.6) }
     }
 
-    /// Distance from a point to the nearest map obstacle [m], from the distance field.
+    /// Distance from a point to the nearest map obstacle \[m\], from the distance field.
     fn obstacle_distance_m(&self, map: &Map, point: Vector) -> f32 {
         map.grid
             .cell_at(point)
             .map_or(0.0, |cell| map.distance.at_index(map.grid.index(cell)) * map.grid.resolution_m())
     }
 
-    /// Remaining path length from `position` [m].
+    /// Remaining path length from `position` \[m\].
     pub fn remaining_m(&self, position: Vector) -> f32 {
         remaining_length_m(&self.path, self.controller.progress(), position)
     }

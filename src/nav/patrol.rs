@@ -12,11 +12,11 @@ use crate::geometry::Pose;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PatrolConfig {
-    /// Time between patrol starts [min] (the paper's weather feed: 30).
+    /// Time between patrol starts \[min\] (the paper's weather feed: 30).
     pub period_min: f64,
-    /// Time of the first patrol after the start [min].
+    /// Time of the first patrol after the start \[min\].
     pub first_patrol_min: f64,
-    /// Time spent looking at each viewpoint [s].
+    /// Time spent looking at each viewpoint \[s\].
     pub dwell_secs: f64,
 }
 
@@ -27,7 +27,7 @@ impl Default for PatrolConfig {
 }
 
 impl PatrolConfig {
-    /// Start times [s] of the patrols within `duration_secs`.
+    /// Start times \[s\] of the patrols within `duration_secs`.
     ///
     /// ```
     /// # use habitbot::nav::PatrolConfig;

@@ -14,7 +14,7 @@ use crate::map::{Cell, INSCRIBED, OccupancyGrid};
 const W_DATA: f32 = 0.2;
 /// Weight pulling a point to the midpoint of its neighbours.
 const W_SMOOTH: f32 = 0.3;
-/// Stop when no point moves more than this [m].
+/// Stop when no point moves more than this \[m\].
 const TOLERANCE_M: f32 = 1e-4;
 const MAX_ITERATIONS: usize = 200;
 
@@ -43,7 +43,7 @@ pub fn smooth_path(cells: &[Cell], grid: &OccupancyGrid, costs: &[u8]) -> Vec<Ve
     path
 }
 
-/// Length of a polyline [m].
+/// Length of a polyline \[m\].
 pub fn path_length_m(path: &[Vector]) -> f32 {
     path.windows(2).map(|w| (w[1] - w[0]).length()).sum()
 }

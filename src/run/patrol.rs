@@ -169,9 +169,9 @@ struct PatrolRun<'a> {
     next_pose_log_secs: f64,
     next_scan_log_secs: f64,
     logged_plans: u64,
-    /// Poses of the current leg not yet logged: times [s], true poses, odometry poses.
+    /// Poses of the current leg not yet logged: times \[s\], true poses, odometry poses.
     track: (Vec<f64>, Vec<Pose>, Vec<Pose>),
-    /// Scans of the current leg not yet logged: times [s], returns, returns per scan.
+    /// Scans of the current leg not yet logged: times \[s\], returns, returns per scan.
     scans: (Vec<f64>, Vec<[f32; 3]>, Vec<usize>),
 }
 

@@ -9,7 +9,7 @@ pub struct MissedVisit {
     pub patrol: usize,
     /// The object (or "dock").
     pub target: String,
-    /// When the robot gave up [s].
+    /// When the robot gave up \[s\].
     pub sim_time_secs: f64,
     /// Why, in words (`unreachable: no path: ...`, `stuck after 3 recoveries`).
     pub reason: String,
@@ -22,11 +22,11 @@ pub struct PatrolSummary {
     pub scenario: String,
     /// The seed used.
     pub seed: u64,
-    /// Simulated time covered [s].
+    /// Simulated time covered \[s\].
     pub sim_seconds: f64,
-    /// Simulated time in which physics ran (the rest was skipped while parked) [s].
+    /// Simulated time in which physics ran (the rest was skipped while parked) \[s\].
     pub moving_sim_seconds: f64,
-    /// Wall-clock time of the run [s] (the only field that differs between identical runs).
+    /// Wall-clock time of the run \[s\] (the only field that differs between identical runs).
     pub wall_seconds: f64,
     /// Patrols started.
     pub patrols: usize,
@@ -38,9 +38,9 @@ pub struct PatrolSummary {
     pub unreachable: Vec<MissedVisit>,
     /// Times the robot touched a wall.
     pub wall_contacts: u64,
-    /// Least distance from the robot's centre to a wall [m].
+    /// Least distance from the robot's centre to a wall \[m\].
     pub min_wall_clearance_m: f32,
-    /// Distance driven [m].
+    /// Distance driven \[m\].
     pub distance_m: f64,
     /// Physics steps.
     pub physics_steps: u64,
@@ -52,7 +52,7 @@ pub struct PatrolSummary {
     pub replans: u64,
     /// Recoveries from being stuck.
     pub recoveries: u64,
-    /// Distance between odometry's estimate and the true pose at the end [m].
+    /// Distance between odometry's estimate and the true pose at the end \[m\].
     pub odometry_error_m: f32,
     /// Whether the run was interrupted (Ctrl-C) before its end.
     pub interrupted: bool,

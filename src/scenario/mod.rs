@@ -40,7 +40,7 @@ pub enum ScenarioError {
     Field {
         /// The scenario file.
         file: PathBuf,
-        /// The field, as a path (`objects[2].view`).
+        /// The field, as a path (`objects\[2\].view`).
         field: String,
         /// What is wrong with it, quoting the value.
         problem: String,
@@ -54,11 +54,11 @@ pub enum ScenarioError {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
-    /// x [m] in the map frame.
+    /// x \[m\] in the map frame.
     pub x: f32,
-    /// y [m] in the map frame.
+    /// y \[m\] in the map frame.
     pub y: f32,
-    /// Heading [deg], counter-clockwise from +x.
+    /// Heading \[deg\], counter-clockwise from +x.
     #[serde(default)]
     pub yaw_deg: f32,
 }
@@ -102,7 +102,7 @@ pub struct ObjectSpec {
 pub struct ObstacleSpec {
     /// Centre and rotation.
     pub pose: PoseSpec,
-    /// Width and depth [m].
+    /// Width and depth \[m\].
     pub size_m: [f32; 2],
 }
 
@@ -122,9 +122,9 @@ pub struct RobotConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LogConfig {
-    /// Interval between logged robot poses [s].
+    /// Interval between logged robot poses \[s\].
     pub pose_every_secs: f64,
-    /// Interval between logged lidar scans [s] (every scan is used by navigation; logging all
+    /// Interval between logged lidar scans \[s\] (every scan is used by navigation; logging all
     /// of a day's scans would make a recording of hundreds of MB).
     pub lidar_every_secs: f64,
 }
@@ -147,7 +147,7 @@ pub struct ScenarioFile {
     pub seed: u64,
     /// The map_server YAML, relative to the scenario file.
     pub map: PathBuf,
-    /// Physics and control step [s].
+    /// Physics and control step \[s\].
     #[serde(default = "default_dt")]
     pub dt_secs: f32,
     /// The robot.

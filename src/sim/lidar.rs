@@ -30,15 +30,15 @@ use super::world::World;
 pub struct LidarSpec {
     /// Beams per revolution, evenly spaced over 360°.
     pub beams: u32,
-    /// Shortest measurable range [m].
+    /// Shortest measurable range \[m\].
     pub min_range_m: f32,
-    /// Longest measurable range [m].
+    /// Longest measurable range \[m\].
     pub max_range_m: f32,
-    /// Revolutions per second [Hz].
+    /// Revolutions per second \[Hz\].
     pub rate_hz: f32,
-    /// Accuracy below `near_limit_m` [m].
+    /// Accuracy below `near_limit_m` \[m\].
     pub near_accuracy_m: f32,
-    /// Range up to which `near_accuracy_m` applies [m].
+    /// Range up to which `near_accuracy_m` applies \[m\].
     pub near_limit_m: f32,
     /// Accuracy beyond `near_limit_m`, as a fraction of the range.
     pub far_accuracy_fraction: f32,
@@ -59,12 +59,12 @@ impl Default for LidarSpec {
 }
 
 impl LidarSpec {
-    /// The datasheet accuracy at a range [m].
+    /// The datasheet accuracy at a range \[m\].
     pub fn accuracy_m(&self, range_m: f32) -> f32 {
         if range_m < self.near_limit_m { self.near_accuracy_m } else { self.far_accuracy_fraction * range_m }
     }
 
-    /// Angle between beams [rad].
+    /// Angle between beams \[rad\].
     pub fn angle_increment_rad(&self) -> f32 {
         std::f32::consts::TAU / self.beams as f32
     }
@@ -73,24 +73,24 @@ impl LidarSpec {
 /// One revolution of ranges. Beam i points at `pose.yaw_rad + i · angle_increment_rad`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scan {
-    /// Sim time of the scan [s].
+    /// Sim time of the scan \[s\].
     pub time_secs: f64,
     /// Where the sensor was (the robot's centre and heading).
     pub pose: Pose,
-    /// Angle between beams [rad].
+    /// Angle between beams \[rad\].
     pub angle_increment_rad: f32,
-    /// Ranges [m]: `f32::INFINITY` where nothing was within range, `f32::NAN` where an object
+    /// Ranges \[m\]: `f32::INFINITY` where nothing was within range, `f32::NAN` where an object
     /// was closer than the minimum range (as a real sensor, no valid reading).
     pub ranges_m: Vec<f32>,
 }
 
 impl Scan {
-    /// The angle of beam `i` in the sensor frame [rad].
+    /// The angle of beam `i` in the sensor frame \[rad\].
     pub fn beam_angle_rad(&self, i: usize) -> f32 {
         i as f32 * self.angle_increment_rad
     }
 
-    /// Valid returns as points in the sensor frame (x forward, y left) [m].
+    /// Valid returns as points in the sensor frame (x forward, y left) \[m\].
     pub fn points_local(&self) -> impl Iterator<Item = Vector> + '_ {
         self.ranges_m.iter().enumerate().filter(|(_, r)| r.is_finite()).map(|(i, &r)| {
             let a = self.beam_angle_rad(i);
@@ -98,7 +98,7 @@ impl Scan {
         })
     }
 
-    /// Valid returns as points in the map frame [m].
+    /// Valid returns as points in the map frame \[m\].
     pub fn points_world(&self) -> impl Iterator<Item = Vector> + '_ {
         self.points_local().map(|p| self.pose.world_from_local(p))
     }
@@ -111,7 +111,7 @@ pub struct GridRayCaster<'a> {
     field: &'a DistanceField,
 }
 
-/// The walk hands back to distance-field steps once a cell is this far from any wall [cells],
+/// The walk hands back to distance-field steps once a cell is this far from any wall \[cells\],
 /// so the next step is at least 2 cells long.
 const WALK_UNTIL_CELLS: f32 = 2.0 + std::f32::consts::SQRT_2;
 
@@ -121,7 +121,7 @@ impl<'a> GridRayCaster<'a> {
         Self { grid, field }
     }
 
-    /// Distance [m] along the unit vector `direction` from `origin_m` to the first occupied cell,
+    /// Distance \[m\] along the unit vector `direction` from `origin_m` to the first occupied cell,
     /// or `None` if there is none within `max_range_m` (or the beam leaves the map).
     pub fn cast(&self, origin_m: Vector, direction: Vector, max_range_m: f32) -> Option<f32> {
         let inv_res = 1.0 / self.grid.resolution_m();
@@ -230,7 +230,7 @@ impl Lidar {
         self.rays_cast
     }
 
-    /// True ranges [m] from `pose` against the map and the world's unmapped bodies:
+    /// True ranges \[m\] from `pose` against the map and the world's unmapped bodies:
     /// `None` where nothing lies within the maximum range.
     pub fn true_ranges(&mut self, caster: &GridRayCaster<'_>, world: &World, pose: Pose, out: &mut Vec<Option<f32>>) {
         out.clear();

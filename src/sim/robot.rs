@@ -1,7 +1,7 @@
 //! The robot's body: which TurtleBot, its size and limits, and differential-drive kinematics.
 //!
 //! A differential drive with wheel separation L and wheel radius r turns wheel speeds
-//! (ω_l, ω_r) [rad/s] into a twist: v = r·(ω_r + ω_l)/2 [m/s], ω = r·(ω_r − ω_l)/L [rad/s].
+//! (ω_l, ω_r) \[rad/s\] into a twist: v = r·(ω_r + ω_l)/2 \[m/s\], ω = r·(ω_r − ω_l)/L \[rad/s\].
 
 use serde::{Deserialize, Serialize};
 
@@ -22,21 +22,21 @@ pub enum RobotModel {
 /// parameters (radius, velocity smoother accelerations); Kobuki's user guide.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotSpec {
-    /// Radius of the round footprint [m].
+    /// Radius of the round footprint \[m\].
     pub radius_m: f32,
-    /// Distance between the wheels [m].
+    /// Distance between the wheels \[m\].
     pub wheel_separation_m: f32,
-    /// Wheel radius [m].
+    /// Wheel radius \[m\].
     pub wheel_radius_m: f32,
-    /// Top forward speed [m/s].
+    /// Top forward speed \[m/s\].
     pub max_linear_mps: f32,
-    /// Top turn rate [rad/s].
+    /// Top turn rate \[rad/s\].
     pub max_angular_radps: f32,
-    /// Largest change of forward speed [m/s²].
+    /// Largest change of forward speed \[m/s²\].
     pub max_linear_accel_mps2: f32,
-    /// Largest change of turn rate [rad/s²].
+    /// Largest change of turn rate \[rad/s²\].
     pub max_angular_accel_radps2: f32,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass_kg: f32,
 }
 
@@ -78,22 +78,22 @@ impl RobotModel {
     }
 }
 
-/// A velocity command or measurement: forward speed [m/s] and turn rate [rad/s].
+/// A velocity command or measurement: forward speed \[m/s\] and turn rate \[rad/s\].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Twist {
-    /// Forward speed [m/s].
+    /// Forward speed \[m/s\].
     pub linear_mps: f32,
-    /// Turn rate [rad/s], counter-clockwise positive.
+    /// Turn rate \[rad/s\], counter-clockwise positive.
     pub angular_radps: f32,
 }
 
 impl Twist {
-    /// A twist from forward speed [m/s] and turn rate [rad/s].
+    /// A twist from forward speed \[m/s\] and turn rate \[rad/s\].
     pub fn new(linear_mps: f32, angular_radps: f32) -> Self {
         Self { linear_mps, angular_radps }
     }
 
-    /// The twist that wheel speeds [rad/s] produce.
+    /// The twist that wheel speeds \[rad/s\] produce.
     ///
     /// ```
     /// # use habitbot::sim::{RobotModel, Twist};
@@ -109,7 +109,7 @@ impl Twist {
         }
     }
 
-    /// The wheel speeds (left, right) [rad/s] that produce this twist.
+    /// The wheel speeds (left, right) \[rad/s\] that produce this twist.
     pub fn to_wheels(self, spec: &RobotSpec) -> (f32, f32) {
         let half_turn = self.angular_radps * spec.wheel_separation_m / 2.0;
         ((self.linear_mps - half_turn) / spec.wheel_radius_m, (self.linear_mps + half_turn) / spec.wheel_radius_m)

@@ -17,9 +17,9 @@ use super::robot::{RobotSpec, Twist};
 pub struct WorldStats {
     /// Times the robot came into contact with a wall or another fixed body (rising edges).
     pub wall_contacts: u64,
-    /// Smallest distance from the robot's centre to a wall seen after any step [m].
+    /// Smallest distance from the robot's centre to a wall seen after any step \[m\].
     pub min_wall_clearance_m: f32,
-    /// Distance the robot's centre travelled [m].
+    /// Distance the robot's centre travelled \[m\].
     pub distance_m: f64,
     /// Physics steps taken.
     pub physics_steps: u64,
@@ -30,7 +30,7 @@ pub struct WorldStats {
 pub struct BoxObstacle {
     /// Centre and rotation of the box.
     pub pose: Pose,
-    /// Half width and half depth [m].
+    /// Half width and half depth \[m\].
     pub half_extents_m: Vector,
 }
 
@@ -149,7 +149,7 @@ impl World {
         &self.spec
     }
 
-    /// The physics time step [s].
+    /// The physics time step \[s\].
     pub fn dt_secs(&self) -> f32 {
         self.dt_secs
     }
@@ -159,7 +159,7 @@ impl World {
         self.stats
     }
 
-    /// Distance from the robot's centre to the nearest wall surface [m]: an exact query on
+    /// Distance from the robot's centre to the nearest wall surface \[m\]: an exact query on
     /// the wall colliders, independent of the grid.
     pub fn wall_clearance_m(&self) -> f32 {
         let wall_body = self.wall_body;
