@@ -124,13 +124,24 @@ impl<'a> GridRayCaster<'a> {
     /// Distance \[m\] along the unit vector `direction` from `origin_m` to the first occupied cell,
     /// or `None` if there is none within `max_range_m` (or the beam leaves the map).
     pub fn cast(&self, origin_m: Vector, direction: Vector, max_range_m: f32) -> Option<f32> {
+        self.cast_from(origin_m, direction, max_range_m, 0.0)
+    }
+
+    /// How far every beam from `origin_m` may jump before its first look \[cells\]: beams of one
+    /// scan share it, so a scan computes it once.
+    pub fn clear_radius_cells(&self, origin_m: Vector) -> f32 {
+        self.grid.cell_at(origin_m).map_or(0.0, |c| (self.field.at(c.col, c.row) - std::f32::consts::SQRT_2).max(0.0))
+    }
+
+    /// As [`Self::cast`], skipping the first `start_cells` of the beam, known to be clear.
+    pub fn cast_from(&self, origin_m: Vector, direction: Vector, max_range_m: f32, start_cells: f32) -> Option<f32> {
         let inv_res = 1.0 / self.grid.resolution_m();
         let start = (origin_m - self.grid.origin_m()) * inv_res;
         let max_t = max_range_m * inv_res;
         let (width, height) = (self.grid.width() as f32, self.grid.height() as f32);
         let stride = self.grid.width() as usize;
         let field = self.field.values();
-        let mut t = 0.0f32;
+        let mut t = start_cells;
         loop {
             if t > max_t {
                 return None;
@@ -238,9 +249,10 @@ impl Lidar {
         let origin = pose.position();
         let max = self.spec.max_range_m;
         let unmapped: Vec<_> = world.unmapped_colliders().collect();
+        let clear_cells = caster.clear_radius_cells(origin);
         for &(bc, bs) in &self.beam_directions {
             let direction = Vector::new(c * bc - s * bs, s * bc + c * bs);
-            let mut range = caster.cast(origin, direction, max);
+            let mut range = caster.cast_from(origin, direction, max, clear_cells);
             if !unmapped.is_empty() {
                 let ray = Ray::new(origin, direction);
                 for collider in &unmapped {
