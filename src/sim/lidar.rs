@@ -135,32 +135,69 @@ impl<'a> GridRayCaster<'a> {
 
     /// As [`Self::cast`], skipping the first `start_cells` of the beam, known to be clear.
     pub fn cast_from(&self, origin_m: Vector, direction: Vector, max_range_m: f32, start_cells: f32) -> Option<f32> {
-        let inv_res = 1.0 / self.grid.resolution_m();
-        let start = (origin_m - self.grid.origin_m()) * inv_res;
-        let max_t = max_range_m * inv_res;
-        let (width, height) = (self.grid.width() as f32, self.grid.height() as f32);
-        let stride = self.grid.width() as usize;
-        let field = self.field.values();
+        let frame = Frame::new(self, origin_m, max_range_m);
         let mut t = start_cells;
         loop {
-            if t > max_t {
-                return None;
+            match self.advance(&frame, direction, t) {
+                Step::Continue(t_next) => t = t_next,
+                Step::Done(range) => return range,
             }
-            let p = start + direction * t;
-            if !(p.x >= 0.0 && p.y >= 0.0 && p.x < width && p.y < height) {
-                return None;
+        }
+    }
+
+    /// Every beam of a scan from `origin_m` at once: `out[i]` is the range along `directions[i]`.
+    ///
+    /// Beams advance in groups of [`LANES`], one step each in turn, so the processor overlaps the
+    /// memory reads of independent beams instead of waiting on each; and every beam starts at the
+    /// origin's clear radius, which they share.
+    pub fn cast_scan(&self, origin_m: Vector, directions: &[Vector], max_range_m: f32, out: &mut Vec<Option<f32>>) {
+        out.clear();
+        out.resize(directions.len(), None);
+        let frame = Frame::new(self, origin_m, max_range_m);
+        let start = self.clear_radius_cells(origin_m);
+        for (group, beams) in directions.chunks(LANES).enumerate() {
+            let mut t = [start; LANES];
+            let mut active = [false; LANES];
+            active[..beams.len()].fill(true);
+            let mut remaining = beams.len();
+            while remaining > 0 {
+                for (k, &direction) in beams.iter().enumerate() {
+                    if !active[k] {
+                        continue;
+                    }
+                    match self.advance(&frame, direction, t[k]) {
+                        Step::Continue(t_next) => t[k] = t_next,
+                        Step::Done(range) => {
+                            out[group * LANES + k] = range;
+                            active[k] = false;
+                            remaining -= 1;
+                        }
+                    }
+                }
             }
-            let safe_step = field[p.y as usize * stride + p.x as usize] - std::f32::consts::SQRT_2;
-            if safe_step >= 1.0 {
-                t += safe_step;
-                continue;
-            }
-            match self.walk(p, direction, t, max_t) {
-                Walk::Hit(t_hit) => return Some(t_hit * self.grid.resolution_m()),
-                Walk::Miss => return None,
-                // A nudge past the cell boundary, so rounding cannot put the beam back a cell.
-                Walk::Continue(t_next) => t = t_next + 1e-3,
-            }
+        }
+    }
+
+    /// One step of a beam at ray parameter `t` [cells]: a distance-field jump, or a cell walk
+    /// that ends at a wall, the beam's end, or open space again.
+    #[inline(always)]
+    fn advance(&self, frame: &Frame<'_>, direction: Vector, t: f32) -> Step {
+        if t > frame.max_t {
+            return Step::Done(None);
+        }
+        let p = frame.start + direction * t;
+        if !(p.x >= 0.0 && p.y >= 0.0 && p.x < frame.width && p.y < frame.height) {
+            return Step::Done(None);
+        }
+        let safe_step = frame.field[p.y as usize * frame.stride + p.x as usize] - std::f32::consts::SQRT_2;
+        if safe_step >= 1.0 {
+            return Step::Continue(t + safe_step);
+        }
+        match self.walk(p, direction, t, frame.max_t) {
+            Walk::Hit(t_hit) => Step::Done(Some(t_hit * self.grid.resolution_m())),
+            Walk::Miss => Step::Done(None),
+            // A nudge past the cell boundary, so rounding cannot put the beam back a cell.
+            Walk::Continue(t_next) => Step::Continue(t_next + 1e-3),
         }
     }
 
@@ -208,6 +245,38 @@ impl<'a> GridRayCaster<'a> {
     }
 }
 
+/// Beams a scan advances together in [`GridRayCaster::cast_scan`].
+pub const LANES: usize = 4;
+
+/// A beam's origin and limits in grid coordinates (cells).
+struct Frame<'a> {
+    start: Vector,
+    max_t: f32,
+    width: f32,
+    height: f32,
+    stride: usize,
+    field: &'a [f32],
+}
+
+impl<'a> Frame<'a> {
+    fn new(caster: &GridRayCaster<'a>, origin_m: Vector, max_range_m: f32) -> Self {
+        let inv_res = 1.0 / caster.grid.resolution_m();
+        Self {
+            start: (origin_m - caster.grid.origin_m()) * inv_res,
+            max_t: max_range_m * inv_res,
+            width: caster.grid.width() as f32,
+            height: caster.grid.height() as f32,
+            stride: caster.grid.width() as usize,
+            field: caster.field.values(),
+        }
+    }
+}
+
+enum Step {
+    Continue(f32),
+    Done(Option<f32>),
+}
+
 enum Walk {
     Hit(f32),
     Miss,
@@ -220,6 +289,8 @@ pub struct Lidar {
     rng: ChaCha8Rng,
     /// (cos, sin) of each beam's angle in the sensor frame.
     beam_directions: Vec<(f32, f32)>,
+    /// The beams' directions in the map frame for the current scan (a reused buffer).
+    directions: Vec<Vector>,
     rays_cast: u64,
 }
 
@@ -228,7 +299,7 @@ impl Lidar {
     pub fn new(spec: LidarSpec, rng: ChaCha8Rng) -> Self {
         let beam_directions =
             (0..spec.beams).map(|i| (i as f32 * spec.angle_increment_rad()).sin_cos()).map(|(s, c)| (c, s)).collect();
-        Self { spec, rng, beam_directions, rays_cast: 0 }
+        Self { spec, rng, beam_directions, directions: Vec::new(), rays_cast: 0 }
     }
 
     /// The spec.
@@ -248,21 +319,19 @@ impl Lidar {
         let (s, c) = pose.yaw_rad.sin_cos();
         let origin = pose.position();
         let max = self.spec.max_range_m;
-        let unmapped: Vec<_> = world.unmapped_colliders().collect();
-        let clear_cells = caster.clear_radius_cells(origin);
-        for &(bc, bs) in &self.beam_directions {
-            let direction = Vector::new(c * bc - s * bs, s * bc + c * bs);
-            let mut range = caster.cast_from(origin, direction, max, clear_cells);
-            if !unmapped.is_empty() {
-                let ray = Ray::new(origin, direction);
-                for collider in &unmapped {
-                    let limit = range.unwrap_or(max);
-                    if let Some(hit) = collider.shape().cast_ray(collider.position(), &ray, limit, true) {
-                        range = Some(hit);
-                    }
+        self.directions.clear();
+        self.directions
+            .extend(self.beam_directions.iter().map(|&(bc, bs)| Vector::new(c * bc - s * bs, s * bc + c * bs)));
+        caster.cast_scan(origin, &self.directions, max, out);
+        for collider in world.unmapped_colliders() {
+            for (range, &direction) in out.iter_mut().zip(&self.directions) {
+                let limit = range.unwrap_or(max);
+                if let Some(hit) =
+                    collider.shape().cast_ray(collider.position(), &Ray::new(origin, direction), limit, true)
+                {
+                    *range = Some(hit);
                 }
             }
-            out.push(range);
         }
         self.rays_cast += self.beam_directions.len() as u64;
     }
