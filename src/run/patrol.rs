@@ -160,6 +160,7 @@ enum Outcome {
 struct PatrolRun<'a> {
     scenario: &'a Scenario,
     world: World,
+    caster: GridRayCaster<'a>,
     lidar: Lidar,
     odometry: Odometry,
     nav: Navigator,
@@ -200,6 +201,7 @@ impl<'a> PatrolRun<'a> {
         Ok(Self {
             scenario,
             world,
+            caster: GridRayCaster::new(&scenario.map),
             lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
             odometry: Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start),
             nav: Navigator::new(&scenario.map, spec, file.nav),
@@ -297,8 +299,7 @@ impl<'a> PatrolRun<'a> {
             return Ok(());
         }
         let map = &self.scenario.map;
-        let caster = GridRayCaster::new(&map.grid, &map.distance);
-        let scan = self.lidar.scan(&caster, &self.world, self.world.robot_pose(), self.now_secs);
+        let scan = self.lidar.scan(&self.caster, &self.world, self.world.robot_pose(), self.now_secs);
         self.nav.observe(map, &scan, self.lidar.spec());
         self.next_scan_secs = self.now_secs + 1.0 / f64::from(self.lidar.spec().rate_hz);
         if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_scan_log_secs {

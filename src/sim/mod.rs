@@ -7,10 +7,12 @@
 
 mod lidar;
 mod odometry;
+mod raycast;
 mod robot;
 mod world;
 
-pub use lidar::{GridRayCaster, Lidar, LidarSpec, Scan};
+pub use lidar::{Lidar, LidarSpec, Scan};
 pub use odometry::{Odometry, OdometryConfig};
+pub use raycast::{GridRayCaster, LANES};
 pub use robot::{RobotModel, RobotSpec, Twist};
 pub use world::{BoxObstacle, World, WorldStats};
