@@ -9,6 +9,7 @@
 
 use std::collections::BTreeMap;
 
+use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
 use crate::map::{Cell, Costmap, InflationConfig, Map, edge_distance_m, inflation_cost};
@@ -101,13 +102,17 @@ impl CostLayers {
             true
         });
 
-        // Mark returns the map does not explain.
-        for (i, &range) in scan.ranges_m.iter().enumerate() {
+        // Mark returns the map does not explain. Beam directions are rotated on from one to the
+        // next, which saves two trigonometric calls a beam.
+        let (step_sin, step_cos) = scan.angle_increment_rad.sin_cos();
+        let mut direction = scan.pose.heading();
+        for &range in &scan.ranges_m {
+            let beam = direction;
+            direction = Vector::new(beam.x * step_cos - beam.y * step_sin, beam.x * step_sin + beam.y * step_cos);
             if !range.is_finite() || range > self.config.mark_range_m {
                 continue;
             }
-            let angle = scan.pose.yaw_rad + scan.beam_angle_rad(i);
-            let point = origin + rapier2d::math::Vector::new(angle.cos(), angle.sin()) * range;
+            let point = origin + beam * range;
             let Some(cell) = grid.cell_at(point) else { continue };
             let tolerance_cells = 1.5 + lidar.accuracy_m(range) / res;
             let index = grid.index(cell);
