@@ -10,7 +10,7 @@ use habitbot::geometry::Pose;
 use habitbot::map::{INSCRIBED, InflationConfig, Map};
 use habitbot::nav::GridPlanner;
 use habitbot::seed::{Stream, rng_for};
-use habitbot::sim::{GridRayCaster, Lidar, LidarSpec, RobotModel, Twist, World};
+use habitbot::sim::{Lidar, LidarSpec, RobotModel, Twist, WallCaster, World};
 use habitbot::{PatrolOptions, Scenario, run_patrol};
 use rand::Rng;
 
@@ -41,7 +41,7 @@ fn map_load(c: &mut Criterion) {
 fn lidar(c: &mut Criterion) {
     let map = small_house();
     let world = World::new(&map, RobotModel::Burger.spec(), Pose::new(0.5, -4.4, 0.0), 0.05);
-    let caster = GridRayCaster::new(&map);
+    let caster = WallCaster::new(&map);
     let poses = free_poses(&map, 100);
     let mut lidar = Lidar::new(LidarSpec::default(), rng_for(1, Stream::Lidar));
     let mut group = c.benchmark_group("lidar");

@@ -16,7 +16,7 @@ use crate::log::{Recorder, RecordingTarget};
 use crate::nav::{NavFailure, NavStatus, Navigator, Waypoint};
 use crate::scenario::Scenario;
 use crate::seed::{Stream, rng_for};
-use crate::sim::{BoxObstacle, GridRayCaster, Lidar, Odometry, Twist, World};
+use crate::sim::{BoxObstacle, Lidar, Odometry, Twist, WallCaster, World};
 
 use super::summary::{MissedVisit, PatrolSummary};
 
@@ -61,6 +61,7 @@ pub fn run_patrol(
             run.now_secs = start; // parked: skip idle time without stepping physics
         }
         patrols += 1;
+        progress.set_message(format!("patrol {}/{}", k + 1, starts.len()));
         run.event(false, &format!("patrol {k} started"))?;
         for waypoint in &route {
             match run.go_to(waypoint, interrupt)? {
@@ -144,7 +145,9 @@ fn progress_bar(enabled: bool, duration_secs: f64) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new(duration_secs as u64);
-    if let Ok(style) = ProgressStyle::with_template("{spinner} sim {msg} [{bar:40}] {percent}% ({elapsed})") {
+    if let Ok(style) =
+        ProgressStyle::with_template("{spinner} {msg} [{bar:40}] {percent}% of simulated time ({elapsed})")
+    {
         bar.set_style(style.progress_chars("=> "));
     }
     bar
@@ -160,7 +163,7 @@ enum Outcome {
 struct PatrolRun<'a> {
     scenario: &'a Scenario,
     world: World,
-    caster: GridRayCaster<'a>,
+    caster: WallCaster,
     lidar: Lidar,
     odometry: Odometry,
     nav: Navigator,
@@ -201,7 +204,7 @@ impl<'a> PatrolRun<'a> {
         Ok(Self {
             scenario,
             world,
-            caster: GridRayCaster::new(&scenario.map),
+            caster: WallCaster::new(&scenario.map),
             lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
             odometry: Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start),
             nav: Navigator::new(&scenario.map, spec, file.nav),

@@ -1,6 +1,6 @@
 //! The 2-D lidar: an LDS-01 by default (360 beams at 1°, 0.12–3.5 m, 5 Hz).
 //!
-//! Beams are cast against the map with [`GridRayCaster`] and against every body the map does not
+//! Beams are cast against the map with [`WallCaster`] and against every body the map does not
 //! show with parry's exact ray tests; the nearer hit is the range.
 //!
 //! Range noise is Gaussian with σ = accuracy / 2, reading the datasheet's accuracy (±15 mm below
@@ -13,7 +13,7 @@ use rapier2d::math::Vector;
 use rapier2d::prelude::Ray;
 use serde::{Deserialize, Serialize};
 
-use super::raycast::GridRayCaster;
+use super::raycast::WallCaster;
 use super::world::World;
 use crate::geometry::Pose;
 
@@ -128,7 +128,7 @@ impl Lidar {
 
     /// True ranges \[m\] from `pose` against the map and the world's unmapped bodies:
     /// `None` where nothing lies within the maximum range.
-    pub fn true_ranges(&mut self, caster: &GridRayCaster<'_>, world: &World, pose: Pose, out: &mut Vec<Option<f32>>) {
+    pub fn true_ranges(&mut self, caster: &WallCaster, world: &World, pose: Pose, out: &mut Vec<Option<f32>>) {
         out.clear();
         let (s, c) = pose.yaw_rad.sin_cos();
         let origin = pose.position();
@@ -136,7 +136,7 @@ impl Lidar {
         self.directions.clear();
         self.directions
             .extend(self.beam_directions.iter().map(|&(bc, bs)| Vector::new(c * bc - s * bs, s * bc + c * bs)));
-        caster.cast_scan(origin, &self.directions, max, out);
+        caster.cast_scan(origin, pose.yaw_rad, &self.directions, max, out);
         for collider in world.unmapped_colliders() {
             for (range, &direction) in out.iter_mut().zip(&self.directions) {
                 let limit = range.unwrap_or(max);
@@ -151,7 +151,7 @@ impl Lidar {
     }
 
     /// One noisy revolution from the robot's pose.
-    pub fn scan(&mut self, caster: &GridRayCaster<'_>, world: &World, pose: Pose, time_secs: f64) -> Scan {
+    pub fn scan(&mut self, caster: &WallCaster, world: &World, pose: Pose, time_secs: f64) -> Scan {
         let mut truth = Vec::with_capacity(self.beam_directions.len());
         self.true_ranges(caster, world, pose, &mut truth);
         let ranges_m = truth.into_iter().map(|range| self.measure(range)).collect();

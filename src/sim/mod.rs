@@ -13,6 +13,6 @@ mod world;
 
 pub use lidar::{Lidar, LidarSpec, Scan};
 pub use odometry::{Odometry, OdometryConfig};
-pub use raycast::{GridRayCaster, LANES};
+pub use raycast::WallCaster;
 pub use robot::{RobotModel, RobotSpec, Twist};
 pub use world::{BoxObstacle, World, WorldStats};

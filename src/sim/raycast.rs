@@ -1,204 +1,227 @@
-//! Ray casting against the map's occupied cells, fast enough for a lidar at thousands of times
-//! real time.
+//! Ray casting against the map's walls, a whole lidar scan at once.
 //!
-//! A beam jumps along by the distance field: a point inside a cell whose centre lies D cells from
-//! the nearest occupied centre is at least D − √2 cells from any occupied cell's square (half a
-//! diagonal for the point's offset in its cell, half for the square), so the beam may jump that
-//! far without missing a wall. Near walls, where the jump would be under a cell, an exact cell
-//! walk (Amanatides & Woo, "A Fast Voxel Traversal Algorithm", 1987) takes over until the beam
-//! enters an occupied cell — exactly where the physics world's wall rectangles begin — or is in
-//! the open again.
-//!
-//! Speed: a scan's beams advance in interleaved groups so their memory reads overlap, and share
-//! the origin's first jump. On the small house a beam takes about 4.7 jumps and walks 3.5 cells.
+//! The walls are the map's merged rectangles — the same ones physics uses — bucketed in a coarse
+//! grid. For a scan from origin O only the rectangles within range are looked at, and of each only
+//! the edges facing O. An edge seen from O covers an arc of beams: its end points' bearings give
+//! the first and last beam, and each beam in between is intersected with the edge, an
+//! axis-aligned segment (one division, one comparison). The nearest hit per beam is its range.
+//! The work grows with the wall edges in view and the beams they cover, not with how far beams
+//! travel; and ranges end exactly where physics' walls begin.
+
+use std::f32::consts::TAU;
 
 use rapier2d::math::Vector;
 
 use crate::map::Map;
 
-/// Beams a scan advances together in [`GridRayCaster::cast_scan`].
-pub const LANES: usize = 4;
+/// Edge length of a bucket of the wall index \[m\].
+const BUCKET_M: f32 = 1.0;
+/// Slack on an edge's extent, so a beam through a corner that two rectangles share hits one \[m\].
+const EDGE_SLACK_M: f32 = 1e-5;
 
-/// A walk hands back to jumps in a cell this far from walls \[cells\]: the next jump is ≥ 2 cells.
-const OPEN_CELLS: f32 = 2.0 + std::f32::consts::SQRT_2;
-
-/// Casts rays against a map's occupied cells.
-#[derive(Debug, Clone, Copy)]
-pub struct GridRayCaster<'a> {
-    /// Distance from each cell's centre to the nearest occupied cell's centre \[cells\].
-    field: &'a [f32],
-    width: u32,
-    height: u32,
-    resolution_m: f32,
+/// Casts rays against a map's wall rectangles.
+#[derive(Debug, Clone)]
+pub struct WallCaster {
+    /// Lower-left and upper-right corner of each wall rectangle \[m\].
+    rects: Vec<(Vector, Vector)>,
+    /// Indices of the rectangles overlapping each bucket, row-major.
+    buckets: Vec<Vec<u32>>,
+    bucket_cols: usize,
+    bucket_rows: usize,
+    /// Lower-left corner of bucket (0, 0) \[m\].
     origin_m: Vector,
 }
 
-impl<'a> GridRayCaster<'a> {
-    /// A caster over a map's distance field.
-    pub fn new(map: &'a Map) -> Self {
-        Self {
-            field: map.distance.values(),
-            width: map.grid.width(),
-            height: map.grid.height(),
-            resolution_m: map.grid.resolution_m(),
-            origin_m: map.grid.origin_m(),
-        }
-    }
-
-    /// Distance \[m\] along the unit vector `direction` from `origin_m` to the first occupied cell,
-    /// or `None` if there is none within `max_range_m` (or the beam leaves the map).
-    pub fn cast(&self, origin_m: Vector, direction: Vector, max_range_m: f32) -> Option<f32> {
-        let frame = self.frame(origin_m, max_range_m);
-        let mut t = 0.0;
-        loop {
-            match self.advance(&frame, direction, t) {
-                Step::Continue(t_next) => t = t_next,
-                Step::Done(range) => return range,
-            }
-        }
-    }
-
-    /// Every beam of a scan from `origin_m` at once: `out[i]` is the range along `directions[i]`.
-    ///
-    /// Beams advance in groups of [`LANES`], one step each in turn, so the processor overlaps the
-    /// memory reads of independent beams instead of waiting on each; and every beam starts with
-    /// the jump of the origin's cell, which they share.
-    pub fn cast_scan(&self, origin_m: Vector, directions: &[Vector], max_range_m: f32, out: &mut Vec<Option<f32>>) {
-        out.clear();
-        out.resize(directions.len(), None);
-        let frame = self.frame(origin_m, max_range_m);
-        let start = self.cell_distance(frame.start).map_or(0.0, jump_cells);
-        for (group, beams) in directions.chunks(LANES).enumerate() {
-            let mut t = [start; LANES];
-            let mut active = [false; LANES];
-            active[..beams.len()].fill(true);
-            let mut remaining = beams.len();
-            while remaining > 0 {
-                for (k, &direction) in beams.iter().enumerate() {
-                    if !active[k] {
-                        continue;
-                    }
-                    match self.advance(&frame, direction, t[k]) {
-                        Step::Continue(t_next) => t[k] = t_next,
-                        Step::Done(range) => {
-                            out[group * LANES + k] = range;
-                            active[k] = false;
-                            remaining -= 1;
-                        }
-                    }
+impl WallCaster {
+    /// Indexes a map's walls (once per map; scans then read only this).
+    pub fn new(map: &Map) -> Self {
+        let grid = &map.grid;
+        let rects: Vec<(Vector, Vector)> = map
+            .walls
+            .iter()
+            .map(|w| {
+                let (centre, half) = (w.center_m(grid), w.half_extents_m(grid));
+                (centre - half, centre + half)
+            })
+            .collect();
+        let (lo, hi) = grid.bounds_m();
+        let bucket_cols = (((hi.x - lo.x) / BUCKET_M).ceil() as usize).max(1);
+        let bucket_rows = (((hi.y - lo.y) / BUCKET_M).ceil() as usize).max(1);
+        let mut caster = Self {
+            rects,
+            buckets: vec![Vec::new(); bucket_cols * bucket_rows],
+            bucket_cols,
+            bucket_rows,
+            origin_m: lo,
+        };
+        for i in 0..caster.rects.len() {
+            let (min, max) = caster.rects[i];
+            let ((c0, r0), (c1, r1)) = (caster.bucket_of(min), caster.bucket_of(max));
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    caster.buckets[r * bucket_cols + c].push(i as u32);
                 }
             }
         }
+        caster
     }
 
-    fn frame(&self, origin_m: Vector, max_range_m: f32) -> Frame {
-        let inv_res = 1.0 / self.resolution_m;
-        Frame {
-            start: (origin_m - self.origin_m) * inv_res,
-            max_t: max_range_m * inv_res,
-            width: self.width as f32,
-            height: self.height as f32,
+    /// Distance \[m\] along the unit vector `direction` from `origin_m` to the first wall, or
+    /// `None` if there is none within `max_range_m`.
+    pub fn cast(&self, origin_m: Vector, direction: Vector, max_range_m: f32) -> Option<f32> {
+        let mut nearest: Option<f32> = None;
+        for i in self.rects_within(origin_m, max_range_m) {
+            if let Some(t) = slab_hit(self.rects[i as usize], origin_m, direction, max_range_m)
+                && nearest.is_none_or(|n| t < n)
+            {
+                nearest = Some(t);
+            }
+        }
+        nearest
+    }
+
+    /// A whole scan from `origin_m`: `directions[i]` must point at `yaw_rad + i·2π/n` (n beams
+    /// evenly spaced round the circle); `out[i]` becomes beam i's range \[m\], or `None`.
+    pub fn cast_scan(
+        &self,
+        origin_m: Vector,
+        yaw_rad: f32,
+        directions: &[Vector],
+        max_range_m: f32,
+        out: &mut Vec<Option<f32>>,
+    ) {
+        let beams = directions.len();
+        out.clear();
+        if beams == 0 {
+            return;
+        }
+        let mut nearest = vec![f32::INFINITY; beams];
+        let arcs = Arcs { origin: origin_m, yaw_rad, beams, per_radian: beams as f32 / TAU };
+        for i in self.rects_within(origin_m, max_range_m) {
+            let (min, max) = self.rects[i as usize];
+            let o = origin_m;
+            if o.x >= min.x && o.x <= max.x && o.y >= min.y && o.y <= max.y {
+                // Inside a wall: every beam is blocked at once.
+                out.resize(beams, Some(0.0));
+                return;
+            }
+            if o.x < min.x {
+                arcs.vertical_edge(min.x, min.y, max.y, directions, &mut nearest);
+            }
+            if o.x > max.x {
+                arcs.vertical_edge(max.x, min.y, max.y, directions, &mut nearest);
+            }
+            if o.y < min.y {
+                arcs.horizontal_edge(min.y, min.x, max.x, directions, &mut nearest);
+            }
+            if o.y > max.y {
+                arcs.horizontal_edge(max.y, min.x, max.x, directions, &mut nearest);
+            }
+        }
+        out.extend(nearest.into_iter().map(|t| (t <= max_range_m).then_some(t)));
+    }
+
+    fn bucket_of(&self, point: Vector) -> (usize, usize) {
+        let offset = (point - self.origin_m) / BUCKET_M;
+        ((offset.x.max(0.0) as usize).min(self.bucket_cols - 1), (offset.y.max(0.0) as usize).min(self.bucket_rows - 1))
+    }
+
+    /// Rectangles with any point within `range_m` of `origin_m`, each once, in index order.
+    fn rects_within(&self, origin_m: Vector, range_m: f32) -> Vec<u32> {
+        let reach = Vector::splat(range_m);
+        let ((c0, r0), (c1, r1)) = (self.bucket_of(origin_m - reach), self.bucket_of(origin_m + reach));
+        let mut found: Vec<u32> = (r0..=r1)
+            .flat_map(|r| (c0..=c1).flat_map(move |c| self.buckets[r * self.bucket_cols + c].iter().copied()))
+            .collect();
+        found.sort_unstable();
+        found.dedup();
+        found.retain(|&i| {
+            let (min, max) = self.rects[i as usize];
+            let nearest = origin_m.clamp(min, max);
+            (nearest - origin_m).length_squared() <= range_m * range_m
+        });
+        found
+    }
+}
+
+/// Beam arcs of one scan.
+struct Arcs {
+    origin: Vector,
+    yaw_rad: f32,
+    beams: usize,
+    /// Beams per radian.
+    per_radian: f32,
+}
+
+impl Arcs {
+    /// Where a point's bearing falls among the beams, in beam units, in [0, beams).
+    fn beam_coordinate(&self, point: Vector) -> f32 {
+        let d = point - self.origin;
+        (d.y.atan2(d.x) - self.yaw_rad).rem_euclid(TAU) * self.per_radian
+    }
+
+    /// The beams whose bearings lie between those of `a` and `b` (the short way round), with one
+    /// more at each end against rounding; the caller's exact test rejects any that miss.
+    fn beams_between(&self, a: Vector, b: Vector) -> impl Iterator<Item = usize> + use<> {
+        let (ua, ub) = (self.beam_coordinate(a), self.beam_coordinate(b));
+        let n = self.beams as f32;
+        let (mut lo, mut hi) = if ua <= ub { (ua, ub) } else { (ub, ua) };
+        if hi - lo > n / 2.0 {
+            (lo, hi) = (hi, lo + n); // the arc wraps through beam 0
+        }
+        let beams = self.beams as i64;
+        (lo.floor() as i64 - 1..=hi.ceil() as i64 + 1).map(move |k| k.rem_euclid(beams) as usize)
+    }
+
+    /// The edge x = `x`, `y0` ≤ y ≤ `y1`.
+    fn vertical_edge(&self, x: f32, y0: f32, y1: f32, directions: &[Vector], nearest: &mut [f32]) {
+        let dx = x - self.origin.x;
+        for k in self.beams_between(Vector::new(x, y0), Vector::new(x, y1)) {
+            let d = directions[k];
+            if d.x * dx <= 0.0 {
+                continue;
+            }
+            let t = dx / d.x;
+            let y = self.origin.y + t * d.y;
+            if t < nearest[k] && y >= y0 - EDGE_SLACK_M && y <= y1 + EDGE_SLACK_M {
+                nearest[k] = t;
+            }
         }
     }
 
-    /// The distance field at the cell containing a grid-coordinate point, if on the map.
-    fn cell_distance(&self, p: Vector) -> Option<f32> {
-        (p.x >= 0.0 && p.y >= 0.0 && p.x < self.width as f32 && p.y < self.height as f32)
-            .then(|| self.field[p.y as usize * self.width as usize + p.x as usize])
-    }
-
-    /// One step of a beam at ray parameter `t` \[cells\]: a jump, or a cell walk that ends at a
-    /// wall, the beam's end, or open space again.
-    #[inline(always)]
-    fn advance(&self, frame: &Frame, direction: Vector, t: f32) -> Step {
-        if t > frame.max_t {
-            return Step::Done(None);
-        }
-        let p = frame.start + direction * t;
-        if !(p.x >= 0.0 && p.y >= 0.0 && p.x < frame.width && p.y < frame.height) {
-            return Step::Done(None);
-        }
-        let jump = jump_cells(self.field[p.y as usize * self.width as usize + p.x as usize]);
-        if jump >= 1.0 {
-            return Step::Continue(t + jump);
-        }
-        match self.walk(p, direction, t, frame.max_t) {
-            Walk::Hit(t_hit) => Step::Done(Some(t_hit * self.resolution_m)),
-            Walk::Miss => Step::Done(None),
-            // A nudge past the cell boundary, so rounding cannot put the beam back a cell.
-            Walk::Continue(t_next) => Step::Continue(t_next + 1e-3),
-        }
-    }
-
-    /// Walks cell by cell from `p` (at ray parameter `t`, in cells) until a wall, the end of the
-    /// beam, or a cell open enough for jumps again.
-    fn walk(&self, p: Vector, direction: Vector, t: f32, max_t: f32) -> Walk {
-        let (width, height) = (self.width as i32, self.height as i32);
-        let (mut col, mut row) = (p.x as i32, p.y as i32);
-        // Per axis: the step direction, the ray parameter of the next cell boundary, and the
-        // parameter between boundaries.
-        let axis = |pos: f32, cell: i32, dir: f32| -> (i32, f32, f32) {
-            let inv = 1.0 / dir;
-            if dir > 0.0 {
-                (1, t + (cell as f32 + 1.0 - pos) * inv, inv)
-            } else if dir < 0.0 {
-                (-1, t + (cell as f32 - pos) * inv, -inv)
-            } else {
-                (0, f32::INFINITY, f32::INFINITY)
+    /// The edge y = `y`, `x0` ≤ x ≤ `x1`.
+    fn horizontal_edge(&self, y: f32, x0: f32, x1: f32, directions: &[Vector], nearest: &mut [f32]) {
+        let dy = y - self.origin.y;
+        for k in self.beams_between(Vector::new(x0, y), Vector::new(x1, y)) {
+            let d = directions[k];
+            if d.y * dy <= 0.0 {
+                continue;
             }
-        };
-        let (step_x, mut next_x, delta_x) = axis(p.x, col, direction.x);
-        let (step_y, mut next_y, delta_y) = axis(p.y, row, direction.y);
-        let mut t_entry = t;
-        let mut first = true;
-        loop {
-            let distance = self.field[row as usize * width as usize + col as usize];
-            if distance == 0.0 {
-                return Walk::Hit(t_entry);
-            }
-            if !first && distance >= OPEN_CELLS {
-                return Walk::Continue(t_entry);
-            }
-            first = false;
-            if next_x < next_y {
-                col += step_x;
-                t_entry = next_x;
-                next_x += delta_x;
-            } else {
-                row += step_y;
-                t_entry = next_y;
-                next_y += delta_y;
-            }
-            if t_entry > max_t || col < 0 || row < 0 || col >= width || row >= height {
-                return Walk::Miss;
+            let t = dy / d.y;
+            let x = self.origin.x + t * d.x;
+            if t < nearest[k] && x >= x0 - EDGE_SLACK_M && x <= x1 + EDGE_SLACK_M {
+                nearest[k] = t;
             }
         }
     }
 }
 
-/// How far a beam may jump from anywhere in a cell `distance_cells` from walls \[cells\].
-#[inline(always)]
-fn jump_cells(distance_cells: f32) -> f32 {
-    (distance_cells - std::f32::consts::SQRT_2).max(0.0)
-}
-
-/// A beam's origin and limits in grid coordinates (cells).
-struct Frame {
-    start: Vector,
-    max_t: f32,
-    width: f32,
-    height: f32,
-}
-
-enum Step {
-    Continue(f32),
-    Done(Option<f32>),
-}
-
-enum Walk {
-    Hit(f32),
-    Miss,
-    Continue(f32),
+/// Entry distance of a ray into an axis-aligned rectangle (slab test), if within `max_t`.
+fn slab_hit((min, max): (Vector, Vector), origin: Vector, direction: Vector, max_t: f32) -> Option<f32> {
+    let mut t_enter = 0.0f32;
+    let mut t_exit = max_t;
+    for (o, d, lo, hi) in [(origin.x, direction.x, min.x, max.x), (origin.y, direction.y, min.y, max.y)] {
+        if d == 0.0 {
+            if o < lo || o > hi {
+                return None;
+            }
+        } else {
+            let (a, b) = ((lo - o) / d, (hi - o) / d);
+            t_enter = t_enter.max(a.min(b));
+            t_exit = t_exit.min(a.max(b));
+        }
+    }
+    (t_enter <= t_exit).then_some(t_enter)
 }
 
 #[cfg(test)]
@@ -229,7 +252,7 @@ mod tests {
     #[test]
     fn ranges_to_a_wall_by_hand() {
         let map = wall_map();
-        let caster = GridRayCaster::new(&map);
+        let caster = WallCaster::new(&map);
         // From x = 0.55 m straight at the wall's face at x = 3.0 m: 2.45 m.
         let straight = caster.cast(Vector::new(0.55, 2.0), Vector::new(1.0, 0.0), 3.5).unwrap();
         assert!((straight - 2.45).abs() < 1e-4, "{straight}");
@@ -240,21 +263,43 @@ mod tests {
         let d = Vector::new(1.0, 1.0).normalize();
         let slanted = caster.cast(Vector::new(0.55, 0.2), d, 3.5).unwrap();
         assert!((slanted - 3.4648).abs() < 1e-3, "{slanted}");
-        // Away from the wall: the beam leaves the map.
+        // Away from the wall: nothing.
         assert_eq!(caster.cast(Vector::new(0.55, 2.0), Vector::new(-1.0, 0.0), 3.5), None);
     }
 
     #[test]
     fn a_scan_equals_its_beams_cast_one_by_one() {
         let map = wall_map();
-        let caster = GridRayCaster::new(&map);
+        let caster = WallCaster::new(&map);
         let origin = Vector::new(1.23, 1.87);
+        let yaw = 0.4f32;
         let directions: Vec<Vector> =
-            (0..37).map(|i| (i as f32 * 0.17).sin_cos()).map(|(s, c)| Vector::new(c, s)).collect();
+            (0..360).map(|i| (yaw + i as f32 * TAU / 360.0).sin_cos()).map(|(s, c)| Vector::new(c, s)).collect();
         let mut scan = Vec::new();
-        caster.cast_scan(origin, &directions, 3.5, &mut scan);
+        caster.cast_scan(origin, yaw, &directions, 3.5, &mut scan);
+        let mut hits = 0;
         for (range, &direction) in scan.iter().zip(&directions) {
-            assert_eq!(*range, caster.cast(origin, direction, 3.5));
+            let single = caster.cast(origin, direction, 3.5);
+            match (*range, single) {
+                (Some(a), Some(b)) => {
+                    assert!((a - b).abs() < 1e-4, "{a} vs {b}");
+                    hits += 1;
+                }
+                (a, b) => assert_eq!(a, b),
+            }
         }
+        // The wall's face is 1.77 m away and spans y = 0..4 m: in range up to cos⁻¹(1.77/3.5) =
+        // 59.6° off +x, but it ends at atan(2.13/1.77) = 50.3° above and atan(1.87/1.77) = 46.6°
+        // below. Beams at whole degrees from yaw 0.4 rad (22.9°): −46° … +50° of +x, 97 beams.
+        assert_eq!(hits, 97);
+    }
+
+    #[test]
+    fn a_beam_from_inside_a_wall_is_blocked_at_once() {
+        let map = wall_map();
+        let caster = WallCaster::new(&map);
+        let mut scan = Vec::new();
+        caster.cast_scan(Vector::new(3.05, 2.0), 0.0, &[Vector::new(1.0, 0.0), Vector::new(-1.0, 0.0)], 3.5, &mut scan);
+        assert_eq!(scan, vec![Some(0.0), Some(0.0)]);
     }
 }

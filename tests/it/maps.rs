@@ -4,7 +4,7 @@ use habitbot::Map;
 use habitbot::geometry::Pose;
 use habitbot::map::{INSCRIBED, InflationConfig};
 use habitbot::seed::{Stream, rng_for};
-use habitbot::sim::{GridRayCaster, Lidar, LidarSpec, RobotModel, World};
+use habitbot::sim::{Lidar, LidarSpec, RobotModel, WallCaster, World};
 use rand::Rng;
 
 use crate::support::{habitbot, repo};
@@ -100,7 +100,7 @@ fn lidar_ranges_equal_rapiers_own_ray_casts_on_the_small_house() {
     let map = Map::load(&repo("maps/small_house/map.yaml")).unwrap();
     let costmap = map.costmap(0.105, &InflationConfig::default());
     let world = World::new(&map, RobotModel::Burger.spec(), Pose::new(0.5, -4.4, 0.0), 0.05);
-    let caster = GridRayCaster::new(&map);
+    let caster = WallCaster::new(&map);
     let mut lidar = Lidar::new(LidarSpec::default(), rng_for(1, Stream::Lidar));
     let mut rng = rng_for(99, Stream::Lidar);
     let mut ranges = Vec::new();

@@ -80,3 +80,29 @@ fn an_interrupted_run_leaves_a_readable_recording() {
     let verify = rerun_cli().args(["rrd", "verify"]).arg(&rrd).output().unwrap();
     assert!(verify.status.success(), "{}", String::from_utf8_lossy(&verify.stderr));
 }
+
+#[test]
+fn the_recording_holds_map_robot_lidar_path_objects_and_events() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    record("tests/fixtures/scenarios/unmapped_box.toml", "0.01", &rrd);
+    let out = rerun_cli().args(["rrd", "print"]).arg(&rrd).output().unwrap();
+    assert!(out.status.success());
+    let listing = String::from_utf8_lossy(&out.stdout);
+    for (entity, column) in [
+        ("/world/map/grid", "GridMap:data"),
+        ("/world/map/walls", "Boxes3D:half_sizes"),
+        ("/world/obstacles", "Boxes3D:centers"),
+        ("/world/robot", "Transform3D:translation"),
+        ("/world/robot/lidar", "Points3D:positions"),
+        ("/world/trail", "LineStrips3D:strips"),
+        ("/world/nav/path", "LineStrips3D:strips"),
+        ("/world/objects/switch", "Points3D:labels"),
+        ("/world/objects/switch/view", "Arrows3D:vectors"),
+        ("/world/dock", "Arrows3D:vectors"),
+        ("/events", "TextLog:text"),
+    ] {
+        let found = listing.lines().any(|line| line.contains(&format!(" - {entity} - ")) && line.contains(column));
+        assert!(found, "{entity} with {column} missing from the recording");
+    }
+}
