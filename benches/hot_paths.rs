@@ -82,17 +82,25 @@ fn planner(c: &mut Criterion) {
     let map = small_house();
     let costmap = map.costmap(0.105, &InflationConfig::default());
     let mut planner = GridPlanner::new(map.grid.width(), map.grid.height(), 2.0);
-    // Room to room: the dock, the living room's north end, the west wing, the east wing.
-    let rooms = [(0.5, -4.4), (-1.7, 3.6), (-8.4, -2.0), (8.4, 2.3), (-5.0, 0.0), (3.0, -3.5)];
-    let cells: Vec<_> =
-        rooms.iter().map(|&(x, y)| map.grid.cell_at(rapier2d::math::Vector::new(x, y)).unwrap()).collect();
-    c.bench_function("plan_room_to_room_small_house", |b| {
-        b.iter(|| {
-            for pair in cells.windows(2) {
-                black_box(planner.plan(costmap.costs(), pair[0], pair[1]).unwrap());
-            }
+    // Room to room: the dock, the living room's north end, the west wing, the east wing, the west
+    // wing's north side, the living room's south-east corner.
+    let rooms = [
+        ("dock", (0.5, -4.4)),
+        ("living_north", (-1.7, 3.6)),
+        ("west_wing", (-8.4, -2.0)),
+        ("east_wing", (8.4, 2.3)),
+        ("west_north", (-5.0, 0.0)),
+        ("living_south_east", (3.0, -3.5)),
+    ];
+    let cell = |(x, y): (f32, f32)| map.grid.cell_at(rapier2d::math::Vector::new(x, y)).unwrap();
+    let mut group = c.benchmark_group("plan");
+    for pair in rooms.windows(2) {
+        let (from, to) = (cell(pair[0].1), cell(pair[1].1));
+        group.bench_function(format!("{}_to_{}", pair[0].0, pair[1].0), |b| {
+            b.iter(|| black_box(planner.plan(costmap.costs(), from, to).unwrap()));
         });
-    });
+    }
+    group.finish();
 }
 
 fn physics(c: &mut Criterion) {

@@ -6,9 +6,10 @@
 //! Footprints", Engineering 2015). Everything is recorded with rerun.
 //!
 //! Stages, in data-flow order (each uses only earlier ones):
-//! [`map`] → [`sim`] → [`nav`] → [`scenario`] → [`log`] → [`run`].
+//! [`map`] → [`sim`] → [`nav`] → [`household`] → [`scenario`] → [`log`] → [`run`].
 
 pub mod geometry;
+pub mod household;
 pub mod log;
 pub mod map;
 pub mod nav;
@@ -16,6 +17,7 @@ pub mod run;
 pub mod scenario;
 pub mod seed;
 pub mod sim;
+mod toml_error;
 
 pub use geometry::Pose;
 pub use map::{Map, MapError};
@@ -31,6 +33,9 @@ pub enum Error {
     /// A bad scenario.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// A bad weather file or mapping.
+    #[error(transparent)]
+    Weather(#[from] household::WeatherError),
     /// The recording failed.
     #[error(transparent)]
     Log(#[from] log::LogError),
@@ -47,6 +52,6 @@ pub enum Error {
 impl Error {
     /// Whether the error is the user's input (exit code 2) rather than the run failing (1).
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, Self::Map(_) | Self::Scenario(_))
+        matches!(self, Self::Map(_) | Self::Scenario(_) | Self::Weather(_))
     }
 }

@@ -24,6 +24,11 @@ enum Command {
         #[command(subcommand)]
         command: MapCommand,
     },
+    /// Inspect weather files (CSV station records or EnergyPlus EPW).
+    Weather {
+        #[command(subcommand)]
+        command: WeatherCommand,
+    },
     /// Patrol a scenario's home on schedule, recording everything.
     Patrol(PatrolArgs),
     /// The demo: a one-day patrol of the small house, written to out/demo.rrd and out/demo/.
@@ -40,6 +45,22 @@ enum MapCommand {
     Info {
         /// The map_server YAML file.
         map: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum WeatherCommand {
+    /// Print a weather file's period, cadence, ranges and missing values as JSON.
+    Info {
+        /// The weather file: `.epw`, or CSV.
+        file: PathBuf,
+        /// For CSV: a TOML file saying which column holds what, in which unit (default: the
+        /// nycflights13 layout, see docs/FORMATS.md).
+        #[arg(long)]
+        mapping: Option<PathBuf>,
+        /// Longest gap of missing values that is interpolated \[h\].
+        #[arg(long, default_value_t = habitbot::household::DEFAULT_MAX_GAP_HOURS)]
+        max_gap_hours: f64,
     },
 }
 
@@ -93,7 +114,13 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
     match cli.command {
         Command::Map { command: MapCommand::Info { map } } => {
             let map = Map::load(&map)?;
-            println!("{}", to_json(&map.info()));
+            print_line(&to_json(&map.info()));
+            Ok(())
+        }
+        Command::Weather { command: WeatherCommand::Info { file, mapping, max_gap_hours } } => {
+            let mapping = mapping.map(|m| habitbot::household::CsvMapping::from_toml_file(&m)).transpose()?;
+            let trace = habitbot::household::read_weather(&file, mapping.as_ref(), max_gap_hours)?;
+            print_line(&to_json(trace.info()));
             Ok(())
         }
         Command::Patrol(args) => patrol(args, interrupt),
@@ -134,8 +161,14 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
     if let Some(path) = &args.summary {
         write_file(path, &json)?;
     }
-    println!("{json}");
+    print_line(&json);
     Ok(())
+}
+
+/// Prints a line to standard output; a reader that went away (`| head`) is not an error.
+fn print_line(text: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stdout().lock(), "{text}");
 }
 
 fn to_json(value: &impl serde::Serialize) -> String {

@@ -15,6 +15,7 @@ use crate::geometry::Pose;
 use crate::map::{Map, MapError};
 use crate::nav::{NavConfig, PatrolConfig};
 use crate::sim::{LidarSpec, OdometryConfig, RobotModel};
+use crate::toml_error::describe_toml_error;
 
 /// What can go wrong reading a scenario.
 #[derive(Debug, thiserror::Error)]
@@ -173,15 +174,6 @@ pub struct ScenarioFile {
     /// The recording.
     #[serde(default)]
     pub log: LogConfig,
-}
-
-/// One line: where the error is, the line itself (which names the field), and what is wrong.
-fn describe_toml_error(error: &toml::de::Error, text: &str) -> String {
-    let message = error.message().trim_end().replace('\n', " ");
-    let Some(span) = error.span() else { return message };
-    let line_number = text[..span.start.min(text.len())].matches('\n').count() + 1;
-    let line = text.lines().nth(line_number - 1).unwrap_or("").trim();
-    format!("line {line_number} (`{line}`): {message}")
 }
 
 fn default_name() -> String {

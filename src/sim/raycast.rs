@@ -80,8 +80,8 @@ impl WallCaster {
         nearest
     }
 
-    /// A whole scan from `origin_m`: `directions[i]` must point at `yaw_rad + i·2π/n` (n beams
-    /// evenly spaced round the circle); `out[i]` becomes beam i's range \[m\], or `None`.
+    /// A whole scan from `origin_m`: `directions\[i\]` must point at `yaw_rad + i·2π/n` (n beams
+    /// evenly spaced round the circle); `out\[i\]` becomes beam i's range \[m\], or `None`.
     pub fn cast_scan(
         &self,
         origin_m: Vector,

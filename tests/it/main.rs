@@ -6,3 +6,4 @@ mod maps;
 mod patrol;
 mod recording;
 mod support;
+mod weather;

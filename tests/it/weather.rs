@@ -1,0 +1,134 @@
+//! Weather readers against values read by hand from the files, and bad weather input.
+
+use std::path::Path;
+
+use habitbot::household::{CsvMapping, DEFAULT_MAX_GAP_HOURS, OutdoorState, WeatherTrace, read_weather};
+
+use crate::support::{habitbot, repo};
+
+fn load(file: &str) -> WeatherTrace {
+    read_weather(&repo(file), None, DEFAULT_MAX_GAP_HOURS).unwrap()
+}
+
+/// The state `hours` after the trace's first record.
+fn at_hour(trace: &WeatherTrace, hours: f64) -> OutdoorState {
+    trace.at(hours * 3600.0)
+}
+
+fn close(a: f32, b: f64, tolerance: f64) -> bool {
+    (f64::from(a) - b).abs() < tolerance
+}
+
+#[test]
+fn jfk_july_matches_hand_read_rows() {
+    let trace = load("assets/weather/jfk_2013_07.csv");
+    assert_eq!(trace.info().records, 744);
+    assert_eq!(trace.info().cadence_secs, 3600.0);
+    // Row "JFK,2013,7,1,0,71.96,…,94.06,180,11.5078,NA,0,…": (71.96 − 32)·5/9 = 22.2 °C,
+    // 11.5078 mph · 0.44704 = 5.1445 m/s, no rain.
+    let first = at_hour(&trace, 0.0);
+    assert!(close(first.temperature_c, 22.2, 1e-3) && close(first.humidity_pct, 94.06, 1e-3));
+    assert!(close(first.wind_mps, 5.1445, 1e-3));
+    assert_eq!(first.rain_mm, Some(0.0));
+    // Row "JFK,2013,7,1,11,77,…,93.52,270,14.96014,NA,0.65,…": 25.0 °C, 6.6878 m/s, 16.51 mm.
+    let storm = at_hour(&trace, 11.0);
+    assert!(close(storm.temperature_c, 25.0, 1e-3) && close(storm.wind_mps, 6.6878, 1e-3));
+    assert!(storm.rain_mm.is_some_and(|r| close(r, 16.51, 1e-3)) && storm.is_raining());
+    // Row "JFK,2013,7,15,15,91.94,…,50.67,210,5.7539,…" (the heat wave): 33.3 °C.
+    let heat = at_hour(&trace, 14.0 * 24.0 + 15.0);
+    assert!(close(heat.temperature_c, 33.3, 1e-3) && close(heat.humidity_pct, 50.67, 1e-3));
+    // 4 July 06:00 has wind NA between 4.60312 mph (05:00) and 6.90468 mph (07:00): the mean,
+    // 5.7539 mph = 2.5722 m/s.
+    let filled = at_hour(&trace, 3.0 * 24.0 + 6.0);
+    assert!(close(filled.wind_mps, 2.5722, 1e-3), "{filled:?}");
+    assert_eq!(trace.info().missing.wind, 2);
+    // Half past midnight: wind halfway between 00:00 (11.5078 mph) and 01:00 (10.35702 mph),
+    // 10.93241 mph = 4.8872 m/s; rain held from the 00:00 record.
+    let half = trace.at(1800.0);
+    assert!(close(half.wind_mps, 4.8872, 1e-3), "{half:?}");
+    assert_eq!(half.rain_mm, Some(0.0));
+    // 1 July 10:30 lies between a dry 10:00 and the 0.65 in at 11:00: rain is held, not blended.
+    assert_eq!(trace.at(10.5 * 3600.0).rain_mm, Some(0.0));
+}
+
+#[test]
+fn tampa_epw_matches_hand_read_rows() {
+    let trace = load("assets/weather/tampa_tmy3.epw");
+    assert_eq!(trace.info().records, 8760);
+    // Hour 1 of 1 January (EPW hours end the interval: 01:00): 19.4 °C, 100 %, 3.6 m/s, 0.0 mm.
+    let first = at_hour(&trace, 0.0);
+    assert!(close(first.temperature_c, 19.4, 1e-4) && close(first.humidity_pct, 100.0, 1e-4));
+    assert!(close(first.wind_mps, 3.6, 1e-4) && first.rain_mm == Some(0.0));
+    // 30 June hour 18 (row "1991,6,30,18,…,24.4,22.2,88,…,280,3.6,…,3.0,1.0"): 3.0 mm of rain.
+    let june = at_hour(&trace, (180.0 * 24.0 + 18.0) - 1.0);
+    assert!(close(june.temperature_c, 24.4, 1e-4) && close(june.humidity_pct, 88.0, 1e-4));
+    assert!(june.rain_mm.is_some_and(|r| close(r, 3.0, 1e-4)));
+    // 15 July hour 15 (row "1986,7,15,15,…,33.3,22.8,54,…,270,3.6,…,999.0,99.0"): rain missing.
+    let july = at_hour(&trace, (195.0 * 24.0 + 15.0) - 1.0);
+    assert!(close(july.temperature_c, 33.3, 1e-4) && close(july.humidity_pct, 54.0, 1e-4));
+    assert!(close(july.wind_mps, 3.6, 1e-4));
+    assert_eq!(july.rain_mm, None, "the file does not observe rain in July; none is invented");
+}
+
+#[test]
+fn a_mapping_reads_timestamps_and_filters_stations() {
+    let mapping = CsvMapping::from_toml_file(&repo("tests/fixtures/weather/jfk_timestamps.toml")).unwrap();
+    let trace = read_weather(&repo("assets/weather/jfk_2013_07.csv"), Some(&mapping), 3.0).unwrap();
+    // time_hour is UTC: local midnight of 1 July (EDT, UTC−4) is 04:00 UTC.
+    assert_eq!(trace.start().to_string(), "2013-07-01 04:00:00");
+    assert!(close(trace.at(0.0).temperature_c, 22.2, 1e-3));
+}
+
+fn assert_weather_error(args: &[&str], expected: &[&str]) {
+    let out = habitbot().args(["weather", "info"]).args(args).current_dir(repo("")).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for part in expected {
+        assert!(stderr.contains(part), "expected {part:?} in {stderr}");
+    }
+}
+
+#[test]
+fn missing_column() {
+    assert_weather_error(&["tests/fixtures/weather/missing_column.csv"], &["missing_column.csv", "column \"humid\""]);
+}
+
+#[test]
+fn unparseable_number() {
+    assert_weather_error(
+        &["tests/fixtures/weather/bad_number.csv"],
+        &["bad_number.csv", "row 4", "column temp", "\"warm\""],
+    );
+}
+
+#[test]
+fn unknown_unit() {
+    assert_weather_error(
+        &["assets/weather/jfk_2013_07.csv", "--mapping", "tests/fixtures/weather/unknown_unit.toml"],
+        &["unknown_unit.toml", "line 3", "temperature", "kelvin"],
+    );
+}
+
+#[test]
+fn long_gap() {
+    assert_weather_error(&["tests/fixtures/weather/long_gap.csv"], &["long_gap.csv", "row 7", "temperature", "5.0 h"]);
+}
+
+#[test]
+fn timestamps_out_of_order() {
+    assert_weather_error(&["tests/fixtures/weather/out_of_order.csv"], &["out_of_order.csv", "row 3", "not after"]);
+}
+
+#[test]
+fn weather_info_prints_the_period_and_missing_values() {
+    let out = habitbot().args(["weather", "info"]).arg(repo("assets/weather/tampa_tmy3.epw")).output().unwrap();
+    assert!(out.status.success());
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["records"], 8760);
+    assert_eq!(json["cadence_secs"], 3600.0);
+    // Rain is 999 for April and July–November (30 + 31 + 31 + 30 + 31 + 30 days = 183 × 24 h)
+    // and for 8 December hours (the 26th and 31st, hours 21–24), counted with awk.
+    assert_eq!(json["missing"]["rain"], 183 * 24 + 8);
+    assert!(Path::new(json["file"].as_str().unwrap()).ends_with("tampa_tmy3.epw"));
+}
