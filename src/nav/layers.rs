@@ -65,14 +65,6 @@ impl CostLayers {
         self.marks.len()
     }
 
-    /// Drops every obstacle mark.
-    pub fn clear_marks(&mut self) {
-        if !self.marks.is_empty() {
-            self.marks.clear();
-            self.combined.copy_from_slice(self.static_costs.costs());
-        }
-    }
-
     /// Updates the obstacle marks from a scan. Returns whether the combined costs changed.
     pub fn update(&mut self, map: &Map, scan: &Scan, lidar: &LidarSpec) -> bool {
         let grid = &map.grid;

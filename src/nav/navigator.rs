@@ -6,7 +6,10 @@
 //! `blocked_check_distance_m` ahead: a blocked path is re-planned. No progress (less than
 //! `stuck_distance_m` moved and `stuck_turn_rad` turned in `stuck_window_secs`) starts a
 //! recovery: back up a little, then re-plan; after `max_recoveries` the goal fails as stuck.
-//! Every goal has a time budget: three times the planned path at top speed plus a minute.
+//! When the only way is blocked by something the lidar sees (a closed door, a person), the robot
+//! stops and waits up to `blocked_wait_secs`, re-planning every second as its marks update, then
+//! gives up as blocked. Every goal has a time budget: three times the planned path at top speed
+//! plus a minute.
 
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
@@ -42,6 +45,8 @@ pub struct NavConfig {
     pub max_recoveries: u32,
     /// Re-plans before a goal fails.
     pub max_replans: u32,
+    /// How long to wait for a blocked way to clear before giving up \[s\].
+    pub blocked_wait_secs: f64,
     /// Inflation of map and obstacle-layer costs.
     pub inflation: InflationConfig,
     /// The obstacle layer.
@@ -62,6 +67,7 @@ impl Default for NavConfig {
             stuck_turn_rad: 0.3,
             max_recoveries: 3,
             max_replans: 20,
+            blocked_wait_secs: 10.0,
             inflation: InflationConfig::default(),
             obstacles: ObstacleLayerConfig::default(),
             controller: ControllerConfig::default(),
@@ -81,9 +87,15 @@ pub enum NavFailure {
         /// Recoveries tried.
         recoveries: u32,
     },
-    /// The path kept being blocked.
-    #[error("path blocked: gave up after {replans} re-plans")]
+    /// Something the lidar sees blocks every way, and it did not clear while the robot waited.
+    #[error("blocked: no way past what the lidar sees, after waiting {waited_secs:.0} s")]
     Blocked {
+        /// Time waited \[s\].
+        waited_secs: f64,
+    },
+    /// The path was blocked and re-planned too often.
+    #[error("gave up after {replans} re-plans")]
+    TooManyReplans {
         /// Re-plans tried.
         replans: u32,
     },
@@ -113,6 +125,11 @@ enum Phase {
     /// Backing up until the time \[s\].
     Recover {
         until_secs: f64,
+    },
+    /// Stopped because every way is blocked: since when, and the next plan attempt \[s\].
+    Wait {
+        since_secs: f64,
+        next_try_secs: f64,
     },
 }
 
@@ -199,7 +216,8 @@ impl Navigator {
         Ok(path)
     }
 
-    /// Starts toward `goal` from `pose` at `now_secs`; fails at once if no path exists.
+    /// Starts toward `goal` from `pose` at `now_secs`; fails at once if the map itself offers no
+    /// path (if only something the lidar sees blocks it, the robot waits, see [`NavConfig`]).
     pub fn start(&mut self, map: &Map, goal: Pose, pose: Pose, now_secs: f64) -> Result<(), NavFailure> {
         self.goal = Some(goal);
         self.phase = Phase::Follow;
@@ -208,9 +226,9 @@ impl Navigator {
         self.needs_replan = false;
         self.started_secs = now_secs;
         self.window_start = (now_secs, pose);
-        self.replan(map, pose)?;
-        let budget = 3.0 * f64::from(path_length_m(&self.path)) / f64::from(self.spec.max_linear_mps) + 60.0;
-        self.deadline_secs = now_secs + budget;
+        let map_path = self.replan(map, pose, now_secs)?;
+        let budget = 3.0 * f64::from(path_length_m(&map_path)) / f64::from(self.spec.max_linear_mps) + 60.0;
+        self.deadline_secs = now_secs + budget + self.config.blocked_wait_secs;
         Ok(())
     }
 
@@ -238,15 +256,34 @@ impl Navigator {
             self.phase = Phase::Follow;
             self.needs_replan = true;
         }
+        if let Phase::Wait { since_secs, next_try_secs } = self.phase {
+            if now_secs < next_try_secs {
+                return NavStatus::Driving(Twist::default());
+            }
+            self.phase = Phase::Follow;
+            if let Err(failure) = self.replan(map, pose, now_secs) {
+                return self.fail(failure);
+            }
+            if let Phase::Wait { .. } = self.phase {
+                if now_secs - since_secs >= self.config.blocked_wait_secs {
+                    return self.fail(NavFailure::Blocked { waited_secs: now_secs - since_secs });
+                }
+                self.phase = Phase::Wait { since_secs, next_try_secs: now_secs + 1.0 };
+                return NavStatus::Driving(Twist::default());
+            }
+        }
         if self.needs_replan {
             self.needs_replan = false;
             self.replans += 1;
             self.stats.replans += 1;
             if self.replans > self.config.max_replans {
-                return self.fail(NavFailure::Blocked { replans: self.replans - 1 });
+                return self.fail(NavFailure::TooManyReplans { replans: self.replans - 1 });
             }
-            if let Err(failure) = self.replan(map, pose) {
+            if let Err(failure) = self.replan(map, pose, now_secs) {
                 return self.fail(failure);
+            }
+            if let Phase::Wait { .. } = self.phase {
+                return NavStatus::Driving(Twist::default());
             }
         }
 
@@ -274,21 +311,34 @@ impl Navigator {
         NavStatus::Failed(failure)
     }
 
-    /// Plans from `pose` to the goal. With obstacle marks on the way, a failed plan drops the
-    /// marks and tries once more: marks may be stale, and the robot will see again.
-    fn replan(&mut self, map: &Map, pose: Pose) -> Result<(), NavFailure> {
+    /// Plans from `pose` to the goal and follows the new path. If the plan fails only because
+    /// of what the lidar sees (the map alone has a path), the robot stops and waits instead; the
+    /// map's path is returned either way. A goal the map alone cannot reach fails.
+    fn replan(&mut self, map: &Map, pose: Pose, now_secs: f64) -> Result<Vec<Vector>, NavFailure> {
         let goal = self.goal.unwrap_or(pose);
-        let path = match self.plan_path(map, pose, goal) {
-            Ok(path) => path,
-            Err(PlanError::NoPath { .. } | PlanError::GoalOccupied { .. }) if self.layers.mark_count() > 0 => {
-                self.layers.clear_marks();
-                self.plan_path(map, pose, goal).map_err(NavFailure::Unreachable)?
+        match self.plan_path(map, pose, goal) {
+            Ok(path) => {
+                self.path.clone_from(&path);
+                self.controller.reset();
+                Ok(path)
             }
-            Err(e) => return Err(NavFailure::Unreachable(e)),
-        };
-        self.path = path;
-        self.controller.reset();
-        Ok(())
+            Err(e @ (PlanError::NoPath { .. } | PlanError::GoalOccupied { .. })) if self.layers.mark_count() > 0 => {
+                let map_path = self.plan_on_map(map, pose, goal).map_err(|_| NavFailure::Unreachable(e))?;
+                if !matches!(self.phase, Phase::Wait { .. }) {
+                    self.phase = Phase::Wait { since_secs: now_secs, next_try_secs: now_secs + 1.0 };
+                }
+                Ok(map_path)
+            }
+            Err(e) => Err(NavFailure::Unreachable(e)),
+        }
+    }
+
+    /// A plan on the map's own costs, ignoring obstacle marks.
+    fn plan_on_map(&mut self, map: &Map, from: Pose, to: Pose) -> Result<Vec<Vector>, PlanError> {
+        let start = map.grid.cell_at(from.position()).ok_or(PlanError::StartOffMap)?;
+        let goal = map.grid.cell_at(to.position()).ok_or(PlanError::GoalOffMap)?;
+        let cells = self.planner.plan(self.layers.static_costs(), start, goal)?;
+        Ok(smooth_path(&cells, &map.grid, self.layers.static_costs()))
     }
 
     /// Whether a path point within the check distance ahead now lies in a blocked cell.
@@ -322,8 +372,9 @@ impl Navigator {
         let moved = (pose.position() - then.position()).length();
         let turned = wrap_angle(pose.yaw_rad - then.yaw_rad).abs();
         self.window_start = (now_secs, pose);
-        let recovering = matches!(self.phase, Phase::Recover { .. });
-        if recovering || moved >= self.config.stuck_distance_m || turned >= self.config.stuck_turn_rad {
+        // Backing up or waiting for a blocked way is not being stuck.
+        let resting = matches!(self.phase, Phase::Recover { .. } | Phase::Wait { .. });
+        if resting || moved >= self.config.stuck_distance_m || turned >= self.config.stuck_turn_rad {
             return None;
         }
         if self.recoveries >= self.config.max_recoveries {

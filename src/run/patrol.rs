@@ -193,6 +193,9 @@ impl<'a> PatrolRun<'a> {
         for obstacle in &obstacles {
             world.add_box_obstacle(obstacle);
         }
+        for door in file.objects.iter().filter_map(|o| o.door) {
+            world.add_door(door);
+        }
         if let Some(recorder) = &recorder {
             recorder.set_time(0.0);
             recorder.log_map(&scenario.map)?;

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::geometry::Pose;
 use crate::map::{Map, MapError};
 use crate::nav::{NavConfig, PatrolConfig};
-use crate::sim::{LidarSpec, OdometryConfig, RobotModel};
+use crate::sim::{DoorGeometry, LidarSpec, OdometryConfig, RobotModel};
 use crate::toml_error::describe_toml_error;
 
 /// What can go wrong reading a scenario.
@@ -95,6 +95,9 @@ pub struct ObjectSpec {
     pub pose: PoseSpec,
     /// Where the robot stands to see it.
     pub view: PoseSpec,
+    /// For a door that is a body in the world: its leaf.
+    #[serde(default)]
+    pub door: Option<DoorGeometry>,
 }
 
 /// A box in the home that the map does not show.

@@ -87,6 +87,23 @@ pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
             ));
         }
         check_robot_pose(&format!("objects[{i}].view"), &object.view)?;
+        if let Some(door) = &object.door {
+            if object.kind != super::ObjectKind::Door {
+                return Err(bad(
+                    &format!("objects[{i}].door"),
+                    format!("is only for kind door, not {:?}", object.kind),
+                ));
+            }
+            if !(door.length_m > 0.0 && door.thickness_m > 0.0) {
+                return Err(bad(
+                    &format!("objects[{i}].door"),
+                    format!("length_m and thickness_m must be > 0, got {} and {}", door.length_m, door.thickness_m),
+                ));
+            }
+            if grid.cell_at(door.hinge()).is_none() {
+                return Err(bad(&format!("objects[{i}].door.hinge_m"), format!("{:?} is off the map", door.hinge_m)));
+            }
+        }
     }
     for (i, obstacle) in file.obstacles.iter().enumerate() {
         if !obstacle.size_m.iter().all(|&s| s > 0.0) {

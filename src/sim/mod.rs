@@ -5,12 +5,14 @@
 //! [`Scan`]s and odometry poses. Ground truth (the true pose) lives here and goes only to
 //! scoring; the robot's own estimates come from its sensors.
 
+mod door;
 mod lidar;
 mod odometry;
 mod raycast;
 mod robot;
 mod world;
 
+pub use door::{DoorGeometry, DoorState};
 pub use lidar::{Lidar, LidarSpec, Scan};
 pub use odometry::{Odometry, OdometryConfig};
 pub use raycast::WallCaster;

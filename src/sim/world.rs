@@ -10,12 +10,14 @@ use rapier2d::prelude::*;
 use crate::geometry::Pose;
 use crate::map::Map;
 
+use super::door::{DoorGeometry, DoorState};
 use super::robot::{RobotSpec, Twist};
 
 /// Running measurements of the robot's physical run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldStats {
-    /// Times the robot came into contact with a wall or another fixed body (rising edges).
+    /// Times the robot came into contact with a wall, a door or another body that does not yield
+    /// (rising edges).
     pub wall_contacts: u64,
     /// Smallest distance from the robot's centre to a wall seen after any step \[m\].
     pub min_wall_clearance_m: f32,
@@ -42,6 +44,8 @@ pub struct World {
     robot_collider: ColliderHandle,
     /// Colliders the map does not show; the lidar must see them.
     unmapped: Vec<ColliderHandle>,
+    /// Door leaves: body, geometry and current state.
+    doors: Vec<(RigidBodyHandle, DoorGeometry, DoorState)>,
     spec: RobotSpec,
     dt_secs: f32,
     command: Twist,
@@ -75,6 +79,7 @@ impl World {
             robot_body,
             robot_collider,
             unmapped: Vec::new(),
+            doors: Vec::new(),
             spec,
             dt_secs,
             command: Twist::default(),
@@ -96,6 +101,41 @@ impl World {
         let handle = self.physics.insert_collider(collider, Some(body));
         self.unmapped.push(handle);
         self.physics.detect_collisions(&(), &());
+    }
+
+    /// Adds a door leaf in its geometry's initial state; returns its index for [`Self::set_door`].
+    pub fn add_door(&mut self, geometry: DoorGeometry) -> usize {
+        let hinge = geometry.hinge();
+        let body = self.physics.insert_body(
+            RigidBodyBuilder::kinematic_position_based()
+                .translation(hinge)
+                .rotation(geometry.leaf_yaw_rad(geometry.state)),
+        );
+        let collider = ColliderBuilder::cuboid(geometry.length_m / 2.0, geometry.thickness_m / 2.0)
+            .translation(Vector::new(geometry.length_m / 2.0, 0.0))
+            .friction(0.0);
+        let handle = self.physics.insert_collider(collider, Some(body));
+        self.unmapped.push(handle);
+        self.doors.push((body, geometry, geometry.state));
+        self.physics.detect_collisions(&(), &());
+        self.doors.len() - 1
+    }
+
+    /// Turns door `index` to `state` at once.
+    ///
+    /// # Panics
+    /// If `index` is not a door of this world (a programming error).
+    pub fn set_door(&mut self, index: usize, state: DoorState) {
+        let (body, geometry, current) = &mut self.doors[index];
+        *current = state;
+        let leaf = rapier2d::math::Pose::new(geometry.hinge(), geometry.leaf_yaw_rad(state));
+        self.physics.bodies[*body].set_position(leaf, true);
+        self.physics.detect_collisions(&(), &());
+    }
+
+    /// The state of door `index`.
+    pub fn door_state(&self, index: usize) -> DoorState {
+        self.doors[index].2
     }
 
     /// Advances one step of `dt_secs` with the robot following `command` within its limits.
@@ -173,7 +213,7 @@ impl World {
         }
     }
 
-    /// Whether the robot is in contact with a wall or another fixed body now.
+    /// Whether the robot is in contact with a wall, a door or another body that does not yield.
     fn touches_wall(&self) -> bool {
         self.physics.narrow_phase.contact_pairs_with(self.robot_collider).any(|pair| {
             let other = if pair.collider1 == self.robot_collider { pair.collider2 } else { pair.collider1 };
@@ -183,7 +223,7 @@ impl World {
                 .get(other)
                 .and_then(Collider::parent)
                 .and_then(|body| self.physics.bodies.get(body))
-                .is_some_and(RigidBody::is_fixed);
+                .is_some_and(|body| !body.is_dynamic());
             pair.has_any_active_contact() && fixed
         })
     }

@@ -2,6 +2,7 @@
 #![allow(clippy::unwrap_used, reason = "tests fail loudly on unexpected errors")]
 
 mod cli_errors;
+mod door;
 mod maps;
 mod patrol;
 mod recording;

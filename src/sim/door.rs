@@ -1,0 +1,71 @@
+//! Doors: a leaf that turns about its hinge, a real body in the physics world.
+//!
+//! The leaf is a kinematic cuboid whose body sits at the hinge, so turning the body turns the leaf
+//! about the hinge. Closed, it spans the doorway and blocks the robot, its planner (once the lidar
+//! has seen it) and its lidar; open, it stands aside. Its pose changes only through
+//! [`crate::sim::World::set_door`], which a later stage calls when someone pushes it.
+
+use rapier2d::math::Vector;
+use serde::{Deserialize, Serialize};
+
+/// How far a door is open.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DoorState {
+    /// Spanning the doorway.
+    #[default]
+    Closed,
+    /// Halfway between closed and open.
+    HalfOpen,
+    /// Fully open.
+    Open,
+}
+
+impl DoorState {
+    /// 0 closed, 0.5 half open, 1 open.
+    pub fn openness(self) -> f32 {
+        match self {
+            Self::Closed => 0.0,
+            Self::HalfOpen => 0.5,
+            Self::Open => 1.0,
+        }
+    }
+}
+
+/// A door's geometry, as written in a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DoorGeometry {
+    /// The hinge's position in the map frame: x, y \[m\].
+    pub hinge_m: [f32; 2],
+    /// Leaf width, hinge to edge \[m\].
+    pub length_m: f32,
+    /// Leaf thickness \[m\].
+    #[serde(default = "default_thickness")]
+    pub thickness_m: f32,
+    /// Direction from the hinge along the leaf when closed \[deg\].
+    pub closed_yaw_deg: f32,
+    /// The same when open \[deg\].
+    pub open_yaw_deg: f32,
+    /// The state at the start.
+    #[serde(default)]
+    pub state: DoorState,
+}
+
+fn default_thickness() -> f32 {
+    0.04
+}
+
+impl DoorGeometry {
+    /// The hinge's position \[m\].
+    pub fn hinge(&self) -> Vector {
+        Vector::new(self.hinge_m[0], self.hinge_m[1])
+    }
+
+    /// Direction of the leaf in a state \[rad\]: the closed and open directions blended by
+    /// openness.
+    pub fn leaf_yaw_rad(&self, state: DoorState) -> f32 {
+        let (closed, open) = (self.closed_yaw_deg.to_radians(), self.open_yaw_deg.to_radians());
+        closed + (open - closed) * state.openness()
+    }
+}

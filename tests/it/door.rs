@@ -1,0 +1,68 @@
+//! A door is a body in the world: closed it blocks the lidar, the robot and its navigation;
+//! open it does not.
+
+use std::sync::atomic::AtomicBool;
+
+use habitbot::geometry::Pose;
+use habitbot::seed::{Stream, rng_for};
+use habitbot::sim::{DoorState, Lidar, LidarSpec, RobotModel, Twist, WallCaster, World};
+use habitbot::{PatrolOptions, Scenario, run_patrol};
+
+use crate::support::repo;
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(&repo(&format!("tests/fixtures/scenarios/{name}.toml"))).unwrap()
+}
+
+/// The world of the doorway scenario with its door, the robot at `pose`.
+fn world_with_door(pose: Pose) -> (Scenario, World) {
+    let scenario = scenario("door_closed");
+    let mut world = World::new(&scenario.map, RobotModel::Burger.spec(), pose, 0.05);
+    world.add_door(scenario.file.objects[0].door.unwrap());
+    (scenario, world)
+}
+
+#[test]
+fn the_lidar_sees_a_closed_door_and_through_an_open_one() {
+    let pose = Pose::new(1.3, 1.25, 0.0);
+    let (scenario, mut world) = world_with_door(pose);
+    let caster = WallCaster::new(&scenario.map);
+    let mut lidar = Lidar::new(LidarSpec::default(), rng_for(1, Stream::Lidar));
+    let mut ranges = Vec::new();
+    lidar.true_ranges(&caster, &world, pose, &mut ranges);
+    // Beam 0 points +x: the leaf's face is at x = 2.025 − 0.02 = 2.005 m, 0.705 m away.
+    assert!((ranges[0].unwrap() - 0.705).abs() < 1e-4, "{:?}", ranges[0]);
+    world.set_door(0, DoorState::Open);
+    assert_eq!(world.door_state(0), DoorState::Open);
+    lidar.true_ranges(&caster, &world, pose, &mut ranges);
+    // Through the doorway to the east wall's face at x = 3.95 m: 2.65 m.
+    assert!((ranges[0].unwrap() - 2.65).abs() < 1e-4, "{:?}", ranges[0]);
+}
+
+#[test]
+fn a_robot_driven_at_a_closed_door_stops_at_it() {
+    let (_, mut world) = world_with_door(Pose::new(1.3, 1.25, 0.0));
+    for _ in 0..400 {
+        world.step(Twist::new(0.2, 0.0));
+    }
+    let x = world.robot_pose().x;
+    // The leaf's face is at 2.005 m and the Burger's radius 0.105 m: it cannot get past 1.9 m.
+    assert!(x < 1.9 + 0.01, "x = {x}");
+    assert!(x > 1.8, "it did drive up to the door: x = {x}");
+    assert!(world.stats().wall_contacts >= 1, "pushing a door that does not yield is a contact");
+}
+
+#[test]
+fn a_closed_door_blocks_the_patrol_and_an_open_one_does_not() {
+    let options = PatrolOptions { days: 0.005, recording: None, progress: false };
+    let closed = run_patrol(&scenario("door_closed"), &options, &AtomicBool::new(false)).unwrap();
+    assert_eq!(closed.visits_reached, 1, "the door's own viewpoint, this side of it");
+    assert_eq!(closed.unreachable.len(), 1, "{:?}", closed.unreachable);
+    assert_eq!(closed.unreachable[0].target, "east_thermometer");
+    assert!(closed.unreachable[0].reason.starts_with("blocked"), "{}", closed.unreachable[0].reason);
+    assert_eq!(closed.wall_contacts, 0, "the navigator stops before the door");
+
+    let open = run_patrol(&scenario("door_open"), &options, &AtomicBool::new(false)).unwrap();
+    assert_eq!(open.visits_reached, 2, "{:?}", open.unreachable);
+    assert_eq!(open.wall_contacts, 0);
+}
