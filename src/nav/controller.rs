@@ -174,7 +174,7 @@ fn lookahead_point(path: &[Vector], start: usize, position: Vector, lookahead_m:
 }
 
 /// Path length from the robot (via the nearest point) to the end \[m\].
-pub fn remaining_length_m(path: &[Vector], progress: usize, position: Vector) -> f32 {
+fn remaining_length_m(path: &[Vector], progress: usize, position: Vector) -> f32 {
     let Some(&nearest) = path.get(progress) else { return 0.0 };
     (nearest - position).length() + path[progress..].windows(2).map(|w| (w[1] - w[0]).length()).sum::<f32>()
 }

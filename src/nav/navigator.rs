@@ -18,7 +18,7 @@ use crate::geometry::{Pose, wrap_angle};
 use crate::map::{INSCRIBED, InflationConfig, Map};
 use crate::sim::{LidarSpec, RobotSpec, Scan, Twist};
 
-use super::controller::{ControllerConfig, PurePursuit, remaining_length_m};
+use super::controller::{ControllerConfig, PurePursuit};
 use super::layers::{CostLayers, ObstacleLayerConfig};
 use super::planner::{GridPlanner, PlanError};
 use super::smoother::{path_length_m, smooth_path};
@@ -260,6 +260,7 @@ impl Navigator {
             if now_secs < next_try_secs {
                 return NavStatus::Driving(Twist::default());
             }
+            // Leave the wait; `replan` puts the robot back into one if the way is still blocked.
             self.phase = Phase::Follow;
             if let Err(failure) = self.replan(map, pose, now_secs) {
                 return self.fail(failure);
@@ -399,10 +400,5 @@ impl Navigator {
         map.grid
             .cell_at(point)
             .map_or(0.0, |cell| map.distance.at_index(map.grid.index(cell)) * map.grid.resolution_m())
-    }
-
-    /// Remaining path length from `position` \[m\].
-    pub fn remaining_m(&self, position: Vector) -> f32 {
-        remaining_length_m(&self.path, self.controller.progress(), position)
     }
 }

@@ -90,11 +90,6 @@ impl Scan {
             Vector::new(a.cos(), a.sin()) * r
         })
     }
-
-    /// Valid returns as points in the map frame \[m\].
-    pub fn points_world(&self) -> impl Iterator<Item = Vector> + '_ {
-        self.points_local().map(|p| self.pose.world_from_local(p))
-    }
 }
 
 /// The lidar on the robot: a spec, its noise stream, and a buffer of beam directions.
