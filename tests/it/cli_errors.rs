@@ -93,7 +93,13 @@ fn scenario_unknown_field() {
 
 #[test]
 fn every_command_has_help() {
-    for args in [vec!["--help"], vec!["map", "info", "--help"], vec!["patrol", "--help"], vec!["demo", "--help"]] {
+    for args in [
+        vec!["--help"],
+        vec!["map", "info", "--help"],
+        vec!["weather", "info", "--help"],
+        vec!["patrol", "--help"],
+        vec!["demo", "--help"],
+    ] {
         let out = habitbot().args(&args).output().unwrap();
         assert!(out.status.success(), "{args:?}");
         assert!(String::from_utf8_lossy(&out.stdout).contains("Usage"), "{args:?}");
