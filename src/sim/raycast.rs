@@ -106,16 +106,16 @@ impl WallCaster {
                 return;
             }
             if o.x < min.x {
-                arcs.vertical_edge(min.x, min.y, max.y, directions, &mut nearest);
+                arcs.edge(Across::X, min.x, min.y, max.y, directions, &mut nearest);
             }
             if o.x > max.x {
-                arcs.vertical_edge(max.x, min.y, max.y, directions, &mut nearest);
+                arcs.edge(Across::X, max.x, min.y, max.y, directions, &mut nearest);
             }
             if o.y < min.y {
-                arcs.horizontal_edge(min.y, min.x, max.x, directions, &mut nearest);
+                arcs.edge(Across::Y, min.y, min.x, max.x, directions, &mut nearest);
             }
             if o.y > max.y {
-                arcs.horizontal_edge(max.y, min.x, max.x, directions, &mut nearest);
+                arcs.edge(Across::Y, max.y, min.x, max.x, directions, &mut nearest);
             }
         }
         out.extend(nearest.into_iter().map(|t| (t <= max_range_m).then_some(t)));
@@ -173,37 +173,41 @@ impl Arcs {
         (lo.floor() as i64 - 1..=hi.ceil() as i64 + 1).map(move |k| k.rem_euclid(beams) as usize)
     }
 
-    /// The edge x = `x`, `y0` ≤ y ≤ `y1`.
-    fn vertical_edge(&self, x: f32, y0: f32, y1: f32, directions: &[Vector], nearest: &mut [f32]) {
-        let dx = x - self.origin.x;
-        for k in self.beams_between(Vector::new(x, y0), Vector::new(x, y1)) {
-            let d = directions[k];
-            if d.x * dx <= 0.0 {
+    /// The edge where the coordinate across it (x for [`Across::X`]) equals `at`, the other
+    /// coordinate running from `from` to `to`: each beam of its arc that points toward it meets it
+    /// at t = (at − o_across)/d_across, a hit if the other coordinate there lies on the edge.
+    fn edge(&self, across: Across, at: f32, from: f32, to: f32, directions: &[Vector], nearest: &mut [f32]) {
+        let split = |v: Vector| match across {
+            Across::X => (v.x, v.y),
+            Across::Y => (v.y, v.x),
+        };
+        let point = |along: f32| match across {
+            Across::X => Vector::new(at, along),
+            Across::Y => Vector::new(along, at),
+        };
+        let (origin_across, origin_along) = split(self.origin);
+        let gap = at - origin_across;
+        for k in self.beams_between(point(from), point(to)) {
+            let (d_across, d_along) = split(directions[k]);
+            if d_across * gap <= 0.0 {
                 continue;
             }
-            let t = dx / d.x;
-            let y = self.origin.y + t * d.y;
-            if t < nearest[k] && y >= y0 - EDGE_SLACK_M && y <= y1 + EDGE_SLACK_M {
+            let t = gap / d_across;
+            let along = origin_along + t * d_along;
+            if t < nearest[k] && along >= from - EDGE_SLACK_M && along <= to + EDGE_SLACK_M {
                 nearest[k] = t;
             }
         }
     }
+}
 
-    /// The edge y = `y`, `x0` ≤ x ≤ `x1`.
-    fn horizontal_edge(&self, y: f32, x0: f32, x1: f32, directions: &[Vector], nearest: &mut [f32]) {
-        let dy = y - self.origin.y;
-        for k in self.beams_between(Vector::new(x0, y), Vector::new(x1, y)) {
-            let d = directions[k];
-            if d.y * dy <= 0.0 {
-                continue;
-            }
-            let t = dy / d.y;
-            let x = self.origin.x + t * d.x;
-            if t < nearest[k] && x >= x0 - EDGE_SLACK_M && x <= x1 + EDGE_SLACK_M {
-                nearest[k] = t;
-            }
-        }
-    }
+/// Which coordinate is constant along an edge.
+#[derive(Clone, Copy)]
+enum Across {
+    /// A vertical edge, x constant.
+    X,
+    /// A horizontal edge, y constant.
+    Y,
 }
 
 /// Entry distance of a ray into an axis-aligned rectangle (slab test), if within `max_t`.
