@@ -6,9 +6,11 @@
 //! ground truth: the world uses it; the robot will know it only through what it senses.
 
 mod climate;
+mod home;
 mod weather;
 
 pub use climate::{ClimateConfig, ClimateInputs, IndoorClimate};
+pub use home::{Home, HomeInputs, HouseholdConfig};
 pub use weather::{
     Counts, CsvMapping, DEFAULT_MAX_GAP_HOURS, DepthUnit, HumidityUnit, MappedColumn, OutdoorState, Ranges, SpeedUnit,
     StationFilter, TemperatureUnit, TimeColumns, WeatherError, WeatherInfo, WeatherRecord, WeatherTrace, read_csv,

@@ -8,6 +8,7 @@ use rerun::components::{Colormap, ImageFormat};
 use rerun::{ChannelDatatype, ColorModel, RecordingStream, RecordingStreamBuilder};
 
 use crate::geometry::Pose;
+use crate::household::{IndoorClimate, OutdoorState};
 use crate::map::Map;
 use crate::scenario::ObjectSpec;
 use crate::sim::Scan;
@@ -44,6 +45,10 @@ pub mod paths {
     pub const DOCK: &str = "world/dock";
     /// Patrol and navigation events as a text log.
     pub const EVENTS: &str = "events";
+    /// Outdoor weather time series: `…/temperature_c`, `humidity_pct`, `wind_mps`, `rain_mm`.
+    pub const OUTDOOR: &str = "household/outdoor";
+    /// Indoor climate time series: `…/temperature_c`, `humidity_pct`.
+    pub const INDOOR: &str = "household/indoor";
 }
 
 /// Where the recording goes.
@@ -282,6 +287,24 @@ impl Recorder {
             paths::PATH,
             &rerun::LineStrips3D::new([strip]).with_colors([rerun::Color::from_rgb(40, 200, 80)]).with_radii([0.02]),
         )
+    }
+
+    /// The outdoor weather and the indoor climate, as time series.
+    pub fn log_climate(&self, outdoor: &OutdoorState, indoor: &IndoorClimate) -> Result<(), LogError> {
+        let series = [
+            (format!("{}/temperature_c", paths::OUTDOOR), f64::from(outdoor.temperature_c)),
+            (format!("{}/humidity_pct", paths::OUTDOOR), f64::from(outdoor.humidity_pct)),
+            (format!("{}/wind_mps", paths::OUTDOOR), f64::from(outdoor.wind_mps)),
+            (format!("{}/temperature_c", paths::INDOOR), indoor.temperature_c),
+            (format!("{}/humidity_pct", paths::INDOOR), indoor.humidity_pct),
+        ];
+        for (path, value) in &series {
+            self.log(path, &rerun::Scalars::single(*value))?;
+        }
+        if let Some(rain) = outdoor.rain_mm {
+            self.log(&format!("{}/rain_mm", paths::OUTDOOR), &rerun::Scalars::single(f64::from(rain)))?;
+        }
+        Ok(())
     }
 
     /// A patrol or navigation event.

@@ -12,6 +12,7 @@ use rapier2d::math::Vector;
 
 use crate::Error;
 use crate::geometry::Pose;
+use crate::household::{Home, HomeInputs};
 use crate::log::{Recorder, RecordingTarget};
 use crate::nav::{NavFailure, NavStatus, Navigator, Waypoint};
 use crate::scenario::Scenario;
@@ -46,6 +47,21 @@ pub fn run_patrol(
         .transpose()?;
     let mut run = PatrolRun::new(scenario, recorder)?;
     let duration_secs = options.days * 86_400.0;
+    if let Some(home) = &run.home
+        && home.covered_secs() < duration_secs
+    {
+        return Err(crate::ScenarioError::Field {
+            file: scenario.source.clone(),
+            field: "household.weather".into(),
+            problem: format!(
+                "covers {:.2} days from the start ({}), the run asks for {} days",
+                home.covered_secs() / 86_400.0,
+                home.local_time(0.0),
+                options.days
+            ),
+        }
+        .into());
+    }
     let starts = scenario.file.patrol.start_times_secs(duration_secs);
     let progress = progress_bar(options.progress, duration_secs);
     let route = route(scenario);
@@ -61,6 +77,7 @@ pub fn run_patrol(
             run.now_secs = start; // parked: skip idle time without stepping physics
         }
         patrols += 1;
+        run.update_home()?;
         progress.set_message(format!("patrol {}/{}", k + 1, starts.len()));
         run.event(false, &format!("patrol {k} started"))?;
         for waypoint in &route {
@@ -163,6 +180,8 @@ enum Outcome {
 struct PatrolRun<'a> {
     scenario: &'a Scenario,
     world: World,
+    /// Weather and indoor climate (ground truth), if the scenario has a household.
+    home: Option<Home>,
     caster: WallCaster,
     lidar: Lidar,
     odometry: Odometry,
@@ -207,6 +226,9 @@ impl<'a> PatrolRun<'a> {
         Ok(Self {
             scenario,
             world,
+            home: scenario.weather.as_ref().zip(file.household.as_ref()).map(|((trace, offset), household)| {
+                Home::new(trace.clone(), *offset, household.initial_indoor_c, household.climate)
+            }),
             caster: WallCaster::new(&scenario.map),
             lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
             odometry: Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start),
@@ -220,6 +242,20 @@ impl<'a> PatrolRun<'a> {
             track: (Vec::new(), Vec::new(), Vec::new()),
             scans: (Vec::new(), Vec::new(), Vec::new()),
         })
+    }
+
+    /// Brings the indoor climate up to now and records it with the weather.
+    fn update_home(&mut self) -> Result<(), Error> {
+        let Some(home) = &mut self.home else { return Ok(()) };
+        // Nobody switches the AC or comes home yet; the house breathes through its doors.
+        let inputs =
+            HomeInputs { door_openness: f64::from(self.world.max_door_openness()), ac_on: false, occupant_home: false };
+        home.advance_to(self.now_secs, inputs);
+        if let Some(recorder) = &self.recorder {
+            recorder.set_time(self.now_secs);
+            recorder.log_climate(&home.outdoor(self.now_secs), &home.indoor())?;
+        }
+        Ok(())
     }
 
     fn event(&self, warning: bool, text: &str) -> Result<(), Error> {

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::Pose;
+use crate::household::{CsvMapping, HouseholdConfig, WeatherError, WeatherTrace, read_weather};
 use crate::map::{Map, MapError};
 use crate::nav::{NavConfig, PatrolConfig};
 use crate::sim::{DoorGeometry, LidarSpec, OdometryConfig, RobotModel};
@@ -49,6 +50,9 @@ pub enum ScenarioError {
     /// The map the scenario names is bad.
     #[error(transparent)]
     Map(#[from] MapError),
+    /// The weather file (or its mapping) the scenario names is bad.
+    #[error(transparent)]
+    Weather(#[from] WeatherError),
 }
 
 /// A pose as written in a scenario: metres and degrees.
@@ -177,6 +181,36 @@ pub struct ScenarioFile {
     /// The recording.
     #[serde(default)]
     pub log: LogConfig,
+    /// The household: weather and indoor climate (none: the robot patrols an empty map).
+    #[serde(default)]
+    pub household: Option<HouseholdConfig>,
+}
+
+/// The scenario's weather trace and where in it sim time 0 falls.
+fn load_weather(path: &Path, folder: &Path, household: &HouseholdConfig) -> Result<(WeatherTrace, f64), ScenarioError> {
+    let mapping =
+        household.weather_mapping.as_ref().map(|m| CsvMapping::from_toml_file(&folder.join(m))).transpose()?;
+    let trace =
+        read_weather(&folder.join(&household.weather), mapping.as_ref(), crate::household::DEFAULT_MAX_GAP_HOURS)?;
+    let offset_secs = match household.start {
+        None => 0.0,
+        Some(start) => {
+            let offset = (start - trace.start()).as_seconds_f64();
+            if offset < 0.0 || offset > trace.duration_secs() {
+                return Err(ScenarioError::Field {
+                    file: path.to_path_buf(),
+                    field: "household.start".into(),
+                    problem: format!(
+                        "{start} is outside the weather file, which runs from {} to {}",
+                        trace.start(),
+                        trace.info().last
+                    ),
+                });
+            }
+            offset
+        }
+    };
+    Ok((trace, offset_secs))
 }
 
 fn default_name() -> String {
@@ -196,6 +230,8 @@ pub struct Scenario {
     pub file: ScenarioFile,
     /// The map it names, loaded.
     pub map: Map,
+    /// The weather it names, loaded, and the seconds from its first record to sim time 0.
+    pub weather: Option<(WeatherTrace, f64)>,
 }
 
 impl Scenario {
@@ -212,7 +248,11 @@ impl Scenario {
             .map_err(|e| ScenarioError::Parse { file: path.to_path_buf(), message: describe_toml_error(&e, text) })?;
         let folder = path.parent().unwrap_or_else(|| Path::new(""));
         let map = Map::load(&folder.join(&file.map))?;
-        let scenario = Self { source: path.to_path_buf(), file, map };
+        let weather = match &file.household {
+            Some(household) => Some(load_weather(path, folder, household)?),
+            None => None,
+        };
+        let scenario = Self { source: path.to_path_buf(), file, map, weather };
         validate::validate(&scenario)?;
         Ok(scenario)
     }

@@ -105,3 +105,8 @@ fn every_command_has_help() {
         assert!(String::from_utf8_lossy(&out.stdout).contains("Usage"), "{args:?}");
     }
 }
+
+#[test]
+fn scenario_household_start_outside_the_weather() {
+    assert_scenario_error("start_after_weather.toml", &["household.start", "2013-08-08", "outside the weather file"]);
+}

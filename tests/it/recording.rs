@@ -56,7 +56,7 @@ fn an_interrupted_run_leaves_a_readable_recording() {
     let mut child = habitbot()
         .args(["patrol", "--scenario"])
         .arg(repo("assets/scenarios/small_house.toml"))
-        .args(["--days", "30", "--rrd"])
+        .args(["--days", "20", "--rrd"])
         .arg(&rrd)
         .arg("--summary")
         .arg(&summary)
@@ -76,7 +76,7 @@ fn an_interrupted_run_leaves_a_readable_recording() {
     assert_eq!(status.code(), Some(130));
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     assert_eq!(json["interrupted"], true);
-    assert!(json["sim_seconds"].as_f64().unwrap() < 30.0 * 86_400.0);
+    assert!(json["sim_seconds"].as_f64().unwrap() < 20.0 * 86_400.0);
     let verify = rerun_cli().args(["rrd", "verify"]).arg(&rrd).output().unwrap();
     assert!(verify.status.success(), "{}", String::from_utf8_lossy(&verify.stderr));
 }
@@ -104,5 +104,25 @@ fn the_recording_holds_map_robot_lidar_path_objects_and_events() {
     ] {
         let found = listing.lines().any(|line| line.contains(&format!(" - {entity} - ")) && line.contains(column));
         assert!(found, "{entity} with {column} missing from the recording");
+    }
+}
+
+#[test]
+fn the_recording_holds_the_weather_and_indoor_climate_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("house.rrd");
+    record("assets/scenarios/small_house.toml", "0.02", &rrd);
+    let out = rerun_cli().args(["rrd", "print"]).arg(&rrd).output().unwrap();
+    let listing = String::from_utf8_lossy(&out.stdout);
+    for entity in [
+        "/household/outdoor/temperature_c",
+        "/household/outdoor/humidity_pct",
+        "/household/outdoor/wind_mps",
+        "/household/outdoor/rain_mm",
+        "/household/indoor/temperature_c",
+        "/household/indoor/humidity_pct",
+    ] {
+        let found = listing.lines().any(|line| line.contains(&format!(" - {entity} - ")) && line.contains("Scalars"));
+        assert!(found, "{entity} missing from the recording");
     }
 }
