@@ -32,6 +32,13 @@ pub struct HouseholdConfig {
     /// The indoor climate model.
     #[serde(default)]
     pub climate: ClimateConfig,
+    /// How close someone must stand to an object to change it \[m\].
+    #[serde(default = "default_reach")]
+    pub reach_m: f32,
+}
+
+fn default_reach() -> f32 {
+    0.6
 }
 
 /// What the climate's inputs are besides the weather, at one moment.

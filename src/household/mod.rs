@@ -7,10 +7,12 @@
 
 mod climate;
 mod home;
+mod objects;
 mod weather;
 
 pub use climate::{ClimateConfig, ClimateInputs, IndoorClimate};
 pub use home::{Home, HomeInputs, HouseholdConfig};
+pub use objects::{Actor, ChangeError, ChangeEvent, ObjectKind, ObjectState, Objects};
 pub use weather::{
     Counts, CsvMapping, DEFAULT_MAX_GAP_HOURS, DepthUnit, HumidityUnit, MappedColumn, OutdoorState, Ranges, SpeedUnit,
     StationFilter, TemperatureUnit, TimeColumns, WeatherError, WeatherInfo, WeatherRecord, WeatherTrace, read_csv,

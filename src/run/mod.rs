@@ -6,4 +6,4 @@ mod patrol;
 mod summary;
 
 pub use patrol::{PatrolOptions, run_patrol};
-pub use summary::{MissedVisit, PatrolSummary};
+pub use summary::{MissedVisit, ObjectChanges, PatrolSummary};

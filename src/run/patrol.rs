@@ -12,14 +12,14 @@ use rapier2d::math::Vector;
 
 use crate::Error;
 use crate::geometry::Pose;
-use crate::household::{Home, HomeInputs};
+use crate::household::{Home, HomeInputs, ObjectState, Objects};
 use crate::log::{Recorder, RecordingTarget};
 use crate::nav::{NavFailure, NavStatus, Navigator, Waypoint};
 use crate::scenario::Scenario;
 use crate::seed::{Stream, rng_for};
 use crate::sim::{BoxObstacle, Lidar, Odometry, Twist, WallCaster, World};
 
-use super::summary::{MissedVisit, PatrolSummary};
+use super::summary::{MissedVisit, ObjectChanges, PatrolSummary};
 
 /// How to run a patrol.
 #[derive(Debug, Clone, Default)]
@@ -141,8 +141,29 @@ pub fn run_patrol(
         replans: nav.replans,
         recoveries: nav.recoveries,
         odometry_error_m: (run.odometry.pose().position() - truth).length(),
+        object_changes: run
+            .objects
+            .change_counts()
+            .into_iter()
+            .map(|((actor, kind), count)| ObjectChanges { actor, kind, count })
+            .collect(),
         interrupted,
     })
+}
+
+/// The scenario's objects in their initial states: doors as their geometry says (closed without
+/// one), switches off, thermometers showing 0 until the first climate update.
+fn household_objects(scenario: &Scenario) -> Objects {
+    let reach_m = scenario.file.household.as_ref().map_or(0.6, |h| h.reach_m);
+    let mut objects = Objects::new(reach_m);
+    for object in &scenario.file.objects {
+        let state = match (object.kind, object.door) {
+            (crate::household::ObjectKind::Door, Some(door)) => ObjectState::Door(door.state),
+            (kind, _) => ObjectState::initial(kind),
+        };
+        objects.add(&object.name, object.pose.pose().position(), state);
+    }
+    objects
 }
 
 /// Every object's viewing pose in the scenario's order, then the dock.
@@ -182,6 +203,8 @@ struct PatrolRun<'a> {
     world: World,
     /// Weather and indoor climate (ground truth), if the scenario has a household.
     home: Option<Home>,
+    /// The objects' true states and their changes (ground truth).
+    objects: Objects,
     caster: WallCaster,
     lidar: Lidar,
     odometry: Odometry,
@@ -229,6 +252,7 @@ impl<'a> PatrolRun<'a> {
             home: scenario.weather.as_ref().zip(file.household.as_ref()).map(|((trace, offset), household)| {
                 Home::new(trace.clone(), *offset, household.initial_indoor_c, household.climate)
             }),
+            objects: household_objects(scenario),
             caster: WallCaster::new(&scenario.map),
             lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
             odometry: Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start),
@@ -247,10 +271,20 @@ impl<'a> PatrolRun<'a> {
     /// Brings the indoor climate up to now and records it with the weather.
     fn update_home(&mut self) -> Result<(), Error> {
         let Some(home) = &mut self.home else { return Ok(()) };
-        // Nobody switches the AC or comes home yet; the house breathes through its doors.
-        let inputs =
-            HomeInputs { door_openness: f64::from(self.world.max_door_openness()), ac_on: false, occupant_home: false };
+        let door_openness = self
+            .scenario
+            .file
+            .objects
+            .iter()
+            .filter_map(|o| match self.objects.state(&o.name) {
+                Some(ObjectState::Door(state)) => Some(f64::from(state.openness())),
+                _ => None,
+            })
+            .fold(0.0, f64::max);
+        // Nobody comes home yet.
+        let inputs = HomeInputs { door_openness, ac_on: self.objects.any_ac_on(), occupant_home: false };
         home.advance_to(self.now_secs, inputs);
+        self.objects.set_thermometer_readings(home.indoor().temperature_c);
         if let Some(recorder) = &self.recorder {
             recorder.set_time(self.now_secs);
             recorder.log_climate(&home.outdoor(self.now_secs), &home.indoor())?;

@@ -2,6 +2,19 @@
 
 use serde::Serialize;
 
+use crate::household::{Actor, ObjectKind};
+
+/// How many changes one actor made to one kind of object.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct ObjectChanges {
+    /// Who.
+    pub actor: Actor,
+    /// To what kind of object.
+    pub kind: ObjectKind,
+    /// How many changes.
+    pub count: usize,
+}
+
 /// A viewpoint the robot could not reach on one patrol.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MissedVisit {
@@ -54,6 +67,8 @@ pub struct PatrolSummary {
     pub recoveries: u64,
     /// Distance between odometry's estimate and the true pose at the end \[m\].
     pub odometry_error_m: f32,
+    /// Object changes by actor and kind (ground truth, for scoring).
+    pub object_changes: Vec<ObjectChanges>,
     /// Whether the run was interrupted (Ctrl-C) before its end.
     pub interrupted: bool,
 }

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::Pose;
+pub use crate::household::ObjectKind;
 use crate::household::{CsvMapping, HouseholdConfig, WeatherError, WeatherTrace, read_weather};
 use crate::map::{Map, MapError};
 use crate::nav::{NavConfig, PatrolConfig};
@@ -73,18 +74,6 @@ impl PoseSpec {
     pub fn pose(&self) -> Pose {
         Pose::new(self.x, self.y, self.yaw_deg.to_radians())
     }
-}
-
-/// The kinds of household objects the robot looks at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ObjectKind {
-    /// A door: closed, half open or open.
-    Door,
-    /// An air-conditioner switch: on or off.
-    AcSwitch,
-    /// A thermometer showing the indoor temperature.
-    Thermometer,
 }
 
 /// A household object and where the robot stands to look at it.

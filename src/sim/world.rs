@@ -133,11 +133,6 @@ impl World {
         self.physics.detect_collisions(&(), &());
     }
 
-    /// The largest openness of any door (0 with none).
-    pub fn max_door_openness(&self) -> f32 {
-        self.doors.iter().map(|(_, _, state)| state.openness()).fold(0.0, f32::max)
-    }
-
     /// The state of door `index`.
     pub fn door_state(&self, index: usize) -> DoorState {
         self.doors[index].2
