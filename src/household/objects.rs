@@ -145,6 +145,17 @@ impl Objects {
         self.entries.values().any(|(_, state)| matches!(state, ObjectState::Switch { on: true }))
     }
 
+    /// The largest openness of any door (0 with none): how widely the house is open.
+    pub fn max_door_openness(&self) -> f32 {
+        self.entries
+            .values()
+            .filter_map(|(_, state)| match state {
+                ObjectState::Door(door) => Some(door.openness()),
+                _ => None,
+            })
+            .fold(0.0, f32::max)
+    }
+
     /// Changes an object's state by `actor` standing at `actor_position_m`, recording the event;
     /// setting the state it already has records nothing.
     pub fn change(

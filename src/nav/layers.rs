@@ -69,7 +69,6 @@ impl CostLayers {
     pub fn update(&mut self, map: &Map, scan: &Scan, lidar: &LidarSpec) -> bool {
         let grid = &map.grid;
         let res = grid.resolution_m();
-        let before = self.marks.len();
         let mut changed = false;
 
         // Clear marks that a beam now passes through, and stale ones.
@@ -115,7 +114,7 @@ impl CostLayers {
                 changed = true;
             }
         }
-        if changed || self.marks.len() != before {
+        if changed {
             self.rebuild(map);
         }
         changed

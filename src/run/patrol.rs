@@ -271,18 +271,12 @@ impl<'a> PatrolRun<'a> {
     /// Brings the indoor climate up to now and records it with the weather.
     fn update_home(&mut self) -> Result<(), Error> {
         let Some(home) = &mut self.home else { return Ok(()) };
-        let door_openness = self
-            .scenario
-            .file
-            .objects
-            .iter()
-            .filter_map(|o| match self.objects.state(&o.name) {
-                Some(ObjectState::Door(state)) => Some(f64::from(state.openness())),
-                _ => None,
-            })
-            .fold(0.0, f64::max);
         // Nobody comes home yet.
-        let inputs = HomeInputs { door_openness, ac_on: self.objects.any_ac_on(), occupant_home: false };
+        let inputs = HomeInputs {
+            door_openness: f64::from(self.objects.max_door_openness()),
+            ac_on: self.objects.any_ac_on(),
+            occupant_home: false,
+        };
         home.advance_to(self.now_secs, inputs);
         self.objects.set_thermometer_readings(home.indoor().temperature_c);
         if let Some(recorder) = &self.recorder {
