@@ -14,6 +14,8 @@ pub enum Stream {
     Lidar = 1,
     /// Wheel odometry slip.
     Odometry = 2,
+    /// The occupant's schedule, wandering and irregular changes.
+    Occupant = 3,
 }
 
 /// The generator of `stream` under `seed`.

@@ -7,6 +7,7 @@ use chrono::NaiveDateTime;
 use serde::{Deserialize, Serialize};
 
 use super::climate::{ClimateConfig, ClimateInputs, IndoorClimate};
+use super::occupant::OccupantConfig;
 use super::weather::{OutdoorState, WeatherTrace};
 
 /// Longest step of the climate while inputs are sampled from the weather \[s\]: the solution is
@@ -35,6 +36,9 @@ pub struct HouseholdConfig {
     /// How close someone must stand to an object to change it \[m\].
     #[serde(default = "default_reach")]
     pub reach_m: f32,
+    /// The person who lives here (none: nobody comes home).
+    #[serde(default)]
+    pub occupant: Option<OccupantConfig>,
 }
 
 fn default_reach() -> f32 {

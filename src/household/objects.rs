@@ -140,6 +140,16 @@ impl Objects {
         self.entries.get(name).map(|(_, state)| *state)
     }
 
+    /// Every object's name and state, in name order.
+    pub fn states(&self) -> impl Iterator<Item = (&String, ObjectState)> {
+        self.entries.iter().map(|(name, (_, state))| (name, *state))
+    }
+
+    /// Every object's state, by name: the objects' part of a full home state.
+    pub fn snapshot(&self) -> BTreeMap<String, ObjectState> {
+        self.states().map(|(name, state)| (name.clone(), state)).collect()
+    }
+
     /// Whether any air-conditioner switch is on.
     pub fn any_ac_on(&self) -> bool {
         self.entries.values().any(|(_, state)| matches!(state, ObjectState::Switch { on: true }))

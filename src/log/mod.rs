@@ -5,6 +5,7 @@
 //! logged static. The recording id comes from the scenario and seed and no wall-clock timeline
 //! is logged, so the same run gives the same recording.
 
+mod household;
 mod recorder;
 
 pub use recorder::{Recorder, RecordingTarget, paths};

@@ -8,7 +8,6 @@ use rerun::components::{Colormap, ImageFormat};
 use rerun::{ChannelDatatype, ColorModel, RecordingStream, RecordingStreamBuilder};
 
 use crate::geometry::Pose;
-use crate::household::{IndoorClimate, OutdoorState};
 use crate::map::Map;
 use crate::scenario::ObjectSpec;
 use crate::sim::Scan;
@@ -49,6 +48,13 @@ pub mod paths {
     pub const OUTDOOR: &str = "household/outdoor";
     /// Indoor climate time series: `…/temperature_c`, `humidity_pct`.
     pub const INDOOR: &str = "household/indoor";
+    /// Each object's state as a number, one child per object: door openness 0 / 0.5 / 1,
+    /// switch 0 off / 1 on, thermometer reading \[°C\].
+    pub const OBJECT_STATES: &str = "household/objects";
+    /// The occupant's position (a transform; ground truth).
+    pub const OCCUPANT: &str = "world/occupant";
+    /// The occupant's body while they are home (occupant frame).
+    pub const OCCUPANT_BODY: &str = "world/occupant/body";
 }
 
 /// Where the recording goes.
@@ -77,7 +83,7 @@ const LIDAR_HEIGHT_M: f32 = 0.17;
 
 /// The open recording.
 pub struct Recorder {
-    stream: RecordingStream,
+    pub(super) stream: RecordingStream,
     target: String,
 }
 
@@ -116,11 +122,11 @@ impl Recorder {
         Ok(recorder)
     }
 
-    fn fail(&self, e: impl std::fmt::Display) -> LogError {
+    pub(super) fn fail(&self, e: impl std::fmt::Display) -> LogError {
         LogError::Recording { target: self.target.clone(), message: e.to_string() }
     }
 
-    fn log(&self, path: &str, what: &impl rerun::AsComponents) -> Result<(), LogError> {
+    pub(super) fn log(&self, path: &str, what: &impl rerun::AsComponents) -> Result<(), LogError> {
         self.stream.log(path, what).map_err(|e| self.fail(e))
     }
 
@@ -287,24 +293,6 @@ impl Recorder {
             paths::PATH,
             &rerun::LineStrips3D::new([strip]).with_colors([rerun::Color::from_rgb(40, 200, 80)]).with_radii([0.02]),
         )
-    }
-
-    /// The outdoor weather and the indoor climate, as time series.
-    pub fn log_climate(&self, outdoor: &OutdoorState, indoor: &IndoorClimate) -> Result<(), LogError> {
-        let series = [
-            (format!("{}/temperature_c", paths::OUTDOOR), f64::from(outdoor.temperature_c)),
-            (format!("{}/humidity_pct", paths::OUTDOOR), f64::from(outdoor.humidity_pct)),
-            (format!("{}/wind_mps", paths::OUTDOOR), f64::from(outdoor.wind_mps)),
-            (format!("{}/temperature_c", paths::INDOOR), indoor.temperature_c),
-            (format!("{}/humidity_pct", paths::INDOOR), indoor.humidity_pct),
-        ];
-        for (path, value) in &series {
-            self.log(path, &rerun::Scalars::single(*value))?;
-        }
-        if let Some(rain) = outdoor.rain_mm {
-            self.log(&format!("{}/rain_mm", paths::OUTDOOR), &rerun::Scalars::single(f64::from(rain)))?;
-        }
-        Ok(())
     }
 
     /// A patrol or navigation event.

@@ -37,8 +37,9 @@ pub struct CostLayers {
     combined: Vec<u8>,
     /// Marked cells (row-major index) and when each was last seen \[s\].
     marks: BTreeMap<usize, f64>,
-    inscribed_radius_m: f32,
-    inflation: InflationConfig,
+    /// Inflation costs around a mark (see [`inflation_kernel`]) and their reach in cells.
+    kernel: Vec<u8>,
+    kernel_reach: i64,
     config: ObstacleLayerConfig,
 }
 
@@ -47,7 +48,10 @@ impl CostLayers {
     pub fn new(map: &Map, inscribed_radius_m: f32, inflation: InflationConfig, config: ObstacleLayerConfig) -> Self {
         let static_costs = map.costmap(inscribed_radius_m, &inflation);
         let combined = static_costs.costs().to_vec();
-        Self { static_costs, combined, marks: BTreeMap::new(), inscribed_radius_m, inflation, config }
+        let res = map.grid.resolution_m();
+        let kernel_reach = (inflation.inflation_radius_m / res).ceil() as i64;
+        let kernel = inflation_kernel(res, kernel_reach, inscribed_radius_m, &inflation);
+        Self { static_costs, combined, marks: BTreeMap::new(), kernel, kernel_reach, config }
     }
 
     /// The combined cost of every cell, row-major.
@@ -124,8 +128,8 @@ impl CostLayers {
     fn rebuild(&mut self, map: &Map) {
         self.combined.copy_from_slice(self.static_costs.costs());
         let grid = &map.grid;
-        let res = grid.resolution_m();
-        let reach = (self.inflation.inflation_radius_m / res).ceil() as i64;
+        let reach = self.kernel_reach;
+        let side = (2 * reach + 1) as usize;
         for &index in self.marks.keys() {
             let Cell { col, row } = grid.cell_of_index(index);
             for dr in -reach..=reach {
@@ -134,12 +138,24 @@ impl CostLayers {
                     if c < 0 || r < 0 || c >= i64::from(grid.width()) || r >= i64::from(grid.height()) {
                         continue;
                     }
-                    let distance_m = edge_distance_m(((dc * dc + dr * dr) as f32).sqrt(), res);
-                    let cost = inflation_cost(distance_m, self.inscribed_radius_m, &self.inflation);
+                    let cost = self.kernel[(dr + reach) as usize * side + (dc + reach) as usize];
                     let slot = &mut self.combined[r as usize * grid.width() as usize + c as usize];
                     *slot = (*slot).max(cost);
                 }
             }
         }
     }
+}
+
+/// The inflation costs around one marked cell, row by row over offsets −reach..=reach: the same
+/// for every mark, so computed once.
+fn inflation_kernel(res: f32, reach: i64, inscribed_radius_m: f32, inflation: &InflationConfig) -> Vec<u8> {
+    let mut kernel = Vec::with_capacity(((2 * reach + 1) * (2 * reach + 1)) as usize);
+    for dr in -reach..=reach {
+        for dc in -reach..=reach {
+            let distance_m = edge_distance_m(((dc * dc + dr * dr) as f32).sqrt(), res);
+            kernel.push(inflation_cost(distance_m, inscribed_radius_m, inflation));
+        }
+    }
+    kernel
 }

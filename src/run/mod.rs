@@ -2,8 +2,9 @@
 //!
 //! In: a scenario and options. Out: summaries (JSON-serialisable) and recordings.
 
+mod household;
 mod patrol;
 mod summary;
 
 pub use patrol::{PatrolOptions, run_patrol};
-pub use summary::{MissedVisit, ObjectChanges, PatrolSummary};
+pub use summary::{MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};

@@ -4,6 +4,7 @@
 //! control run only while the robot is out; while it is parked the clock jumps to the next
 //! patrol. The loop per step: scan when due (5 Hz) → navigator → physics step → odometry → log.
 
+use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -12,14 +13,15 @@ use rapier2d::math::Vector;
 
 use crate::Error;
 use crate::geometry::Pose;
-use crate::household::{Home, HomeInputs, ObjectState, Objects};
+use crate::household::{Actor, Household, Occupant};
 use crate::log::{Recorder, RecordingTarget};
 use crate::nav::{NavFailure, NavStatus, Navigator, Waypoint};
 use crate::scenario::Scenario;
 use crate::seed::{Stream, rng_for};
 use crate::sim::{BoxObstacle, Lidar, Odometry, Twist, WallCaster, World};
 
-use super::summary::{MissedVisit, ObjectChanges, PatrolSummary};
+use super::household::build_household;
+use super::summary::{MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
 
 /// How to run a patrol.
 #[derive(Debug, Clone, Default)]
@@ -45,9 +47,9 @@ pub fn run_patrol(
         .as_ref()
         .map(|target| Recorder::open(target, &scenario.file.name, scenario.file.seed))
         .transpose()?;
-    let mut run = PatrolRun::new(scenario, recorder)?;
     let duration_secs = options.days * 86_400.0;
-    if let Some(home) = &run.home
+    let mut run = PatrolRun::new(scenario, recorder, duration_secs)?;
+    if let Some(home) = run.household.as_ref().map(Household::home)
         && home.covered_secs() < duration_secs
     {
         return Err(crate::ScenarioError::Field {
@@ -77,7 +79,7 @@ pub fn run_patrol(
             run.now_secs = start; // parked: skip idle time without stepping physics
         }
         patrols += 1;
-        run.update_home()?;
+        run.update_household()?;
         progress.set_message(format!("patrol {}/{}", k + 1, starts.len()));
         run.event(false, &format!("patrol {k} started"))?;
         for waypoint in &route {
@@ -114,6 +116,10 @@ pub fn run_patrol(
     let interrupted = interrupt.load(Ordering::Relaxed);
     if interrupted {
         run.event(true, "interrupted")?;
+    } else if run.now_secs < duration_secs {
+        // The household lives on after the last patrol, to the end of the run.
+        run.now_secs = duration_secs;
+        run.update_household()?;
     }
     if let Some(recorder) = &run.recorder {
         recorder.flush()?;
@@ -141,29 +147,18 @@ pub fn run_patrol(
         replans: nav.replans,
         recoveries: nav.recoveries,
         odometry_error_m: (run.odometry.pose().position() - truth).length(),
-        object_changes: run
-            .objects
-            .change_counts()
-            .into_iter()
-            .map(|((actor, kind), count)| ObjectChanges { actor, kind, count })
-            .collect(),
+        object_changes: run.household.as_ref().map_or_else(Vec::new, |household| {
+            household
+                .objects()
+                .change_counts()
+                .into_iter()
+                .map(|((actor, kind), count)| ObjectChanges { actor, kind, count })
+                .collect()
+        }),
+        occupant_contacts: stats.occupant_contacts,
+        occupant: run.household.as_ref().and_then(Household::occupant).map(OccupantSummary::of),
         interrupted,
     })
-}
-
-/// The scenario's objects in their initial states: doors as their geometry says (closed without
-/// one), switches off, thermometers showing 0 until the first climate update.
-fn household_objects(scenario: &Scenario) -> Objects {
-    let reach_m = scenario.file.household.as_ref().map_or(0.6, |h| h.reach_m);
-    let mut objects = Objects::new(reach_m);
-    for object in &scenario.file.objects {
-        let state = match (object.kind, object.door) {
-            (crate::household::ObjectKind::Door, Some(door)) => ObjectState::Door(door.state),
-            (kind, _) => ObjectState::initial(kind),
-        };
-        objects.add(&object.name, object.pose.pose().position(), state);
-    }
-    objects
 }
 
 /// Every object's viewing pose in the scenario's order, then the dock.
@@ -201,10 +196,10 @@ enum Outcome {
 struct PatrolRun<'a> {
     scenario: &'a Scenario,
     world: World,
-    /// Weather and indoor climate (ground truth), if the scenario has a household.
-    home: Option<Home>,
-    /// The objects' true states and their changes (ground truth).
-    objects: Objects,
+    /// Weather, climate, objects and occupant (ground truth), if the scenario has a household.
+    household: Option<Household>,
+    /// Object changes already on the recording, and of them the occupant's.
+    logged_changes: (usize, usize),
     caster: WallCaster,
     lidar: Lidar,
     odometry: Odometry,
@@ -222,7 +217,7 @@ struct PatrolRun<'a> {
 }
 
 impl<'a> PatrolRun<'a> {
-    fn new(scenario: &'a Scenario, recorder: Option<Recorder>) -> Result<Self, Error> {
+    fn new(scenario: &'a Scenario, recorder: Option<Recorder>, duration_secs: f64) -> Result<Self, Error> {
         let file = &scenario.file;
         let spec = file.robot.model.spec();
         let start = file.robot.start.pose();
@@ -235,9 +230,9 @@ impl<'a> PatrolRun<'a> {
         for obstacle in &obstacles {
             world.add_box_obstacle(obstacle);
         }
-        for door in file.objects.iter().filter_map(|o| o.door) {
-            world.add_door(door);
-        }
+        let door_bodies: BTreeMap<String, usize> =
+            file.objects.iter().filter_map(|o| o.door.map(|door| (o.name.clone(), world.add_door(door)))).collect();
+        let household = build_household(scenario, &mut world, door_bodies, duration_secs);
         if let Some(recorder) = &recorder {
             recorder.set_time(0.0);
             recorder.log_map(&scenario.map)?;
@@ -245,14 +240,15 @@ impl<'a> PatrolRun<'a> {
             recorder.log_obstacles(&boxes)?;
             recorder.log_layout(&file.objects, file.dock.pose(), spec.radius_m)?;
             recorder.log_robot_pose(start)?;
+            for (name, state) in household.iter().flat_map(|h| h.objects().states()) {
+                recorder.log_object_state(name, state)?;
+            }
         }
         Ok(Self {
             scenario,
             world,
-            home: scenario.weather.as_ref().zip(file.household.as_ref()).map(|((trace, offset), household)| {
-                Home::new(trace.clone(), *offset, household.initial_indoor_c, household.climate)
-            }),
-            objects: household_objects(scenario),
+            household,
+            logged_changes: (0, 0),
             caster: WallCaster::new(&scenario.map),
             lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
             odometry: Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start),
@@ -268,20 +264,41 @@ impl<'a> PatrolRun<'a> {
         })
     }
 
-    /// Brings the indoor climate up to now and records it with the weather.
-    fn update_home(&mut self) -> Result<(), Error> {
-        let Some(home) = &mut self.home else { return Ok(()) };
-        // Nobody comes home yet.
-        let inputs = HomeInputs {
-            door_openness: f64::from(self.objects.max_door_openness()),
-            ac_on: self.objects.any_ac_on(),
-            occupant_home: false,
-        };
-        home.advance_to(self.now_secs, inputs);
-        self.objects.set_thermometer_readings(home.indoor().temperature_c);
+    /// Brings the household up to now — the occupant's doings, the objects, the climate — puts
+    /// the occupant's body where they are, and records what happened since the last call.
+    fn update_household(&mut self) -> Result<(), Error> {
+        let Some(household) = &mut self.household else { return Ok(()) };
+        household.advance_to(self.now_secs, &mut self.world);
+        household.update_climate(self.now_secs);
+        self.world.place_occupant(household.occupant_position(self.now_secs));
         if let Some(recorder) = &self.recorder {
             recorder.set_time(self.now_secs);
-            recorder.log_climate(&home.outdoor(self.now_secs), &home.indoor())?;
+            recorder.log_climate(&household.home().outdoor(self.now_secs), &household.home().indoor())?;
+        }
+        self.log_household()
+    }
+
+    /// Records the object changes, the occupant's walks and their comings and goings since the
+    /// last call.
+    fn log_household(&mut self) -> Result<(), Error> {
+        let (Some(recorder), Some(household)) = (&self.recorder, &mut self.household) else { return Ok(()) };
+        let (events, by_occupant) = &mut self.logged_changes;
+        let actions = household.occupant().map_or(&[][..], |o| o.actions());
+        for event in &household.objects().events()[*events..] {
+            let regular = (event.actor == Actor::Occupant).then(|| {
+                *by_occupant += 1;
+                actions.get(*by_occupant - 1).is_some_and(|a| a.regular)
+            });
+            recorder.log_object_change(event, regular)?;
+        }
+        *events = household.objects().events().len();
+        if let Some(occupant) = household.occupant_mut() {
+            let radius_m = occupant.radius_m();
+            let (times, positions) = occupant.take_track();
+            recorder.log_occupant_track(&times, &positions)?;
+            for (time_secs, present) in occupant.take_presence() {
+                recorder.log_occupant_presence(time_secs, present, radius_m)?;
+            }
         }
         Ok(())
     }
@@ -383,8 +400,19 @@ impl<'a> PatrolRun<'a> {
     }
 
     fn step(&mut self, command: Twist) -> Result<(), Error> {
-        self.world.step(command);
         let dt = self.world.dt_secs();
+        if let Some(household) = &mut self.household {
+            // The occupant lets the robot by, then everything moves on by one step together.
+            let robot = self.world.robot_pose().position();
+            let clearance_m = self.world.spec().radius_m + household_radius(household) + 0.15;
+            household.give_way(self.now_secs, f64::from(dt), robot, clearance_m);
+            let next_secs = self.now_secs + f64::from(dt);
+            household.advance_to(next_secs, &mut self.world);
+            if let Some(position) = household.occupant_position(next_secs) {
+                self.world.move_occupant(position);
+            }
+        }
+        self.world.step(command);
         self.odometry.update(self.world.robot_twist(), dt, self.world.spec());
         self.now_secs += f64::from(dt);
         if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_pose_log_secs {
@@ -407,4 +435,9 @@ impl<'a> PatrolRun<'a> {
         }
         Ok(())
     }
+}
+
+/// The occupant's radius (0 with nobody home).
+fn household_radius(household: &Household) -> f32 {
+    household.occupant().map_or(0.0, Occupant::radius_m)
 }

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::household::{Actor, ObjectKind};
+use crate::household::{Actor, ObjectKind, Occupant, OccupantStats};
 
 /// How many changes one actor made to one kind of object.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -69,6 +69,50 @@ pub struct PatrolSummary {
     pub odometry_error_m: f32,
     /// Object changes by actor and kind (ground truth, for scoring).
     pub object_changes: Vec<ObjectChanges>,
+    /// Times the robot and the occupant touched.
+    pub occupant_contacts: u64,
+    /// What the occupant did (ground truth, for scoring), if the home has one.
+    pub occupant: Option<OccupantSummary>,
     /// Whether the run was interrupted (Ctrl-C) before its end.
     pub interrupted: bool,
+}
+
+/// What the occupant did over a run, scored against their habit (ground truth).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OccupantSummary {
+    /// The habit's name.
+    pub habit: String,
+    /// Arrivals, checks, walks.
+    #[serde(flatten)]
+    pub stats: OccupantStats,
+    /// Changes their habit asked for.
+    pub regular_changes: usize,
+    /// Irregular changes.
+    pub irregular_changes: usize,
+    /// Irregular changes over all changes (0 with none).
+    pub irregular_share: f64,
+    /// Share of the regular changes that the oracle, judging the home just before, would also
+    /// make (1 with none).
+    pub habit_agreement: f64,
+}
+
+impl OccupantSummary {
+    /// The summary of `occupant`'s run so far.
+    pub fn of(occupant: &Occupant) -> Self {
+        let actions = occupant.actions();
+        let regular: Vec<_> = actions.iter().filter(|a| a.regular).collect();
+        let agreed = regular
+            .iter()
+            .filter(|a| occupant.habit().verdict(&a.before).changes.iter().any(|(o, s)| *o == a.object && *s == a.new))
+            .count();
+        let irregular_changes = actions.len() - regular.len();
+        Self {
+            habit: occupant.habit().name.clone(),
+            stats: occupant.stats(),
+            regular_changes: regular.len(),
+            irregular_changes,
+            irregular_share: if actions.is_empty() { 0.0 } else { irregular_changes as f64 / actions.len() as f64 },
+            habit_agreement: if regular.is_empty() { 1.0 } else { agreed as f64 / regular.len() as f64 },
+        }
+    }
 }

@@ -13,7 +13,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::geometry::Pose;
 pub use crate::household::ObjectKind;
-use crate::household::{CsvMapping, HouseholdConfig, WeatherError, WeatherTrace, read_weather};
+use crate::household::{
+    CsvMapping, Habit, HabitError, HouseholdConfig, OccupantConfig, PersonPlanner, WeatherError, WeatherTrace,
+    read_weather,
+};
 use crate::map::{Map, MapError};
 use crate::nav::{NavConfig, PatrolConfig};
 use crate::sim::{DoorGeometry, LidarSpec, OdometryConfig, RobotModel};
@@ -54,6 +57,9 @@ pub enum ScenarioError {
     /// The weather file (or its mapping) the scenario names is bad.
     #[error(transparent)]
     Weather(#[from] WeatherError),
+    /// The occupant's habit file is bad.
+    #[error(transparent)]
+    Habit(#[from] HabitError),
 }
 
 /// A pose as written in a scenario: metres and degrees.
@@ -221,6 +227,8 @@ pub struct Scenario {
     pub map: Map,
     /// The weather it names, loaded, and the seconds from its first record to sim time 0.
     pub weather: Option<(WeatherTrace, f64)>,
+    /// The occupant's habit, loaded (ground truth: the simulated occupant and scoring only).
+    pub habit: Option<Habit>,
 }
 
 impl Scenario {
@@ -241,9 +249,24 @@ impl Scenario {
             Some(household) => Some(load_weather(path, folder, household)?),
             None => None,
         };
-        let scenario = Self { source: path.to_path_buf(), file, map, weather };
+        let habit = match file.household.as_ref().and_then(|h| h.occupant.as_ref()) {
+            Some(occupant) => {
+                let objects: Vec<(String, ObjectKind)> =
+                    file.objects.iter().map(|o| (o.name.clone(), o.kind)).collect();
+                Some(Habit::load(&folder.join(&occupant.habit), &objects)?)
+            }
+            None => None,
+        };
+        let scenario = Self { source: path.to_path_buf(), file, map, weather, habit };
         validate::validate(&scenario)?;
         Ok(scenario)
+    }
+
+    /// The occupant's planner on the scenario's map: their radius, the robot's dock kept clear.
+    pub fn person_planner(&self, occupant: &OccupantConfig) -> PersonPlanner {
+        let file = &self.file;
+        let keep_clear_m = file.robot.model.spec().radius_m + occupant.radius_m + 0.05;
+        PersonPlanner::new(&self.map, &file.nav, occupant.radius_m, file.dock.pose().position(), keep_clear_m)
     }
 
     /// The same scenario with another seed.

@@ -2,9 +2,12 @@
 
 use std::collections::BTreeSet;
 
+use rapier2d::math::Vector;
+
+use crate::household::{OccupantConfig, stand_point};
 use crate::map::INSCRIBED;
 
-use super::{PoseSpec, Scenario, ScenarioError};
+use super::{ObjectKind, PoseSpec, Scenario, ScenarioError};
 
 pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
     let file = &scenario.file;
@@ -108,6 +111,74 @@ pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
     for (i, obstacle) in file.obstacles.iter().enumerate() {
         if !obstacle.size_m.iter().all(|&s| s > 0.0) {
             return Err(bad(&format!("obstacles[{i}].size_m"), format!("must be > 0, got {:?}", obstacle.size_m)));
+        }
+    }
+    if let Some(household) = &file.household
+        && let Some(occupant) = &household.occupant
+    {
+        validate_occupant(scenario, household.reach_m, occupant)?;
+    }
+    Ok(())
+}
+
+/// The occupant's numbers make sense, and every place they go is somewhere a person can stand.
+fn validate_occupant(scenario: &Scenario, reach_m: f32, occupant: &OccupantConfig) -> Result<(), ScenarioError> {
+    let bad = |field: &str, problem: String| ScenarioError::Field {
+        file: scenario.source.clone(),
+        field: format!("household.occupant.{field}"),
+        problem,
+    };
+    if !(0.0..=0.9).contains(&occupant.irregular_share) {
+        return Err(bad("irregular_share", format!("must be in 0..0.9, got {}", occupant.irregular_share)));
+    }
+    for (field, value) in [
+        ("check_every_min", occupant.check_every_min),
+        ("wander_every_min", occupant.wander_every_min),
+        ("walk_speed_mps", f64::from(occupant.walk_speed_mps)),
+        ("radius_m", f64::from(occupant.radius_m)),
+    ] {
+        if value.is_nan() || value <= 0.0 {
+            return Err(bad(field, format!("must be > 0, got {value}")));
+        }
+    }
+    if occupant.act_secs.is_nan() || occupant.act_secs < 0.0 {
+        return Err(bad("act_secs", format!("must be >= 0, got {}", occupant.act_secs)));
+    }
+    if occupant.places.is_empty() {
+        return Err(bad("places", "must list at least one place".into()));
+    }
+    let planner = scenario.person_planner(occupant);
+    let check = |field: String, point: Vector| {
+        if planner.can_stand(point) {
+            Ok(())
+        } else {
+            Err(bad(
+                &field,
+                format!(
+                    "({:.2}, {:.2}) is not where a person of radius {} m can stand",
+                    point.x, point.y, occupant.radius_m
+                ),
+            ))
+        }
+    };
+    check("entrance".into(), occupant.entrance.vector())?;
+    for (i, place) in occupant.places.iter().enumerate() {
+        check(format!("places[{i}] ({})", place.name), Vector::new(place.x, place.y))?;
+    }
+    let stand_m = occupant.radius_m + 0.15;
+    if stand_m > reach_m {
+        return Err(bad(
+            "radius_m",
+            format!("{} m + 0.15 m to the object is beyond household.reach_m {reach_m}", occupant.radius_m),
+        ));
+    }
+    for (i, object) in scenario.file.objects.iter().enumerate() {
+        if object.kind != ObjectKind::Thermometer {
+            let pose = object.pose.pose();
+            check(
+                format!("(stand for objects[{i}] {})", object.name),
+                stand_point(pose.position(), pose.yaw_rad, occupant.radius_m),
+            )?;
         }
     }
     Ok(())

@@ -21,6 +21,8 @@ pub struct WorldStats {
     pub wall_contacts: u64,
     /// Smallest distance from the robot's centre to a wall seen after any step \[m\].
     pub min_wall_clearance_m: f32,
+    /// Times the occupant and the robot touched (rising edges).
+    pub occupant_contacts: u64,
     /// Distance the robot's centre travelled \[m\].
     pub distance_m: f64,
     /// Physics steps taken.
@@ -46,10 +48,13 @@ pub struct World {
     unmapped: Vec<ColliderHandle>,
     /// Door leaves: body, geometry and current state.
     doors: Vec<(RigidBodyHandle, DoorGeometry, DoorState)>,
+    /// The occupant's body, if the world has one.
+    occupant: Option<(RigidBodyHandle, ColliderHandle)>,
     spec: RobotSpec,
     dt_secs: f32,
     command: Twist,
     touching_wall: bool,
+    touching_occupant: bool,
     stats: WorldStats,
 }
 
@@ -71,8 +76,13 @@ impl World {
             ColliderBuilder::ball(spec.radius_m).mass(spec.mass_kg).friction(0.0),
         );
 
-        let stats =
-            WorldStats { wall_contacts: 0, min_wall_clearance_m: f32::INFINITY, distance_m: 0.0, physics_steps: 0 };
+        let stats = WorldStats {
+            wall_contacts: 0,
+            min_wall_clearance_m: f32::INFINITY,
+            occupant_contacts: 0,
+            distance_m: 0.0,
+            physics_steps: 0,
+        };
         let mut world = Self {
             physics,
             wall_body,
@@ -80,10 +90,12 @@ impl World {
             robot_collider,
             unmapped: Vec::new(),
             doors: Vec::new(),
+            occupant: None,
             spec,
             dt_secs,
             command: Twist::default(),
             touching_wall: false,
+            touching_occupant: false,
             stats,
         };
         // Contacts and the query tree exist only after collision detection has run once.
@@ -138,6 +150,44 @@ impl World {
         self.doors[index].2
     }
 
+    /// Adds the occupant: a kinematic disc of `radius_m` (a person's legs at lidar height), away
+    /// until [`Self::place_occupant`] puts them somewhere.
+    pub fn add_occupant(&mut self, radius_m: f32) {
+        let (body, collider) = self.physics.insert(
+            RigidBodyBuilder::kinematic_position_based(),
+            ColliderBuilder::ball(radius_m).friction(0.0).enabled(false),
+        );
+        self.unmapped.push(collider);
+        self.occupant = Some((body, collider));
+    }
+
+    /// Puts the occupant at a point at once (`None`: they are away, nothing of them is in the
+    /// world). For arrivals, departures and the start of a patrol; while the robot moves use
+    /// [`Self::move_occupant`].
+    pub fn place_occupant(&mut self, position: Option<Vector>) {
+        let Some((body, collider)) = self.occupant else { return };
+        self.physics.colliders[collider].set_enabled(position.is_some());
+        if let Some(position) = position {
+            let body = &mut self.physics.bodies[body];
+            body.set_translation(position, true);
+            body.set_next_kinematic_translation(position);
+        }
+        self.physics.detect_collisions(&(), &());
+    }
+
+    /// Where the occupant will be after the next step (the physics moves them there).
+    pub fn move_occupant(&mut self, position: Vector) {
+        if let Some((body, _)) = self.occupant {
+            self.physics.bodies[body].set_next_kinematic_translation(position);
+        }
+    }
+
+    /// The occupant's position, if they are in the world (ground truth).
+    pub fn occupant_position(&self) -> Option<Vector> {
+        let (body, collider) = self.occupant?;
+        self.physics.colliders[collider].is_enabled().then(|| self.physics.bodies[body].translation())
+    }
+
     /// Advances one step of `dt_secs` with the robot following `command` within its limits.
     /// Returns the command actually applied.
     pub fn step(&mut self, command: Twist) -> Twist {
@@ -150,11 +200,15 @@ impl World {
         self.physics.step();
         self.command = applied;
 
-        let touching = self.touches_wall();
+        let (touching, touching_occupant) = self.touches();
         if touching && !self.touching_wall {
             self.stats.wall_contacts += 1;
         }
+        if touching_occupant && !self.touching_occupant {
+            self.stats.occupant_contacts += 1;
+        }
         self.touching_wall = touching;
+        self.touching_occupant = touching_occupant;
         let after = self.robot_pose().position();
         self.stats.distance_m += f64::from((after - before).length());
         self.stats.min_wall_clearance_m = self.stats.min_wall_clearance_m.min(self.wall_clearance_m());
@@ -213,24 +267,34 @@ impl World {
         }
     }
 
-    /// Whether the robot is in contact with a wall, a door or another body that does not yield.
-    fn touches_wall(&self) -> bool {
-        self.physics.narrow_phase.contact_pairs_with(self.robot_collider).any(|pair| {
+    /// Whether the robot is in contact with a wall, a door or another body that does not yield;
+    /// and whether with the occupant.
+    fn touches(&self) -> (bool, bool) {
+        let occupant = self.occupant.map(|(_, collider)| collider);
+        let (mut wall, mut person) = (false, false);
+        for pair in self.physics.narrow_phase.contact_pairs_with(self.robot_collider) {
+            if !pair.has_any_active_contact() {
+                continue;
+            }
             let other = if pair.collider1 == self.robot_collider { pair.collider2 } else { pair.collider1 };
-            let fixed = self
+            if Some(other) == occupant {
+                person = true;
+                continue;
+            }
+            wall |= self
                 .physics
                 .colliders
                 .get(other)
                 .and_then(Collider::parent)
                 .and_then(|body| self.physics.bodies.get(body))
                 .is_some_and(|body| !body.is_dynamic());
-            pair.has_any_active_contact() && fixed
-        })
+        }
+        (wall, person)
     }
 
     /// Colliders the map does not show, with their shapes and poses, for the lidar.
     pub fn unmapped_colliders(&self) -> impl Iterator<Item = &Collider> {
-        self.unmapped.iter().filter_map(|&h| self.physics.colliders.get(h))
+        self.unmapped.iter().filter_map(|&h| self.physics.colliders.get(h)).filter(|c| c.is_enabled())
     }
 
     /// The first hit of a ray on any collider but the robot, by rapier's own query: a second,

@@ -1,0 +1,111 @@
+//! The household advanced through time as one: the occupant's events in order, the objects they
+//! change (doors turned in the physics world too), and the indoor climate between events with
+//! the inputs those changes set.
+
+use std::collections::BTreeMap;
+
+use rapier2d::math::Vector;
+
+use super::habit::Cues;
+use super::home::{Home, HomeInputs};
+use super::objects::{ObjectState, Objects};
+use super::occupant::Occupant;
+use crate::sim::World;
+
+/// The simulated household (ground truth): weather and climate, objects, and the occupant.
+pub struct Household {
+    home: Home,
+    objects: Objects,
+    occupant: Option<Occupant>,
+    /// Doors that are bodies in the world: object name → the world's door index.
+    door_bodies: BTreeMap<String, usize>,
+}
+
+impl Household {
+    /// A household; `door_bodies` maps door objects to their bodies in the world.
+    pub fn new(home: Home, objects: Objects, occupant: Option<Occupant>, door_bodies: BTreeMap<String, usize>) -> Self {
+        Self { home, objects, occupant, door_bodies }
+    }
+
+    /// Weather and indoor climate.
+    pub fn home(&self) -> &Home {
+        &self.home
+    }
+
+    /// The objects and their change log.
+    pub fn objects(&self) -> &Objects {
+        &self.objects
+    }
+
+    /// The occupant, if the home has one.
+    pub fn occupant(&self) -> Option<&Occupant> {
+        self.occupant.as_ref()
+    }
+
+    /// The occupant, to take their recorded track.
+    pub fn occupant_mut(&mut self) -> Option<&mut Occupant> {
+        self.occupant.as_mut()
+    }
+
+    /// What the occupant would feel now: the weather and the indoor temperature.
+    pub fn cues(&self, sim_secs: f64) -> Cues {
+        Cues { outdoor: self.home.outdoor(sim_secs), indoor_c: self.home.indoor().temperature_c }
+    }
+
+    /// Where the occupant is at `sim_secs`, if home.
+    pub fn occupant_position(&self, sim_secs: f64) -> Option<Vector> {
+        self.occupant.as_ref().and_then(|o| o.position(sim_secs))
+    }
+
+    /// Lets the occupant wait if the robot at `robot` is in their way over the next `dt_secs`.
+    pub fn give_way(&mut self, sim_secs: f64, dt_secs: f64, robot: Vector, clearance_m: f32) {
+        if let Some(occupant) = &mut self.occupant {
+            occupant.give_way(sim_secs, dt_secs, robot, clearance_m);
+        }
+    }
+
+    /// Advances the occupant to `sim_secs`: each of their events at its own time, with the
+    /// climate brought up to it first; door changes are applied to `world`, and so are arrivals
+    /// and departures. The climate itself is only brought up to `sim_secs` by
+    /// [`Self::update_climate`] (its inputs change only at events, so nothing is lost by waiting).
+    pub fn advance_to(&mut self, sim_secs: f64, world: &mut World) {
+        let Self { home, objects, occupant, door_bodies } = self;
+        if let Some(occupant) = occupant {
+            loop {
+                let event_secs = occupant.next_event_secs();
+                if event_secs > sim_secs {
+                    break;
+                }
+                advance_climate(home, objects, occupant.is_present(), event_secs);
+                let cues = Cues { outdoor: home.outdoor(event_secs), indoor_c: home.indoor().temperature_c };
+                let (was_present, changes) = (occupant.is_present(), objects.events().len());
+                occupant.handle(event_secs, &cues, objects);
+                for event in &objects.events()[changes..] {
+                    if let (Some(&index), ObjectState::Door(state)) = (door_bodies.get(&event.object), event.new) {
+                        world.set_door(index, state);
+                    }
+                }
+                if occupant.is_present() != was_present {
+                    world.place_occupant(occupant.position(event_secs));
+                }
+            }
+            occupant.sample_track(sim_secs);
+        }
+    }
+
+    /// Brings the indoor climate and the thermometers up to `sim_secs` (no earlier than the last
+    /// occupant event).
+    pub fn update_climate(&mut self, sim_secs: f64) {
+        let present = self.occupant.as_ref().is_some_and(Occupant::is_present);
+        advance_climate(&mut self.home, &mut self.objects, present, sim_secs);
+    }
+}
+
+/// Brings the climate to `sim_secs` with the objects' current states, and the thermometers with
+/// it.
+fn advance_climate(home: &mut Home, objects: &mut Objects, occupant_home: bool, sim_secs: f64) {
+    let inputs =
+        HomeInputs { door_openness: f64::from(objects.max_door_openness()), ac_on: objects.any_ac_on(), occupant_home };
+    home.advance_to(sim_secs, inputs);
+    objects.set_thermometer_readings(home.indoor().temperature_c);
+}
