@@ -27,12 +27,12 @@ use crate::toml_error::describe_toml_error;
 #[derive(Debug, thiserror::Error)]
 pub enum HabitError {
     /// The file could not be read.
-    #[error("{}: cannot read: {source}", file.display())]
+    #[error("{}: cannot read: {message}", file.display())]
     Read {
         /// The habit file.
         file: PathBuf,
         /// Why.
-        source: std::io::Error,
+        message: String,
     },
     /// Not valid TOML for a habit.
     #[error("{}: {message}", file.display())]
@@ -213,8 +213,8 @@ pub struct Habit {
 impl Habit {
     /// Reads a habit file for a home with `objects` (name, kind).
     pub fn load(path: &Path, objects: &[(String, ObjectKind)]) -> Result<Self, HabitError> {
-        let text =
-            std::fs::read_to_string(path).map_err(|source| HabitError::Read { file: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| HabitError::Read { file: path.to_path_buf(), message: e.to_string() })?;
         let file: HabitFile = toml::from_str(&text)
             .map_err(|e| HabitError::Parse { file: path.to_path_buf(), message: describe_toml_error(&e, &text) })?;
         Self::from_file(file, path, objects)
@@ -261,13 +261,6 @@ impl Habit {
             .map(|(object, want)| (object.to_string(), want))
             .collect();
         Verdict { changes }
-    }
-
-    /// The objects some rule talks about.
-    pub fn objects(&self) -> impl Iterator<Item = &str> {
-        let mut names: Vec<&str> = self.rules.iter().map(|r| r.object.as_str()).collect();
-        names.dedup();
-        names.into_iter()
     }
 }
 

@@ -84,4 +84,14 @@ impl Recorder {
             .map_err(|e| self.fail(e))?;
         self.stream.send_columns(paths::OCCUPANT, [time], transforms).map_err(|e| self.fail(e))
     }
+
+    /// The path of a walk the occupant starts at `time_secs`.
+    pub fn log_occupant_path(&self, time_secs: f64, path: &[Vector]) -> Result<(), LogError> {
+        self.set_time(time_secs);
+        let strip: Vec<[f32; 3]> = path.iter().map(|p| [p.x, p.y, 0.02]).collect();
+        self.log(
+            paths::OCCUPANT_PATH,
+            &rerun::LineStrips3D::new([strip]).with_colors([rerun::Color::from_rgb(240, 160, 40)]).with_radii([0.015]),
+        )
+    }
 }

@@ -55,6 +55,8 @@ pub mod paths {
     pub const OCCUPANT: &str = "world/occupant";
     /// The occupant's body while they are home (occupant frame).
     pub const OCCUPANT_BODY: &str = "world/occupant/body";
+    /// The path of the occupant's current walk.
+    pub const OCCUPANT_PATH: &str = "world/occupant_path";
 }
 
 /// Where the recording goes.

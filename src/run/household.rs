@@ -9,7 +9,7 @@ use crate::sim::World;
 
 /// The scenario's household for a run of `duration_secs`, if it has one. `door_bodies` maps door
 /// objects to their bodies already in `world`; the occupant's body is added to it.
-pub(super) fn build_household(
+pub fn build_household(
     scenario: &Scenario,
     world: &mut World,
     door_bodies: BTreeMap<String, usize>,

@@ -6,5 +6,6 @@ mod household;
 mod patrol;
 mod summary;
 
+pub use household::build_household;
 pub use patrol::{PatrolOptions, run_patrol};
 pub use summary::{MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};

@@ -281,7 +281,13 @@ impl<'a> PatrolRun<'a> {
     /// Records the object changes, the occupant's walks and their comings and goings since the
     /// last call.
     fn log_household(&mut self) -> Result<(), Error> {
-        let (Some(recorder), Some(household)) = (&self.recorder, &mut self.household) else { return Ok(()) };
+        let Some(household) = &mut self.household else { return Ok(()) };
+        // The occupant's buffers are emptied recorded or not, so they never pile up.
+        let (track, presence, paths, radius_m) = household
+            .occupant_mut()
+            .map(|o| (o.take_track(), o.take_presence(), o.take_paths(), o.radius_m()))
+            .unwrap_or_default();
+        let Some(recorder) = &self.recorder else { return Ok(()) };
         let (events, by_occupant) = &mut self.logged_changes;
         let actions = household.occupant().map_or(&[][..], |o| o.actions());
         for event in &household.objects().events()[*events..] {
@@ -292,13 +298,12 @@ impl<'a> PatrolRun<'a> {
             recorder.log_object_change(event, regular)?;
         }
         *events = household.objects().events().len();
-        if let Some(occupant) = household.occupant_mut() {
-            let radius_m = occupant.radius_m();
-            let (times, positions) = occupant.take_track();
-            recorder.log_occupant_track(&times, &positions)?;
-            for (time_secs, present) in occupant.take_presence() {
-                recorder.log_occupant_presence(time_secs, present, radius_m)?;
-            }
+        recorder.log_occupant_track(&track.0, &track.1)?;
+        for (time_secs, present) in presence {
+            recorder.log_occupant_presence(time_secs, present, radius_m)?;
+        }
+        for (time_secs, path) in paths {
+            recorder.log_occupant_path(time_secs, &path)?;
         }
         Ok(())
     }

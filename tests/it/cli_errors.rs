@@ -110,3 +110,49 @@ fn every_command_has_help() {
 fn scenario_household_start_outside_the_weather() {
     assert_scenario_error("start_after_weather.toml", &["household.start", "2013-08-08", "outside the weather file"]);
 }
+
+#[test]
+fn habit_naming_an_object_the_scenario_lacks() {
+    let (code, stderr) = run(&[
+        "patrol",
+        "--scenario",
+        "tests/fixtures/scenarios/habit_unknown_object.toml",
+        "--days",
+        "0.01",
+        "--rrd",
+        "/dev/null",
+    ]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with("habitbot: error: tests/fixtures/scenarios/../habits/unknown_object.toml: "),
+        "{stderr}"
+    );
+    assert!(stderr.contains("rules[1].object \"window\" is not an object of the scenario (door, east_thermometer)"));
+}
+
+#[test]
+fn habit_file_missing() {
+    let (code, stderr) = run(&[
+        "patrol",
+        "--scenario",
+        "tests/fixtures/scenarios/habit_missing.toml",
+        "--days",
+        "0.01",
+        "--rrd",
+        "/dev/null",
+    ]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with("habitbot: error: tests/fixtures/scenarios/../habits/missing.toml: cannot read"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "one message: {stderr}");
+}
+
+#[test]
+fn occupant_place_inside_a_wall() {
+    assert_scenario_error(
+        "occupant_place_in_wall.toml",
+        &["household.occupant.places[1] (in_the_wall)", "(2.00, 0.30)", "not where a person of radius 0.2 m can stand"],
+    );
+}

@@ -31,6 +31,17 @@ fn the_same_seed_gives_recordings_rerun_calls_equal() {
 }
 
 #[test]
+fn the_household_and_its_occupant_record_the_same_for_the_same_seed() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"));
+    // Three patrols of the small house on Monday night: the occupant is home and busy.
+    record("assets/scenarios/small_house.toml", "0.05", &a);
+    record("assets/scenarios/small_house.toml", "0.05", &b);
+    let compare = rerun_cli().args(["rrd", "compare"]).arg(&a).arg(&b).output().unwrap();
+    assert!(compare.status.success(), "{}", String::from_utf8_lossy(&compare.stderr));
+}
+
+#[test]
 fn another_seed_gives_a_different_recording() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"));

@@ -151,6 +151,8 @@ pub struct OccupantStats {
     pub walked_m: f64,
     /// Time spent waiting for the robot to get out of the way \[s\].
     pub waited_secs: f64,
+    /// Walks re-planned around the robot after waiting for it.
+    pub reroutes: u32,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -177,6 +179,10 @@ pub struct Occupant {
     next_check_secs: f64,
     next_wander_secs: f64,
     irregular_quota: f64,
+    /// How long they have been waiting for the robot without a break \[s\].
+    waiting_secs: f64,
+    /// The clearance the current walk was re-planned with, if it was.
+    rerouted_clearance_m: Option<f32>,
     rng: ChaCha8Rng,
     actions: Vec<OccupantAction>,
     /// Positions to record: times \[s\] and points, sampled while walking.
@@ -184,11 +190,16 @@ pub struct Occupant {
     next_sample_secs: f64,
     /// Arrivals (true) and departures (false) to record.
     presence: Vec<(f64, bool)>,
+    /// Paths of walks started (and re-planned), with their start times, to record.
+    paths: Vec<(f64, Vec<Vector>)>,
     stats: OccupantStats,
 }
 
 /// Interval between recorded positions while walking \[s\].
 const TRACK_EVERY_SECS: f64 = 0.5;
+
+/// How long the occupant waits for the robot before looking for a way around it \[s\].
+pub const REROUTE_AFTER_SECS: f64 = 2.0;
 
 impl Occupant {
     /// An occupant with `habit`, home during `stays`, who stands at `stands` to reach objects.
@@ -215,11 +226,14 @@ impl Occupant {
             next_check_secs: f64::INFINITY,
             next_wander_secs: f64::INFINITY,
             irregular_quota: 0.0,
+            waiting_secs: 0.0,
+            rerouted_clearance_m: None,
             rng,
             actions: Vec::new(),
             track: (Vec::new(), Vec::new()),
             next_sample_secs: 0.0,
             presence: Vec::new(),
+            paths: Vec::new(),
             stats: OccupantStats::default(),
         }
     }
@@ -301,14 +315,34 @@ impl Occupant {
     }
 
     /// Pauses a walk for `dt_secs` if its next stretch would bring them within `clearance_m` of
-    /// `obstacle` (the robot): people step aside for a robot rather than walk into it.
+    /// `obstacle` (the robot): people wait for a robot rather than walk into it. After waiting
+    /// [`REROUTE_AFTER_SECS`] they look for a way around it, as the robot may be waiting for
+    /// them too.
     pub fn give_way(&mut self, time_secs: f64, dt_secs: f64, obstacle: Vector, clearance_m: f32) {
         let Some((walk, _)) = &mut self.walk else { return };
+        // A path already planned around the robot may pass it closer than they would wait at.
+        let clearance_m = self.rerouted_clearance_m.unwrap_or(clearance_m);
         let (now, next) = (walk.position(time_secs), walk.position(time_secs + dt_secs));
         let (d_now, d_next) = ((now - obstacle).length(), (next - obstacle).length());
-        if d_next < clearance_m && d_next < d_now {
-            walk.pause(dt_secs);
-            self.stats.waited_secs += dt_secs;
+        if !(d_next < clearance_m && d_next < d_now) {
+            self.waiting_secs = 0.0;
+            return;
+        }
+        walk.pause(dt_secs);
+        self.stats.waited_secs += dt_secs;
+        self.waiting_secs += dt_secs;
+        if self.waiting_secs >= REROUTE_AFTER_SECS {
+            self.waiting_secs = 0.0;
+            let target = walk.points()[walk.points().len() - 1];
+            // Keep off the obstacle by a little less than they are from it now, so the start is
+            // outside the region the new path must avoid.
+            let keep_off_m = clearance_m.min(d_now) - 0.05;
+            if let Ok(points) = self.planner.path_avoiding(now, target, obstacle, keep_off_m) {
+                self.paths.push((time_secs, points.clone()));
+                walk.reroute(points, time_secs);
+                self.stats.reroutes += 1;
+                self.rerouted_clearance_m = Some(keep_off_m);
+            }
         }
     }
 
@@ -331,6 +365,11 @@ impl Occupant {
     /// Takes the arrivals (true) and departures (false) since the last call.
     pub fn take_presence(&mut self) -> Vec<(f64, bool)> {
         std::mem::take(&mut self.presence)
+    }
+
+    /// Takes the walks' paths since the last call, with their start times \[s\].
+    pub fn take_paths(&mut self) -> Vec<(f64, Vec<Vector>)> {
+        std::mem::take(&mut self.paths)
     }
 
     fn record_position(&mut self, time_secs: f64) {
@@ -409,7 +448,9 @@ impl Occupant {
                     self.stats.walks += 1;
                     self.record_position(start_secs);
                     self.next_sample_secs = start_secs + TRACK_EVERY_SECS;
+                    self.paths.push((start_secs, points.clone()));
                     self.walk = Some((Walk::new(points, self.config.walk_speed_mps, start_secs), errand));
+                    self.rerouted_clearance_m = None;
                     return;
                 }
                 Err(_) => {

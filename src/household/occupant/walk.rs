@@ -3,7 +3,7 @@
 
 use rapier2d::math::Vector;
 
-use crate::map::{LETHAL, Map, OccupancyGrid};
+use crate::map::{Cell, LETHAL, Map, OccupancyGrid};
 use crate::nav::{GridPlanner, NavConfig, PlanError, smooth_path};
 
 /// The person's planner: the map's costs for their radius, with the robot's dock kept clear
@@ -18,30 +18,60 @@ impl PersonPlanner {
     /// A planner for a person of `radius_m` on `map`, keeping `keep_clear_m` off `dock`.
     pub fn new(map: &Map, nav: &NavConfig, radius_m: f32, dock: Vector, keep_clear_m: f32) -> Self {
         let grid = map.grid.clone();
-        let mut costs = map.costmap(radius_m, &nav.inflation).costs().to_vec();
-        let res = grid.resolution_m();
-        let reach = (keep_clear_m / res).ceil() as i64 + 1;
-        if let Some(centre) = grid.cell_at(dock) {
-            for dr in -reach..=reach {
-                for dc in -reach..=reach {
-                    let (col, row) = (i64::from(centre.col) + dc, i64::from(centre.row) + dr);
-                    if col < 0 || row < 0 || col >= i64::from(grid.width()) || row >= i64::from(grid.height()) {
-                        continue;
-                    }
-                    let cell = crate::map::Cell { col: col as u32, row: row as u32 };
-                    if (grid.center_of(cell) - dock).length() <= keep_clear_m {
-                        costs[grid.index(cell)] = LETHAL;
-                    }
-                }
-            }
-        }
+        let costs = map.costmap(radius_m, &nav.inflation).costs().to_vec();
         let planner = GridPlanner::new(grid.width(), grid.height(), nav.travel_cost_weight);
-        Self { grid, costs, planner }
+        let mut person = Self { grid, costs, planner };
+        for index in person.cells_within(dock, keep_clear_m) {
+            person.costs[index] = LETHAL;
+        }
+        person
     }
 
     /// Whether a person can stand at `point`.
     pub fn can_stand(&self, point: Vector) -> bool {
         self.grid.cell_at(point).is_some_and(|c| self.costs[self.grid.index(c)] < crate::map::INSCRIBED)
+    }
+
+    /// A smooth path from `from` to `to` that keeps its centre `keep_off_m` from `obstacle`.
+    pub fn path_avoiding(
+        &mut self,
+        from: Vector,
+        to: Vector,
+        obstacle: Vector,
+        keep_off_m: f32,
+    ) -> Result<Vec<Vector>, PlanError> {
+        // Block the disc for this one plan, then put the costs back.
+        let saved: Vec<(usize, u8)> = self
+            .cells_within(obstacle, keep_off_m)
+            .into_iter()
+            .map(|index| (index, std::mem::replace(&mut self.costs[index], LETHAL)))
+            .collect();
+        let path = self.path(from, to);
+        for (index, cost) in saved {
+            self.costs[index] = cost;
+        }
+        path
+    }
+
+    /// Row-major indices of the cells whose centres lie within `radius_m` of `centre`.
+    fn cells_within(&self, centre: Vector, radius_m: f32) -> Vec<usize> {
+        let grid = &self.grid;
+        let reach = (radius_m / grid.resolution_m()).ceil() as i64 + 1;
+        let Some(middle) = grid.cell_at(centre) else { return Vec::new() };
+        let mut cells = Vec::new();
+        for dr in -reach..=reach {
+            for dc in -reach..=reach {
+                let (col, row) = (i64::from(middle.col) + dc, i64::from(middle.row) + dr);
+                if col < 0 || row < 0 || col >= i64::from(grid.width()) || row >= i64::from(grid.height()) {
+                    continue;
+                }
+                let cell = Cell { col: col as u32, row: row as u32 };
+                if (grid.center_of(cell) - centre).length() <= radius_m {
+                    cells.push(grid.index(cell));
+                }
+            }
+        }
+        cells
     }
 
     /// A smooth path from `from` to `to`, ending exactly at `to`.
@@ -112,6 +142,11 @@ impl Walk {
         let (a, b) = (self.along_m[i - 1], self.along_m[i]);
         let f = if b > a { (walked - a) / (b - a) } else { 0.0 };
         self.points[i - 1] + (self.points[i] - self.points[i - 1]) * f
+    }
+
+    /// Leaves the path at `time_secs` for a new one from where the walker is then.
+    pub fn reroute(&mut self, points: Vec<Vector>, time_secs: f64) {
+        *self = Self::new(points, self.speed_mps, time_secs);
     }
 
     /// Stands still for `secs` before going on.
