@@ -199,7 +199,7 @@ pub struct Occupant {
 const TRACK_EVERY_SECS: f64 = 0.5;
 
 /// How long the occupant waits for the robot before looking for a way around it \[s\].
-pub const REROUTE_AFTER_SECS: f64 = 2.0;
+const REROUTE_AFTER_SECS: f64 = 2.0;
 
 impl Occupant {
     /// An occupant with `habit`, home during `stays`, who stands at `stands` to reach objects.
@@ -316,7 +316,7 @@ impl Occupant {
 
     /// Pauses a walk for `dt_secs` if its next stretch would bring them within `clearance_m` of
     /// `obstacle` (the robot): people wait for a robot rather than walk into it. After waiting
-    /// [`REROUTE_AFTER_SECS`] they look for a way around it, as the robot may be waiting for
+    /// 2 s (`REROUTE_AFTER_SECS`) they look for a way around it, as the robot may be waiting for
     /// them too.
     pub fn give_way(&mut self, time_secs: f64, dt_secs: f64, obstacle: Vector, clearance_m: f32) {
         let Some((walk, _)) = &mut self.walk else { return };
