@@ -20,10 +20,17 @@ fn assert_map_error(fixture: &str, expected: &[&str]) {
 }
 
 fn assert_scenario_error(fixture: &str, expected: &[&str]) {
+    assert_error_in(fixture, &format!("tests/fixtures/scenarios/{fixture}"), expected);
+}
+
+/// Runs a patrol of scenario `fixture` and expects one message about `file` (the scenario or a
+/// file it names) containing every part of `expected`.
+fn assert_error_in(fixture: &str, file: &str, expected: &[&str]) {
     let path = format!("tests/fixtures/scenarios/{fixture}");
     let (code, stderr) = run(&["patrol", "--scenario", &path, "--days", "0.01", "--rrd", "/dev/null"]);
     assert_eq!(code, Some(2), "{fixture}: {stderr}");
-    assert!(stderr.starts_with(&format!("habitbot: error: {path}: ")), "{fixture}: {stderr}");
+    assert!(stderr.starts_with(&format!("habitbot: error: {file}: ")), "{fixture}: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "one message: {stderr}");
     for part in expected {
         assert!(stderr.contains(part), "{fixture}: expected {part:?} in {stderr}");
     }
@@ -113,40 +120,16 @@ fn scenario_household_start_outside_the_weather() {
 
 #[test]
 fn habit_naming_an_object_the_scenario_lacks() {
-    let (code, stderr) = run(&[
-        "patrol",
-        "--scenario",
-        "tests/fixtures/scenarios/habit_unknown_object.toml",
-        "--days",
-        "0.01",
-        "--rrd",
-        "/dev/null",
-    ]);
-    assert_eq!(code, Some(2), "{stderr}");
-    assert!(
-        stderr.starts_with("habitbot: error: tests/fixtures/scenarios/../habits/unknown_object.toml: "),
-        "{stderr}"
+    assert_error_in(
+        "habit_unknown_object.toml",
+        "tests/fixtures/scenarios/../habits/unknown_object.toml",
+        &["rules[1].object \"window\" is not an object of the scenario (door, east_thermometer)"],
     );
-    assert!(stderr.contains("rules[1].object \"window\" is not an object of the scenario (door, east_thermometer)"));
 }
 
 #[test]
 fn habit_file_missing() {
-    let (code, stderr) = run(&[
-        "patrol",
-        "--scenario",
-        "tests/fixtures/scenarios/habit_missing.toml",
-        "--days",
-        "0.01",
-        "--rrd",
-        "/dev/null",
-    ]);
-    assert_eq!(code, Some(2), "{stderr}");
-    assert!(
-        stderr.starts_with("habitbot: error: tests/fixtures/scenarios/../habits/missing.toml: cannot read"),
-        "{stderr}"
-    );
-    assert_eq!(stderr.lines().count(), 1, "one message: {stderr}");
+    assert_error_in("habit_missing.toml", "tests/fixtures/scenarios/../habits/missing.toml", &["cannot read"]);
 }
 
 #[test]
