@@ -6,13 +6,15 @@
 //! Footprints", Engineering 2015). Everything is recorded with rerun.
 //!
 //! Stages, in data-flow order (each uses only earlier ones):
-//! [`map`] → [`sim`] → [`nav`] → [`household`] → [`scenario`] → [`log`] → [`run`].
+//! [`map`] → [`sim`] → [`nav`] → [`household`] → [`perception`] → [`scenario`] → [`log`] →
+//! [`run`].
 
 pub mod geometry;
 pub mod household;
 pub mod log;
 pub mod map;
 pub mod nav;
+pub mod perception;
 pub mod run;
 pub mod scenario;
 pub mod seed;

@@ -1,0 +1,125 @@
+//! The robot's forward camera and the conditions of a shot: where it stands relative to the
+//! object, the light, the sensor's noise and blur, and whether the occupant is in the way.
+//!
+//! The camera is a pinhole aimed at the object (the patch is the crop around where the map says
+//! the object is), with a focal length per kind of object: a door is large and seen whole, a
+//! switch or a thermometer is small and seen close up. Object frame: x along the wall, y up,
+//! z out of the wall into the room, origin at the object's centre.
+
+use rapier2d::math::Vector;
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::{Pose, wrap_angle};
+use crate::household::ObjectKind;
+
+/// Side of a patch \[px\].
+pub const PATCH_SIZE: u32 = 96;
+
+/// Focal length for a kind of object \[px\].
+pub fn focal_px(kind: ObjectKind) -> f32 {
+    match kind {
+        // The 2 m doorway stays within the patch from 0.8 m (80 px); the 0.35 m between the
+        // thermometer's marks from 0.55 m (83 px).
+        ObjectKind::Door => 32.0,
+        ObjectKind::AcSwitch => 350.0,
+        ObjectKind::Thermometer => 130.0,
+    }
+}
+
+/// Where the camera is relative to the object.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Viewpoint {
+    /// Distance from the object's centre \[m\].
+    pub distance_m: f32,
+    /// Angle between the object's facing direction and the direction to the camera \[rad\]:
+    /// 0 straight on, positive with the camera to the object's right (its +x side).
+    pub bearing_rad: f32,
+    /// Where the object's centre falls off the patch centre (aim error) \[px\]: right, down.
+    pub offset_px: [f32; 2],
+}
+
+impl Viewpoint {
+    /// The viewpoint of a camera at `camera` (on the robot, looking ahead) on an object at
+    /// `object` whose face looks along `object.yaw_rad`; the aim error is the camera's heading
+    /// off the line to the object, converted to pixels.
+    pub fn from_poses(camera: Pose, object: Pose, kind: ObjectKind) -> Self {
+        let to_camera: Vector = camera.position() - object.position();
+        let bearing_rad = wrap_angle(to_camera.y.atan2(to_camera.x) - object.yaw_rad);
+        let to_object = -to_camera;
+        let heading_error = wrap_angle(camera.yaw_rad - to_object.y.atan2(to_object.x));
+        // Turning the camera left moves the object right in the image.
+        let offset_x = (focal_px(kind) * heading_error.tan()).clamp(-2.0 * PATCH_SIZE as f32, 2.0 * PATCH_SIZE as f32);
+        Self { distance_m: to_camera.length(), bearing_rad, offset_px: [offset_x, 0.0] }
+    }
+}
+
+/// A side band of the patch hidden by the occupant standing in the line of sight.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Occlusion {
+    /// Whether the band is at the left edge (else the right).
+    pub from_left: bool,
+    /// Its width as a share of the patch width.
+    pub width_share: f32,
+}
+
+/// The light and the sensor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Conditions {
+    /// Daylight outdoors, 0 (night) … 1 (clear noon).
+    pub daylight: f32,
+    /// Whether the room's lamps are on.
+    pub lamps_on: bool,
+    /// Sensor noise, standard deviation on 0 … 1 intensities.
+    pub noise_sigma: f32,
+    /// Optical blur, Gaussian standard deviation \[px\] (0: sharp).
+    pub blur_px: f32,
+    /// The occupant in the way, if they are.
+    pub occlusion: Option<Occlusion>,
+}
+
+impl Conditions {
+    /// Light falling on the object indoors, as a gain on its colours: the robot's own lamp
+    /// (always on when it takes a picture), daylight through the windows, the room's lamps.
+    pub fn indoor_light(&self) -> f32 {
+        0.3 + 0.6 * self.daylight + if self.lamps_on { 0.4 } else { 0.0 }
+    }
+}
+
+/// Daylight outdoors at a local hour of day, 0 … 1: a smooth day from 05:30 to 20:30 (a July day
+/// at New York), dimmed to 40 % when it rains.
+pub fn daylight_at(hour_of_day: f64, raining: bool) -> f32 {
+    let (rise, set) = (5.5, 20.5);
+    if hour_of_day <= rise || hour_of_day >= set {
+        return 0.0;
+    }
+    let phase = (hour_of_day - rise) / (set - rise) * std::f64::consts::PI;
+    let light = phase.sin().sqrt() as f32;
+    if raining { 0.4 * light } else { light }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_camera_straight_in_front_sees_the_object_head_on_and_centred() {
+        let object = Pose::new(0.0, 0.0, 0.0); // facing +x
+        let camera = Pose::new(1.2, 0.0, std::f32::consts::PI);
+        let view = Viewpoint::from_poses(camera, object, ObjectKind::Thermometer);
+        assert!((view.distance_m - 1.2).abs() < 1e-6);
+        assert!(view.bearing_rad.abs() < 1e-6 && view.offset_px[0].abs() < 1e-3);
+        // For an object facing +x, its own +x (along the wall) is the map's +y: a camera at
+        // (1, 1) looking back at it sits at bearing +45°.
+        let side = Viewpoint::from_poses(Pose::new(1.0, 1.0, -2.356_194_5), object, ObjectKind::Thermometer);
+        assert!((side.bearing_rad - std::f32::consts::FRAC_PI_4).abs() < 1e-5, "{side:?}");
+        assert!(side.offset_px[0].abs() < 1e-2);
+    }
+
+    #[test]
+    fn daylight_follows_the_sun_and_the_rain() {
+        assert_eq!(daylight_at(3.0, false), 0.0);
+        assert!((daylight_at(13.0, false) - 1.0).abs() < 1e-6, "noon at the middle of the day");
+        assert!((daylight_at(13.0, true) - 0.4).abs() < 1e-6);
+        assert!(daylight_at(7.0, false) < daylight_at(10.0, false));
+    }
+}

@@ -1,0 +1,85 @@
+//! A patch as planes of floating-point intensities, and the few per-pixel measures the
+//! classifiers share: luminance and how red or green a pixel is regardless of the light.
+
+use image::RgbImage;
+
+/// A patch's pixels as 0 … 1 floats, row-major.
+pub struct Planes {
+    /// Width \[px\].
+    pub width: usize,
+    /// Height \[px\].
+    pub height: usize,
+    /// Red, green and blue of each pixel.
+    pub rgb: Vec<[f32; 3]>,
+}
+
+impl Planes {
+    /// The planes of an 8-bit RGB image.
+    pub fn of(image: &RgbImage) -> Self {
+        let rgb = image.pixels().map(|p| p.0.map(|c| f32::from(c) / 255.0)).collect();
+        Self { width: image.width() as usize, height: image.height() as usize, rgb }
+    }
+
+    /// The pixel at column `x`, row `y`.
+    pub fn at(&self, x: usize, y: usize) -> [f32; 3] {
+        self.rgb[y * self.width + x]
+    }
+}
+
+/// Mean of the three channels.
+pub fn luminance(p: [f32; 3]) -> f32 {
+    (p[0] + p[1] + p[2]) / 3.0
+}
+
+/// How much redder than its other channels a pixel is, relative to its brightness: about 0.6
+/// for the door's leaf or the thermometer's liquid in any light, near 0 for greys.
+pub fn redness(p: [f32; 3]) -> f32 {
+    (p[0] - p[1].max(p[2])) / (p[0] + p[1] + p[2] + 0.05)
+}
+
+/// Red over the mean of green and blue, relative to brightness: linear in the channels, so
+/// zero-mean sensor noise on a grey pixel averages to zero (for measuring, not thresholding).
+pub fn redness_linear(p: [f32; 3]) -> f32 {
+    (p[0] - 0.5 * (p[1] + p[2])) / (p[0] + p[1] + p[2] + 0.05)
+}
+
+/// Blue over the mean of red and green, the same way.
+pub fn blueness_linear(p: [f32; 3]) -> f32 {
+    (p[2] - 0.5 * (p[0] + p[1])) / (p[0] + p[1] + p[2] + 0.05)
+}
+
+/// The same as [`redness`] for green over red and blue.
+pub fn greenness(p: [f32; 3]) -> f32 {
+    (p[1] - p[0].max(p[2])) / (p[0] + p[1] + p[2] + 0.05)
+}
+
+/// The `q`-quantile (0 … 1) of `values` (which it reorders).
+pub fn quantile(values: &mut [f32], q: f32) -> f32 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let k = ((values.len() - 1) as f32 * q.clamp(0.0, 1.0)).round() as usize;
+    let (_, v, _) = values.select_nth_unstable_by(k, f32::total_cmp);
+    *v
+}
+
+/// The `q`-quantile of `values` in 0 … 1, to 1/1024, from a histogram: linear time, for the
+/// patch-wide levels the classifiers set their thresholds by.
+pub fn quantile_unit(values: impl Iterator<Item = f32>, q: f32) -> f32 {
+    const BINS: usize = 1024;
+    let mut counts = [0u32; BINS];
+    let mut n = 0u32;
+    for v in values {
+        counts[((v.clamp(0.0, 1.0) * (BINS - 1) as f32) as usize).min(BINS - 1)] += 1;
+        n += 1;
+    }
+    let target = (q.clamp(0.0, 1.0) * n as f32).ceil().max(1.0) as u32;
+    let mut seen = 0;
+    for (i, &c) in counts.iter().enumerate() {
+        seen += c;
+        if seen >= target {
+            return (i as f32 + 0.5) / (BINS - 1) as f32;
+        }
+    }
+    1.0
+}
