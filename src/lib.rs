@@ -41,6 +41,17 @@ pub enum Error {
     /// The recording failed.
     #[error(transparent)]
     Log(#[from] log::LogError),
+    /// Fixtures could not be written or read.
+    #[error(transparent)]
+    Fixture(#[from] perception::FixtureError),
+    /// Some of the images given to classify could not be (each was reported as it came).
+    #[error("{failed} of {total} images could not be classified")]
+    Unclassified {
+        /// How many failed.
+        failed: usize,
+        /// How many were given.
+        total: usize,
+    },
     /// An output file could not be written.
     #[error("{}: cannot write: {source}", path.display())]
     Write {
@@ -54,6 +65,6 @@ pub enum Error {
 impl Error {
     /// Whether the error is the user's input (exit code 2) rather than the run failing (1).
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, Self::Map(_) | Self::Scenario(_) | Self::Weather(_))
+        matches!(self, Self::Map(_) | Self::Scenario(_) | Self::Weather(_) | Self::Unclassified { .. })
     }
 }

@@ -31,12 +31,68 @@ enum Command {
     },
     /// Patrol a scenario's home on schedule, recording everything.
     Patrol(PatrolArgs),
+    /// Render labelled image patches of every kind of object: PNGs and labels.csv.
+    RenderFixtures {
+        /// The folder to write into.
+        #[arg(long)]
+        out: PathBuf,
+        /// Patches of each kind.
+        #[arg(long, default_value_t = 100)]
+        count: usize,
+        /// The seed of the shots' conditions and noise.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Classify image patches of one kind of object; one JSON line per file.
+    Classify {
+        /// What the patches show.
+        #[arg(long, value_enum)]
+        kind: KindArg,
+        /// PNG (or PNM) files of 96 × 96 px.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+    /// Measure the classifiers on fresh renders: accuracy, confusion, errors by condition and
+    /// under blur, darkening, rotation and JPEG; JSON.
+    EvaluatePerception {
+        /// Patches of each kind.
+        #[arg(long, default_value_t = 2000)]
+        count: usize,
+        /// Of those, how many to transform for the robustness scores.
+        #[arg(long, default_value_t = 500)]
+        robustness: usize,
+        /// The seed of the shots.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+    },
     /// The demo: a one-day patrol of the small house, written to out/demo.rrd and out/demo/.
     Demo {
         /// The scenario to demonstrate.
         #[arg(long, default_value = "assets/scenarios/small_house.toml")]
         scenario: PathBuf,
     },
+}
+
+/// A kind of object on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum KindArg {
+    /// A door.
+    Door,
+    /// An air-conditioner switch.
+    #[value(alias = "ac_switch")]
+    Switch,
+    /// A thermometer.
+    Thermometer,
+}
+
+impl KindArg {
+    fn kind(self) -> habitbot::household::ObjectKind {
+        match self {
+            Self::Door => habitbot::household::ObjectKind::Door,
+            Self::Switch => habitbot::household::ObjectKind::AcSwitch,
+            Self::Thermometer => habitbot::household::ObjectKind::Thermometer,
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -124,6 +180,18 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             Ok(())
         }
         Command::Patrol(args) => patrol(args, interrupt),
+        Command::RenderFixtures { out, count, seed } => {
+            let mut rng = habitbot::seed::rng_for(seed, habitbot::seed::Stream::Camera);
+            let labels = habitbot::perception::write_fixtures(&out, count, &mut rng)?;
+            eprintln!("habitbot: {} patches and labels.csv in {}", labels.len(), out.display());
+            Ok(())
+        }
+        Command::Classify { kind, files } => classify(kind.kind(), &files),
+        Command::EvaluatePerception { count, robustness, seed } => {
+            let mut rng = habitbot::seed::rng_for(seed, habitbot::seed::Stream::Camera);
+            print_line(&to_json(&habitbot::perception::evaluate(count, robustness, &mut rng)));
+            Ok(())
+        }
         Command::Demo { scenario } => {
             let args = PatrolArgs {
                 scenario,
@@ -163,6 +231,33 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
     }
     print_line(&json);
     Ok(())
+}
+
+/// Classifies each file, printing a JSON line for each that could be read and an error for
+/// each that could not; fails at the end if any could not.
+fn classify(kind: habitbot::household::ObjectKind, files: &[PathBuf]) -> Result<(), Error> {
+    let mut failed = 0;
+    for file in files {
+        let percept = image::open(file)
+            .map_err(|e| format!("cannot read the image: {e}"))
+            .and_then(|img| habitbot::perception::classify(kind, &img.to_rgb8()).map_err(|e| e.to_string()));
+        match percept {
+            Ok(percept) => {
+                let mut line = serde_json::json!({ "file": file.display().to_string() });
+                if let (Some(map), Ok(serde_json::Value::Object(fields))) =
+                    (line.as_object_mut(), serde_json::to_value(percept))
+                {
+                    map.extend(fields);
+                }
+                print_line(&line.to_string());
+            }
+            Err(message) => {
+                eprintln!("habitbot: error: {}: {message}", file.display());
+                failed += 1;
+            }
+        }
+    }
+    if failed > 0 { Err(Error::Unclassified { failed, total: files.len() }) } else { Ok(()) }
 }
 
 /// Prints a line to standard output; a reader that went away (`| head`) is not an error.

@@ -16,6 +16,8 @@ pub enum Stream {
     Odometry = 2,
     /// The occupant's schedule, wandering and irregular changes.
     Occupant = 3,
+    /// The camera's sensor noise (and, for fixtures, the shots' conditions).
+    Camera = 4,
 }
 
 /// The generator of `stream` under `seed`.

@@ -9,8 +9,8 @@
 //! 1. Pose from the silhouette. Column heights of the image of a plane rectangle vary linearly
 //!    across it; a least-squares line through them gives the heights h_L, h_R at its left and
 //!    right edges. A camera at distance D and bearing β, looking at the door's centre, sees the
-//!    edges x = ∓0.45 m at depths D ± 0.45·sin β, so h = 2F/(D ± 0.45·sin β) and
-//!      D = F·(1/h_L + 1/h_R),   sin β = 2F·(1/h_L − 1/h_R)/0.9.
+//!    edges x = ∓0.45 m at depths D ± 0.45·sin β, so h = 2F/(D ± 0.45·sin β), which gives
+//!    D = F·(1/h_L + 1/h_R) and sin β = 2F·(1/h_L − 1/h_R)/0.9.
 //! 2. The angle. For each opening θ the leaf's free edge E = (−0.45 + 0.9·cos θ, −0.9·sin θ) (it
 //!    swings outward, away from the room) hides the doorway up to where the line from the camera
 //!    through E meets the wall; projected into the image that gives the predicted share s(θ).
@@ -76,9 +76,15 @@ pub fn read_door(image: &RgbImage, focal_px: f32) -> DoorReading {
     }
     let centre = w as f32 / 2.0;
     let off_centre = |&(a, b): &(usize, usize)| {
-        if (a as f32) <= centre && centre <= b as f32 + 1.0 { 0.0 } else { (a as f32 - centre).abs().min((b as f32 + 1.0 - centre).abs()) }
+        if (a as f32) <= centre && centre <= b as f32 + 1.0 {
+            0.0
+        } else {
+            (a as f32 - centre).abs().min((b as f32 + 1.0 - centre).abs())
+        }
     };
-    let Some(&(first, last)) = runs.iter().min_by(|p, q| off_centre(p).total_cmp(&off_centre(q))) else { return unread };
+    let Some(&(first, last)) = runs.iter().min_by(|p, q| off_centre(p).total_cmp(&off_centre(q))) else {
+        return unread;
+    };
     if last - first + 1 < 8 {
         return unread;
     }

@@ -7,6 +7,8 @@
 
 mod camera;
 mod door;
+mod evaluate;
+mod fixtures;
 mod pixels;
 mod render;
 mod shots;
@@ -18,6 +20,8 @@ use serde::Serialize;
 
 pub use camera::{Conditions, Occlusion, PATCH_SIZE, Viewpoint, daylight_at, focal_px};
 pub use door::{DoorReading, read_door};
+pub use evaluate::{KindReport, Score, evaluate};
+pub use fixtures::{FixtureError, FixtureLabel, door_state_of, read_labels, write_fixtures};
 pub use pixels::Planes;
 pub use render::{Shown, render};
 pub use shots::{Shot, random_shot};

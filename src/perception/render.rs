@@ -217,7 +217,8 @@ fn thermometer(reading_c: f32, x: f32, y: f32) -> Rgbf {
     // A tick every degree, on the right of the tube.
     let per_degree = (TUBE_TOP_M - TUBE_BOTTOM_M) / (SCALE_HIGH_C - SCALE_LOW_C);
     let k = ((y - TUBE_BOTTOM_M) / per_degree).round();
-    if (0.017..=0.034).contains(&x) && (0.0..=30.0).contains(&k) && (y - TUBE_BOTTOM_M - k * per_degree).abs() < 0.0008 {
+    if (0.017..=0.034).contains(&x) && (0.0..=30.0).contains(&k) && (y - TUBE_BOTTOM_M - k * per_degree).abs() < 0.0008
+    {
         return INK;
     }
     BOARD

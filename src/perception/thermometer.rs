@@ -14,7 +14,7 @@
 //!    y_lo, y_hi are the centroids of the background-free blueness over just the columns a mark
 //!    covers and a window 2 rows wider than each run.
 //! 3. The liquid's top: per row a share of liquid, 0 at the bare board's level and 1 at the
-//!    column's, measured by a matched filter (the row's redness weighted by the column's mean
+//!    column's (the median of the red rows above the bulb), measured by a matched filter (the row's redness weighted by the column's mean
 //!    profile across it, so board pixels add no noise). Starting 3 rows above where the run of
 //!    red rows begins, each of 7 rows adds what it lacks of the column — exact for an
 //!    anti-aliased edge, unbiased under noise, unchanged by blur: y_top.
@@ -23,7 +23,7 @@
 //! Confidence falls when the marks or the liquid are faint or the geometry is implausible.
 
 use super::pixels::{Planes, blueness_linear, quantile, redness, redness_linear};
-use super::render::{MARK_X_M, SCALE_HIGH_C, SCALE_LOW_C, TUBE_BOTTOM_M, TUBE_TOP_M};
+use super::render::{BULB_R_M, MARK_X_M, SCALE_HIGH_C, SCALE_LOW_C, TUBE_BOTTOM_M, TUBE_TOP_M};
 
 /// A thermometer reading and how much to trust it (0 … 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,11 +42,11 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let (w, h) = (planes.width, planes.height);
     let none = ThermometerReading { reading_c: f32::NAN, confidence: 0.0 };
     // 1. The column, and the per-row profiles beside it.
-    let column_red: Vec<f32> =
-        (0..w).map(|x| (0..h).map(|y| redness(planes.at(x, y)).max(0.0)).sum::<f32>()).collect();
+    let column_red: Vec<f32> = (0..w).map(|x| (0..h).map(|y| redness(planes.at(x, y)).max(0.0)).sum::<f32>()).collect();
     let Some(centre) = (0..w).max_by(|&a, &b| column_red[a].total_cmp(&column_red[b])) else { return none };
     let cols = |from: isize, to: isize| {
-        (centre as isize + from).clamp(0, w as isize - 1) as usize..=(centre as isize + to).clamp(0, w as isize - 1) as usize
+        (centre as isize + from).clamp(0, w as isize - 1) as usize
+            ..=(centre as isize + to).clamp(0, w as isize - 1) as usize
     };
     let row_red: Vec<f32> = (0..h).map(|y| cols(-4, 4).map(|x| redness_linear(planes.at(x, y))).sum()).collect();
     // (For finding the marks clipped at zero, so that the red bulb beside the lower mark does
@@ -88,7 +88,8 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let px_per_m = (mid(lower) - mid(upper)) / (TUBE_TOP_M - TUBE_BOTTOM_M);
     let (near, far) = ((MARK_X_M.0 + 0.003) * px_per_m, (MARK_X_M.1 - 0.003) * px_per_m);
     let mark_cols = cols(-(far.round() as isize), -(near.round().max(1.0) as isize));
-    let row_mark: Vec<f32> = (0..h).map(|y| mark_cols.clone().map(|x| blueness_linear(planes.at(x, y))).sum()).collect();
+    let row_mark: Vec<f32> =
+        (0..h).map(|y| mark_cols.clone().map(|x| blueness_linear(planes.at(x, y))).sum()).collect();
     let mut off_marks: Vec<f32> = (0..h)
         .filter(|y| ![upper, lower].iter().any(|&(a, b)| *y + 4 >= a && *y <= b + 4))
         .map(|y| row_mark[y])
@@ -113,18 +114,25 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     if peak < MIN_RED {
         return none;
     }
-    // The column is longer than the bulb is tall at any reading above 13 °C, so the median of
-    // the red rows is the column's level.
-    let mut red_rows: Vec<f32> = row_red.iter().map(|r| r - base).filter(|&r| r > 0.3 * peak).collect();
-    let level = quantile(&mut red_rows, 0.5).max(1e-3);
+    // The column's rows: the red rows above the bulb (0.04 m tall, at the scale the marks give).
+    // Their median is the column's level, and their mean profile across the column a matched
+    // filter that weighs each pixel of a row by how much liquid it shows, so the board's pixels
+    // add no noise.
+    let Some(&(red_top, red_bottom)) =
+        runs_above(&row_red.iter().map(|r| r - base).collect::<Vec<_>>(), 0.3 * peak).iter().max_by_key(|(a, b)| b - a)
+    else {
+        return none;
+    };
+    let bulb_rows = (2.0 * BULB_R_M * span_px / (TUBE_TOP_M - TUBE_BOTTOM_M)).ceil() as usize + 1;
+    let column_end = red_bottom.saturating_sub(bulb_rows).max(red_top + 1).min(h - 1);
+    let mut column_rows: Vec<f32> = row_red[red_top..=column_end].iter().map(|r| r - base).collect();
+    let level = quantile(&mut column_rows, 0.5).max(1e-3);
     let share: Vec<f32> = row_red.iter().map(|r| (r - base) / level).collect();
     let smoothed: Vec<f32> =
         (0..h).map(|y| (y.saturating_sub(1)..=(y + 1).min(h - 1)).map(|k| share[k]).sum::<f32>() / 3.0).collect();
-    let Some(&(first, last)) = runs_above(&smoothed, 0.5).iter().max_by_key(|(a, b)| b - a) else { return none };
-    // A matched filter across the column: its mean profile over the run's middle rows weighs
-    // each pixel of a row by how much liquid it shows, so the board's pixels add no noise.
+    let Some(&(first, _)) = runs_above(&smoothed, 0.5).iter().max_by_key(|(a, b)| b - a) else { return none };
     let band: Vec<usize> = cols(-4, 4).collect();
-    let (m0, m1) = (first + (last - first) / 4, first + (last - first) / 2);
+    let (m0, m1) = ((red_top + 1).min(column_end), column_end);
     let profile: Vec<f32> = band
         .iter()
         .map(|&x| (m0..=m1).map(|y| redness_linear(planes.at(x, y))).sum::<f32>() / (m1 - m0 + 1) as f32)
@@ -132,7 +140,10 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
         .collect();
     let norm: f32 = profile.iter().map(|p| p * p).sum::<f32>().max(1e-6);
     let matched = |y: usize| -> f32 {
-        band.iter().zip(&profile).map(|(&x, p)| p * (redness_linear(planes.at(x, y)) - base / band.len() as f32)).sum::<f32>()
+        band.iter()
+            .zip(&profile)
+            .map(|(&x, p)| p * (redness_linear(planes.at(x, y)) - base / band.len() as f32))
+            .sum::<f32>()
             / norm
     };
     let (t0, t1) = (first.saturating_sub(3), (first + 3).min(h - 1));

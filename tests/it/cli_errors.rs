@@ -139,3 +139,29 @@ fn occupant_place_inside_a_wall() {
         &["household.occupant.places[1] (in_the_wall)", "(2.00, 0.30)", "not where a person of radius 0.2 m can stand"],
     );
 }
+
+#[test]
+fn classify_reports_each_bad_image_and_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("empty.png");
+    std::fs::write(&empty, b"").unwrap();
+    let garbage = dir.path().join("garbage.png");
+    std::fs::write(&garbage, b"not a png").unwrap();
+    let good = repo("tests/fixtures/perception/ac_switch_0000.png");
+    let out = habitbot()
+        .args(["classify", "--kind", "switch"])
+        .arg(&empty)
+        .arg(&good)
+        .arg(&garbage)
+        .arg(repo("maps/small_house/map.pgm"))
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stdout.lines().count(), 1, "the good file is still classified: {stdout}");
+    assert!(stdout.contains("ac_switch_0000.png") && stdout.contains("\"kind\":\"switch\""), "{stdout}");
+    assert!(stderr.contains("empty.png: cannot read the image"), "{stderr}");
+    assert!(stderr.contains("garbage.png: cannot read the image"), "{stderr}");
+    assert!(stderr.contains("map.pgm: the patch is 500×500 px; the camera's patches are 96×96"), "{stderr}");
+    assert!(stderr.contains("3 of 4 images could not be classified") && !stderr.contains("panicked"), "{stderr}");
+}

@@ -6,6 +6,7 @@ mod door;
 mod maps;
 mod occupant;
 mod patrol;
+mod perception;
 mod recording;
 mod support;
 mod weather;

@@ -1,0 +1,82 @@
+//! Perception: the classifiers read the committed fixtures as labelled, and a fresh render with a
+//! seed not used in development meets the accuracy bars.
+
+use habitbot::household::ObjectKind;
+use habitbot::perception::{Percept, classify, door_state_of, evaluate, read_labels};
+use habitbot::seed::{Stream, rng_for};
+
+use crate::support::repo;
+
+#[test]
+fn every_committed_fixture_is_read_as_labelled() {
+    let dir = repo("tests/fixtures/perception");
+    let labels = read_labels(&dir).unwrap();
+    assert_eq!(labels.len(), 120);
+    for label in &labels {
+        let image = image::open(dir.join(&label.file)).unwrap().to_rgb8();
+        let percept = classify(label.kind, &image).unwrap();
+        match (label.kind, percept) {
+            (ObjectKind::Door, Percept::Door { state, .. }) => {
+                assert_eq!(state, door_state_of(label.value), "{label:?}");
+                assert_eq!(format!("{state:?}").to_lowercase().replace("halfopen", "half_open"), label.state);
+            }
+            (ObjectKind::AcSwitch, Percept::Switch { on, .. }) => assert_eq!(on, label.state == "on", "{label:?}"),
+            (ObjectKind::Thermometer, Percept::Thermometer { reading_c, .. }) => {
+                assert!((reading_c - label.value).abs() <= 1.5, "{reading_c} for {label:?}");
+            }
+            (kind, percept) => panic!("{kind:?} read as {percept:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_fresh_held_out_render_meets_the_accuracy_bars() {
+    // Seed 20261213 was not used while the classifiers were developed.
+    let reports = evaluate(2000, 300, &mut rng_for(20261213, Stream::Camera));
+    for report in &reports {
+        let all = &report.scores[0];
+        assert_eq!((all.condition.as_str(), all.patches), ("all", 2000));
+        match report.kind {
+            ObjectKind::Door | ObjectKind::AcSwitch => {
+                assert!(all.accuracy >= 0.995, "{:?}: {all:?}", report.kind);
+                let right: usize = (0..report.classes.len()).map(|i| report.confusion[i][i]).sum();
+                assert_eq!(right as f64 / 2000.0, all.accuracy, "the confusion matrix agrees");
+            }
+            ObjectKind::Thermometer => {
+                assert!(all.mae_c <= 0.3 && all.max_error_c <= 1.5, "{all:?}");
+            }
+        }
+        // Transformed patches the classifiers were not tuned on: still mostly right.
+        for score in &report.robustness {
+            assert!(score.accuracy >= 0.9, "{:?} {score:?}", report.kind);
+        }
+    }
+}
+
+#[test]
+fn a_straight_on_noise_free_patch_reads_as_the_geometry_says() {
+    use habitbot::perception::{Conditions, Shown, Viewpoint, render};
+    let sharp = Conditions { daylight: 1.0, lamps_on: false, noise_sigma: 0.0, blur_px: 0.0, occlusion: None };
+    let view = |d| Viewpoint { distance_m: d, bearing_rad: 0.0, offset_px: [0.0, 0.0] };
+    let mut rng = rng_for(1, Stream::Camera);
+    // Thermometer at 25 °C from 1 m: the liquid's top is at the board's centre height, so at the
+    // patch's middle row: the pixel 8 rows above is glass, 8 below is liquid.
+    let patch = render(&Shown::Thermometer { reading_c: 25.0 }, &view(1.0), &sharp, &mut rng);
+    let red = |p: image::Rgb<u8>| i32::from(p.0[0]) - i32::from(p.0[1]) > 100;
+    assert!(!red(*patch.get_pixel(48, 40)) && red(*patch.get_pixel(48, 56)));
+    match classify(ObjectKind::Thermometer, &patch).unwrap() {
+        Percept::Thermometer { reading_c, .. } => assert!((reading_c - 25.0).abs() < 0.2, "{reading_c}"),
+        other => panic!("{other:?}"),
+    }
+    // A door from 1.1 m (F = 32 px): the doorway spans 0.9·32/1.1 = 26.2 px about the centre,
+    // the trim 3.7 px more; 20 px right of the centre is wall. Half open, the angle comes back
+    // within 5°.
+    let patch = render(&Shown::Door { angle_deg: 45.0 }, &view(1.1), &sharp, &mut rng);
+    let [r, g, b] = patch.get_pixel(68, 48).0;
+    // Daylight 1 lights the wall by 0.3 + 0.6 = 0.9: (0.80, 0.76, 0.68) · 0.9 · 255.
+    assert!((r, g, b) == (184, 174, 156), "wall at (68, 48): {:?}", (r, g, b));
+    match classify(ObjectKind::Door, &patch).unwrap() {
+        Percept::Door { angle_deg, .. } => assert!((angle_deg - 45.0).abs() < 5.0, "{angle_deg}"),
+        other => panic!("{other:?}"),
+    }
+}
