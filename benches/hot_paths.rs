@@ -119,7 +119,7 @@ fn physics(c: &mut Criterion) {
 fn patrol(c: &mut Criterion) {
     let scenario =
         Scenario::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenarios/small_house.toml"))).unwrap();
-    let options = PatrolOptions { days: 1.0 / 48.0, recording: None, progress: false };
+    let options = PatrolOptions { days: 1.0 / 48.0, recording: None, progress: false, observations: None };
     let mut group = c.benchmark_group("patrol");
     group.sample_size(10);
     group.bench_function("one_patrol_small_house_unrecorded", |b| {
@@ -128,5 +128,25 @@ fn patrol(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, map_load, lidar, planner, physics, patrol);
+/// Classifying patches (the goal: 20,000 a second per core), and rendering them.
+fn perception(c: &mut Criterion) {
+    use habitbot::household::ObjectKind;
+    use habitbot::perception::{classify, random_shot, render};
+    let mut rng = rng_for(5, Stream::Camera);
+    let mut group = c.benchmark_group("perception");
+    for kind in [ObjectKind::Door, ObjectKind::AcSwitch, ObjectKind::Thermometer] {
+        let shots: Vec<_> = (0..100).map(|_| random_shot(kind, &mut rng)).collect();
+        let patches: Vec<_> = shots.iter().map(|s| render(&s.shown, &s.view, &s.conditions, &mut rng)).collect();
+        group.throughput(Throughput::Elements(patches.len() as u64));
+        group.bench_function(format!("classify {kind:?}"), |b| {
+            b.iter(|| patches.iter().map(|p| classify(kind, p).map_or(0.0, |p| p.confidence())).sum::<f32>())
+        });
+        group.bench_function(format!("render {kind:?}"), |b| {
+            b.iter(|| shots.iter().map(|s| render(&s.shown, &s.view, &s.conditions, &mut rng).width()).sum::<u32>())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, map_load, lidar, planner, physics, patrol, perception);
 criterion_main!(benches);

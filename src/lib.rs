@@ -41,6 +41,9 @@ pub enum Error {
     /// The recording failed.
     #[error(transparent)]
     Log(#[from] log::LogError),
+    /// The observation log could not be written.
+    #[error(transparent)]
+    Observations(#[from] perception::ObservationLogError),
     /// Fixtures could not be written or read.
     #[error(transparent)]
     Fixture(#[from] perception::FixtureError),

@@ -143,6 +143,9 @@ struct PatrolArgs {
     /// Write the JSON summary to this file (it is always printed).
     #[arg(long)]
     summary: Option<PathBuf>,
+    /// Write the observation log (what the robot perceived on each patrol, CSV) to this file.
+    #[arg(long)]
+    observations: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -201,6 +204,7 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
                 spawn: false,
                 connect: None,
                 summary: Some(PathBuf::from("out/demo/summary.json")),
+                observations: Some(PathBuf::from("out/demo/observations.csv")),
             };
             patrol(args, interrupt)?;
             eprintln!(
@@ -223,7 +227,8 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
     } else {
         RecordingTarget::File(args.rrd.unwrap_or_else(|| PathBuf::from(format!("out/{}.rrd", scenario.file.name))))
     };
-    let options = PatrolOptions { days: args.days, recording: Some(recording), progress: true };
+    let options =
+        PatrolOptions { days: args.days, recording: Some(recording), progress: true, observations: args.observations };
     let summary = run_patrol(&scenario, &options, interrupt)?;
     let json = to_json(&summary);
     if let Some(path) = &args.summary {

@@ -6,6 +6,7 @@
 //! is logged, so the same run gives the same recording.
 
 mod household;
+mod perception;
 mod recorder;
 
 pub use recorder::{Recorder, RecordingTarget, paths};

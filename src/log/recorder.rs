@@ -57,6 +57,9 @@ pub mod paths {
     pub const OCCUPANT_BODY: &str = "world/occupant/body";
     /// The path of the occupant's current walk.
     pub const OCCUPANT_PATH: &str = "world/occupant_path";
+    /// What the camera saw, one child per object: `…/<name>/patch` (the image) and `…/<name>`
+    /// (the reading and the truth, as text).
+    pub const PERCEPTION: &str = "perception";
 }
 
 /// Where the recording goes.

@@ -18,11 +18,14 @@ pub struct PatrolConfig {
     pub first_patrol_min: f64,
     /// Time spent looking at each viewpoint \[s\].
     pub dwell_secs: f64,
+    /// A reading less confident than this (0 … 1) sends the robot 40 % closer for a second
+    /// look.
+    pub look_again_below: f32,
 }
 
 impl Default for PatrolConfig {
     fn default() -> Self {
-        Self { period_min: 30.0, first_patrol_min: 0.0, dwell_secs: 2.0 }
+        Self { period_min: 30.0, first_patrol_min: 0.0, dwell_secs: 2.0, look_again_below: 0.5 }
     }
 }
 

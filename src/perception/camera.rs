@@ -39,17 +39,14 @@ pub struct Viewpoint {
 }
 
 impl Viewpoint {
-    /// The viewpoint of a camera at `camera` (on the robot, looking ahead) on an object at
-    /// `object` whose face looks along `object.yaw_rad`; the aim error is the camera's heading
-    /// off the line to the object, converted to pixels.
-    pub fn from_poses(camera: Pose, object: Pose, kind: ObjectKind) -> Self {
+    /// The viewpoint of a camera at `camera` on an object at `object` whose face looks along
+    /// `object.yaw_rad`. The patch is cropped from the camera's wider image around where the
+    /// robot's pose estimate puts the object, so its offset is the estimate's error projected:
+    /// zero while the navigator works from the true pose (docs/METHOD.md).
+    pub fn from_poses(camera: Pose, object: Pose) -> Self {
         let to_camera: Vector = camera.position() - object.position();
         let bearing_rad = wrap_angle(to_camera.y.atan2(to_camera.x) - object.yaw_rad);
-        let to_object = -to_camera;
-        let heading_error = wrap_angle(camera.yaw_rad - to_object.y.atan2(to_object.x));
-        // Turning the camera left moves the object right in the image.
-        let offset_x = (focal_px(kind) * heading_error.tan()).clamp(-2.0 * PATCH_SIZE as f32, 2.0 * PATCH_SIZE as f32);
-        Self { distance_m: to_camera.length(), bearing_rad, offset_px: [offset_x, 0.0] }
+        Self { distance_m: to_camera.length(), bearing_rad, offset_px: [0.0, 0.0] }
     }
 }
 
@@ -85,6 +82,30 @@ impl Conditions {
     }
 }
 
+/// The band of the patch a person of `radius_m` at `person` hides when the camera at `camera`
+/// looks at an object at `object` with focal length `focal_px`: none if they are not between.
+pub fn occlusion_by(camera: Vector, object: Vector, person: Vector, radius_m: f32, focal_px: f32) -> Option<Occlusion> {
+    let to_object = object - camera;
+    let distance = to_object.length();
+    let ahead = to_object / distance.max(1e-6);
+    let to_person = person - camera;
+    let along = to_person.dot(ahead);
+    if along <= 0.1 || along >= distance {
+        return None;
+    }
+    // Left of the line of sight (counter-clockwise) is the left of the image.
+    let lateral = ahead.x * to_person.y - ahead.y * to_person.x;
+    let half = PATCH_SIZE as f32 / 2.0;
+    let (centre, half_width) = (-focal_px * lateral / along, focal_px * radius_m / along);
+    let (left, right) = (centre - half_width, centre + half_width);
+    if right <= -half || left >= half {
+        return None;
+    }
+    let from_left = centre < 0.0;
+    let covered = if from_left { right + half } else { half - left };
+    Some(Occlusion { from_left, width_share: (covered / PATCH_SIZE as f32).clamp(0.0, 1.0) })
+}
+
 /// Daylight outdoors at a local hour of day, 0 … 1: a smooth day from 05:30 to 20:30 (a July day
 /// at New York), dimmed to 40 % when it rains.
 pub fn daylight_at(hour_of_day: f64, raining: bool) -> f32 {
@@ -105,14 +126,13 @@ mod tests {
     fn a_camera_straight_in_front_sees_the_object_head_on_and_centred() {
         let object = Pose::new(0.0, 0.0, 0.0); // facing +x
         let camera = Pose::new(1.2, 0.0, std::f32::consts::PI);
-        let view = Viewpoint::from_poses(camera, object, ObjectKind::Thermometer);
+        let view = Viewpoint::from_poses(camera, object);
         assert!((view.distance_m - 1.2).abs() < 1e-6);
-        assert!(view.bearing_rad.abs() < 1e-6 && view.offset_px[0].abs() < 1e-3);
+        assert!(view.bearing_rad.abs() < 1e-6);
         // For an object facing +x, its own +x (along the wall) is the map's +y: a camera at
         // (1, 1) looking back at it sits at bearing +45°.
-        let side = Viewpoint::from_poses(Pose::new(1.0, 1.0, -2.356_194_5), object, ObjectKind::Thermometer);
+        let side = Viewpoint::from_poses(Pose::new(1.0, 1.0, -2.356_194_5), object);
         assert!((side.bearing_rad - std::f32::consts::FRAC_PI_4).abs() < 1e-5, "{side:?}");
-        assert!(side.offset_px[0].abs() < 1e-2);
     }
 
     #[test]

@@ -16,11 +16,13 @@ use crate::geometry::Pose;
 use crate::household::{Actor, Household, Occupant};
 use crate::log::{Recorder, RecordingTarget};
 use crate::nav::{NavFailure, NavStatus, Navigator, Waypoint};
+use crate::perception::{ObservationLog, state_text};
 use crate::scenario::Scenario;
 use crate::seed::{Stream, rng_for};
 use crate::sim::{BoxObstacle, Lidar, Odometry, Twist, WallCaster, World};
 
 use super::household::build_household;
+use super::observe::Eyes;
 use super::summary::{MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
 
 /// How to run a patrol.
@@ -32,6 +34,8 @@ pub struct PatrolOptions {
     pub recording: Option<RecordingTarget>,
     /// Show a progress bar on a terminal.
     pub progress: bool,
+    /// Where to write the observation log (CSV); `None` keeps it in memory only.
+    pub observations: Option<std::path::PathBuf>,
 }
 
 /// Runs the scenario's patrols for `options.days`. `interrupt` ends the run early (Ctrl-C);
@@ -48,7 +52,15 @@ pub fn run_patrol(
         .map(|target| Recorder::open(target, &scenario.file.name, scenario.file.seed))
         .transpose()?;
     let duration_secs = options.days * 86_400.0;
-    let mut run = PatrolRun::new(scenario, recorder, duration_secs)?;
+    let log = options
+        .observations
+        .as_ref()
+        .map(|path| {
+            let names: Vec<String> = scenario.file.objects.iter().map(|o| o.name.clone()).collect();
+            ObservationLog::create(path, &names)
+        })
+        .transpose()?;
+    let mut run = PatrolRun::new(scenario, recorder, duration_secs, log)?;
     if let Some(home) = run.household.as_ref().map(Household::home)
         && home.covered_secs() < duration_secs
     {
@@ -80,15 +92,21 @@ pub fn run_patrol(
         }
         patrols += 1;
         run.update_household()?;
+        let patrol_start = run.now_secs;
+        run.eyes.start_patrol();
         progress.set_message(format!("patrol {}/{}", k + 1, starts.len()));
         run.event(false, &format!("patrol {k} started"))?;
-        for waypoint in &route {
+        for (i, waypoint) in route.iter().enumerate() {
             match run.go_to(waypoint, interrupt)? {
                 Outcome::Arrived => {
                     if waypoint.dwell {
                         visits_reached += 1;
                         run.event(false, &format!("patrol {k}: reached {}", waypoint.name))?;
                         run.dwell(scenario.file.patrol.dwell_secs, interrupt)?;
+                        let look_again_below = scenario.file.patrol.look_again_below;
+                        if run.look(i)? < look_again_below && !run.look_closer(i, interrupt)? {
+                            break 'patrols;
+                        }
                     } else {
                         run.event(false, &format!("patrol {k}: back at {}", waypoint.name))?;
                     }
@@ -107,6 +125,7 @@ pub fn run_patrol(
             }
         }
         run.world.park();
+        run.eyes.end_patrol(patrol_start, &scenario.file.objects, run.household.as_ref())?;
         if let Some(recorder) = &run.recorder {
             recorder.cut()?;
         }
@@ -157,6 +176,7 @@ pub fn run_patrol(
         }),
         occupant_contacts: stats.occupant_contacts,
         occupant: run.household.as_ref().and_then(Household::occupant).map(OccupantSummary::of),
+        perception: run.eyes.summary.clone(),
         interrupted,
     })
 }
@@ -200,6 +220,8 @@ struct PatrolRun<'a> {
     household: Option<Household>,
     /// Object changes already on the recording, and of them the occupant's.
     logged_changes: (usize, usize),
+    /// Camera, person detector and observation log.
+    eyes: Eyes,
     caster: WallCaster,
     lidar: Lidar,
     odometry: Odometry,
@@ -217,7 +239,12 @@ struct PatrolRun<'a> {
 }
 
 impl<'a> PatrolRun<'a> {
-    fn new(scenario: &'a Scenario, recorder: Option<Recorder>, duration_secs: f64) -> Result<Self, Error> {
+    fn new(
+        scenario: &'a Scenario,
+        recorder: Option<Recorder>,
+        duration_secs: f64,
+        log: Option<ObservationLog>,
+    ) -> Result<Self, Error> {
         let file = &scenario.file;
         let spec = file.robot.model.spec();
         let start = file.robot.start.pose();
@@ -249,6 +276,7 @@ impl<'a> PatrolRun<'a> {
             world,
             household,
             logged_changes: (0, 0),
+            eyes: Eyes::new(rng_for(file.seed, Stream::Camera), &file.objects, log),
             caster: WallCaster::new(&scenario.map),
             lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
             odometry: Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start),
@@ -306,6 +334,52 @@ impl<'a> PatrolRun<'a> {
             recorder.log_occupant_path(time_secs, &path)?;
         }
         Ok(())
+    }
+
+    /// Looks at object `index` from where the robot stands: the reading is kept for the
+    /// observation log and recorded with its patch. Returns its confidence.
+    fn look(&mut self, index: usize) -> Result<f32, Error> {
+        let spec = &self.scenario.file.objects[index];
+        let look = self.eyes.look(spec, self.world.robot_pose(), self.household.as_ref(), self.now_secs);
+        self.eyes.keep(index, &look);
+        if let Some(recorder) = &self.recorder {
+            recorder.set_time(self.now_secs);
+            recorder.log_look(&spec.name, &look.patch, &look.percept, &look.truth)?;
+        }
+        if !look.agrees {
+            let text = format!(
+                "perception: {} read as {} ({:.2}), truly {:?}",
+                spec.name,
+                state_text(&look.percept),
+                look.percept.confidence(),
+                look.truth
+            );
+            self.event(true, &text)?;
+        }
+        Ok(look.percept.confidence())
+    }
+
+    /// Looks at object `index` again from a pose 40 % closer along the line from the object to
+    /// its viewing pose. Returns false if the run was interrupted on the way.
+    fn look_closer(&mut self, index: usize, interrupt: &AtomicBool) -> Result<bool, Error> {
+        let spec = &self.scenario.file.objects[index];
+        let (object, view) = (spec.pose.pose().position(), spec.view.pose());
+        let closer = object + (view.position() - object) * 0.6;
+        let waypoint = Waypoint {
+            name: format!("{} (closer)", spec.name),
+            pose: Pose::new(closer.x, closer.y, view.yaw_rad),
+            dwell: true,
+        };
+        self.eyes.looked_again();
+        match self.go_to(&waypoint, interrupt)? {
+            Outcome::Arrived => {
+                self.dwell(self.scenario.file.patrol.dwell_secs, interrupt)?;
+                self.look(index)?;
+            }
+            Outcome::Failed(failure) => self.event(true, &format!("{}: {failure}", waypoint.name))?,
+            Outcome::Interrupted => return Ok(false),
+        }
+        Ok(true)
     }
 
     fn event(&self, warning: bool, text: &str) -> Result<(), Error> {
@@ -393,6 +467,7 @@ impl<'a> PatrolRun<'a> {
         let map = &self.scenario.map;
         let scan = self.lidar.scan(&self.caster, &self.world, self.world.robot_pose(), self.now_secs);
         self.nav.observe(map, &scan, self.lidar.spec());
+        self.eyes.on_scan(map, &scan, self.lidar.spec(), &self.caster, self.world.occupant_position());
         self.next_scan_secs = self.now_secs + 1.0 / f64::from(self.lidar.spec().rate_hz);
         if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_scan_log_secs {
             let before = self.scans.1.len();

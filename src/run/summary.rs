@@ -4,6 +4,8 @@ use serde::Serialize;
 
 use crate::household::{Actor, ObjectKind, Occupant, OccupantStats};
 
+use super::observe::PerceptionSummary;
+
 /// How many changes one actor made to one kind of object.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct ObjectChanges {
@@ -73,6 +75,8 @@ pub struct PatrolSummary {
     pub occupant_contacts: u64,
     /// What the occupant did (ground truth, for scoring), if the home has one.
     pub occupant: Option<OccupantSummary>,
+    /// How perception did, scored against the truth.
+    pub perception: PerceptionSummary,
     /// Whether the run was interrupted (Ctrl-C) before its end.
     pub interrupted: bool,
 }

@@ -37,6 +37,9 @@ pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
     if patrol.period_min.is_nan() || patrol.period_min <= 0.0 {
         return Err(bad("patrol.period_min", format!("must be > 0, got {}", patrol.period_min)));
     }
+    if patrol.look_again_below.is_nan() || patrol.look_again_below < 0.0 {
+        return Err(bad("patrol.look_again_below", format!("must be >= 0, got {}", patrol.look_again_below)));
+    }
     if !(patrol.dwell_secs >= 0.0 && patrol.first_patrol_min >= 0.0) {
         return Err(bad("patrol", "dwell_secs and first_patrol_min must be >= 0".into()));
     }

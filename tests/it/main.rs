@@ -4,6 +4,7 @@
 mod cli_errors;
 mod door;
 mod maps;
+mod observations;
 mod occupant;
 mod patrol;
 mod perception;
