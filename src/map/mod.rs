@@ -105,6 +105,17 @@ impl Map {
         Self { source, metadata, grid, distance, walls }
     }
 
+    /// Whether a lidar return at `point` lies on something the map shows — within 1.5 cells
+    /// plus the sensor's accuracy `accuracy_m` of an occupied cell — with the point's cell
+    /// index; `None` off the map. What it does not explain is an obstacle the map lacks, a door
+    /// leaf, or a person.
+    pub fn explains_return(&self, point: Vector, accuracy_m: f32) -> Option<(usize, bool)> {
+        let cell = self.grid.cell_at(point)?;
+        let index = self.grid.index(cell);
+        let tolerance_cells = 1.5 + accuracy_m / self.grid.resolution_m();
+        Some((index, self.distance.at_index(index) <= tolerance_cells))
+    }
+
     /// The costmap for a round robot of `radius_m`.
     pub fn costmap(&self, radius_m: f32, inflation: &InflationConfig) -> Costmap {
         Costmap::inflate(&self.grid, &self.distance, radius_m, inflation)

@@ -9,7 +9,6 @@
 
 use std::collections::BTreeMap;
 
-use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
 use crate::map::{Cell, Costmap, InflationConfig, Map, edge_distance_m, inflation_cost};
@@ -76,14 +75,13 @@ impl CostLayers {
         let mut changed = false;
 
         // Clear marks that a beam now passes through, and stale ones.
-        let origin = scan.pose.position();
         let beams = scan.ranges_m.len();
+        let (origin, yaw) = (scan.pose.position(), scan.pose.yaw_rad);
         self.marks.retain(|&index, last_seen| {
-            let centre = grid.center_of(grid.cell_of_index(index));
-            let offset = scan.pose.local_from_world(centre);
+            let offset = grid.center_of(grid.cell_of_index(index)) - origin;
             let distance = offset.length();
             if distance < lidar.max_range_m - 2.0 * res && distance > lidar.min_range_m {
-                let beam = (offset.y.atan2(offset.x) / scan.angle_increment_rad).round() as i64;
+                let beam = ((offset.y.atan2(offset.x) - yaw) / scan.angle_increment_rad).round() as i64;
                 let range = scan.ranges_m[beam.rem_euclid(beams as i64) as usize];
                 if !range.is_nan() && range > distance + 2.0 * res {
                     changed = true;
@@ -97,23 +95,12 @@ impl CostLayers {
             true
         });
 
-        // Mark returns the map does not explain. Beam directions are rotated on from one to the
-        // next, which saves two trigonometric calls a beam.
-        let (step_sin, step_cos) = scan.angle_increment_rad.sin_cos();
-        let mut direction = scan.pose.heading();
-        for &range in &scan.ranges_m {
-            let beam = direction;
-            direction = Vector::new(beam.x * step_cos - beam.y * step_sin, beam.x * step_sin + beam.y * step_cos);
-            if !range.is_finite() || range > self.config.mark_range_m {
+        // Mark returns the map does not explain.
+        for (_, range, point) in scan.returns_world() {
+            if range > self.config.mark_range_m {
                 continue;
             }
-            let point = origin + beam * range;
-            let Some(cell) = grid.cell_at(point) else { continue };
-            let tolerance_cells = 1.5 + lidar.accuracy_m(range) / res;
-            let index = grid.index(cell);
-            if map.distance.at_index(index) <= tolerance_cells {
-                continue;
-            }
+            let Some((index, false)) = map.explains_return(point, lidar.accuracy_m(range)) else { continue };
             if self.marks.insert(index, scan.time_secs).is_none() {
                 changed = true;
             }

@@ -46,22 +46,11 @@ impl PersonDetector {
 
     /// The people-sized clusters of unexplained returns in `scan`, unconfirmed.
     pub fn candidates(&self, map: &Map, scan: &Scan, lidar: &LidarSpec) -> Vec<Vector> {
-        let grid = &map.grid;
-        let res = grid.resolution_m();
         let origin = scan.pose.position();
-        let (s, c) = scan.pose.yaw_rad.sin_cos();
         let mut clusters: Vec<Vec<Vector>> = Vec::new();
         let mut last: Option<(usize, Vector)> = None;
-        for (i, &range) in scan.ranges_m.iter().enumerate() {
-            if !range.is_finite() {
-                continue;
-            }
-            let a = scan.beam_angle_rad(i);
-            let local = Vector::new(a.cos(), a.sin()) * range;
-            let point = origin + Vector::new(c * local.x - s * local.y, s * local.x + c * local.y);
-            let Some(cell) = grid.cell_at(point) else { continue };
-            let tolerance_cells = 1.5 + lidar.accuracy_m(range) / res;
-            let explained = map.distance.at_index(grid.index(cell)) <= tolerance_cells
+        for (i, range, point) in scan.returns_world() {
+            let explained = map.explains_return(point, lidar.accuracy_m(range)).is_none_or(|(_, on_map)| on_map)
                 || self.known_movers.iter().any(|(centre, r)| (point - *centre).length() <= *r);
             if explained {
                 continue;

@@ -83,6 +83,20 @@ impl Scan {
         i as f32 * self.angle_increment_rad
     }
 
+    /// Valid returns in the map frame: beam index, range \[m\] and point \[m\]. Beam
+    /// directions are rotated on from one to the next, which saves two trigonometric calls a
+    /// beam.
+    pub fn returns_world(&self) -> impl Iterator<Item = (usize, f32, Vector)> + '_ {
+        let (step_sin, step_cos) = self.angle_increment_rad.sin_cos();
+        let origin = self.pose.position();
+        let mut direction = self.pose.heading();
+        self.ranges_m.iter().enumerate().filter_map(move |(i, &range)| {
+            let beam = direction;
+            direction = Vector::new(beam.x * step_cos - beam.y * step_sin, beam.x * step_sin + beam.y * step_cos);
+            range.is_finite().then(|| (i, range, origin + beam * range))
+        })
+    }
+
     /// Valid returns as points in the sensor frame (x forward, y left) \[m\].
     pub fn points_local(&self) -> impl Iterator<Item = Vector> + '_ {
         self.ranges_m.iter().enumerate().filter(|(_, r)| r.is_finite()).map(|(i, &r)| {
