@@ -120,7 +120,7 @@ pub fn read_door(image: &RgbImage, focal_px: f32) -> DoorReading {
 
     // 2. The angle whose predicted share is nearest.
     let predicted = |deg: f32| predicted_share(deg.to_radians(), camera);
-    let table: Vec<(f32, f32)> = (0..=180).map(|k| k as f32 * 0.5).map(|deg| (deg, predicted(deg))).collect();
+    let table: Vec<(f32, f32)> = (0..=90).map(|k| k as f32).map(|deg| (deg, predicted(deg))).collect();
     let nearest = table.iter().min_by(|p, q| (p.1 - leaf_share).abs().total_cmp(&(q.1 - leaf_share).abs()));
     let Some(&(angle_deg, _)) = nearest else { return unread };
 

@@ -50,6 +50,8 @@ pub(super) struct Eyes {
     sighting: Option<Vector>,
     in_view_scans: u32,
     occupant_home: bool,
+    /// Scans seen in the run.
+    scans: u64,
     pub records: Vec<ObservationRecord>,
     pub summary: PerceptionSummary,
 }
@@ -75,6 +77,7 @@ impl Eyes {
             sighting: None,
             in_view_scans: 0,
             occupant_home: false,
+            scans: 0,
             records: Vec::new(),
             summary: PerceptionSummary::default(),
         }
@@ -87,7 +90,8 @@ impl Eyes {
         self.occupant_home = false;
     }
 
-    /// Feeds a scan to the detector, and notes (for scoring) whether the occupant was in view.
+    /// Feeds every other scan to the detector (2.5 Hz is enough to confirm someone within its
+    /// 1.5 s), and notes (for scoring) whether the occupant was in view.
     pub fn on_scan(
         &mut self,
         map: &Map,
@@ -96,7 +100,10 @@ impl Eyes {
         caster: &WallCaster,
         occupant: Option<Vector>,
     ) {
-        if let Some(sighting) = self.detector.update(map, scan, lidar) {
+        self.scans += 1;
+        if self.scans.is_multiple_of(2)
+            && let Some(sighting) = self.detector.update(map, scan, lidar)
+        {
             self.sighting = Some(sighting.position);
         }
         if let Some(person) = occupant {
