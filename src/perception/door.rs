@@ -51,14 +51,15 @@ pub fn read_door(image: &RgbImage, focal_px: f32) -> DoorReading {
         confidence: 0.0,
     };
     // Pixel classes on 3 × 3 means (sensor noise at night would scatter single pixels).
-    let class = pixel_classes(image);
+    let classes = PixelClasses::of(image);
     // Per column: how many pixels are not wall, and the mean row of those (the doorway's middle
-    // in that column).
+    // in that column), counted on every third row (each standing for three: the 3 × 3 means
+    // cover them), which is a third of the work; the heights are fitted across many columns.
     let (mut seen, mut row_sum) = (vec![0usize; w], vec![0usize; w]);
-    for y in 0..h {
+    for y in (1..h).step_by(3) {
         for x in 0..w {
             // Without a branch: which pixels are wall is as unpredictable as the noise.
-            let not_wall = usize::from(class[y * w + x] != WALL);
+            let not_wall = 3 * usize::from(classes.at(x, y) != WALL);
             seen[x] += not_wall;
             row_sum[x] += not_wall * y;
         }
@@ -101,7 +102,7 @@ pub fn read_door(image: &RgbImage, focal_px: f32) -> DoorReading {
             let m = middle_row(x);
             let band = m.saturating_sub(3)..=(m + 3).min(h - 1);
             let n = band.clone().count() as f32;
-            band.filter(|&y| class[y * w + x] == LEAF).count() as f32 / n
+            band.filter(|&y| classes.at(x, y) == LEAF).count() as f32 / n
         })
         .sum::<f32>()
         / doorway.len() as f32;
@@ -189,61 +190,73 @@ const WALL: u8 = 1;
 /// garden, night) or someone in the way.
 const LEAF: u8 = 2;
 
-/// Every pixel's class from the 3 × 3 sum about it (the border replicated), given the patch's
-/// bright level. Integer sums in flat loops over the interleaved 8-bit buffer, which the
-/// compiler turns into vector code; the tests are combined without branches, as noise makes
-/// them unpredictable.
-fn pixel_classes(image: &RgbImage) -> Vec<u8> {
-    let (w, h) = (image.width() as usize, image.height() as usize);
-    let raw = image.as_raw();
-    // The bright level: the 75th percentile of r + g + b (0 … 765), from a histogram.
-    let mut histogram = [0u32; 766];
-    for p in raw.chunks_exact(3) {
-        histogram[usize::from(p[0]) + usize::from(p[1]) + usize::from(p[2])] += 1;
-    }
-    let (target, mut count, mut bright) = ((w * h * 3 / 4) as u32, 0u32, 765i32);
-    for (level, &n) in histogram.iter().enumerate() {
-        count += n;
-        if count >= target {
-            bright = level as i32;
-            break;
+/// Pixel classes from the 3 × 3 sum about each pixel (the border replicated), given the patch's
+/// bright level: row sums are kept for the whole patch (a flat loop the compiler vectorises),
+/// the column sums and the class are computed for the pixels asked about.
+struct PixelClasses {
+    width: usize,
+    height: usize,
+    /// Sums of 3 pixels along each row, channel by channel (interleaved, stride 3).
+    across: Vec<u16>,
+    /// The 75th percentile of r + g + b (0 … 765).
+    bright: i32,
+}
+
+impl PixelClasses {
+    fn of(image: &RgbImage) -> Self {
+        let (w, h) = (image.width() as usize, image.height() as usize);
+        let raw = image.as_raw();
+        // The bright level from every fourth pixel: plenty for a percentile of 9,216.
+        let mut histogram = [0u32; 766];
+        let mut sampled = 0u32;
+        for p in raw.chunks_exact(3).step_by(4) {
+            histogram[usize::from(p[0]) + usize::from(p[1]) + usize::from(p[2])] += 1;
+            sampled += 1;
         }
-    }
-    // Sums of 3 pixels along each row, channel by channel (interleaved, stride 3).
-    let stride = 3 * w;
-    let mut across = vec![0u16; stride * h];
-    for y in 0..h {
-        let row = &raw[y * stride..(y + 1) * stride];
-        let out = &mut across[y * stride..(y + 1) * stride];
-        for i in 3..stride - 3 {
-            out[i] = u16::from(row[i - 3]) + u16::from(row[i]) + u16::from(row[i + 3]);
+        let (target, mut count, mut bright) = (sampled * 3 / 4, 0u32, 765i32);
+        for (level, &n) in histogram.iter().enumerate() {
+            count += n;
+            if count >= target {
+                bright = level as i32;
+                break;
+            }
         }
-        for c in 0..3 {
-            out[c] = 2 * u16::from(row[c]) + u16::from(row[c + 3]);
-            let last = stride - 3 + c;
-            out[last] = 2 * u16::from(row[last]) + u16::from(row[last - 3]);
+        let stride = 3 * w;
+        let mut across = vec![0u16; stride * h];
+        for y in 0..h {
+            let row = &raw[y * stride..(y + 1) * stride];
+            let out = &mut across[y * stride..(y + 1) * stride];
+            for i in 3..stride - 3 {
+                out[i] = u16::from(row[i - 3]) + u16::from(row[i]) + u16::from(row[i + 3]);
+            }
+            for c in 0..3 {
+                out[c] = 2 * u16::from(row[c]) + u16::from(row[c + 3]);
+                let last = stride - 3 + c;
+                out[last] = 2 * u16::from(row[last]) + u16::from(row[last - 3]);
+            }
         }
+        Self { width: w, height: h, across, bright }
     }
-    // Then along each column.
-    let mut boxed = vec![0u16; stride * h];
-    for y in 0..h {
-        let (up, down) = (y.saturating_sub(1), (y + 1).min(h - 1));
-        for i in 0..stride {
-            boxed[y * stride + i] = across[up * stride + i] + across[y * stride + i] + across[down * stride + i];
-        }
+
+    /// The class of the pixel at column `x`, row `y`. The tests are combined without
+    /// branches, as noise makes them unpredictable.
+    fn at(&self, x: usize, y: usize) -> u8 {
+        let stride = 3 * self.width;
+        let (up, down) = (y.saturating_sub(1), (y + 1).min(self.height - 1));
+        let sum3 = |c: usize| {
+            let i = 3 * x + c;
+            i32::from(self.across[up * stride + i])
+                + i32::from(self.across[y * stride + i])
+                + i32::from(self.across[down * stride + i])
+        };
+        let (r, g, b) = (sum3(0), sum3(1), sum3(2));
+        let sum = r + g + b;
+        // redness > 0.25, as in `pixels::redness` (its 0.05 is 115 in sums of 9 × 255).
+        let leaf = 4 * (r - g.max(b)) > sum + 115;
+        // The wall's chromaticity is (0.36, 0.34, 0.30), the trim's (0.34, 0.34, 0.33): red share
+        // 0.31–0.40 and blue share 0.26–0.36 of the sum; and bright.
+        let neutral = (100 * r >= 31 * sum) & (100 * r <= 40 * sum) & (100 * b >= 26 * sum) & (100 * b <= 36 * sum);
+        let wall = neutral & (2 * sum > 9 * self.bright);
+        LEAF * u8::from(leaf) + WALL * u8::from(wall & !leaf)
     }
-    boxed
-        .chunks_exact(3)
-        .map(|p| {
-            let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
-            let sum = r + g + b;
-            // redness > 0.25, as in `pixels::redness` (its 0.05 is 115 in sums of 9 × 255).
-            let leaf = 4 * (r - g.max(b)) > sum + 115;
-            // The wall's chromaticity is (0.36, 0.34, 0.30), the trim's (0.34, 0.34, 0.33): red
-            // share 0.31–0.40 and blue share 0.26–0.36 of the sum; and bright.
-            let neutral = (100 * r >= 31 * sum) & (100 * r <= 40 * sum) & (100 * b >= 26 * sum) & (100 * b <= 36 * sum);
-            let wall = neutral & (2 * sum > 9 * bright);
-            LEAF * u8::from(leaf) + WALL * u8::from(wall & !leaf)
-        })
-        .collect()
 }

@@ -3,26 +3,26 @@
 
 use image::RgbImage;
 
-/// A patch's pixels as 0 … 1 floats, row-major.
-pub struct Planes {
+/// A patch read as 0 … 1 floats, pixel by pixel (no copy is made: the classifiers look at
+/// some pixels many times and at others never).
+pub struct Planes<'a> {
     /// Width \[px\].
     pub width: usize,
     /// Height \[px\].
     pub height: usize,
-    /// Red, green and blue of each pixel.
-    pub rgb: Vec<[f32; 3]>,
+    raw: &'a [u8],
 }
 
-impl Planes {
+impl<'a> Planes<'a> {
     /// The planes of an 8-bit RGB image.
-    pub fn of(image: &RgbImage) -> Self {
-        let rgb = image.pixels().map(|p| p.0.map(|c| f32::from(c) / 255.0)).collect();
-        Self { width: image.width() as usize, height: image.height() as usize, rgb }
+    pub fn of(image: &'a RgbImage) -> Self {
+        Self { width: image.width() as usize, height: image.height() as usize, raw: image.as_raw() }
     }
 
     /// The pixel at column `x`, row `y`.
     pub fn at(&self, x: usize, y: usize) -> [f32; 3] {
-        self.rgb[y * self.width + x]
+        let i = 3 * (y * self.width + x);
+        [f32::from(self.raw[i]), f32::from(self.raw[i + 1]), f32::from(self.raw[i + 2])].map(|c| c * (1.0 / 255.0))
     }
 }
 
