@@ -148,5 +148,20 @@ fn perception(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, map_load, lidar, planner, physics, patrol, perception);
+/// The max-margin problem at the size habit learning will pose: 64 basis functions, 1,000
+/// comparisons (goal ≤ 10 ms).
+fn irl(c: &mut Criterion) {
+    let mut rng = rng_for(9, Stream::Camera);
+    let normal: Vec<f64> = (0..64).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut diffs = Vec::new();
+    while diffs.len() < 1000 {
+        let d: Vec<f64> = (0..64).map(|_| rng.random_range(-1.0..1.0)).collect();
+        if d.iter().zip(&normal).map(|(a, b)| a * b).sum::<f64>() > 0.5 {
+            diffs.push(d);
+        }
+    }
+    c.bench_function("irl/max_margin_d64_k1000", |b| b.iter(|| habitbot::habits::max_margin(black_box(&diffs))));
+}
+
+criterion_group!(benches, map_load, lidar, planner, physics, patrol, perception, irl);
 criterion_main!(benches);

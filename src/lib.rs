@@ -6,10 +6,11 @@
 //! Footprints", Engineering 2015). Everything is recorded with rerun.
 //!
 //! Stages, in data-flow order (each uses only earlier ones):
-//! [`map`] → [`sim`] → [`nav`] → [`household`] → [`perception`] → [`scenario`] → [`log`] →
-//! [`run`].
+//! [`map`] → [`sim`] → [`nav`] → [`household`] → [`perception`] → [`habits`] → [`scenario`] →
+//! [`log`] → [`run`].
 
 pub mod geometry;
+pub mod habits;
 pub mod household;
 pub mod log;
 pub mod map;
@@ -41,6 +42,9 @@ pub enum Error {
     /// The recording failed.
     #[error(transparent)]
     Log(#[from] log::LogError),
+    /// Habit learning failed (or its input is bad).
+    #[error(transparent)]
+    Irl(#[from] habits::IrlError),
     /// The observation log could not be written.
     #[error(transparent)]
     Observations(#[from] perception::ObservationLogError),
@@ -68,6 +72,18 @@ pub enum Error {
 impl Error {
     /// Whether the error is the user's input (exit code 2) rather than the run failing (1).
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, Self::Map(_) | Self::Scenario(_) | Self::Weather(_) | Self::Unclassified { .. })
+        matches!(
+            self,
+            Self::Map(_)
+                | Self::Scenario(_)
+                | Self::Weather(_)
+                | Self::Unclassified { .. }
+                | Self::Irl(
+                    habits::IrlError::File { .. }
+                        | habits::IrlError::Empty
+                        | habits::IrlError::Ragged { .. }
+                        | habits::IrlError::NotFinite { .. }
+                )
+        )
     }
 }

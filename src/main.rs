@@ -65,6 +65,11 @@ enum Command {
         #[arg(long, default_value_t = 7)]
         seed: u64,
     },
+    /// Inverse reinforcement learning on its own.
+    Irl {
+        #[command(subcommand)]
+        command: IrlCommand,
+    },
     /// The demo: a one-day patrol of the small house, written to out/demo.rrd and out/demo/.
     Demo {
         /// The scenario to demonstrate.
@@ -93,6 +98,17 @@ impl KindArg {
             Self::Thermometer => habitbot::household::ObjectKind::Thermometer,
         }
     }
+}
+
+#[derive(Subcommand)]
+enum IrlCommand {
+    /// Solve the max-margin problem on given comparisons and print ω, t, the solver status and
+    /// the solve time as JSON.
+    Solve {
+        /// CSV: one comparison μ_chosen − μ_alternative per row, d numbers, optional header.
+        #[arg(long)]
+        diffs: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -190,6 +206,11 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             Ok(())
         }
         Command::Classify { kind, files } => classify(kind.kind(), &files),
+        Command::Irl { command: IrlCommand::Solve { diffs } } => {
+            let diffs = habitbot::habits::read_diffs(&diffs)?;
+            print_line(&to_json(&habitbot::habits::max_margin(&diffs)?));
+            Ok(())
+        }
         Command::EvaluatePerception { count, robustness, seed } => {
             let mut rng = habitbot::seed::rng_for(seed, habitbot::seed::Stream::Camera);
             print_line(&to_json(&habitbot::perception::evaluate(count, robustness, &mut rng)));

@@ -165,3 +165,23 @@ fn classify_reports_each_bad_image_and_goes_on() {
     assert!(stderr.contains("map.pgm: the patch is 500×500 px; the camera's patches are 96×96"), "{stderr}");
     assert!(stderr.contains("3 of 4 images could not be classified") && !stderr.contains("panicked"), "{stderr}");
 }
+
+#[test]
+fn irl_solve_prints_weights_and_names_a_bad_cell() {
+    let (code, stderr) = run(&["irl", "solve", "--diffs", "tests/fixtures/irl/not_a_number.csv"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert_eq!(
+        stderr.trim(),
+        "habitbot: error: tests/fixtures/irl/not_a_number.csv: row 2, column 2: \"warm\" is not a number"
+    );
+    let out = habitbot()
+        .args(["irl", "solve", "--diffs", "tests/fixtures/irl/separable.csv"])
+        .current_dir(repo(""))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["weights"].as_array().map(Vec::len), Some(3), "the header row is skipped: {json}");
+    assert_eq!(json["soft_margin"], false);
+    assert!(json["margin"].as_f64().is_some_and(|t| t > 0.0) && json["status"] == "Solved");
+}

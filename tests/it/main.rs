@@ -3,6 +3,7 @@
 
 mod cli_errors;
 mod door;
+mod irl;
 mod maps;
 mod observations;
 mod occupant;

@@ -1,0 +1,198 @@
+//! The max-margin problem of inverse reinforcement learning, as a second-order cone program.
+//!
+//! Given comparisons d_k = μ_chosen − μ_alternative (feature expectations of the occupant's
+//! choice minus an alternative's), find the reward weights w that make every choice better than
+//! its alternative by the largest margin t:
+//!
+//!   maximise t   subject to   w·d_k ≥ t for every k,   ‖w‖₂ ≤ 1.
+//!
+//! Clarabel solves min ½xᵀPx + qᵀx subject to Ax + s = b, s in a product of cones, with
+//! x = [w; t], q = [0; −1], P = 0. Each margin row is −d_k·w + t + s_k = 0 with s_k ≥ 0 (a
+//! "≥" row enters negated); the norm bound is one second-order cone of size d + 1 whose head is
+//! the constant 1: rows [0; −I]·x + s = [1; 0], so s = [1; w].
+//!
+//! When the data cannot be separated the solver may still report success with t ≈ 0 and a
+//! meaningless w; then (t ≤ ε) the soft-margin form is solved instead, with a slack ξ_k ≥ 0 per
+//! comparison: maximise t − Σ ξ_k subject to w·d_k ≥ t − ξ_k, ‖w‖₂ ≤ 1.
+//!
+//! The same direction is what a hard-margin linear SVM through the origin finds: w/‖w‖ is the
+//! direction of the point of least norm in the convex hull of the d_k, and t its norm.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT, SupportedConeT::NonnegativeConeT,
+    SupportedConeT::SecondOrderConeT,
+};
+use serde::Serialize;
+
+/// Margins at or below this are "not separable".
+pub const SEPARABLE_ABOVE: f64 = 1e-6;
+
+/// What the max-margin problem gave.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MarginSolution {
+    /// The reward weights ω (‖ω‖₂ ≤ 1).
+    pub weights: Vec<f64>,
+    /// The margin t.
+    pub margin: f64,
+    /// Whether the soft-margin form had to be solved (the comparisons are not separable).
+    pub soft_margin: bool,
+    /// Clarabel's status for the problem whose solution this is.
+    pub status: String,
+    /// Solve time, both problems if both were solved \[s\].
+    pub solve_secs: f64,
+}
+
+/// Why the problem could not be posed or solved.
+#[derive(Debug, thiserror::Error)]
+pub enum IrlError {
+    /// No comparisons.
+    #[error("no comparisons to learn from")]
+    Empty,
+    /// Comparisons of different lengths.
+    #[error("comparison {row} has {got} numbers, the first has {expected}")]
+    Ragged {
+        /// Which comparison (from 0).
+        row: usize,
+        /// Its length.
+        got: usize,
+        /// The first one's.
+        expected: usize,
+    },
+    /// A value is not finite.
+    #[error("comparison {row} has a value that is not a finite number")]
+    NotFinite {
+        /// Which comparison (from 0).
+        row: usize,
+    },
+    /// The solver refused the problem or failed.
+    #[error("the cone solver failed: {0}")]
+    Solver(String),
+    /// A diffs file could not be read.
+    #[error("{}: {message}", file.display())]
+    File {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong, with the row and column.
+        message: String,
+    },
+}
+
+/// Solves the max-margin problem on `diffs` (one comparison each, all the same length).
+pub fn max_margin(diffs: &[Vec<f64>]) -> Result<MarginSolution, IrlError> {
+    let Some(first) = diffs.first() else { return Err(IrlError::Empty) };
+    let d = first.len();
+    for (row, diff) in diffs.iter().enumerate() {
+        if diff.len() != d {
+            return Err(IrlError::Ragged { row, got: diff.len(), expected: d });
+        }
+        if diff.iter().any(|v| !v.is_finite()) {
+            return Err(IrlError::NotFinite { row });
+        }
+    }
+    let started = Instant::now();
+    let (x, status) = solve(diffs, d, false)?;
+    let margin = x[d];
+    if margin > SEPARABLE_ABOVE && status == SolverStatus::Solved {
+        return Ok(MarginSolution {
+            weights: x[..d].to_vec(),
+            margin,
+            soft_margin: false,
+            status: format!("{status:?}"),
+            solve_secs: started.elapsed().as_secs_f64(),
+        });
+    }
+    let (x, status) = solve(diffs, d, true)?;
+    Ok(MarginSolution {
+        weights: x[..d].iter().map(|w| if w.is_finite() { *w } else { 0.0 }).collect(),
+        margin: if x[d].is_finite() { x[d] } else { 0.0 },
+        soft_margin: true,
+        status: format!("{status:?}"),
+        solve_secs: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// One cone program: hard margin, or soft with a slack per comparison.
+fn solve(diffs: &[Vec<f64>], d: usize, soft: bool) -> Result<(Vec<f64>, SolverStatus), IrlError> {
+    let k = diffs.len();
+    let n = d + 1 + if soft { k } else { 0 };
+    // Rows: k margin rows, then (soft) k rows ξ ≥ 0, then the cone's d + 1 rows.
+    let slack_rows = if soft { k } else { 0 };
+    let m = k + slack_rows + d + 1;
+    let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
+    for (row, diff) in diffs.iter().enumerate() {
+        for (col, &v) in diff.iter().enumerate() {
+            if v != 0.0 {
+                triplets.push((row, col, -v));
+            }
+        }
+        triplets.push((row, d, 1.0));
+        if soft {
+            triplets.push((row, d + 1 + row, -1.0));
+            triplets.push((k + row, d + 1 + row, -1.0));
+        }
+    }
+    let cone_start = k + slack_rows;
+    for j in 0..d {
+        triplets.push((cone_start + 1 + j, j, -1.0));
+    }
+    let a = csc(m, n, triplets);
+    let mut b = vec![0.0; m];
+    b[cone_start] = 1.0;
+    let mut q = vec![0.0; n];
+    q[d] = -1.0;
+    if soft {
+        q[d + 1..].iter_mut().for_each(|c| *c = 1.0);
+    }
+    let p = CscMatrix::zeros((n, n));
+    let cones: Vec<SupportedConeT<f64>> = vec![NonnegativeConeT(k + slack_rows), SecondOrderConeT(d + 1)];
+    let settings =
+        DefaultSettingsBuilder::default().verbose(false).build().map_err(|e| IrlError::Solver(e.to_string()))?;
+    let mut solver =
+        DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| IrlError::Solver(e.to_string()))?;
+    solver.solve();
+    Ok((solver.solution.x.clone(), solver.solution.status))
+}
+
+/// A compressed-column matrix from (row, column, value) entries.
+fn csc(m: usize, n: usize, mut triplets: Vec<(usize, usize, f64)>) -> CscMatrix<f64> {
+    triplets.sort_by_key(|&(r, c, _)| (c, r));
+    let mut colptr = vec![0usize; n + 1];
+    for &(_, c, _) in &triplets {
+        colptr[c + 1] += 1;
+    }
+    for c in 0..n {
+        colptr[c + 1] += colptr[c];
+    }
+    let rowval = triplets.iter().map(|&(r, _, _)| r).collect();
+    let nzval = triplets.iter().map(|&(_, _, v)| v).collect();
+    CscMatrix::new(m, n, colptr, rowval, nzval)
+}
+
+/// Reads comparisons from a CSV file: one per row, d numbers, an optional header row.
+pub fn read_diffs(path: &Path) -> Result<Vec<Vec<f64>>, IrlError> {
+    let fail = |message: String| IrlError::File { file: path.to_path_buf(), message };
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| fail(format!("cannot read: {e}")))?;
+    let mut diffs = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let record = record.map_err(|e| fail(format!("row {}: {e}", i + 1)))?;
+        let parsed: Result<Vec<f64>, usize> =
+            record.iter().enumerate().map(|(c, v)| v.parse::<f64>().map_err(|_| c)).collect();
+        match parsed {
+            Ok(values) => diffs.push(values),
+            // A first row that is not numbers is a header.
+            Err(_) if i == 0 => {}
+            Err(c) => {
+                return Err(fail(format!("row {}, column {}: \"{}\" is not a number", i + 1, c + 1, &record[c])));
+            }
+        }
+    }
+    Ok(diffs)
+}
