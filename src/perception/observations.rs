@@ -72,19 +72,7 @@ impl ObservationLog {
             std::fs::create_dir_all(parent).map_err(|e| fail(&e))?;
         }
         let mut writer = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
-        let mut header: Vec<String> = [
-            "time_secs",
-            "local_time",
-            "outdoor_c",
-            "humidity_pct",
-            "wind_mps",
-            "rain_mm",
-            "occupant_seen",
-            "occupant_x_m",
-            "occupant_y_m",
-        ]
-        .map(String::from)
-        .to_vec();
+        let mut header: Vec<String> = FIXED_COLUMNS.map(String::from).to_vec();
         for name in objects {
             header.push(name.clone());
             header.push(format!("{name}_confidence"));
@@ -117,4 +105,94 @@ impl ObservationLog {
         self.writer.write_record(&row).map_err(|e| fail(&e))?;
         self.writer.flush().map_err(|e| fail(&e))
     }
+}
+
+/// The fixed columns before the objects'.
+const FIXED_COLUMNS: [&str; 9] = [
+    "time_secs",
+    "local_time",
+    "outdoor_c",
+    "humidity_pct",
+    "wind_mps",
+    "rain_mm",
+    "occupant_seen",
+    "occupant_x_m",
+    "occupant_y_m",
+];
+
+/// Reads an observation log written by [`ObservationLog`] (or by anyone following the format,
+/// from a real home): the objects' names in column order, and the rows. A door's reading comes
+/// back with the nominal angle of its state (the log keeps the state, not the estimated angle).
+pub fn read_observations(path: &Path) -> Result<(Vec<String>, Vec<ObservationRecord>), ObservationLogError> {
+    let fail = |message: String| ObservationLogError { path: path.to_path_buf(), message };
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| fail(format!("cannot read: {e}")))?;
+    let header: Vec<String> =
+        reader.headers().map_err(|e| fail(format!("header: {e}")))?.iter().map(String::from).collect();
+    for (i, expected) in FIXED_COLUMNS.iter().enumerate() {
+        if header.get(i).map(String::as_str) != Some(*expected) {
+            return Err(fail(format!("column {} must be \"{expected}\", found {:?}", i + 1, header.get(i))));
+        }
+    }
+    let object_columns = &header[FIXED_COLUMNS.len()..];
+    if object_columns.len() % 2 != 0 {
+        return Err(fail("the object columns must come in pairs: <name>, <name>_confidence".into()));
+    }
+    let names: Vec<String> = object_columns.chunks(2).map(|pair| pair[0].clone()).collect();
+    for pair in object_columns.chunks(2) {
+        if pair[1] != format!("{}_confidence", pair[0]) {
+            return Err(fail(format!("column \"{}\" must be followed by \"{}_confidence\"", pair[0], pair[0])));
+        }
+    }
+    let mut records = Vec::new();
+    for (i, row) in reader.records().enumerate() {
+        let line = i + 2;
+        let row = row.map_err(|e| fail(format!("row {line}: {e}")))?;
+        let cell = |c: usize| row.get(c).unwrap_or("");
+        let bad =
+            |c: usize, what: &str| fail(format!("row {line}, column {}: \"{}\" is not {what}", header[c], cell(c)));
+        let number = |c: usize| -> Result<Option<f32>, ObservationLogError> {
+            if cell(c).is_empty() { Ok(None) } else { cell(c).parse().map(Some).map_err(|_| bad(c, "a number")) }
+        };
+        let time_secs: f64 = cell(0).parse().map_err(|_| bad(0, "a number"))?;
+        let local_time = if cell(1).is_empty() {
+            None
+        } else {
+            Some(NaiveDateTime::parse_from_str(cell(1), "%Y-%m-%dT%H:%M:%S").map_err(|_| bad(1, "a local time"))?)
+        };
+        let outdoor = match (number(2)?, number(3)?, number(4)?) {
+            (Some(temperature_c), Some(humidity_pct), Some(wind_mps)) => {
+                Some(OutdoorState { temperature_c, humidity_pct, wind_mps, rain_mm: number(5)? })
+            }
+            _ => None,
+        };
+        let occupant = match (cell(6), number(7)?, number(8)?) {
+            ("1", Some(x), Some(y)) => Some(Vector::new(x, y)),
+            ("1", _, _) => return Err(bad(7, "a position for a seen occupant")),
+            ("0" | "", _, _) => None,
+            _ => return Err(bad(6, "0 or 1")),
+        };
+        let mut objects = Vec::with_capacity(names.len());
+        for (k, name) in names.iter().enumerate() {
+            let (c, cc) = (FIXED_COLUMNS.len() + 2 * k, FIXED_COLUMNS.len() + 2 * k + 1);
+            let confidence = number(cc)?.unwrap_or(0.0);
+            let percept = match cell(c) {
+                "" => None,
+                "closed" => Some(Percept::Door { state: DoorState::Closed, angle_deg: 0.0, confidence }),
+                "half_open" => Some(Percept::Door { state: DoorState::HalfOpen, angle_deg: 45.0, confidence }),
+                "open" => Some(Percept::Door { state: DoorState::Open, angle_deg: 90.0, confidence }),
+                "on" => Some(Percept::Switch { on: true, confidence }),
+                "off" => Some(Percept::Switch { on: false, confidence }),
+                text => match text.parse::<f32>() {
+                    Ok(reading_c) if reading_c.is_finite() => Some(Percept::Thermometer { reading_c, confidence }),
+                    _ => return Err(bad(c, "a door, switch or thermometer reading")),
+                },
+            };
+            objects.push((name.clone(), percept));
+        }
+        records.push(ObservationRecord { time_secs, local_time, outdoor, objects, occupant });
+    }
+    Ok((names, records))
 }

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
 
 use habitbot::geometry::Pose;
-use habitbot::perception::PersonDetector;
+use habitbot::perception::{PersonDetector, read_observations, state_text};
 use habitbot::seed::{Stream, rng_for};
 use habitbot::sim::{Lidar, LidarSpec, RobotModel, WallCaster, World};
 use habitbot::{PatrolOptions, Scenario, run_patrol};
@@ -84,6 +84,31 @@ fn a_patrol_logs_what_it_perceived_one_row_per_patrol() {
     // The occupant is home on Monday night: seen on some patrol, never where nobody is.
     assert!(rows.iter().any(|r| r["occupant_seen"] == "1"));
     assert_eq!(summary.perception.false_detections, 0);
+
+    // The log reads back as it was written.
+    let (names, records) = read_observations(&csv).unwrap();
+    let expected: Vec<String> = scenario.file.objects.iter().map(|o| o.name.clone()).collect();
+    assert_eq!(names, expected);
+    assert_eq!(records.len(), rows.len());
+    for (record, row) in records.iter().zip(&rows) {
+        assert_eq!(format!("{:.1}", record.time_secs), row["time_secs"]);
+        assert_eq!(format!("{:.3}", record.outdoor.unwrap().temperature_c), row["outdoor_c"]);
+        assert_eq!(record.occupant.is_some(), row["occupant_seen"] == "1");
+        for (name, percept) in &record.objects {
+            assert_eq!(state_text(&percept.unwrap()), row[name.as_str()], "{name}");
+        }
+    }
+}
+
+#[test]
+fn a_malformed_observation_log_names_the_row_and_column() {
+    let err = read_observations(&repo("tests/fixtures/observations/bad_state.csv")).unwrap_err().to_string();
+    assert!(
+        err.ends_with("bad_state.csv: row 3, column door: \"ajar\" is not a door, switch or thermometer reading"),
+        "{err}"
+    );
+    let err = read_observations(&repo("tests/fixtures/observations/bad_header.csv")).unwrap_err().to_string();
+    assert!(err.contains("bad_header.csv: column 1 must be \"time_secs\""), "{err}");
 }
 
 #[test]
