@@ -137,7 +137,7 @@ pub fn read_observations(path: &Path) -> Result<(Vec<String>, Vec<ObservationRec
         }
     }
     let object_columns = &header[FIXED_COLUMNS.len()..];
-    if object_columns.len() % 2 != 0 {
+    if !object_columns.len().is_multiple_of(2) {
         return Err(fail("the object columns must come in pairs: <name>, <name>_confidence".into()));
     }
     let names: Vec<String> = object_columns.chunks(2).map(|pair| pair[0].clone()).collect();
