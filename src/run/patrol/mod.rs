@@ -4,6 +4,8 @@
 //! control run only while the robot is out; while it is parked the clock jumps to the next
 //! patrol. The loop per step: scan when due (5 Hz) → navigator → physics step → odometry → log.
 
+mod recording;
+
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -13,7 +15,7 @@ use rapier2d::math::Vector;
 
 use crate::Error;
 use crate::geometry::Pose;
-use crate::household::{Actor, Household, Occupant};
+use crate::household::{Household, Occupant};
 use crate::log::{Recorder, RecordingTarget};
 use crate::nav::{NavFailure, NavStatus, Navigator, Waypoint};
 use crate::perception::{ObservationLog, state_text};
@@ -306,36 +308,6 @@ impl<'a> PatrolRun<'a> {
         self.log_household()
     }
 
-    /// Records the object changes, the occupant's walks and their comings and goings since the
-    /// last call.
-    fn log_household(&mut self) -> Result<(), Error> {
-        let Some(household) = &mut self.household else { return Ok(()) };
-        // The occupant's buffers are emptied recorded or not, so they never pile up.
-        let (track, presence, paths, radius_m) = household
-            .occupant_mut()
-            .map(|o| (o.take_track(), o.take_presence(), o.take_paths(), o.radius_m()))
-            .unwrap_or_default();
-        let Some(recorder) = &self.recorder else { return Ok(()) };
-        let (events, by_occupant) = &mut self.logged_changes;
-        let actions = household.occupant().map_or(&[][..], |o| o.actions());
-        for event in &household.objects().events()[*events..] {
-            let regular = (event.actor == Actor::Occupant).then(|| {
-                *by_occupant += 1;
-                actions.get(*by_occupant - 1).is_some_and(|a| a.regular)
-            });
-            recorder.log_object_change(event, regular)?;
-        }
-        *events = household.objects().events().len();
-        recorder.log_occupant_track(&track.0, &track.1)?;
-        for (time_secs, present) in presence {
-            recorder.log_occupant_presence(time_secs, present, radius_m)?;
-        }
-        for (time_secs, path) in paths {
-            recorder.log_occupant_path(time_secs, &path)?;
-        }
-        Ok(())
-    }
-
     /// Looks at object `index` from where the robot stands: the reading is kept for the
     /// observation log and recorded with its patch. Returns its confidence.
     fn look(&mut self, index: usize) -> Result<f32, Error> {
@@ -382,14 +354,6 @@ impl<'a> PatrolRun<'a> {
         Ok(true)
     }
 
-    fn event(&self, warning: bool, text: &str) -> Result<(), Error> {
-        if let Some(recorder) = &self.recorder {
-            recorder.set_time(self.now_secs);
-            recorder.log_event(warning, text)?;
-        }
-        Ok(())
-    }
-
     /// Drives to a waypoint until the navigator arrives or gives up; the leg's poses and trail
     /// are logged when it ends.
     fn go_to(&mut self, waypoint: &Waypoint, interrupt: &AtomicBool) -> Result<Outcome, Error> {
@@ -427,36 +391,6 @@ impl<'a> PatrolRun<'a> {
             self.step(Twist::default())?;
         }
         self.log_track(false)
-    }
-
-    /// Logs the buffered poses as columns, and the leg's trail if `with_trail`.
-    fn log_track(&mut self, with_trail: bool) -> Result<(), Error> {
-        let (times, truth, odometry) = &mut self.track;
-        if let Some(recorder) = &self.recorder {
-            recorder.log_pose_track(crate::log::paths::ROBOT, times, truth)?;
-            recorder.log_pose_track(crate::log::paths::ODOMETRY, times, odometry)?;
-            if with_trail && let Some(&end) = times.last() {
-                let mut trail: Vec<Vector> = Vec::new();
-                for pose in truth.iter() {
-                    if trail.last().is_none_or(|p| (*p - pose.position()).length() > 0.05) {
-                        trail.push(pose.position());
-                    }
-                }
-                recorder.set_time(end);
-                recorder.log_trail(&trail)?;
-            }
-        }
-        times.clear();
-        truth.clear();
-        odometry.clear();
-        let (scan_times, points, lengths) = &mut self.scans;
-        if let Some(recorder) = &self.recorder {
-            recorder.log_scan_track(scan_times, points, lengths)?;
-        }
-        scan_times.clear();
-        points.clear();
-        lengths.clear();
-        Ok(())
     }
 
     /// Scans when a scan is due and feeds it to the navigator.
@@ -500,18 +434,6 @@ impl<'a> PatrolRun<'a> {
             self.track.1.push(self.world.robot_pose());
             self.track.2.push(self.odometry.pose());
             self.next_pose_log_secs = self.now_secs + self.scenario.file.log.pose_every_secs;
-        }
-        Ok(())
-    }
-
-    fn log_path_if_new(&mut self) -> Result<(), Error> {
-        let plans = self.nav.stats().plans;
-        if plans != self.logged_plans {
-            self.logged_plans = plans;
-            if let Some(recorder) = &self.recorder {
-                recorder.set_time(self.now_secs);
-                recorder.log_path(self.nav.path())?;
-            }
         }
         Ok(())
     }
