@@ -82,6 +82,15 @@ fn score(shown: &Shown, percept: &Percept) -> Outcome {
     }
 }
 
+/// Classifies a patch and scores it; a patch that cannot be classified (not the camera's size,
+/// which a render and these transforms never produce) scores as wrong.
+fn read_and_score(kind: ObjectKind, image: &RgbImage, shown: &Shown) -> Outcome {
+    classify(kind, image)
+        .map_or(Outcome { right: false, error_c: 30.0, low_confidence: true, truth_class: 0, read_class: 0 }, |p| {
+            score(shown, &p)
+        })
+}
+
 fn summarise(condition: &str, outcomes: &[&Outcome], thermometer: bool) -> Score {
     let n = outcomes.len().max(1) as f64;
     Score {
@@ -156,12 +165,7 @@ pub fn evaluate(count: usize, robustness_count: usize, rng: &mut ChaCha8Rng) -> 
         for i in 0..count {
             let shot = random_shot(kind, rng);
             let image = render(&shot.shown, &shot.view, &shot.conditions, rng);
-            // A rendered patch always has the camera's size.
-            let outcome = classify(kind, &image).map_or(
-                Outcome { right: false, error_c: 30.0, low_confidence: true, truth_class: 0, read_class: 0 },
-                |p| score(&shot.shown, &p),
-            );
-            outcomes.push(outcome);
+            outcomes.push(read_and_score(kind, &image, &shot.shown));
             shots.push(shot);
             if i < robustness_count {
                 images.push(image);
@@ -194,18 +198,7 @@ pub fn evaluate(count: usize, robustness_count: usize, rng: &mut ChaCha8Rng) -> 
                 let transformed: Vec<Outcome> = images
                     .iter()
                     .zip(&shots)
-                    .map(|(image, shot)| {
-                        classify(kind, &transform(image)).map_or(
-                            Outcome {
-                                right: false,
-                                error_c: 30.0,
-                                low_confidence: true,
-                                truth_class: 0,
-                                read_class: 0,
-                            },
-                            |p| score(&shot.shown, &p),
-                        )
-                    })
+                    .map(|(image, shot)| read_and_score(kind, &transform(image), &shot.shown))
                     .collect();
                 summarise(name, &transformed.iter().collect::<Vec<_>>(), thermometer)
             })

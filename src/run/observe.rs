@@ -52,7 +52,6 @@ pub(super) struct Eyes {
     occupant_home: bool,
     /// Scans seen in the run.
     scans: u64,
-    pub records: Vec<ObservationRecord>,
     pub summary: PerceptionSummary,
 }
 
@@ -78,7 +77,6 @@ impl Eyes {
             in_view_scans: 0,
             occupant_home: false,
             scans: 0,
-            records: Vec::new(),
             summary: PerceptionSummary::default(),
         }
     }
@@ -131,9 +129,7 @@ impl Eyes {
         let view = crate::perception::Viewpoint::from_poses(camera, object);
         let conditions = scene(spec.kind, camera, object.position(), household, now_secs);
         let patch = render(&shown, &view, &conditions, &mut self.rng);
-        // A rendered patch has the camera's size, so classification cannot fail; were it to,
-        // the look counts as a reading with no confidence.
-        let percept = classify(spec.kind, &patch).unwrap_or(Percept::Switch { on: false, confidence: 0.0 });
+        let percept = classify(spec.kind, &patch).expect("a rendered patch has the camera's size");
         let agrees = match (truth, percept) {
             (ObjectState::Door(door), Percept::Door { state, .. }) => door == state,
             (ObjectState::Switch { on }, Percept::Switch { on: read, .. }) => on == read,
@@ -189,7 +185,6 @@ impl Eyes {
         if let Some(log) = &mut self.log {
             log.append(&record)?;
         }
-        self.records.push(record);
         Ok(())
     }
 }
