@@ -119,7 +119,8 @@ fn physics(c: &mut Criterion) {
 fn patrol(c: &mut Criterion) {
     let scenario =
         Scenario::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenarios/small_house.toml"))).unwrap();
-    let options = PatrolOptions { days: 1.0 / 48.0, recording: None, progress: false, observations: None };
+    let options =
+        PatrolOptions { days: 1.0 / 48.0, recording: None, progress: false, observations: None, ..Default::default() };
     let mut group = c.benchmark_group("patrol");
     group.sample_size(10);
     group.bench_function("one_patrol_small_house_unrecorded", |b| {

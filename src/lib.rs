@@ -59,6 +59,15 @@ pub enum Error {
         /// How many were given.
         total: usize,
     },
+    /// A file of habit learning (an observation log to learn from, a configuration, a learned
+    /// model, a truth log) cannot be used.
+    #[error("{}: {message}", path.display())]
+    Learn {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
     /// An output file could not be written.
     #[error("{}: cannot write: {source}", path.display())]
     Write {
@@ -78,6 +87,7 @@ impl Error {
                 | Self::Scenario(_)
                 | Self::Weather(_)
                 | Self::Unclassified { .. }
+                | Self::Learn { .. }
                 | Self::Irl(
                     habits::IrlError::File { .. }
                         | habits::IrlError::Empty

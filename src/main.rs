@@ -65,6 +65,45 @@ enum Command {
         #[arg(long, default_value_t = 7)]
         seed: u64,
     },
+    /// Learn the occupant's habit from an observation log (from the simulator or a real home) and
+    /// write the clusters, basis functions, ω, t, the solver status and the samples kept and
+    /// dropped as JSON (the file is also the model `score` reads).
+    Learn {
+        /// The observation log (CSV, docs/FORMATS.md).
+        #[arg(long)]
+        log: PathBuf,
+        /// Where to write the learned habit (JSON).
+        #[arg(long)]
+        out: PathBuf,
+        /// How to learn.
+        #[arg(long, value_enum, default_value = "irl")]
+        method: habitbot::habits::Method,
+        /// Learning parameters (TOML; every field optional, docs/FORMATS.md).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Learn from the log's first DAYS days only (the rest can be held out for `score`).
+        #[arg(long)]
+        days: Option<f64>,
+    },
+    /// Score a learned habit: r_A, the share of held-out patrols whose state it judges agreeable
+    /// or not as the occupant's habit does on the true state; JSON.
+    Score {
+        /// The learned habit, as `learn` wrote it.
+        #[arg(long)]
+        model: PathBuf,
+        /// The observation log the model judges from.
+        #[arg(long)]
+        log: PathBuf,
+        /// The same run's truth log (`patrol --truth`).
+        #[arg(long)]
+        truth: PathBuf,
+        /// The occupant's habit file.
+        #[arg(long)]
+        habit: PathBuf,
+        /// Score the patrols from this day on (counted from the log's first patrol).
+        #[arg(long, default_value_t = 0.0)]
+        from_day: f64,
+    },
     /// Inverse reinforcement learning on its own.
     Irl {
         #[command(subcommand)]
@@ -162,6 +201,13 @@ struct PatrolArgs {
     /// Write the observation log (what the robot perceived on each patrol, CSV) to this file.
     #[arg(long)]
     observations: Option<PathBuf>,
+    /// Write the true states at each patrol, in the observation log's format, to this file
+    /// (for scoring only; the robot never reads it).
+    #[arg(long)]
+    truth: Option<PathBuf>,
+    /// Learn the habit from the run's observations at its end (summary and recording).
+    #[arg(long)]
+    learn: bool,
 }
 
 fn main() -> ExitCode {
@@ -206,6 +252,29 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             Ok(())
         }
         Command::Classify { kind, files } => classify(kind.kind(), &files),
+        Command::Learn { log, out, method, config, days } => {
+            let config = config.map(|c| habitbot::run::read_learn_config(&c)).transpose()?.unwrap_or_default();
+            let report = habitbot::run::learn_from_log(&log, method, &config, days)?;
+            write_file(&out, &to_json(&report))?;
+            let s = &report.samples;
+            eprintln!(
+                "habitbot: {} footprints and {} agreeable samples, {} kept, {} dropped; {} basis functions, margin {:.4}{} ({}) -> {}",
+                s.footprints,
+                s.agreeable,
+                s.kept,
+                s.dropped,
+                report.weights.len(),
+                report.margin,
+                if report.soft_margin { " (soft margin)" } else { "" },
+                report.status,
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Score { model, log, truth, habit, from_day } => {
+            print_line(&to_json(&habitbot::run::score_from_logs(&model, &log, &truth, &habit, from_day)?));
+            Ok(())
+        }
         Command::Irl { command: IrlCommand::Solve { diffs } } => {
             let diffs = habitbot::habits::read_diffs(&diffs)?;
             print_line(&to_json(&habitbot::habits::max_margin(&diffs)?));
@@ -226,6 +295,8 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
                 connect: None,
                 summary: Some(PathBuf::from("out/demo/summary.json")),
                 observations: Some(PathBuf::from("out/demo/observations.csv")),
+                truth: None,
+                learn: true,
             };
             patrol(args, interrupt)?;
             eprintln!(
@@ -248,8 +319,14 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
     } else {
         RecordingTarget::File(args.rrd.unwrap_or_else(|| PathBuf::from(format!("out/{}.rrd", scenario.file.name))))
     };
-    let options =
-        PatrolOptions { days: args.days, recording: Some(recording), progress: true, observations: args.observations };
+    let options = PatrolOptions {
+        days: args.days,
+        recording: Some(recording),
+        progress: true,
+        observations: args.observations,
+        truth: args.truth,
+        learn: args.learn.then(habitbot::habits::LearnConfig::default),
+    };
     let summary = run_patrol(&scenario, &options, interrupt)?;
     let json = to_json(&summary);
     if let Some(path) = &args.summary {

@@ -1,126 +1,114 @@
-//! Behavioural footprints and their cues, from the observation log alone.
+//! Behavioural footprints and their cues, and the agreeable samples, from the robot's views.
 //!
-//! A footprint is a change of an object's perceived state between two consecutive patrols that
-//! the robot did not make (it does not act yet, so every change is the occupant's); its cue is
-//! the home as the robot perceived it on the patrol before — the paper's samples "right before
-//! the operator's emergence". A patrol with the occupant seen and nothing changed since the one
-//! before is an agreeable sample: they were there and left the home as it was. Thermometer
-//! readings drift with the climate and are cues, never footprints.
+//! A footprint is a change of a setting (a door's, a switch's) between two consecutive patrols
+//! that the robot did not make (it does not act yet, so every change is the occupant's); its cue
+//! is the home as the robot believed it on the patrol before — the paper's samples "right before
+//! the operator's emergence". A patrol on which the occupant was seen, followed by one with
+//! nothing set differently, is an agreeable sample: they were there and left the home as it was.
+//! Either way the sample's cue is the earlier patrol and its label what happened after it.
+//! Thermometer readings drift with the climate and are cues, never footprints.
 
-use crate::perception::{ObservationRecord, Percept};
-use crate::sim::DoorState;
+use super::state::{Dimension, View};
 
-/// A state that someone can set: a door's or a switch's.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Setting {
-    /// A door's state.
-    Door(DoorState),
-    /// A switch's state.
-    Switch(bool),
-}
-
-impl Setting {
-    /// The setting a percept shows, if it is one.
-    pub fn of(percept: &Percept) -> Option<Self> {
-        match *percept {
-            Percept::Door { state, .. } => Some(Self::Door(state)),
-            Percept::Switch { on, .. } => Some(Self::Switch(on)),
-            Percept::Thermometer { .. } => None,
-        }
-    }
-}
-
-/// One footprint: an object's setting changed between two patrols.
+/// One sample: the home the occupant met and what they made of it.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Footprint {
-    /// Index of the patrol (log row) where the change was first seen.
+pub struct Sample {
+    /// The log row of the patrol after the cue's, where the change (or none) was seen.
     pub row: usize,
-    /// The object's name.
-    pub object: String,
-    /// Its setting before and after.
-    pub from: Setting,
-    /// After.
-    pub to: Setting,
-    /// Whether the occupant was seen on either patrol.
-    pub occupant_seen: bool,
+    /// When \[s\].
+    pub time_secs: f64,
+    /// The cue: the belief at the patrol before the change (or the lack of one).
+    pub cue: Vec<f64>,
+    /// The settings the occupant changed (dimension, new level); empty for an agreeable sample.
+    pub changes: Vec<(usize, usize)>,
 }
 
-/// The footprints of a log, in order, and the rows that are agreeable samples.
-pub fn footprints(records: &[ObservationRecord]) -> (Vec<Footprint>, Vec<usize>) {
-    let mut found = Vec::new();
-    let mut agreeable = Vec::new();
-    for (row, pair) in records.windows(2).enumerate().map(|(i, pair)| (i + 1, pair)) {
-        let (before, after) = (&pair[0], &pair[1]);
-        let mut changed = false;
-        for ((name, was), (_, now)) in before.objects.iter().zip(&after.objects) {
-            let (Some(was), Some(now)) = (was.as_ref().and_then(Setting::of), now.as_ref().and_then(Setting::of))
-            else {
-                continue;
-            };
-            if was != now {
-                changed = true;
-                found.push(Footprint {
-                    row,
-                    object: name.clone(),
-                    from: was,
-                    to: now,
-                    occupant_seen: before.occupant.is_some() || after.occupant.is_some(),
-                });
-            }
+impl Sample {
+    /// Agreeable: the occupant left the state as it was (the paper's R = 1).
+    pub fn agreeable(&self) -> bool {
+        self.changes.is_empty()
+    }
+
+    /// The settings after the occupant's behaviour: the cue's with the changes made.
+    pub fn chosen(&self) -> Vec<f64> {
+        let mut chosen = self.cue.clone();
+        for &(dim, level) in &self.changes {
+            chosen[dim] = level as f64;
         }
-        if !changed && after.occupant.is_some() {
-            agreeable.push(row);
+        chosen
+    }
+
+    /// The behaviour A = (E_i, E_j) as text: `front_door closed→open, living_room_ac off→on`.
+    pub fn behaviour(&self, dims: &[Dimension]) -> String {
+        if self.changes.is_empty() {
+            return "nothing".to_string();
+        }
+        let parts: Vec<String> = self
+            .changes
+            .iter()
+            .map(|&(d, to)| {
+                let from = self.cue[d] as usize;
+                format!("{} {}→{}", dims[d].name, dims[d].kind.level_name(from), dims[d].kind.level_name(to))
+            })
+            .collect();
+        parts.join(", ")
+    }
+}
+
+/// The footprints and agreeable samples of consecutive views, in order.
+pub fn samples(dims: &[Dimension], views: &[View]) -> Vec<Sample> {
+    let mut found = Vec::new();
+    for pair in views.windows(2) {
+        let (before, after) = (&pair[0], &pair[1]);
+        let changes: Vec<(usize, usize)> = dims
+            .iter()
+            .enumerate()
+            .filter(|(d, dim)| dim.kind.is_setting() && before.values[*d] != after.values[*d])
+            .map(|(d, _)| (d, after.values[d] as usize))
+            .collect();
+        if !changes.is_empty() || before.occupant_seen {
+            found.push(Sample { row: after.row, time_secs: after.time_secs, cue: before.values.clone(), changes });
         }
     }
-    (found, agreeable)
+    found
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rapier2d::math::Vector;
+    use crate::habits::state::DimensionKind;
 
-    fn record(door: DoorState, ac: bool, reading_c: f32, seen: bool) -> ObservationRecord {
-        ObservationRecord {
-            time_secs: 0.0,
-            local_time: None,
-            outdoor: None,
-            objects: vec![
-                ("door".into(), Some(Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })),
-                ("ac".into(), Some(Percept::Switch { on: ac, confidence: 1.0 })),
-                ("thermometer".into(), Some(Percept::Thermometer { reading_c, confidence: 1.0 })),
-            ],
-            occupant: seen.then_some(Vector::new(1.0, 1.0)),
-        }
+    fn dims() -> Vec<Dimension> {
+        vec![
+            Dimension { name: "door".into(), kind: DimensionKind::Door },
+            Dimension { name: "ac".into(), kind: DimensionKind::Switch },
+            Dimension { name: "thermometer".into(), kind: DimensionKind::Reading },
+        ]
+    }
+
+    fn view(row: usize, door: f64, ac: f64, reading_c: f64, seen: bool) -> View {
+        View { row, time_secs: row as f64 * 1800.0, values: vec![door, ac, reading_c], occupant_seen: seen }
     }
 
     #[test]
     fn changes_between_patrols_are_footprints_and_quiet_company_is_agreeable() {
-        let log = vec![
-            record(DoorState::Closed, false, 26.0, false),
-            // The occupant comes home and opens the door: a footprint in row 1.
-            record(DoorState::Open, false, 26.5, true),
-            // Warmer, nothing set differently, occupant there: agreeable (row 2).
-            record(DoorState::Open, false, 27.4, true),
-            // They switch the AC on and are not seen: still a footprint (row 3), not agreeable.
-            record(DoorState::Open, true, 27.0, false),
+        let views = vec![
+            view(0, 0.0, 0.0, 26.0, false),
+            // The occupant comes home and opens the door: a footprint in row 1, cue of row 0.
+            view(1, 2.0, 0.0, 26.5, true),
+            // Warmer, nothing set differently since row 1, where they were: agreeable, cue of row 1.
+            view(2, 2.0, 0.0, 27.4, false),
+            // They switch the AC on unseen: still a footprint (row 3), cue of row 2.
+            view(3, 2.0, 1.0, 27.0, false),
             // Nothing changes, nobody seen: neither.
-            record(DoorState::Open, true, 25.0, false),
+            view(4, 2.0, 1.0, 25.0, false),
         ];
-        let (found, agreeable) = footprints(&log);
-        assert_eq!(found.len(), 2, "the thermometer's drift is not a footprint: {found:?}");
-        assert_eq!((found[0].row, found[0].object.as_str()), (1, "door"));
-        assert_eq!((found[0].from, found[0].to), (Setting::Door(DoorState::Closed), Setting::Door(DoorState::Open)));
-        assert!(found[0].occupant_seen);
-        assert_eq!((found[1].row, found[1].to, found[1].occupant_seen), (3, Setting::Switch(true), true));
-        assert_eq!(agreeable, vec![2]);
-    }
-
-    #[test]
-    fn an_object_not_seen_on_one_of_two_patrols_gives_no_footprint() {
-        let mut unseen = record(DoorState::Open, false, 26.0, true);
-        unseen.objects[0].1 = None;
-        let log = vec![record(DoorState::Closed, false, 26.0, false), unseen];
-        assert!(footprints(&log).0.is_empty());
+        let found = samples(&dims(), &views);
+        assert_eq!(found.len(), 3, "the thermometer's drift is not a footprint: {found:?}");
+        assert_eq!((found[0].row, found[0].changes.clone(), found[0].cue[2]), (1, vec![(0, 2)], 26.0));
+        assert_eq!(found[0].behaviour(&dims()), "door closed→open");
+        assert_eq!(found[0].chosen(), vec![2.0, 0.0, 26.0]);
+        assert!(found[1].agreeable() && found[1].row == 2 && found[1].cue[2] == 26.5);
+        assert_eq!((found[2].row, found[2].changes.clone(), found[2].cue[2]), (3, vec![(1, 1)], 27.4));
     }
 }

@@ -13,7 +13,10 @@
 //!
 //! When the data cannot be separated the solver may still report success with t ≈ 0 and a
 //! meaningless w; then (t ≤ ε) the soft-margin form is solved instead, with a slack ξ_k ≥ 0 per
-//! comparison: maximise t − Σ ξ_k subject to w·d_k ≥ t − ξ_k, ‖w‖₂ ≤ 1.
+//! comparison: maximise t − Σ ξ_k / (ν k) subject to w·d_k ≥ t − ξ_k, ‖w‖₂ ≤ 1 — the ν form of
+//! the soft-margin SVM, in which at most a share ν of the comparisons ends up inside the margin
+//! (with a slack weight of 1 instead, a few contradictions are enough to make w = 0, t = 0 the
+//! optimum).
 //!
 //! The same direction is what a hard-margin linear SVM through the origin finds: w/‖w‖ is the
 //! direction of the point of least norm in the convex hull of the d_k, and t its norm.
@@ -30,6 +33,9 @@ use serde::Serialize;
 
 /// Margins at or below this are "not separable".
 pub const SEPARABLE_ABOVE: f64 = 1e-6;
+
+/// ν of the soft-margin form: the largest share of comparisons allowed inside the margin.
+pub const SOFT_NU: f64 = 0.2;
 
 /// What the max-margin problem gave.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -145,7 +151,7 @@ fn solve(diffs: &[Vec<f64>], d: usize, soft: bool) -> Result<(Vec<f64>, SolverSt
     let mut q = vec![0.0; n];
     q[d] = -1.0;
     if soft {
-        q[d + 1..].iter_mut().for_each(|c| *c = 1.0);
+        q[d + 1..].iter_mut().for_each(|c| *c = 1.0 / (SOFT_NU * k as f64));
     }
     let p = CscMatrix::zeros((n, n));
     let cones: Vec<SupportedConeT<f64>> = vec![NonnegativeConeT(k + slack_rows), SecondOrderConeT(d + 1)];

@@ -1,13 +1,26 @@
-//! Habit learning (in progress): from the robot's observation log alone, the occupant's habit
-//! as a reward over home states, learned by max-margin inverse reinforcement learning.
+//! Habit learning: from the robot's observation log alone, the occupant's habit as a reward over
+//! home states, learned by max-margin inverse reinforcement learning — and the memorising
+//! baseline it is compared with.
 //!
-//! So far: behavioural footprints and agreeable samples from the observation log
-//! ([`footprints`]), and the max-margin problem itself ([`max_margin`]), solved as a second-order
-//! cone program with clarabel, with a soft-margin fallback when the comparisons cannot be
-//! separated.
+//! The steps, in order (docs/METHOD.md maps them to the paper's equations):
+//! [`state`] (the robot's belief at each patrol) → [`footprints`] (behaviours and agreeable
+//! samples) → [`regularity`] (irregular behaviour dropped) → [`clusters`] (correlated dimensions
+//! merged, cues discretised) → [`basis`] and [`transitions`] (basis functions, feature
+//! expectations) → [`irl`] (the max-margin cone program) → [`model`] (choosing actions);
+//! [`baseline`] memorises instead; [`learn`] runs them all.
 
-mod footprints;
-mod irl;
+pub mod baseline;
+pub mod basis;
+pub mod clusters;
+pub mod footprints;
+pub mod irl;
+pub mod learn;
+pub mod model;
+pub mod regularity;
+pub mod state;
+pub mod transitions;
 
-pub use footprints::{Footprint, Setting, footprints};
 pub use irl::{IrlError, MarginSolution, max_margin, read_diffs};
+pub use learn::{LearnConfig, LearnError, LearnReport, Learned, Learner, Method};
+pub use model::HabitModel;
+pub use state::{Dimension, DimensionKind, View};

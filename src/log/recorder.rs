@@ -60,6 +60,9 @@ pub mod paths {
     /// What the camera saw, one child per object: `…/<name>/patch` (the image) and `…/<name>`
     /// (the reading and the truth, as text).
     pub const PERCEPTION: &str = "perception";
+    /// The learned habit: `…/weights` (ω as a bar chart), `…/clusters` and `…/basis` (text),
+    /// `…/margin` (t).
+    pub const HABIT: &str = "habit";
 }
 
 /// Where the recording goes.

@@ -73,6 +73,15 @@ impl Percept {
             }
         }
     }
+
+    /// The kind of object it is a reading of.
+    pub fn kind(&self) -> ObjectKind {
+        match self {
+            Self::Door { .. } => ObjectKind::Door,
+            Self::Switch { .. } => ObjectKind::AcSwitch,
+            Self::Thermometer { .. } => ObjectKind::Thermometer,
+        }
+    }
 }
 
 /// Why a patch could not be classified.

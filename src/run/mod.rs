@@ -2,12 +2,16 @@
 //!
 //! In: a scenario and options. Out: summaries (JSON-serialisable) and recordings.
 
+mod habit_files;
 mod household;
 mod observe;
 mod patrol;
+mod score;
 mod summary;
 
+pub use habit_files::{learn_from_log, read_learn_config, score_from_logs};
 pub use household::build_household;
 pub use observe::PerceptionSummary;
 pub use patrol::{PatrolOptions, run_patrol};
-pub use summary::{MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
+pub use score::{AgreeabilityScore, object_kinds, score_agreeability};
+pub use summary::{HabitSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};

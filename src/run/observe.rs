@@ -43,10 +43,16 @@ pub(super) struct Eyes {
     rng: ChaCha8Rng,
     detector: PersonDetector,
     log: Option<ObservationLog>,
+    /// The true states at the looks, in the same format, for scoring only.
+    truth_log: Option<ObservationLog>,
+    /// Every patrol's record, for learning at the end of the run.
+    pub records: Vec<ObservationRecord>,
     /// This patrol: each object's best reading so far (and whether it agrees with the truth,
     /// for scoring), the last sighting, scans with the occupant truly in view, and whether
     /// anyone was home at all.
     current: Vec<Option<(Percept, bool)>>,
+    truth: Vec<Option<ObjectState>>,
+    occupant_truth: Option<Vector>,
     sighting: Option<Vector>,
     in_view_scans: u32,
     occupant_home: bool,
@@ -64,7 +70,12 @@ pub(super) struct Look {
 }
 
 impl Eyes {
-    pub fn new(rng: ChaCha8Rng, objects: &[ObjectSpec], log: Option<ObservationLog>) -> Self {
+    pub fn new(
+        rng: ChaCha8Rng,
+        objects: &[ObjectSpec],
+        log: Option<ObservationLog>,
+        truth_log: Option<ObservationLog>,
+    ) -> Self {
         // Door leaves move; their swing is not a person.
         let movers =
             objects.iter().filter_map(|o| o.door.map(|d| (d.hinge(), d.length_m + d.thickness_m + 0.1))).collect();
@@ -72,7 +83,11 @@ impl Eyes {
             rng,
             detector: PersonDetector::new(movers),
             log,
+            truth_log,
+            records: Vec::new(),
             current: vec![None; objects.len()],
+            truth: vec![None; objects.len()],
+            occupant_truth: None,
             sighting: None,
             in_view_scans: 0,
             occupant_home: false,
@@ -83,6 +98,8 @@ impl Eyes {
 
     pub fn start_patrol(&mut self) {
         self.current.iter_mut().for_each(|p| *p = None);
+        self.truth.iter_mut().for_each(|p| *p = None);
+        self.occupant_truth = None;
         self.sighting = None;
         self.in_view_scans = 0;
         self.occupant_home = false;
@@ -106,6 +123,7 @@ impl Eyes {
         }
         if let Some(person) = occupant {
             self.occupant_home = true;
+            self.occupant_truth = Some(person);
             let to_person = person - scan.pose.position();
             let distance = to_person.length();
             let direction = to_person / distance.max(1e-6);
@@ -146,6 +164,7 @@ impl Eyes {
         let slot = &mut self.current[index];
         if slot.is_none_or(|(p, _)| look.percept.confidence() > p.confidence()) {
             *slot = Some((look.percept, look.agrees));
+            self.truth[index] = Some(look.truth);
         }
     }
 
@@ -185,7 +204,23 @@ impl Eyes {
         if let Some(log) = &mut self.log {
             log.append(&record)?;
         }
+        if let Some(log) = &mut self.truth_log {
+            let objects = objects.iter().zip(&self.truth).map(|(o, t)| (o.name.clone(), t.map(as_percept)));
+            let truth =
+                ObservationRecord { objects: objects.collect(), occupant: self.occupant_truth, ..record.clone() };
+            log.append(&truth)?;
+        }
+        self.records.push(record);
         Ok(())
+    }
+}
+
+/// A true state written as a certain percept, for the truth log.
+fn as_percept(state: ObjectState) -> Percept {
+    match state {
+        ObjectState::Door(state) => Percept::Door { state, angle_deg: 90.0 * state.openness(), confidence: 1.0 },
+        ObjectState::Switch { on } => Percept::Switch { on, confidence: 1.0 },
+        ObjectState::Thermometer { reading_c } => Percept::Thermometer { reading_c: reading_c as f32, confidence: 1.0 },
     }
 }
 

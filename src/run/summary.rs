@@ -77,8 +77,59 @@ pub struct PatrolSummary {
     pub occupant: Option<OccupantSummary>,
     /// How perception did, scored against the truth.
     pub perception: PerceptionSummary,
+    /// The habit learned from the run's observations, if learning was asked for.
+    pub habit: Option<HabitSummary>,
     /// Whether the run was interrupted (Ctrl-C) before its end.
     pub interrupted: bool,
+}
+
+/// What learning made of a run's observations (the IRL model).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HabitSummary {
+    /// Footprints, agreeable samples, kept and dropped.
+    pub samples: crate::habits::learn::SampleCounts,
+    /// Clusters of state dimensions.
+    pub clusters: usize,
+    /// Basis functions.
+    pub basis_functions: usize,
+    /// The margin t.
+    pub margin: f64,
+    /// Whether the soft-margin form was needed.
+    pub soft_margin: bool,
+    /// The solver's status.
+    pub status: String,
+    /// Solve time \[s\].
+    pub solve_secs: f64,
+    /// Why nothing could be learned, if so.
+    pub error: Option<String>,
+}
+
+impl HabitSummary {
+    /// The summary of a learning result.
+    pub fn of(result: &Result<crate::habits::LearnReport, crate::habits::LearnError>) -> Self {
+        match result {
+            Ok(r) => Self {
+                samples: r.samples,
+                clusters: r.clusters.len(),
+                basis_functions: r.weights.len(),
+                margin: r.margin,
+                soft_margin: r.soft_margin,
+                status: r.status.clone(),
+                solve_secs: r.solve_secs,
+                error: None,
+            },
+            Err(e) => Self {
+                samples: crate::habits::learn::SampleCounts::default(),
+                clusters: 0,
+                basis_functions: 0,
+                margin: 0.0,
+                soft_margin: false,
+                status: "none".into(),
+                solve_secs: 0.0,
+                error: Some(e.to_string()),
+            },
+        }
+    }
 }
 
 /// What the occupant did over a run, scored against their habit (ground truth).

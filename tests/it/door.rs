@@ -54,7 +54,8 @@ fn a_robot_driven_at_a_closed_door_stops_at_it() {
 
 #[test]
 fn a_closed_door_blocks_the_patrol_and_an_open_one_does_not() {
-    let options = PatrolOptions { days: 0.005, recording: None, progress: false, observations: None };
+    let options =
+        PatrolOptions { days: 0.005, recording: None, progress: false, observations: None, ..Default::default() };
     let closed = run_patrol(&scenario("door_closed"), &options, &AtomicBool::new(false)).unwrap();
     assert_eq!(closed.visits_reached, 1, "the door's own viewpoint, this side of it");
     assert_eq!(closed.unreachable.len(), 1, "{:?}", closed.unreachable);

@@ -45,7 +45,13 @@ fn a_patrol_logs_what_it_perceived_one_row_per_patrol() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("observations.csv");
     let scenario = Scenario::load(&repo("assets/scenarios/small_house.toml")).unwrap();
-    let options = PatrolOptions { days: 0.125, recording: None, progress: false, observations: Some(csv.clone()) };
+    let options = PatrolOptions {
+        days: 0.125,
+        recording: None,
+        progress: false,
+        observations: Some(csv.clone()),
+        ..Default::default()
+    };
     let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
@@ -117,7 +123,8 @@ fn an_unsure_reading_sends_the_robot_closer_for_a_second_look() {
     // closer, and the patrol still reaches everything.
     let mut scenario = Scenario::load(&repo("assets/scenarios/small_house.toml")).unwrap();
     scenario.file.patrol.look_again_below = 1.01;
-    let options = PatrolOptions { days: 0.02, recording: None, progress: false, observations: None };
+    let options =
+        PatrolOptions { days: 0.02, recording: None, progress: false, observations: None, ..Default::default() };
     let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
     assert_eq!(summary.patrols, 1);
     assert_eq!((summary.perception.observations, summary.perception.second_looks), (4, 4));

@@ -142,7 +142,8 @@ fn a_robot_driven_at_the_occupant_stops_at_them_and_the_contact_is_counted() {
 #[test]
 fn the_occupant_opens_the_closed_door_and_then_the_robot_gets_through() {
     let scenario = Scenario::load(&repo("tests/fixtures/scenarios/door_opened_by_occupant.toml")).unwrap();
-    let options = PatrolOptions { days: 0.005, recording: None, progress: false, observations: None };
+    let options =
+        PatrolOptions { days: 0.005, recording: None, progress: false, observations: None, ..Default::default() };
     let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
     let occupant = summary.occupant.as_ref().unwrap();
     assert_eq!((occupant.regular_changes, occupant.irregular_changes), (1, 0), "{occupant:?}");

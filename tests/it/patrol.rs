@@ -9,7 +9,7 @@ use crate::support::repo;
 
 fn patrol(scenario: &str, days: f64) -> PatrolSummary {
     let scenario = Scenario::load(&repo(scenario)).unwrap();
-    let options = PatrolOptions { days, recording: None, progress: false, observations: None };
+    let options = PatrolOptions { days, recording: None, progress: false, observations: None, ..Default::default() };
     run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap()
 }
 
@@ -64,7 +64,8 @@ fn the_same_seed_gives_the_same_summary_and_another_seed_does_not() {
     assert_eq!(without_wall_time(&first), without_wall_time(&second));
 
     let scenario = Scenario::load(&repo("tests/fixtures/scenarios/tiny_rooms.toml")).unwrap().with_seed(8);
-    let options = PatrolOptions { days: 0.01, recording: None, progress: false, observations: None };
+    let options =
+        PatrolOptions { days: 0.01, recording: None, progress: false, observations: None, ..Default::default() };
     let other = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
     // Lidar and odometry noise differ with the seed, so the odometry estimate differs.
     assert_ne!(other.odometry_error_m, first.odometry_error_m);

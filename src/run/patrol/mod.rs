@@ -25,7 +25,8 @@ use crate::sim::{BoxObstacle, Lidar, Odometry, Twist, WallCaster, World};
 
 use super::household::build_household;
 use super::observe::Eyes;
-use super::summary::{MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
+use super::summary::{HabitSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
+use crate::habits::{Learner, Method};
 
 /// How to run a patrol.
 #[derive(Debug, Clone, Default)]
@@ -38,6 +39,11 @@ pub struct PatrolOptions {
     pub progress: bool,
     /// Where to write the observation log (CSV); `None` keeps it in memory only.
     pub observations: Option<std::path::PathBuf>,
+    /// Where to write the true states at each patrol's looks, in the observation log's format,
+    /// for scoring what is learned; `None` writes none.
+    pub truth: Option<std::path::PathBuf>,
+    /// Learn the habit (IRL) from the run's observations at its end, and record it.
+    pub learn: Option<crate::habits::LearnConfig>,
 }
 
 /// Runs the scenario's patrols for `options.days`. `interrupt` ends the run early (Ctrl-C);
@@ -54,15 +60,10 @@ pub fn run_patrol(
         .map(|target| Recorder::open(target, &scenario.file.name, scenario.file.seed))
         .transpose()?;
     let duration_secs = options.days * 86_400.0;
-    let log = options
-        .observations
-        .as_ref()
-        .map(|path| {
-            let names: Vec<String> = scenario.file.objects.iter().map(|o| o.name.clone()).collect();
-            ObservationLog::create(path, &names)
-        })
-        .transpose()?;
-    let mut run = PatrolRun::new(scenario, recorder, duration_secs, log)?;
+    let names: Vec<String> = scenario.file.objects.iter().map(|o| o.name.clone()).collect();
+    let log = options.observations.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
+    let truth = options.truth.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
+    let mut run = PatrolRun::new(scenario, recorder, duration_secs, log, truth)?;
     if let Some(home) = run.household.as_ref().map(Household::home)
         && home.covered_secs() < duration_secs
     {
@@ -142,6 +143,24 @@ pub fn run_patrol(
         run.now_secs = duration_secs;
         run.update_household()?;
     }
+    let habit = match &options.learn {
+        Some(config) if !interrupted => {
+            let names: Vec<String> = scenario.file.objects.iter().map(|o| o.name.clone()).collect();
+            let mut learner = Learner::new(&names);
+            learner.observe(&run.eyes.records);
+            let result = learner.learn(Method::Irl, config);
+            match (&result, &run.recorder) {
+                (Ok(report), Some(recorder)) => {
+                    recorder.set_time(run.now_secs);
+                    recorder.log_learned(report)?;
+                }
+                (Err(e), _) => run.event(true, &format!("habit learning: {e}"))?,
+                _ => {}
+            }
+            Some(HabitSummary::of(&result))
+        }
+        _ => None,
+    };
     if let Some(recorder) = &run.recorder {
         recorder.flush()?;
     }
@@ -179,6 +198,7 @@ pub fn run_patrol(
         occupant_contacts: stats.occupant_contacts,
         occupant: run.household.as_ref().and_then(Household::occupant).map(OccupantSummary::of),
         perception: run.eyes.summary.clone(),
+        habit,
         interrupted,
     })
 }
@@ -246,6 +266,7 @@ impl<'a> PatrolRun<'a> {
         recorder: Option<Recorder>,
         duration_secs: f64,
         log: Option<ObservationLog>,
+        truth: Option<ObservationLog>,
     ) -> Result<Self, Error> {
         let file = &scenario.file;
         let spec = file.robot.model.spec();
@@ -278,7 +299,7 @@ impl<'a> PatrolRun<'a> {
             world,
             household,
             logged_changes: (0, 0),
-            eyes: Eyes::new(rng_for(file.seed, Stream::Camera), &file.objects, log),
+            eyes: Eyes::new(rng_for(file.seed, Stream::Camera), &file.objects, log, truth),
             caster: WallCaster::new(&scenario.map),
             lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
             odometry: Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start),

@@ -1,0 +1,129 @@
+//! Basis functions over the abstracted home, and their feature expectations.
+//!
+//! Each basis function is the indicator of one combination of cluster states: a setting
+//! cluster at one level together with a cue cluster in one bin, φ_(s,l,c,b)(S) = [s = l]·[c = b]
+//! (with no cue clusters, [s = l] alone). The reward is R(S) = ω·φ(S). Pairs rather than whole
+//! home states keep the basis linear in the number of clusters — a home of 5 cue clusters with 4
+//! bins and 3 settings of 2–3 levels has 140 basis functions, where every combination would give
+//! 12 · 1,024 — and a reward additive over them can still say "open the door when it is mild,
+//! dry and calm outside".
+//!
+//! The feature expectation of taking settings σ at a cue is μ = Σ_{t<H} γ^t E[φ(S_t)]: the
+//! settings stay as chosen, and each cue cluster's bin moves by the robot's transition model
+//! ([`Transitions`]), from the bin it is in now.
+
+use serde::{Deserialize, Serialize};
+
+use super::clusters::Abstraction;
+use super::transitions::Transitions;
+
+/// How far ahead feature expectations look.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Discount {
+    /// γ, the discount per patrol interval.
+    pub gamma: f64,
+    /// H, the number of patrol intervals summed (t = 0 … H − 1).
+    pub horizon: usize,
+}
+
+impl Default for Discount {
+    fn default() -> Self {
+        Self { gamma: 0.9, horizon: 4 }
+    }
+}
+
+/// The basis: which index each (setting cluster, level, cue cluster, bin) has.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Basis {
+    /// Levels of each setting cluster.
+    pub levels: Vec<usize>,
+    /// Bins of each cue cluster.
+    pub bins: Vec<usize>,
+}
+
+impl Basis {
+    /// The basis of an abstraction.
+    pub fn of(abstraction: &Abstraction) -> Self {
+        Self { levels: abstraction.settings.iter().map(|s| s.levels).collect(), bins: abstraction.cue_bin_counts() }
+    }
+
+    /// The number of basis functions.
+    pub fn len(&self) -> usize {
+        self.levels.iter().sum::<usize>() * self.bins.iter().sum::<usize>().max(1)
+    }
+
+    /// Whether there are none (a home with nothing to set).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The index of the first function of setting cluster `s` at level `l` (its cue pairs follow).
+    fn start(&self, s: usize, l: usize) -> usize {
+        (self.levels[..s].iter().sum::<usize>() + l) * self.bins.iter().sum::<usize>().max(1)
+    }
+
+    /// μ for settings `levels` from cue bins `cue_bins`.
+    pub fn expectations(
+        &self,
+        transitions: &Transitions,
+        discount: &Discount,
+        cue_bins: &[usize],
+        levels: &[usize],
+    ) -> Vec<f64> {
+        let mut mu = vec![0.0; self.len()];
+        let per_setting: usize = self.bins.iter().sum();
+        if per_setting == 0 {
+            let total: f64 = (0..discount.horizon).map(|t| discount.gamma.powi(t as i32)).sum();
+            for (s, &l) in levels.iter().enumerate() {
+                mu[self.start(s, l)] = total;
+            }
+            return mu;
+        }
+        // The discounted occupancy of each cue cluster's bins, laid out as the pairs are.
+        let mut occupancy = vec![0.0; per_setting];
+        let mut offset = 0;
+        for (c, &n) in self.bins.iter().enumerate() {
+            let mut p = vec![0.0; n];
+            p[cue_bins[c]] = 1.0;
+            let mut weight = 1.0;
+            for t in 0..discount.horizon {
+                if t > 0 {
+                    p = transitions.step(c, levels, &p);
+                    weight *= discount.gamma;
+                }
+                for (o, pb) in occupancy[offset..offset + n].iter_mut().zip(&p) {
+                    *o += weight * pb;
+                }
+            }
+            offset += n;
+        }
+        for (s, &l) in levels.iter().enumerate() {
+            let start = self.start(s, l);
+            mu[start..start + per_setting].copy_from_slice(&occupancy);
+        }
+        mu
+    }
+
+    /// What each basis function is, in words: `front_door=open & outdoor_c bin 2 (21.7 … 24.4)`.
+    pub fn describe(&self, abstraction: &Abstraction) -> Vec<String> {
+        let mut names = Vec::with_capacity(self.len());
+        for (s, cluster) in abstraction.settings.iter().enumerate() {
+            let kind = abstraction.dims[cluster.members[0]].kind;
+            for l in 0..self.levels[s] {
+                let setting = format!("{}={}", abstraction.name(&cluster.members), kind.level_name(l));
+                if abstraction.cues.is_empty() {
+                    names.push(setting.clone());
+                }
+                for cue in &abstraction.cues {
+                    for b in 0..=cue.edges.len() {
+                        let low = if b == 0 { "−∞".to_string() } else { format!("{:.2}", cue.edges[b - 1]) };
+                        let high = cue.edges.get(b).map_or("∞".to_string(), |e| format!("{e:.2}"));
+                        names.push(format!("{setting} & {} in ({low}, {high}]", abstraction.name(&cue.members)));
+                    }
+                }
+            }
+        }
+        names
+    }
+}

@@ -1,0 +1,361 @@
+//! Learning a habit from observation logs: footprints → regularity filter → clusters → basis →
+//! feature expectations → max-margin weights (or the baseline's memory), with a report of every
+//! step.
+//!
+//! [`Learner`] keeps every patrol it was given; [`Learner::observe`] adds more and the next
+//! [`Learner::learn`] re-solves with the old samples kept (clarabel has no warm start, and the
+//! filter and clusters must see all samples anyway).
+
+use serde::{Deserialize, Serialize};
+
+use super::baseline::{Match, Memory};
+use super::basis::{Basis, Discount};
+use super::clusters::{Abstraction, ClusterConfig};
+use super::footprints::{Sample, samples};
+use super::irl::{IrlError, max_margin};
+use super::model::{HabitModel, IrlHabit};
+use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
+use super::state::{Belief, Dimension, View, dimensions};
+use super::transitions::{TransitionConfig, Transitions};
+use crate::perception::ObservationRecord;
+
+/// Which habit model to learn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Max-margin inverse reinforcement learning.
+    Irl,
+    /// The memorising baseline, exact match of the discretised cue.
+    BaselineExact,
+    /// The memorising baseline, nearest normalised cue.
+    BaselineNearest,
+}
+
+/// Every parameter of learning.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LearnConfig {
+    /// Drop irregular behaviour first (off only for ablations).
+    pub filter: bool,
+    /// The regularity filter.
+    pub regularity: RegularityConfig,
+    /// Clustering and discretisation (`relation` above 1 turns clustering off).
+    pub clusters: ClusterConfig,
+    /// The cue transition model.
+    pub transitions: TransitionConfig,
+    /// γ and the horizon.
+    pub discount: Discount,
+    /// The IRL model judges a state disagreeable, and changes it, only when a change raises V by
+    /// at least this share of the learned margin t: as clearly as the occupant's own choices
+    /// were separated from their alternatives.
+    pub decision: f64,
+}
+
+impl Default for LearnConfig {
+    fn default() -> Self {
+        Self {
+            filter: true,
+            regularity: RegularityConfig::default(),
+            clusters: ClusterConfig::default(),
+            transitions: TransitionConfig::default(),
+            discount: Discount::default(),
+            decision: 1.0,
+        }
+    }
+}
+
+/// Why nothing could be learned.
+#[derive(Debug, thiserror::Error)]
+pub enum LearnError {
+    /// No patrol saw every dimension.
+    #[error("no patrol in the log saw every object and the weather: nothing to learn from")]
+    NoViews,
+    /// Nothing the occupant could set.
+    #[error("the log has no door or switch: there is no behaviour to learn")]
+    NoSettings,
+    /// Neither footprints nor agreeable samples.
+    #[error("no samples: the occupant was never seen and nothing was changed ({patrols} patrols)")]
+    NoSamples {
+        /// Patrols in the log.
+        patrols: usize,
+    },
+    /// The filter found no regular behaviour, and there are no agreeable samples.
+    #[error(
+        "all {footprints} footprints were dropped as irregular and the occupant was never seen leaving the home as it was"
+    )]
+    AllIrregular {
+        /// Footprints found.
+        footprints: usize,
+    },
+    /// The max-margin problem failed.
+    #[error(transparent)]
+    Irl(#[from] IrlError),
+}
+
+/// A learned model of either method.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "kebab-case")]
+pub enum Learned {
+    /// The IRL reward.
+    Irl(IrlHabit),
+    /// The baseline's memory.
+    Baseline(Memory),
+}
+
+impl HabitModel for Learned {
+    fn best_action(&self, values: &[f64]) -> Vec<(usize, usize)> {
+        match self {
+            Self::Irl(m) => m.best_action(values),
+            Self::Baseline(m) => m.best_action(values),
+        }
+    }
+}
+
+impl Learned {
+    /// The dimensions the model reads, in the order `values` must have.
+    pub fn dims(&self) -> &[Dimension] {
+        match self {
+            Self::Irl(m) => &m.abstraction.dims,
+            Self::Baseline(m) => &m.abstraction.dims,
+        }
+    }
+}
+
+/// A sample the filter dropped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DroppedSample {
+    /// Its log row (the header is not a row; the first patrol is row 0).
+    pub row: usize,
+    /// When \[s\].
+    pub time_secs: f64,
+    /// The behaviour.
+    pub behaviour: String,
+    /// Why.
+    pub reason: String,
+}
+
+/// A cluster, for the report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClusterReport {
+    /// Its members' names joined by `+`.
+    pub name: String,
+    /// Its members.
+    pub members: Vec<String>,
+    /// `cue` or `setting`.
+    pub kind: String,
+    /// A cue's bin edges (empty for a setting).
+    pub edges: Vec<f64>,
+}
+
+/// The samples, counted.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SampleCounts {
+    /// Rows of the log.
+    pub patrols: usize,
+    /// Footprints (disagreeable samples).
+    pub footprints: usize,
+    /// Agreeable samples.
+    pub agreeable: usize,
+    /// Samples kept by the filter.
+    pub kept: usize,
+    /// Samples dropped.
+    pub dropped: usize,
+}
+
+/// Everything learning did: the model and how it came to be.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearnReport {
+    /// The method.
+    pub method: Method,
+    /// The parameters.
+    pub config: LearnConfig,
+    /// The samples.
+    pub samples: SampleCounts,
+    /// The samples the filter dropped, and why.
+    pub dropped: Vec<DroppedSample>,
+    /// What the filter made of each behaviour.
+    pub behaviours: Vec<BehaviourRegularity>,
+    /// The clusters.
+    pub clusters: Vec<ClusterReport>,
+    /// The basis functions in words (IRL only).
+    pub basis: Vec<String>,
+    /// ω (IRL only).
+    pub weights: Vec<f64>,
+    /// The margin t (IRL only).
+    pub margin: f64,
+    /// Whether the soft-margin form was needed.
+    pub soft_margin: bool,
+    /// The solver's status (`none` for the baseline).
+    pub status: String,
+    /// The gain in V above which the IRL model judges a state disagreeable.
+    pub decision_gain: f64,
+    /// Comparisons μ_chosen − μ_alternative, after removing duplicates.
+    pub comparisons: usize,
+    /// Solve time \[s\].
+    pub solve_secs: f64,
+    /// The model.
+    pub model: Learned,
+}
+
+/// Learns from observation logs of one home, given in order.
+#[derive(Debug, Clone)]
+pub struct Learner {
+    names: Vec<String>,
+    records: Vec<ObservationRecord>,
+}
+
+impl Learner {
+    /// A learner for a home whose log has objects `names` (in column order).
+    pub fn new(names: &[String]) -> Self {
+        Self { names: names.to_vec(), records: Vec::new() }
+    }
+
+    /// Adds patrols, after those already observed.
+    pub fn observe(&mut self, records: &[ObservationRecord]) {
+        self.records.extend_from_slice(records);
+    }
+
+    /// Learns a model by `method` from every patrol observed.
+    pub fn learn(&self, method: Method, config: &LearnConfig) -> Result<LearnReport, LearnError> {
+        let dims = dimensions(&self.names, &self.records);
+        let mut belief = Belief::default();
+        let views: Vec<View> =
+            self.records.iter().enumerate().filter_map(|(row, r)| belief.update(&dims, &self.names, row, r)).collect();
+        if views.is_empty() {
+            return Err(LearnError::NoViews);
+        }
+        if !dims.iter().any(|d| d.kind.is_setting()) {
+            return Err(LearnError::NoSettings);
+        }
+        let all = samples(&dims, &views);
+        if all.is_empty() {
+            return Err(LearnError::NoSamples { patrols: self.records.len() });
+        }
+        let abstraction = Abstraction::partition(&dims, &views, &config.clusters);
+        let filtered = filter(&dims, &all, &views, &config.regularity);
+        let keep = |i: usize| !config.filter || filtered.dropped[i].is_none();
+        let kept: Vec<&Sample> = all.iter().enumerate().filter(|(i, _)| keep(*i)).map(|(_, s)| s).collect();
+        let dropped: Vec<DroppedSample> = all
+            .iter()
+            .zip(&filtered.dropped)
+            .filter(|_| config.filter)
+            .filter_map(|(s, why)| {
+                why.as_ref().map(|reason| DroppedSample {
+                    row: s.row,
+                    time_secs: s.time_secs,
+                    behaviour: s.behaviour(&dims),
+                    reason: reason.clone(),
+                })
+            })
+            .collect();
+        let counts = SampleCounts {
+            patrols: self.records.len(),
+            footprints: all.iter().filter(|s| !s.agreeable()).count(),
+            agreeable: all.iter().filter(|s| s.agreeable()).count(),
+            kept: kept.len(),
+            dropped: dropped.len(),
+        };
+        let clusters = cluster_report(&abstraction);
+        let mut report = LearnReport {
+            method,
+            config: *config,
+            samples: counts,
+            dropped,
+            behaviours: filtered.behaviours,
+            clusters,
+            basis: Vec::new(),
+            weights: Vec::new(),
+            margin: 0.0,
+            soft_margin: false,
+            status: "none".into(),
+            decision_gain: 0.0,
+            comparisons: 0,
+            solve_secs: 0.0,
+            model: Learned::Baseline(Memory {
+                matching: Match::Exact,
+                abstraction: abstraction.clone(),
+                records: vec![],
+            }),
+        };
+        match method {
+            Method::BaselineExact | Method::BaselineNearest => {
+                let matching = if method == Method::BaselineExact { Match::Exact } else { Match::Nearest };
+                report.model = Learned::Baseline(Memory::new(matching, abstraction, &kept));
+            }
+            Method::Irl => {
+                if kept.is_empty() {
+                    return Err(LearnError::AllIrregular { footprints: counts.footprints });
+                }
+                let basis = Basis::of(&abstraction);
+                let transitions = Transitions::fit(&abstraction, &views, &config.transitions);
+                let mut model = IrlHabit {
+                    abstraction,
+                    basis,
+                    transitions,
+                    discount: config.discount,
+                    weights: Vec::new(),
+                    better_by: 0.0,
+                };
+                let diffs = comparisons(&model, &kept);
+                let solution = max_margin(&diffs)?;
+                model.weights = solution.weights;
+                // Within rounding of t: the support vectors' own gains are t.
+                model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);
+                report.decision_gain = model.better_by;
+                report.basis = model.basis.describe(&model.abstraction);
+                report.weights = model.weights.clone();
+                report.margin = solution.margin;
+                report.soft_margin = solution.soft_margin;
+                report.status = solution.status;
+                report.comparisons = diffs.len();
+                report.solve_secs = solution.solve_secs;
+                report.model = Learned::Irl(model);
+            }
+        }
+        Ok(report)
+    }
+}
+
+/// The comparisons of the max-margin problem: at each kept sample's cue, the settings the
+/// occupant chose against each setting of one cluster changed to another level — the paper's
+/// α1 (agreeable with the habit) against α2 (the disagreeable alternatives). Identical
+/// comparisons constrain ω identically and are kept once.
+pub fn comparisons(model: &IrlHabit, kept: &[&Sample]) -> Vec<Vec<f64>> {
+    let mut diffs: Vec<Vec<f64>> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for sample in kept {
+        let bins = model.abstraction.cue_bins(&sample.cue);
+        let chosen = model.abstraction.setting_levels(&sample.chosen());
+        let mu = model.basis.expectations(&model.transitions, &model.discount, &bins, &chosen);
+        for s in 0..chosen.len() {
+            for l in (0..model.basis.levels[s]).filter(|&l| l != chosen[s]) {
+                let mut other = chosen.clone();
+                other[s] = l;
+                let alt = model.basis.expectations(&model.transitions, &model.discount, &bins, &other);
+                let diff: Vec<f64> = mu.iter().zip(&alt).map(|(a, b)| a - b).collect();
+                if seen.insert(diff.iter().map(|v| v.to_bits()).collect::<Vec<u64>>()) {
+                    diffs.push(diff);
+                }
+            }
+        }
+    }
+    diffs
+}
+
+/// The clusters in words.
+fn cluster_report(abstraction: &Abstraction) -> Vec<ClusterReport> {
+    let names = |members: &[usize]| members.iter().map(|&m| abstraction.dims[m].name.clone()).collect();
+    let cues = abstraction.cues.iter().map(|c| ClusterReport {
+        name: abstraction.name(&c.members),
+        members: names(&c.members),
+        kind: "cue".into(),
+        edges: c.edges.clone(),
+    });
+    let settings = abstraction.settings.iter().map(|c| ClusterReport {
+        name: abstraction.name(&c.members),
+        members: names(&c.members),
+        kind: "setting".into(),
+        edges: Vec::new(),
+    });
+    cues.chain(settings).collect()
+}

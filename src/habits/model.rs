@@ -1,0 +1,120 @@
+//! What a learned habit can do for the robot, and the IRL model.
+//!
+//! [`HabitModel`] is the interface both the learned reward and the memorising baseline offer:
+//! given the home as the robot believes it (one value per dimension, [`super::Dimension`]),
+//! which settings would the occupant change, and so is the home agreeable as it is.
+//!
+//! [`IrlHabit`] ranks the settings the home could be put in by V = ω·μ, μ the feature
+//! expectations of holding those settings from the current cue; it changes something only when
+//! that beats leaving the home as it is.
+
+use serde::{Deserialize, Serialize};
+
+use super::basis::{Basis, Discount};
+use super::clusters::Abstraction;
+use super::transitions::Transitions;
+
+/// A learned habit: what to change in a home state.
+pub trait HabitModel {
+    /// The changes (dimension, level) the occupant would make to `values`; empty: none.
+    fn best_action(&self, values: &[f64]) -> Vec<(usize, usize)>;
+
+    /// Whether the occupant would leave `values` as it is.
+    fn agreeable(&self, values: &[f64]) -> bool {
+        self.best_action(values).is_empty()
+    }
+}
+
+/// Above this many setting combinations the best one is found cluster by cluster.
+const MAX_ENUMERATED: usize = 4096;
+
+/// A value must beat leaving the home as it is by more than this, at least, to be worth a
+/// change (ties are not reasons to act).
+const TIE: f64 = 1e-9;
+
+/// The reward learned by max-margin IRL, with what it needs to rank actions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IrlHabit {
+    /// Clusters and bins.
+    pub abstraction: Abstraction,
+    /// The basis functions' layout.
+    pub basis: Basis,
+    /// The robot's model of the cues.
+    pub transitions: Transitions,
+    /// γ and H.
+    pub discount: Discount,
+    /// ω, one per basis function.
+    pub weights: Vec<f64>,
+    /// A change must raise V by more than this: the learned margin t times
+    /// [`super::LearnConfig::decision`].
+    pub better_by: f64,
+}
+
+impl IrlHabit {
+    /// V = ω·μ of holding settings `levels` from cue bins `cue_bins`.
+    pub fn value(&self, cue_bins: &[usize], levels: &[usize]) -> f64 {
+        let mu = self.basis.expectations(&self.transitions, &self.discount, cue_bins, levels);
+        mu.iter().zip(&self.weights).map(|(m, w)| m * w).sum()
+    }
+
+    /// The best settings (one level per setting cluster) at `values`, and how much V they gain
+    /// over the settings as they are.
+    pub fn best_levels(&self, values: &[f64]) -> (Vec<usize>, f64) {
+        let bins = self.abstraction.cue_bins(values);
+        let now = self.abstraction.setting_levels(values);
+        let current = self.value(&bins, &now);
+        let mut best = (current, now.clone());
+        let combos: usize = self.basis.levels.iter().product();
+        if combos <= MAX_ENUMERATED {
+            let mut levels = vec![0; now.len()];
+            for _ in 0..combos {
+                let v = self.value(&bins, &levels);
+                if v > best.0 + TIE {
+                    best = (v, levels.clone());
+                }
+                advance(&mut levels, &self.basis.levels);
+            }
+        } else {
+            for s in 0..now.len() {
+                for l in 0..self.basis.levels[s] {
+                    let mut levels = best.1.clone();
+                    levels[s] = l;
+                    let v = self.value(&bins, &levels);
+                    if v > best.0 + TIE {
+                        best = (v, levels);
+                    }
+                }
+            }
+        }
+        (best.1, best.0 - current)
+    }
+}
+
+impl HabitModel for IrlHabit {
+    fn best_action(&self, values: &[f64]) -> Vec<(usize, usize)> {
+        let now = self.abstraction.setting_levels(values);
+        let (best, gain) = self.best_levels(values);
+        if gain <= self.better_by {
+            return Vec::new();
+        }
+        let mut changes = Vec::new();
+        for (s, (&b, &n)) in best.iter().zip(&now).enumerate() {
+            if b != n {
+                changes.extend(self.abstraction.set(values, s, b));
+            }
+        }
+        changes.sort_unstable();
+        changes
+    }
+}
+
+/// The next combination in mixed radix `radix` (wrapping to all zeros).
+pub(crate) fn advance(levels: &mut [usize], radix: &[usize]) {
+    for (l, r) in levels.iter_mut().zip(radix).rev() {
+        *l += 1;
+        if *l < *r {
+            return;
+        }
+        *l = 0;
+    }
+}

@@ -1,0 +1,132 @@
+//! Scoring a learned habit against the occupant's (ground truth, for evaluation only): r_A, the
+//! share of home states the model judges as the occupant would.
+//!
+//! The model judges each held-out patrol from what the robot perceived (the observation log,
+//! believed forward as in learning); the oracle judges the true state at the same patrol (the
+//! truth log a run writes with `--truth`).
+
+use serde::Serialize;
+
+use crate::habits::{HabitModel, Learned, state::Belief};
+use crate::household::{Cues, Habit, HomeState, ObjectKind, ObjectState};
+use crate::perception::{ObservationRecord, Percept};
+
+/// How well a model judges agreeability.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct AgreeabilityScore {
+    /// Held-out states judged.
+    pub states: usize,
+    /// Judged as the occupant would.
+    pub correct: usize,
+    /// r_A = correct / states.
+    pub r_a: f64,
+    /// States the occupant finds agreeable.
+    pub truly_agreeable: usize,
+    /// States the model judges agreeable.
+    pub judged_agreeable: usize,
+    /// Each state judged wrongly: its row, what the model would change and what the occupant
+    /// would.
+    pub mistakes: Vec<Mistake>,
+}
+
+/// A state the model judged differently from the occupant.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Mistake {
+    /// The log row (the first patrol is row 0).
+    pub row: usize,
+    /// What the model would change (empty: nothing).
+    pub model: String,
+    /// What the occupant would change (empty: nothing).
+    pub occupant: String,
+}
+
+/// The objects (name, kind) a truth log shows.
+pub fn object_kinds(names: &[String], truth: &[ObservationRecord]) -> Vec<(String, ObjectKind)> {
+    names
+        .iter()
+        .enumerate()
+        .filter_map(|(k, name)| {
+            let kind = truth.iter().find_map(|r| r.objects.get(k).and_then(|(_, p)| p.as_ref()))?.kind();
+            Some((name.clone(), kind))
+        })
+        .collect()
+}
+
+/// Scores `model` on the patrols at or after `from_secs`; `observed` and `truth` are the same
+/// run's logs, row for row.
+pub fn score_agreeability(
+    model: &Learned,
+    names: &[String],
+    observed: &[ObservationRecord],
+    truth: &[ObservationRecord],
+    habit: &Habit,
+    from_secs: f64,
+) -> Result<AgreeabilityScore, String> {
+    if observed.len() != truth.len() {
+        return Err(format!(
+            "the logs have {} and {} patrols; they must be of the same run",
+            observed.len(),
+            truth.len()
+        ));
+    }
+    let mut score = AgreeabilityScore::default();
+    let mut belief = Belief::default();
+    for (row, (seen, true_record)) in observed.iter().zip(truth).enumerate() {
+        if (seen.time_secs - true_record.time_secs).abs() > 1.0 {
+            return Err(format!("row {}: the patrols start at different times", row + 2));
+        }
+        let view = belief.update(model.dims(), names, row, seen);
+        let (Some(view), Some(state)) = (view, home_state(true_record)) else { continue };
+        if seen.time_secs < from_secs {
+            continue;
+        }
+        let verdict = habit.verdict(&state);
+        let truly = verdict.agreeable();
+        let action = model.best_action(&view.values);
+        let judged = action.is_empty();
+        if truly != judged {
+            let dims = model.dims();
+            let model_text: Vec<String> =
+                action.iter().map(|&(d, l)| format!("{}={}", dims[d].name, dims[d].kind.level_name(l))).collect();
+            let occupant_text: Vec<String> =
+                verdict.changes.iter().map(|(o, s)| format!("{o}={}", setting_text(*s))).collect();
+            score.mistakes.push(Mistake { row, model: model_text.join(", "), occupant: occupant_text.join(", ") });
+        }
+        score.states += 1;
+        score.correct += usize::from(truly == judged);
+        score.truly_agreeable += usize::from(truly);
+        score.judged_agreeable += usize::from(judged);
+    }
+    score.r_a = if score.states > 0 { score.correct as f64 / score.states as f64 } else { 0.0 };
+    Ok(score)
+}
+
+/// A setting as the observation log writes it.
+fn setting_text(state: ObjectState) -> String {
+    match state {
+        ObjectState::Door(door) => {
+            crate::perception::state_text(&Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })
+        }
+        ObjectState::Switch { on } => (if on { "on" } else { "off" }).to_string(),
+        ObjectState::Thermometer { reading_c } => format!("{reading_c:.2}"),
+    }
+}
+
+/// The true home state of a truth-log row (none if something was not looked at).
+fn home_state(record: &ObservationRecord) -> Option<HomeState> {
+    let outdoor = record.outdoor?;
+    let mut objects = std::collections::BTreeMap::new();
+    let mut indoor_c = None;
+    for (name, percept) in &record.objects {
+        let state = match (*percept)? {
+            Percept::Door { state, .. } => ObjectState::Door(state),
+            Percept::Switch { on, .. } => ObjectState::Switch { on },
+            Percept::Thermometer { reading_c, .. } => {
+                indoor_c.get_or_insert(f64::from(reading_c));
+                ObjectState::Thermometer { reading_c: f64::from(reading_c) }
+            }
+        };
+        objects.insert(name.clone(), state);
+    }
+    Some(HomeState { cues: Cues { outdoor, indoor_c: indoor_c? }, objects })
+}

@@ -1,0 +1,514 @@
+//! Habit learning: a planted reward recovered, feature expectations against hand calculation,
+//! the regularity filter on injected irregular behaviour, clustering of duplicated dimensions,
+//! the baselines, and degenerate logs.
+
+use habitbot::habits::basis::{Basis, Discount};
+use habitbot::habits::clusters::{Abstraction, ClusterConfig, CueCluster, SettingCluster};
+use habitbot::habits::footprints::Sample;
+use habitbot::habits::regularity::{RegularityConfig, filter};
+use habitbot::habits::state::{Dimension, DimensionKind, View};
+use habitbot::habits::transitions::{TransitionConfig, Transitions};
+use habitbot::habits::{HabitModel, LearnConfig, LearnError, Learned, Learner, Method};
+use habitbot::household::OutdoorState;
+use habitbot::perception::{ObservationRecord, Percept};
+use habitbot::sim::DoorState;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// One patrol's record: weather, then the objects as given, occupant seen or not.
+fn record(time_secs: f64, weather: [f32; 4], objects: Vec<(&str, Percept)>, seen: bool) -> ObservationRecord {
+    ObservationRecord {
+        time_secs,
+        local_time: None,
+        outdoor: Some(OutdoorState {
+            temperature_c: weather[0],
+            humidity_pct: weather[1],
+            wind_mps: weather[2],
+            rain_mm: Some(weather[3]),
+        }),
+        objects: objects.into_iter().map(|(n, p)| (n.to_string(), Some(p))).collect(),
+        occupant: seen.then_some(rapier2d::math::Vector::new(0.0, 0.0)),
+    }
+}
+
+fn door(level: usize) -> Percept {
+    let state = [DoorState::Closed, DoorState::HalfOpen, DoorState::Open][level];
+    Percept::Door { state, angle_deg: 45.0 * level as f32, confidence: 1.0 }
+}
+
+fn switch(on: bool) -> Percept {
+    Percept::Switch { on, confidence: 1.0 }
+}
+
+fn thermometer(reading_c: f32) -> Percept {
+    Percept::Thermometer { reading_c, confidence: 1.0 }
+}
+
+fn names(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| (*s).to_string()).collect()
+}
+
+fn learn(objects: &[&str], records: &[ObservationRecord], method: Method, config: &LearnConfig) -> Learned {
+    let mut learner = Learner::new(&names(objects));
+    learner.observe(records);
+    learner.learn(method, config).unwrap().model
+}
+
+/// A planted occupant: weather cues each take one of three values (so that the quantile bins
+/// the learner finds are exactly those values), the thermometer one of three, rain two; their
+/// reward is a random weight for every (setting level, cue, cue value) — a reward that lies in
+/// the learner's basis — and each patrol they put the door and the AC in the best levels for
+/// the cue they see.
+struct Planted {
+    /// weights[setting][level][cue][value].
+    weights: Vec<Vec<Vec<Vec<f64>>>>,
+}
+
+const VALUES: [[f32; 3]; 5] =
+    [[15.0, 22.0, 30.0], [40.0, 60.0, 90.0], [2.0, 5.0, 9.0], [0.0, 1.5, 1.5], [22.0, 26.0, 30.0]];
+const LEVELS: [usize; 2] = [3, 2];
+
+impl Planted {
+    fn new(rng: &mut ChaCha8Rng) -> Self {
+        let weights = LEVELS
+            .iter()
+            .map(|&levels| {
+                (0..levels)
+                    .map(|_| (0..5).map(|_| (0..3).map(|_| rng.random_range(-1.0..1.0)).collect()).collect())
+                    .collect()
+            })
+            .collect();
+        Self { weights }
+    }
+
+    /// Value indices of a random cue (rain: 0 dry, 1 or 2 wet).
+    fn cue(rng: &mut ChaCha8Rng) -> [usize; 5] {
+        std::array::from_fn(|_| rng.random_range(0..3))
+    }
+
+    /// The bin a value index falls in (rain's two wet values are one bin).
+    fn bin(c: usize, v: usize) -> usize {
+        if c == 3 { v.min(1) } else { v }
+    }
+
+    fn best(&self, cue: &[usize; 5]) -> [usize; 2] {
+        std::array::from_fn(|s| {
+            let value = |l: usize| (0..5).map(|c| self.weights[s][l][c][Self::bin(c, cue[c])]).sum::<f64>();
+            (0..LEVELS[s]).max_by(|&a, &b| value(a).total_cmp(&value(b))).unwrap()
+        })
+    }
+
+    fn record(time_secs: f64, cue: &[usize; 5], settings: [usize; 2]) -> ObservationRecord {
+        let weather = std::array::from_fn(|c| VALUES[c][cue[c]]);
+        let objects = vec![
+            ("door", door(settings[0])),
+            ("ac", switch(settings[1] == 1)),
+            ("thermometer", thermometer(VALUES[4][cue[4]])),
+        ];
+        record(time_secs, weather, objects, true)
+    }
+
+    /// A log of `patrols`: each patrol's settings are the occupant's best for the one before's cue.
+    fn log(&self, patrols: usize, rng: &mut ChaCha8Rng) -> Vec<ObservationRecord> {
+        let mut settings = [0, 0];
+        (0..patrols)
+            .map(|k| {
+                let cue = Self::cue(rng);
+                let r = Self::record(k as f64 * 1800.0, &cue, settings);
+                settings = self.best(&cue);
+                r
+            })
+            .collect()
+    }
+}
+
+#[test]
+fn a_planted_reward_is_recovered_well_enough_to_judge_and_act_on_new_states() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let occupant = Planted::new(&mut rng);
+    let log = occupant.log(3000, &mut rng);
+    // The planted occupant looks one patrol ahead and has no consistent cues to filter by.
+    let config = LearnConfig { filter: false, discount: Discount { gamma: 0.9, horizon: 1 }, ..LearnConfig::default() };
+    let mut learner = Learner::new(&names(&["door", "ac", "thermometer"]));
+    learner.observe(&log);
+    let report = learner.learn(Method::Irl, &config).unwrap();
+    assert!(!report.soft_margin && report.margin > 0.0, "a planted reward separates: {}", report.margin);
+    // 5 cue clusters of 3, 3, 3, 2, 3 bins; door 3 + AC 2 levels.
+    assert_eq!(report.weights.len(), (3 + 2) * 14, "{:?}", report.clusters);
+    let mut agree = 0;
+    let mut same_action = 0;
+    let n = 2000;
+    for k in 0..n {
+        let cue = Planted::cue(&mut rng);
+        let settings = [rng.random_range(0..3), rng.random_range(0..2)];
+        let r = Planted::record(k as f64, &cue, settings);
+        let values: Vec<f64> = r
+            .outdoor
+            .map(|o| vec![o.temperature_c, o.humidity_pct, o.wind_mps, o.rain_mm.unwrap()])
+            .unwrap()
+            .into_iter()
+            .map(f64::from)
+            .chain([settings[0] as f64, settings[1] as f64, f64::from(VALUES[4][cue[4]])])
+            .collect();
+        let best = occupant.best(&cue);
+        agree += usize::from(report.model.agreeable(&values) == (best == settings));
+        let mut after = settings;
+        for (d, level) in report.model.best_action(&values) {
+            after[d - 4] = level;
+        }
+        same_action += usize::from(after == best);
+    }
+    let (r_a, r_act) = (agree as f64 / n as f64, same_action as f64 / n as f64);
+    println!("planted: agreeability {r_a:.4}, best action {r_act:.4}");
+    assert!(r_a >= 0.99, "agreeability judged right {r_a}");
+    assert!(r_act >= 0.99, "planted best action chosen {r_act}");
+}
+
+/// One cue cluster of two bins and one switch: a chain small enough to work out by hand.
+fn chain(matrices: Vec<Vec<Vec<f64>>>) -> (Basis, Transitions) {
+    let basis = Basis { levels: vec![2], bins: vec![2] };
+    let conditioned = matrices.len() == 2;
+    (basis, Transitions { setting_levels: vec![2], conditioned, matrices: vec![matrices] })
+}
+
+fn assert_close(got: &[f64], want: &[f64]) {
+    assert_eq!(got.len(), want.len());
+    for (g, w) in got.iter().zip(want) {
+        assert!((g - w).abs() < 1e-12, "{got:?} != {want:?}");
+    }
+}
+
+#[test]
+fn feature_expectations_match_the_hand_computed_chain() {
+    // The cue leaves bin 0 with probability ½ each step and never leaves bin 1.
+    let (basis, transitions) = chain(vec![vec![vec![0.5, 0.5], vec![0.0, 1.0]]]);
+    let mu =
+        |gamma: f64, levels: &[usize]| basis.expectations(&transitions, &Discount { gamma, horizon: 3 }, &[0], levels);
+    // Bin occupancy from bin 0: t0 (1, 0), t1 (½, ½), t2 (¼, ¾). Basis order: (off, bin 0),
+    // (off, bin 1), (on, bin 0), (on, bin 1).
+    assert_close(&mu(0.0, &[1]), &[0.0, 0.0, 1.0, 0.0]);
+    // γ = 0.9: 1 + 0.9·½ + 0.81·¼ = 1.6525 and 0.9·½ + 0.81·¾ = 1.0575.
+    assert_close(&mu(0.9, &[1]), &[0.0, 0.0, 1.6525, 1.0575]);
+    assert_close(&mu(1.0, &[0]), &[1.75, 1.25, 0.0, 0.0]);
+
+    // Conditioned on the switch: off, the cue stays warm (bin 1); on, it cools half the time.
+    let (basis, transitions) = chain(vec![vec![vec![0.5, 0.5], vec![0.0, 1.0]], vec![vec![1.0, 0.0], vec![0.5, 0.5]]]);
+    let discount = Discount { gamma: 0.9, horizon: 3 };
+    assert_close(&basis.expectations(&transitions, &discount, &[1], &[0]), &[0.0, 2.71, 0.0, 0.0]);
+    // On: t0 (0, 1), t1 (½, ½), t2 (¾, ¼): 0.45 + 0.6075 and 1 + 0.45 + 0.2025.
+    assert_close(&basis.expectations(&transitions, &discount, &[1], &[1]), &[0.0, 0.0, 1.0575, 1.6525]);
+}
+
+#[test]
+fn the_transition_model_counts_what_it_saw() {
+    let dims = vec![
+        Dimension { name: "ac".into(), kind: DimensionKind::Switch },
+        Dimension { name: "thermometer".into(), kind: DimensionKind::Reading },
+    ];
+    // Readings 20 (bin 0) and 30 (bin 1). AC off: 0→1 twice, 0→0 once, 1→1 once, 1→0 once; the
+    // step on which it is switched on counts only without condition; AC on: 1→0, 0→0.
+    let sequence = [(0, 20.0), (0, 30.0), (0, 30.0), (0, 20.0), (0, 20.0), (0, 30.0), (1, 30.0), (1, 20.0), (1, 20.0)];
+    let views: Vec<View> = sequence
+        .iter()
+        .enumerate()
+        .map(|(row, &(ac, t))| View { row, time_secs: row as f64, values: vec![ac as f64, t], occupant_seen: false })
+        .collect();
+    let abstraction = Abstraction::partition(&dims, &views, &ClusterConfig { relation: 0.95, bins: 2 });
+    assert_eq!(abstraction.cues[0].edges, vec![20.0]);
+    let fitted = Transitions::fit(&abstraction, &views, &TransitionConfig { smoothing: 0.0, prior: 0.0 });
+    let (off, on) = (&fitted.matrices[0][0], &fitted.matrices[0][1]);
+    assert_close(&off[0], &[1.0 / 3.0, 2.0 / 3.0]);
+    assert_close(&off[1], &[0.5, 0.5]);
+    assert_close(&on[0], &[1.0, 0.0]);
+    assert_close(&on[1], &[1.0, 0.0]);
+    // Smoothed: from bin 0 the settings-free counts are 2 and 2, plus ½ each: (½, ½); with the
+    // AC on, its one 0→0 and a prior of 2 of those: (1 + 1, 0 + 1) / 3.
+    let smoothed = Transitions::fit(&abstraction, &views, &TransitionConfig { smoothing: 0.5, prior: 2.0 });
+    assert_close(&smoothed.matrices[0][1][0], &[2.0 / 3.0, 1.0 / 3.0]);
+}
+
+/// Cues of a regularity experiment: outdoor °C, humidity %, wind m/s, rain mm, thermometer °C.
+fn random_cue(rng: &mut ChaCha8Rng) -> Vec<f64> {
+    let rain = if rng.random_bool(0.15) { rng.random_range(0.2..3.0) } else { 0.0 };
+    vec![
+        rng.random_range(10.0..35.0),
+        rng.random_range(30.0..95.0),
+        rng.random_range(0.0..10.0),
+        rain,
+        rng.random_range(20.0..32.0),
+    ]
+}
+
+/// Share of irregular and of regular samples the filter drops, in an experiment of `seed`.
+fn regularity_experiment(seed: u64, config: &RegularityConfig) -> (f64, f64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut dims: Vec<Dimension> = ["outdoor_c", "humidity_pct", "wind_mps", "rain_mm"]
+        .iter()
+        .map(|n| Dimension { name: (*n).into(), kind: DimensionKind::Weather })
+        .collect();
+    dims.push(Dimension { name: "thermometer".into(), kind: DimensionKind::Reading });
+    dims.push(Dimension { name: "door".into(), kind: DimensionKind::Door });
+    dims.push(Dimension { name: "ac".into(), kind: DimensionKind::Switch });
+    // The home's spread, from patrols of every kind of weather.
+    let views: Vec<View> = (0..2000)
+        .map(|row| {
+            let mut values = random_cue(&mut rng);
+            values.extend([f64::from(rng.random_range(0..3u8)), f64::from(u8::from(rng.random_bool(0.5)))]);
+            View { row, time_secs: 0.0, values, occupant_seen: true }
+        })
+        .collect();
+    // The habit: AC on at 27–29 °C inside and off at 23–25; the door opened at 19–25 °C
+    // outside when dry, closed in rain. Irregular (every fifth sample): the same changes under cues
+    // the habit never produces (AC on in the cool, off in the heat, the door opened at 32 °C),
+    // and a door set half open whatever the weather.
+    let sample = |cue: Vec<f64>, door: usize, ac: usize, change: (usize, usize)| {
+        let mut values = cue;
+        values.extend([door as f64, ac as f64]);
+        Sample { row: 0, time_secs: 0.0, cue: values, changes: vec![change] }
+    };
+    let mut samples = Vec::new();
+    let mut irregular = Vec::new();
+    for k in 0..400 {
+        let mut cue = random_cue(&mut rng);
+        let injected = k % 5 == 0;
+        let s = match (k / 5 % 4, injected) {
+            (0, false) => {
+                cue[4] = rng.random_range(27.0..29.0);
+                sample(cue, 0, 0, (6, 1))
+            }
+            (0, true) => {
+                cue[4] = 22.0 + rng.random_range(-1.0..1.0);
+                sample(cue, 0, 0, (6, 1))
+            }
+            (1, false) => {
+                cue[4] = rng.random_range(23.0..25.0);
+                sample(cue, 0, 1, (6, 0))
+            }
+            (1, true) => {
+                cue[4] = 30.5 + rng.random_range(-1.0..1.0);
+                sample(cue, 0, 1, (6, 0))
+            }
+            (2, false) => {
+                cue[0] = rng.random_range(19.0..25.0);
+                cue[3] = 0.0;
+                sample(cue, 0, 0, (5, 2))
+            }
+            (2, true) => {
+                cue[0] = 32.0 + rng.random_range(-1.5..1.5);
+                sample(cue, 0, 0, (5, 2))
+            }
+            (_, false) => {
+                cue[3] = rng.random_range(0.2..3.0);
+                sample(cue, 2, 0, (5, 0))
+            }
+            (_, true) => sample(cue, 0, 1, (5, 1)),
+        };
+        samples.push(s);
+        irregular.push(injected);
+    }
+    let filtered = filter(&dims, &samples, &views, config);
+    let dropped_of = |want: bool| {
+        let all = irregular.iter().filter(|&&i| i == want).count();
+        let dropped = filtered.dropped.iter().zip(&irregular).filter(|(d, i)| d.is_some() && **i == want).count();
+        dropped as f64 / all as f64
+    };
+    if seed == 1 {
+        let on = filtered.behaviours.iter().find(|b| b.behaviour == "ac off→on").unwrap();
+        assert_eq!(on.consistent, vec!["thermometer".to_string()], "the AC's cue is the thermometer: {on:?}");
+    }
+    (dropped_of(true), dropped_of(false))
+}
+
+#[test]
+fn the_regularity_filter_drops_injected_irregular_behaviour_and_keeps_the_habit() {
+    // 20 experiments of 400 samples, a fifth of them irregular.
+    let config = RegularityConfig::default();
+    let runs: Vec<(f64, f64)> = (1..=20).map(|seed| regularity_experiment(seed, &config)).collect();
+    let irregular_dropped = runs.iter().map(|r| r.0).sum::<f64>() / runs.len() as f64;
+    let regular_dropped = runs.iter().map(|r| r.1).sum::<f64>() / runs.len() as f64;
+    let worst = runs.iter().map(|r| r.0).fold(1.0, f64::min);
+    println!(
+        "regularity: {irregular_dropped:.3} of irregular dropped (worst run {worst:.3}), {regular_dropped:.3} of regular"
+    );
+    assert!(irregular_dropped >= 0.9, "irregular dropped {irregular_dropped}: {runs:?}");
+    assert!(regular_dropped <= 0.1, "regular dropped {regular_dropped}: {runs:?}");
+}
+
+/// A week-like log: weather that varies, a door and an AC the occupant sets from it, and
+/// optionally more objects derived from the same patrol.
+fn home_log(
+    extra: impl Fn(usize, f32, bool, &mut ChaCha8Rng) -> Vec<(&'static str, Percept)>,
+) -> Vec<ObservationRecord> {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut door_open = false;
+    let mut ac_on = false;
+    (0..400)
+        .map(|k| {
+            let weather = [rng.random_range(15.0..33.0), rng.random_range(40.0..95.0), rng.random_range(0.0..9.0), 0.0];
+            let indoor = rng.random_range(22.0..31.0);
+            let mut objects = vec![
+                ("door", door(2 * usize::from(door_open))),
+                ("ac", switch(ac_on)),
+                ("thermometer", thermometer(indoor)),
+            ];
+            objects.extend(extra(k, indoor, ac_on, &mut rng));
+            let r = record(k as f64 * 1800.0, weather, objects, true);
+            door_open = (18.0..27.0).contains(&weather[0]) && weather[1] < 80.0;
+            ac_on = indoor > 27.0;
+            r
+        })
+        .collect()
+}
+
+fn basis_of(objects: &[&str], log: &[ObservationRecord]) -> Vec<String> {
+    let mut learner = Learner::new(&names(objects));
+    learner.observe(log);
+    learner.learn(Method::Irl, &LearnConfig::default()).unwrap().basis
+}
+
+#[test]
+fn a_duplicated_dimension_leaves_the_basis_unchanged_and_an_independent_one_adds_to_it() {
+    let base = basis_of(&["door", "ac", "thermometer"], &home_log(|_, _, _, _| vec![]));
+    // A second thermometer reading the same as the first, and a second AC switched with the first.
+    let copies = home_log(|_, indoor, ac_on, _| vec![("thermometer_2", thermometer(indoor)), ("ac_2", switch(ac_on))]);
+    let with_copies = basis_of(&["door", "ac", "thermometer", "thermometer_2", "ac_2"], &copies);
+    assert_eq!(with_copies.len(), base.len(), "{with_copies:?}");
+    assert!(with_copies.iter().any(|b| b.contains("ac+ac_2=on") && b.contains("thermometer+thermometer_2")));
+    // A thermometer somewhere else (its own readings) is a new cue: more basis functions.
+    let independent = home_log(|_, _, _, rng| vec![("attic_thermometer", thermometer(rng.random_range(15.0..40.0)))]);
+    let with_attic = basis_of(&["door", "ac", "thermometer", "attic_thermometer"], &independent);
+    assert!(with_attic.len() > base.len(), "{} vs {}", with_attic.len(), base.len());
+    // Removing an object needs nothing but a log without it.
+    let without_ac: Vec<ObservationRecord> = home_log(|_, _, _, _| vec![])
+        .into_iter()
+        .map(|mut r| {
+            r.objects.remove(1);
+            r
+        })
+        .collect();
+    let fewer = basis_of(&["door", "thermometer"], &without_ac);
+    assert!(!fewer.is_empty() && fewer.len() < base.len() && fewer.iter().all(|b| !b.contains("ac")));
+}
+
+#[test]
+fn one_action_sets_every_member_of_a_setting_cluster() {
+    let copies = home_log(|_, _, ac_on, _| vec![("ac_2", switch(ac_on))]);
+    let model = learn(&["door", "ac", "thermometer", "ac_2"], &copies, Method::Irl, &LearnConfig::default());
+    // Hot inside (31 °C), both ACs off: the occupant's habit switches the AC on.
+    let hot = [24.0, 50.0, 2.0, 0.0, 2.0, 0.0, 31.0, 0.0];
+    let action = model.best_action(&hot);
+    assert!(action.contains(&(5, 1)) && action.contains(&(7, 1)), "both ACs on: {action:?}");
+}
+
+#[test]
+fn the_baselines_replay_what_they_saw_and_do_nothing_on_a_cue_they_did_not() {
+    let log = home_log(|_, _, _, _| vec![]);
+    let exact = learn(&["door", "ac", "thermometer"], &log, Method::BaselineExact, &LearnConfig::default());
+    let nearest = learn(&["door", "ac", "thermometer"], &log, Method::BaselineNearest, &LearnConfig::default());
+    let Learned::Baseline(memory) = &exact else { panic!("a baseline") };
+    // Replaying a remembered footprint at its own cue gives its behaviour: nearest finds the
+    // record itself; exact finds it among those of the same discretised cue, which all agree.
+    let unanimous = memory
+        .records
+        .iter()
+        .find(|r| {
+            !r.changes.is_empty() && memory.records.iter().filter(|o| o.key == r.key).all(|o| o.changes == r.changes)
+        })
+        .unwrap();
+    let scale = &memory.abstraction.scale;
+    let cue: Vec<f64> =
+        unanimous.cue.iter().zip(scale.mean.iter().zip(&scale.std)).map(|(z, (m, s))| z * s + m).collect();
+    assert_eq!(nearest.best_action(&cue), unanimous.changes);
+    assert_eq!(exact.best_action(&cue), unanimous.changes);
+    // Weather never seen (−20 °C, a gale, the door half open): exact has no match and does
+    // nothing; nearest still replays something.
+    let strange = [-20.0, 10.0, 40.0, 0.0, 1.0, 0.0, 10.0];
+    assert!(exact.agreeable(&strange));
+}
+
+#[test]
+fn degenerate_logs_give_a_clear_result_or_error() {
+    let config = LearnConfig::default();
+    let objects = names(&["door", "ac"]);
+    let learn_from = |records: &[ObservationRecord]| {
+        let mut learner = Learner::new(&objects);
+        learner.observe(records);
+        learner.learn(Method::Irl, &config)
+    };
+    // Empty.
+    assert!(matches!(learn_from(&[]), Err(LearnError::NoViews)));
+    let quiet = |seen: bool| -> Vec<ObservationRecord> {
+        (0..20)
+            .map(|k| {
+                record(
+                    k as f64,
+                    [20.0 + k as f32 * 0.1, 50.0, 3.0, 0.0],
+                    vec![("door", door(0)), ("ac", switch(false))],
+                    seen,
+                )
+            })
+            .collect()
+    };
+    // Nobody seen, nothing changed: no samples.
+    let error = learn_from(&quiet(false)).unwrap_err();
+    assert!(matches!(error, LearnError::NoSamples { patrols: 20 }), "{error}");
+    // No footprints, all agreeable: a model that leaves the home as it is.
+    let report = learn_from(&quiet(true)).unwrap();
+    assert_eq!((report.samples.footprints, report.samples.agreeable), (0, 19));
+    assert!(report.weights.iter().all(|w| w.is_finite()));
+    assert!(report.model.agreeable(&[21.0, 50.0, 3.0, 0.0, 0.0, 0.0]));
+    // Contradictory: at the same cue the door is opened, then closed, again and again. Both
+    // behaviours have no consistent cue, so the filter drops them all...
+    let flip: Vec<ObservationRecord> = (0..20)
+        .map(|k| {
+            record(k as f64, [20.0, 50.0, 3.0, 0.0], vec![("door", door(2 * (k % 2))), ("ac", switch(false))], true)
+        })
+        .collect();
+    let error = learn_from(&flip).unwrap_err();
+    assert!(matches!(error, LearnError::AllIrregular { footprints: 19 }), "{error}");
+    // ... and without it, the comparisons cannot be separated.
+    let mut learner = Learner::new(&objects);
+    learner.observe(&flip);
+    let report = learner.learn(Method::Irl, &LearnConfig { filter: false, ..config }).unwrap();
+    assert!(report.soft_margin, "contradictions cannot be separated: {}", report.margin);
+    assert!(report.weights.iter().all(|w| w.is_finite()) && report.margin.is_finite());
+    // No door or switch: nothing to learn.
+    let only_weather: Vec<ObservationRecord> = (0..5)
+        .map(|k| record(k as f64, [20.0, 50.0, 3.0, 0.0], vec![("thermometer", thermometer(24.0))], true))
+        .collect();
+    let mut learner = Learner::new(&names(&["thermometer"]));
+    learner.observe(&only_weather);
+    assert!(matches!(learner.learn(Method::Irl, &config), Err(LearnError::NoSettings)));
+}
+
+#[test]
+fn learning_in_two_steps_is_learning_once() {
+    let log = home_log(|_, _, _, _| vec![]);
+    let objects = names(&["door", "ac", "thermometer"]);
+    let mut once = Learner::new(&objects);
+    once.observe(&log);
+    let mut twice = Learner::new(&objects);
+    twice.observe(&log[..150]);
+    let early = twice.learn(Method::Irl, &LearnConfig::default()).unwrap();
+    twice.observe(&log[150..]);
+    let (a, b) = (
+        once.learn(Method::Irl, &LearnConfig::default()).unwrap(),
+        twice.learn(Method::Irl, &LearnConfig::default()).unwrap(),
+    );
+    assert_eq!(a.weights, b.weights);
+    assert!(b.samples.kept > early.samples.kept, "the old samples are kept and new ones added");
+}
+
+#[test]
+fn learned_cluster_edges_are_quantiles_of_the_observations() {
+    // Hand check of the discretisation: 0..100 in steps of 1, four bins: edges at 25, 50, 75.
+    let dims = vec![Dimension { name: "thermometer".into(), kind: DimensionKind::Reading }];
+    let views: Vec<View> =
+        (0..100).map(|k| View { row: k, time_secs: 0.0, values: vec![k as f64], occupant_seen: false }).collect();
+    let a = Abstraction::partition(&dims, &views, &ClusterConfig::default());
+    assert_eq!(a.cues, vec![CueCluster { members: vec![0], edges: vec![25.0, 50.0, 75.0] }]);
+    assert_eq!(a.cue_bins(&[25.0]), vec![0]);
+    assert_eq!(a.cue_bins(&[25.5]), vec![1]);
+    assert_eq!(a.cue_bins(&[99.0]), vec![3]);
+    let _: &[SettingCluster] = &a.settings;
+}
