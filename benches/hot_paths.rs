@@ -7,8 +7,11 @@ use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use habitbot::geometry::Pose;
+use habitbot::habits::{LearnConfig, Learner, Method};
+use habitbot::household::OutdoorState;
 use habitbot::map::{INSCRIBED, InflationConfig, Map};
 use habitbot::nav::GridPlanner;
+use habitbot::perception::{ObservationRecord, Percept};
 use habitbot::seed::{Stream, rng_for};
 use habitbot::sim::{Lidar, LidarSpec, RobotModel, Twist, WallCaster, World};
 use habitbot::{PatrolOptions, Scenario, run_patrol};
@@ -162,6 +165,50 @@ fn irl(c: &mut Criterion) {
         }
     }
     c.bench_function("irl/max_margin_d64_k1000", |b| b.iter(|| habitbot::habits::max_margin(black_box(&diffs))));
+
+    // The same size as learning poses it: 1,000 samples of a home with two switches, three
+    // weather cues of 4 bins, dry weather and a thermometer of 3 readings — 4 levels × 16 bins =
+    // 64 basis functions; the occupant switches the AC for the heat and the fan for a mild,
+    // calm day. Identical comparisons are posed once, so the solver sees far fewer than 1,000.
+    let mut rng = rng_for(10, Stream::Camera);
+    let (mut ac, mut fan) = (false, false);
+    let records: Vec<ObservationRecord> = (0..1001)
+        .map(|k| {
+            let weather = [rng.random_range(15.0..35.0), rng.random_range(30.0..95.0), rng.random_range(0.0..10.0)];
+            let indoor = [22.0, 26.0, 30.0][rng.random_range(0..3)];
+            let record = ObservationRecord {
+                time_secs: k as f64 * 1800.0,
+                local_time: None,
+                outdoor: Some(OutdoorState {
+                    temperature_c: weather[0],
+                    humidity_pct: weather[1],
+                    wind_mps: weather[2],
+                    rain_mm: Some(0.0),
+                }),
+                objects: vec![
+                    ("ac".into(), Some(Percept::Switch { on: ac, confidence: 1.0 })),
+                    ("fan".into(), Some(Percept::Switch { on: fan, confidence: 1.0 })),
+                    ("thermometer".into(), Some(Percept::Thermometer { reading_c: indoor, confidence: 1.0 })),
+                ],
+                occupant: Some(rapier2d::math::Vector::new(0.0, 0.0)),
+            };
+            ac = indoor > 27.0;
+            fan = (20.0..28.0).contains(&weather[0]) && weather[2] < 6.0;
+            record
+        })
+        .collect();
+    let mut learner = Learner::new(&["ac".to_string(), "fan".to_string(), "thermometer".to_string()]);
+    learner.observe(&records);
+    let config = LearnConfig::default();
+    let report = learner.learn(Method::Irl, &config).unwrap();
+    assert_eq!(report.weights.len(), 64, "{:?}", report.clusters);
+    println!(
+        "learning 1,000 samples: {} comparisons, soft margin {}, solve {:.1} ms",
+        report.comparisons,
+        report.soft_margin,
+        report.solve_secs * 1e3
+    );
+    c.bench_function("irl/learn_1000_samples_d64", |b| b.iter(|| learner.learn(Method::Irl, black_box(&config))));
 }
 
 criterion_group!(benches, map_load, lidar, planner, physics, patrol, perception, irl);

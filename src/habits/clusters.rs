@@ -2,7 +2,8 @@
 //! state of each cluster.
 //!
 //! Two dimensions whose values are correlated over the observed patrols with |ρ| ≥ RLT (Pearson)
-//! join one cluster (single linkage: correlation is followed through chains). Cues (weather,
+//! join one cluster (single linkage: correlation is followed through chains), once each has
+//! changed often enough for the correlation to mean something ([`MIN_CHANGES_TO_MERGE`]). Cues (weather,
 //! readings) cluster with cues and settings with settings: a setting is what an action changes,
 //! so it must not dissolve into the weather it answers. A cluster is represented by its first
 //! dimension: a cue cluster's state is that dimension's quantile bin over the observations, a
@@ -14,6 +15,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::state::{Dimension, Scale, View};
+
+/// A dimension is merged with another only once it has changed on this many patrols: a door
+/// and an AC switched once, together, are correlated perfectly and by chance.
+pub const MIN_CHANGES_TO_MERGE: usize = 3;
 
 /// How to cluster and discretise.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -72,10 +77,13 @@ impl Abstraction {
         let n = dims.len();
         let scale = Scale::of(n, views);
         let z: Vec<Vec<f64>> = views.iter().map(|v| scale.normalise(&v.values)).collect();
+        let changes: Vec<usize> =
+            (0..n).map(|d| views.windows(2).filter(|w| w[0].values[d] != w[1].values[d]).count()).collect();
         let mut parent: Vec<usize> = (0..n).collect();
         for a in 0..n {
             for b in a + 1..n {
-                if dims[a].kind.is_setting() != dims[b].kind.is_setting() || views.len() < 2 {
+                let evidence = changes[a].min(changes[b]) >= MIN_CHANGES_TO_MERGE;
+                if dims[a].kind.is_setting() != dims[b].kind.is_setting() || !evidence {
                     continue;
                 }
                 let rho = z.iter().map(|v| v[a] * v[b]).sum::<f64>() / views.len() as f64;
