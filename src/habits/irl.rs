@@ -38,7 +38,7 @@ pub const SEPARABLE_ABOVE: f64 = 1e-6;
 pub const SOFT_NU: f64 = 0.2;
 
 /// What the max-margin problem gave.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct MarginSolution {
     /// The reward weights ω (‖ω‖₂ ≤ 1).
     pub weights: Vec<f64>,

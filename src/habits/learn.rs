@@ -256,31 +256,10 @@ impl Learner {
             dropped: dropped.len(),
         };
         let clusters = cluster_report(&abstraction);
-        let mut report = LearnReport {
-            method,
-            config: *config,
-            samples: counts,
-            dropped,
-            behaviours: filtered.behaviours,
-            clusters,
-            basis: Vec::new(),
-            weights: Vec::new(),
-            margin: 0.0,
-            soft_margin: false,
-            status: "none".into(),
-            decision_gain: 0.0,
-            comparisons: 0,
-            solve_secs: 0.0,
-            model: Learned::Baseline(Memory {
-                matching: Match::Exact,
-                abstraction: abstraction.clone(),
-                records: vec![],
-            }),
-        };
-        match method {
+        let (model, solved) = match method {
             Method::BaselineExact | Method::BaselineNearest => {
                 let matching = if method == Method::BaselineExact { Match::Exact } else { Match::Nearest };
-                report.model = Learned::Baseline(Memory::new(matching, abstraction, &kept));
+                (Learned::Baseline(Memory::new(matching, abstraction, &kept)), None)
             }
             Method::Irl => {
                 if kept.is_empty() {
@@ -298,21 +277,32 @@ impl Learner {
                 };
                 let diffs = comparisons(&model, &kept);
                 let solution = max_margin(&diffs)?;
-                model.weights = solution.weights;
+                model.weights.clone_from(&solution.weights);
                 // Within rounding of t: the support vectors' own gains are t.
                 model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);
-                report.decision_gain = model.better_by;
-                report.basis = model.basis.describe(&model.abstraction);
-                report.weights = model.weights.clone();
-                report.margin = solution.margin;
-                report.soft_margin = solution.soft_margin;
-                report.status = solution.status;
-                report.comparisons = diffs.len();
-                report.solve_secs = solution.solve_secs;
-                report.model = Learned::Irl(model);
+                let basis = model.basis.describe(&model.abstraction);
+                (Learned::Irl(model), Some((solution, diffs.len(), basis)))
             }
-        }
-        Ok(report)
+        };
+        let (solution, comparisons, basis) = solved.unwrap_or_default();
+        let decision_gain = if let Learned::Irl(m) = &model { m.better_by } else { 0.0 };
+        Ok(LearnReport {
+            method,
+            config: *config,
+            samples: counts,
+            dropped,
+            behaviours: filtered.behaviours,
+            clusters,
+            basis,
+            weights: solution.weights,
+            margin: solution.margin,
+            soft_margin: solution.soft_margin,
+            status: if comparisons > 0 { solution.status } else { "none".into() },
+            decision_gain,
+            comparisons,
+            solve_secs: solution.solve_secs,
+            model,
+        })
     }
 }
 

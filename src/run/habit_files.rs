@@ -65,7 +65,7 @@ pub fn score_from_logs(
             format!("its objects ({}) are not the log's ({})", truth_names.join(", "), names.join(", ")),
         ));
     }
-    let habit = Habit::load(habit, &object_kinds(&names, &true_records)).map_err(|e| bad(habit, e))?;
+    let habit = Habit::load(habit, &object_kinds(&names, &true_records)).map_err(crate::ScenarioError::from)?;
     let from_secs = observed.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
     score_agreeability(&report.model, &names, &observed, &true_records, &habit, from_secs).map_err(|e| bad(truth, e))
 }

@@ -273,3 +273,43 @@ fn learn_names_the_file_and_the_field_of_bad_input() {
     ]);
     assert!(stderr.contains("spread"), "the unknown field is named: {stderr}");
 }
+
+#[test]
+fn score_names_a_habit_that_does_not_fit_the_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("habit.json");
+    let log = "tests/fixtures/observations/two_days.csv";
+    let (code, stderr) = run(&["learn", "--log", log, "--out", model.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let (code, stderr) = run(&[
+        "score",
+        "--model",
+        model.to_str().unwrap(),
+        "--log",
+        log,
+        "--truth",
+        "tests/fixtures/observations/two_days_truth.csv",
+        "--habit",
+        "tests/fixtures/habits/unknown_object.toml",
+    ]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert_eq!(
+        stderr.trim(),
+        "habitbot: error: tests/fixtures/habits/unknown_object.toml: rules[0].object \"door\" is not an object of \
+         the scenario (front_door, living_room_ac, bedroom_ac, thermometer)"
+    );
+    // A model file that is not one.
+    let (code, stderr) = run(&[
+        "score",
+        "--model",
+        log,
+        "--log",
+        log,
+        "--truth",
+        "tests/fixtures/observations/two_days_truth.csv",
+        "--habit",
+        "assets/habits/cool_and_airy.toml",
+    ]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.starts_with(&format!("habitbot: error: {log}: not a learned habit")), "{stderr}");
+}

@@ -137,3 +137,31 @@ fn the_recording_holds_the_weather_and_indoor_climate_series() {
         assert!(found, "{entity} missing from the recording");
     }
 }
+
+#[test]
+fn a_run_that_learns_records_the_weights_clusters_and_margin() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("learned.rrd");
+    let out = habitbot()
+        .args(["patrol", "--scenario"])
+        .arg(repo("assets/scenarios/small_house.toml"))
+        .args(["--days", "0.25", "--learn", "--rrd"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let habit = &summary["habit"];
+    assert!(habit["error"].is_null() && habit["basis_functions"].as_u64() > Some(0), "{habit}");
+    let listing = rerun_cli().args(["rrd", "print"]).arg(&rrd).output().unwrap();
+    let listing = String::from_utf8_lossy(&listing.stdout);
+    for (entity, column) in [
+        ("/habit/weights", "BarChart:values"),
+        ("/habit/margin", "Scalars"),
+        ("/habit/clusters", "TextDocument:text"),
+        ("/habit/basis", "TextDocument:text"),
+    ] {
+        let found = listing.lines().any(|line| line.contains(&format!(" - {entity} - ")) && line.contains(column));
+        assert!(found, "{entity} with {column} missing from the recording");
+    }
+}
