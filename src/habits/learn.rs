@@ -121,6 +121,17 @@ impl Learned {
     }
 }
 
+/// A sample the model learned from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KeptSample {
+    /// Its log row (the header is not a row; the first patrol is row 0).
+    pub row: usize,
+    /// When \[s\].
+    pub time_secs: f64,
+    /// The behaviour (`nothing` for an agreeable sample).
+    pub behaviour: String,
+}
+
 /// A sample the filter dropped.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DroppedSample {
@@ -173,6 +184,8 @@ pub struct LearnReport {
     pub samples: SampleCounts,
     /// The samples the filter dropped, and why.
     pub dropped: Vec<DroppedSample>,
+    /// The samples learned from.
+    pub kept: Vec<KeptSample>,
     /// What the filter made of each behaviour.
     pub behaviours: Vec<BehaviourRegularity>,
     /// The clusters.
@@ -291,6 +304,10 @@ impl Learner {
             config: *config,
             samples: counts,
             dropped,
+            kept: kept
+                .iter()
+                .map(|s| KeptSample { row: s.row, time_secs: s.time_secs, behaviour: s.behaviour(&dims) })
+                .collect(),
             behaviours: filtered.behaviours,
             clusters,
             basis,

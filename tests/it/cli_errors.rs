@@ -201,6 +201,7 @@ fn learn_writes_the_model_and_score_reads_it_back() {
     assert_eq!(weights.len(), report["basis"].as_array().unwrap().len());
     assert!(!weights.is_empty() && weights.iter().all(|w| w.as_f64().is_some_and(f64::is_finite)));
     assert!(report["clusters"].as_array().is_some_and(|c| c.iter().any(|c| c["name"] == "front_door")));
+    assert_eq!(report["kept"].as_array().map(Vec::len), report["samples"]["kept"].as_u64().map(|n| n as usize));
     for field in ["margin", "soft_margin", "status", "samples", "dropped", "behaviours", "model"] {
         assert!(!report[field].is_null(), "{field} in {report}");
     }
