@@ -208,6 +208,12 @@ struct PatrolArgs {
     /// Learn the habit from the run's observations at its end (summary and recording).
     #[arg(long)]
     learn: bool,
+    /// Learn the habit at the first patrol after this many days, and act on it from then on.
+    #[arg(long)]
+    act_after_days: Option<f64>,
+    /// How to learn (with --learn or --act-after-days).
+    #[arg(long, value_enum, default_value = "irl")]
+    method: habitbot::habits::Method,
 }
 
 fn main() -> ExitCode {
@@ -297,6 +303,8 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
                 observations: Some(PathBuf::from("out/demo/observations.csv")),
                 truth: None,
                 learn: true,
+                act_after_days: None,
+                method: habitbot::habits::Method::Irl,
             };
             patrol(args, interrupt)?;
             eprintln!(
@@ -325,7 +333,12 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
         progress: true,
         observations: args.observations,
         truth: args.truth,
-        learn: args.learn.then(habitbot::habits::LearnConfig::default),
+        learn: (args.learn || args.act_after_days.is_some()).then(|| habitbot::run::LearnPlan {
+            method: args.method,
+            config: habitbot::habits::LearnConfig::default(),
+            act_after_days: args.act_after_days,
+        }),
+        act_with: None,
     };
     let summary = run_patrol(&scenario, &options, interrupt)?;
     let json = to_json(&summary);

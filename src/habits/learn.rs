@@ -114,9 +114,14 @@ impl HabitModel for Learned {
 impl Learned {
     /// The dimensions the model reads, in the order `values` must have.
     pub fn dims(&self) -> &[Dimension] {
+        &self.abstraction().dims
+    }
+
+    /// Its clusters, bins and the scale of what it learned from.
+    pub fn abstraction(&self) -> &Abstraction {
         match self {
-            Self::Irl(m) => &m.abstraction.dims,
-            Self::Baseline(m) => &m.abstraction.dims,
+            Self::Irl(m) => &m.abstraction,
+            Self::Baseline(m) => &m.abstraction,
         }
     }
 }

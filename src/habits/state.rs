@@ -8,6 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::household::ObjectState;
 use crate::perception::{ObservationRecord, Percept};
 use crate::sim::DoorState;
 
@@ -37,6 +38,17 @@ impl DimensionKind {
             Self::Door => 3,
             Self::Switch => 2,
             Self::Weather | Self::Reading => 0,
+        }
+    }
+
+    /// The object state a setting's level stands for (none for a cue).
+    pub fn object_state(self, level: usize) -> Option<ObjectState> {
+        match self {
+            Self::Door => {
+                Some(ObjectState::Door([DoorState::Closed, DoorState::HalfOpen, DoorState::Open][level.min(2)]))
+            }
+            Self::Switch => Some(ObjectState::Switch { on: level == 1 }),
+            Self::Weather | Self::Reading => None,
         }
     }
 
@@ -134,6 +146,13 @@ impl Belief {
         }
         let values: Option<Vec<f64>> = self.current.iter().copied().collect();
         values.map(|values| View { row, time_secs: record.time_secs, values, occupant_seen: record.occupant.is_some() })
+    }
+}
+
+impl Belief {
+    /// The belief's values, with `typical` standing in for dimensions never seen yet.
+    pub fn values_or(&self, typical: &[f64]) -> Vec<f64> {
+        typical.iter().enumerate().map(|(d, t)| self.current.get(d).copied().flatten().unwrap_or(*t)).collect()
     }
 }
 

@@ -24,7 +24,9 @@ pub use camera::{Conditions, Occlusion, PATCH_SIZE, Viewpoint, daylight_at, foca
 pub use door::{DoorReading, read_door};
 pub use evaluate::{KindReport, Score, evaluate};
 pub use fixtures::{FixtureError, FixtureLabel, door_state_of, read_labels, write_fixtures};
-pub use observations::{ObservationLog, ObservationLogError, ObservationRecord, read_observations, state_text};
+pub use observations::{
+    ObservationLog, ObservationLogError, ObservationRecord, object_state_text, read_observations, state_text,
+};
 pub use people::{PersonDetector, Sighting};
 pub use pixels::Planes;
 pub use render::{Shown, render};

@@ -16,7 +16,7 @@ use chrono::NaiveDateTime;
 use rapier2d::math::Vector;
 
 use super::Percept;
-use crate::household::OutdoorState;
+use crate::household::{ObjectState, OutdoorState};
 use crate::sim::DoorState;
 
 /// One patrol's perceptions.
@@ -45,6 +45,15 @@ pub fn state_text(percept: &Percept) -> String {
         .to_string(),
         Percept::Switch { on, .. } => (if on { "on" } else { "off" }).to_string(),
         Percept::Thermometer { reading_c, .. } => format!("{reading_c:.2}"),
+    }
+}
+
+/// The text of an object's (true) state, as the log would write it.
+pub fn object_state_text(state: ObjectState) -> String {
+    match state {
+        ObjectState::Door(state) => state_text(&Percept::Door { state, angle_deg: 0.0, confidence: 1.0 }),
+        ObjectState::Switch { on } => state_text(&Percept::Switch { on, confidence: 1.0 }),
+        ObjectState::Thermometer { reading_c } => format!("{reading_c:.2}"),
     }
 }
 

@@ -12,6 +12,6 @@ mod summary;
 pub use habit_files::{learn_from_log, read_learn_config, score_from_logs};
 pub use household::build_household;
 pub use observe::PerceptionSummary;
-pub use patrol::{PatrolOptions, run_patrol};
+pub use patrol::{ActionSummary, LearnPlan, PatrolOptions, run_patrol};
 pub use score::{AgreeabilityScore, object_kinds, score_agreeability};
-pub use summary::{HabitSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
+pub use summary::{ComfortSummary, HabitSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};

@@ -173,6 +173,24 @@ impl Eyes {
         self.summary.second_looks += 1;
     }
 
+    /// What this patrol has perceived so far, as the log's record of a patrol that started at
+    /// `start_secs`.
+    pub fn record(&self, start_secs: f64, objects: &[ObjectSpec], household: Option<&Household>) -> ObservationRecord {
+        ObservationRecord {
+            time_secs: start_secs,
+            local_time: household.map(|h| h.home().local_time(start_secs)),
+            // The robot reads a weather feed, as in the paper.
+            outdoor: household.map(|h| h.home().outdoor(start_secs)),
+            objects: objects.iter().zip(&self.current).map(|(o, p)| (o.name.clone(), p.map(|(p, _)| p))).collect(),
+            occupant: self.sighting,
+        }
+    }
+
+    /// Where the person detector last saw someone on this patrol.
+    pub fn sighting(&self) -> Option<Vector> {
+        self.sighting
+    }
+
     /// Closes the patrol that started at `start_secs`: scores it and appends its row to the log.
     pub fn end_patrol(
         &mut self,
@@ -193,14 +211,7 @@ impl Eyes {
             self.summary.patrols_home_empty += 1;
             self.summary.false_detections += usize::from(self.sighting.is_some());
         }
-        let record = ObservationRecord {
-            time_secs: start_secs,
-            local_time: household.map(|h| h.home().local_time(start_secs)),
-            // The robot reads a weather feed, as in the paper.
-            outdoor: household.map(|h| h.home().outdoor(start_secs)),
-            objects: objects.iter().zip(&self.current).map(|(o, p)| (o.name.clone(), p.map(|(p, _)| p))).collect(),
-            occupant: self.sighting,
-        };
+        let record = self.record(start_secs, objects, household);
         if let Some(log) = &mut self.log {
             log.append(&record)?;
         }

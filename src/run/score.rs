@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::habits::{HabitModel, Learned, state::Belief};
 use crate::household::{Cues, Habit, HomeState, ObjectKind, ObjectState};
-use crate::perception::{ObservationRecord, Percept};
+use crate::perception::{ObservationRecord, Percept, object_state_text};
 
 /// How well a model judges agreeability.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
@@ -89,7 +89,7 @@ pub fn score_agreeability(
             let model_text: Vec<String> =
                 action.iter().map(|&(d, l)| format!("{}={}", dims[d].name, dims[d].kind.level_name(l))).collect();
             let occupant_text: Vec<String> =
-                verdict.changes.iter().map(|(o, s)| format!("{o}={}", setting_text(*s))).collect();
+                verdict.changes.iter().map(|(o, s)| format!("{o}={}", object_state_text(*s))).collect();
             score.mistakes.push(Mistake { row, model: model_text.join(", "), occupant: occupant_text.join(", ") });
         }
         score.states += 1;
@@ -99,17 +99,6 @@ pub fn score_agreeability(
     }
     score.r_a = if score.states > 0 { score.correct as f64 / score.states as f64 } else { 0.0 };
     Ok(score)
-}
-
-/// A setting as the observation log writes it.
-fn setting_text(state: ObjectState) -> String {
-    match state {
-        ObjectState::Door(door) => {
-            crate::perception::state_text(&Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })
-        }
-        ObjectState::Switch { on } => (if on { "on" } else { "off" }).to_string(),
-        ObjectState::Thermometer { reading_c } => format!("{reading_c:.2}"),
-    }
 }
 
 /// The true home state of a truth-log row (none if something was not looked at).

@@ -79,8 +79,30 @@ pub struct PatrolSummary {
     pub perception: PerceptionSummary,
     /// The habit learned from the run's observations, if learning was asked for.
     pub habit: Option<HabitSummary>,
+    /// What the robot did by itself on the learned habit, if it acted.
+    pub actions: Option<super::patrol::ActionSummary>,
+    /// The occupant's comfort (ground truth, for scoring), if the home has an occupant.
+    pub comfort: Option<ComfortSummary>,
     /// Whether the run was interrupted (Ctrl-C) before its end.
     pub interrupted: bool,
+}
+
+/// The share of the occupant's time at home spent in states their habit finds agreeable,
+/// sampled every 5 minutes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ComfortSummary {
+    /// Over the whole run (none if they were never home).
+    pub share: Option<f64>,
+    /// Per simulated day.
+    pub by_day: Vec<Option<f64>>,
+}
+
+impl ComfortSummary {
+    /// The summary of a household's comfort samples.
+    pub fn of(comfort: &crate::household::Comfort) -> Self {
+        let days = comfort.by_day.len();
+        Self { share: comfort.share(0, days), by_day: (0..days).map(|d| comfort.share(d, d + 1)).collect() }
+    }
 }
 
 /// What learning made of a run's observations (the IRL model).

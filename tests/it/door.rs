@@ -67,3 +67,42 @@ fn a_closed_door_blocks_the_patrol_and_an_open_one_does_not() {
     assert_eq!(open.visits_reached, 2, "{:?}", open.unreachable);
     assert_eq!(open.wall_contacts, 0);
 }
+
+#[test]
+fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
+    use habitbot::habits::{LearnConfig, Learner, Method};
+    use habitbot::household::OutdoorState;
+    use habitbot::perception::{ObservationRecord, Percept};
+    // A remembered footprint: someone opened the closed door. The nearest-cue baseline replays
+    // it whatever the weather.
+    let record = |door: DoorState| ObservationRecord {
+        time_secs: 0.0,
+        local_time: None,
+        outdoor: Some(OutdoorState { temperature_c: 25.0, humidity_pct: 60.0, wind_mps: 3.0, rain_mm: Some(0.0) }),
+        objects: vec![
+            ("door".into(), Some(Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })),
+            ("east_thermometer".into(), Some(Percept::Thermometer { reading_c: 25.0, confidence: 1.0 })),
+        ],
+        occupant: None,
+    };
+    let mut learner = Learner::new(&["door".to_string(), "east_thermometer".to_string()]);
+    learner.observe(&[record(DoorState::Closed), record(DoorState::Open)]);
+    let config = LearnConfig { filter: false, ..LearnConfig::default() };
+    let model = learner.learn(Method::BaselineNearest, &config).unwrap().model;
+    // Two patrols of the closed-door home: on the first the east room is out of reach and the
+    // robot opens the door before going home; on the second it gets in.
+    let options = PatrolOptions { days: 0.03, act_with: Some(model), ..Default::default() };
+    let summary = run_patrol(&scenario("door_robot"), &options, &AtomicBool::new(false)).unwrap();
+    let actions = summary.actions.unwrap();
+    assert_eq!((actions.decided, actions.made, actions.confirmed), (1, 1, 1), "{actions:?}");
+    assert_eq!(summary.patrols, 2);
+    assert_eq!(summary.visits_reached, 3, "1 on the first patrol, 2 on the second: {:?}", summary.unreachable);
+    assert_eq!(summary.wall_contacts, 0);
+    let robot_changes: usize = summary
+        .object_changes
+        .iter()
+        .filter(|c| c.actor == habitbot::household::Actor::Robot && c.kind == habitbot::household::ObjectKind::Door)
+        .map(|c| c.count)
+        .sum();
+    assert_eq!(robot_changes, 1);
+}

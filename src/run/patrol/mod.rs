@@ -23,10 +23,15 @@ use crate::scenario::Scenario;
 use crate::seed::{Stream, rng_for};
 use crate::sim::{BoxObstacle, Lidar, Odometry, Twist, WallCaster, World};
 
+mod act;
+
+pub use self::act::ActionSummary;
+use self::act::Servant;
 use super::household::build_household;
 use super::observe::Eyes;
-use super::summary::{HabitSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
-use crate::habits::{Learner, Method};
+use super::summary::{ComfortSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
+use crate::habits::{LearnConfig, Method};
+use crate::perception::Percept;
 
 /// How to run a patrol.
 #[derive(Debug, Clone, Default)]
@@ -42,8 +47,22 @@ pub struct PatrolOptions {
     /// Where to write the true states at each patrol's looks, in the observation log's format,
     /// for scoring what is learned; `None` writes none.
     pub truth: Option<std::path::PathBuf>,
-    /// Learn the habit (IRL) from the run's observations at its end, and record it.
-    pub learn: Option<crate::habits::LearnConfig>,
+    /// Learn the habit from the run's observations (and act on it); `None`: do not learn.
+    pub learn: Option<LearnPlan>,
+    /// A habit learned elsewhere that the robot acts on from the start.
+    pub act_with: Option<crate::habits::Learned>,
+}
+
+/// When and how a run learns the occupant's habit, and whether the robot then acts on it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LearnPlan {
+    /// The method.
+    pub method: Method,
+    /// Its parameters.
+    pub config: LearnConfig,
+    /// Learn at the first patrol at or after this many days and act on the habit from then on;
+    /// `None`: learn at the end of the run, and only observe.
+    pub act_after_days: Option<f64>,
 }
 
 /// Runs the scenario's patrols for `options.days`. `interrupt` ends the run early (Ctrl-C);
@@ -64,6 +83,9 @@ pub fn run_patrol(
     let log = options.observations.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
     let truth = options.truth.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
     let mut run = PatrolRun::new(scenario, recorder, duration_secs, log, truth)?;
+    if let Some(model) = &options.act_with {
+        run.servant = Some(Servant::new(model.clone()));
+    }
     if let Some(home) = run.household.as_ref().map(Household::home)
         && home.covered_secs() < duration_secs
     {
@@ -84,6 +106,8 @@ pub fn run_patrol(
     let route = route(scenario);
 
     let mut patrols = 0;
+    let mut learned = false;
+    let mut habit = None;
     let mut visits_reached = 0;
     let mut missed = Vec::new();
     'patrols: for (k, &start) in starts.iter().enumerate() {
@@ -96,10 +120,22 @@ pub fn run_patrol(
         patrols += 1;
         run.update_household()?;
         let patrol_start = run.now_secs;
+        if let Some(plan) = &options.learn
+            && let Some(days) = plan.act_after_days
+            && !learned
+            && patrol_start >= days * 86_400.0
+        {
+            learned = true;
+            habit = Some(run.learn(plan)?);
+        }
         run.eyes.start_patrol();
         progress.set_message(format!("patrol {}/{}", k + 1, starts.len()));
         run.event(false, &format!("patrol {k} started"))?;
         for (i, waypoint) in route.iter().enumerate() {
+            // Before going back to the dock, the robot does what the habit asks.
+            if !waypoint.dwell && !run.serve(patrol_start, interrupt)? {
+                break 'patrols;
+            }
             match run.go_to(waypoint, interrupt)? {
                 Outcome::Arrived => {
                     if waypoint.dwell {
@@ -107,7 +143,7 @@ pub fn run_patrol(
                         run.event(false, &format!("patrol {k}: reached {}", waypoint.name))?;
                         run.dwell(scenario.file.patrol.dwell_secs, interrupt)?;
                         let look_again_below = scenario.file.patrol.look_again_below;
-                        if run.look(i)? < look_again_below && !run.look_closer(i, interrupt)? {
+                        if run.look(i)?.confidence() < look_again_below && !run.look_closer(i, interrupt)? {
                             break 'patrols;
                         }
                     } else {
@@ -129,6 +165,7 @@ pub fn run_patrol(
         }
         run.world.park();
         run.eyes.end_patrol(patrol_start, &scenario.file.objects, run.household.as_ref())?;
+        run.believe_last_patrol();
         if let Some(recorder) = &run.recorder {
             recorder.cut()?;
         }
@@ -143,24 +180,12 @@ pub fn run_patrol(
         run.now_secs = duration_secs;
         run.update_household()?;
     }
-    let habit = match &options.learn {
-        Some(config) if !interrupted => {
-            let names: Vec<String> = scenario.file.objects.iter().map(|o| o.name.clone()).collect();
-            let mut learner = Learner::new(&names);
-            learner.observe(&run.eyes.records);
-            let result = learner.learn(Method::Irl, config);
-            match (&result, &run.recorder) {
-                (Ok(report), Some(recorder)) => {
-                    recorder.set_time(run.now_secs);
-                    recorder.log_learned(report)?;
-                }
-                (Err(e), _) => run.event(true, &format!("habit learning: {e}"))?,
-                _ => {}
-            }
-            Some(HabitSummary::of(&result))
-        }
-        _ => None,
-    };
+    if let Some(plan) = &options.learn
+        && !learned
+        && !interrupted
+    {
+        habit = Some(run.learn(plan)?);
+    }
     if let Some(recorder) = &run.recorder {
         recorder.flush()?;
     }
@@ -199,6 +224,8 @@ pub fn run_patrol(
         occupant: run.household.as_ref().and_then(Household::occupant).map(OccupantSummary::of),
         perception: run.eyes.summary.clone(),
         habit,
+        actions: run.servant.as_ref().map(|s| s.summary),
+        comfort: run.household.as_ref().filter(|h| h.occupant().is_some()).map(|h| ComfortSummary::of(h.comfort())),
         interrupted,
     })
 }
@@ -258,6 +285,8 @@ struct PatrolRun<'a> {
     track: (Vec<f64>, Vec<Pose>, Vec<Pose>),
     /// Scans of the current leg not yet logged: times \[s\], returns, returns per scan.
     scans: (Vec<f64>, Vec<[f32; 3]>, Vec<usize>),
+    /// The habit the robot acts on, once learned.
+    servant: Option<Servant>,
 }
 
 impl<'a> PatrolRun<'a> {
@@ -312,6 +341,7 @@ impl<'a> PatrolRun<'a> {
             logged_plans: 0,
             track: (Vec::new(), Vec::new(), Vec::new()),
             scans: (Vec::new(), Vec::new(), Vec::new()),
+            servant: None,
         })
     }
 
@@ -330,8 +360,8 @@ impl<'a> PatrolRun<'a> {
     }
 
     /// Looks at object `index` from where the robot stands: the reading is kept for the
-    /// observation log and recorded with its patch. Returns its confidence.
-    fn look(&mut self, index: usize) -> Result<f32, Error> {
+    /// observation log and recorded with its patch, and returned.
+    fn look(&mut self, index: usize) -> Result<Percept, Error> {
         let spec = &self.scenario.file.objects[index];
         let look = self.eyes.look(spec, self.world.robot_pose(), self.household.as_ref(), self.now_secs);
         self.eyes.keep(index, &look);
@@ -349,7 +379,7 @@ impl<'a> PatrolRun<'a> {
             );
             self.event(true, &text)?;
         }
-        Ok(look.percept.confidence())
+        Ok(look.percept)
     }
 
     /// Looks at object `index` again from a pose 40 % closer along the line from the object to
