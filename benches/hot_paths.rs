@@ -191,6 +191,7 @@ fn irl(c: &mut Criterion) {
                     ("thermometer".into(), Some(Percept::Thermometer { reading_c: indoor, confidence: 1.0 })),
                 ],
                 occupant: Some(rapier2d::math::Vector::new(0.0, 0.0)),
+                robot_changes: Vec::new(),
             };
             ac = indoor > 27.0;
             fan = (20.0..28.0).contains(&weather[0]) && weather[2] < 6.0;

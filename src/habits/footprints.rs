@@ -5,7 +5,9 @@
 //! is the home as the robot believed it on the patrol before — the paper's samples "right before
 //! the operator's emergence". A patrol on which the occupant was seen, followed by one with
 //! nothing set differently, is an agreeable sample: they were there and left the home as it was.
-//! Either way the sample's cue is the earlier patrol and its label what happened after it.
+//! Either way the sample's cue is the earlier patrol and its label what happened after it. A pair
+//! of patrols between which the robot set something itself is no sample: what changed is partly
+//! its doing, and what stayed may be the occupant's tolerance of it.
 //! Thermometer readings drift with the climate and are cues, never footprints.
 
 use super::state::{Dimension, View};
@@ -60,6 +62,9 @@ pub fn samples(dims: &[Dimension], views: &[View]) -> Vec<Sample> {
     let mut found = Vec::new();
     for pair in views.windows(2) {
         let (before, after) = (&pair[0], &pair[1]);
+        if before.robot_acted {
+            continue;
+        }
         let changes: Vec<(usize, usize)> = dims
             .iter()
             .enumerate()
@@ -87,7 +92,13 @@ mod tests {
     }
 
     fn view(row: usize, door: f64, ac: f64, reading_c: f64, seen: bool) -> View {
-        View { row, time_secs: row as f64 * 1800.0, values: vec![door, ac, reading_c], occupant_seen: seen }
+        View {
+            row,
+            time_secs: row as f64 * 1800.0,
+            values: vec![door, ac, reading_c],
+            occupant_seen: seen,
+            robot_acted: false,
+        }
     }
 
     #[test]
@@ -110,5 +121,16 @@ mod tests {
         assert_eq!(found[0].chosen(), vec![2.0, 0.0, 26.0]);
         assert!(found[1].agreeable() && found[1].row == 2 && found[1].cue[2] == 26.5);
         assert_eq!((found[2].row, found[2].changes.clone(), found[2].cue[2]), (3, vec![(1, 1)], 27.4));
+    }
+
+    #[test]
+    fn what_the_robot_set_is_not_a_footprint() {
+        let mut acted = view(0, 0.0, 0.0, 26.0, true);
+        acted.robot_acted = true;
+        // The robot opened the door after patrol 0's looks; patrol 1 sees it open.
+        let views = vec![acted, view(1, 2.0, 0.0, 26.5, true), view(2, 2.0, 0.0, 26.4, false)];
+        let found = samples(&dims(), &views);
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert!(found[0].agreeable() && found[0].row == 2, "only the pair after the robot's: {found:?}");
     }
 }

@@ -88,6 +88,8 @@ pub struct View {
     pub values: Vec<f64>,
     /// Whether the occupant was seen on this patrol.
     pub occupant_seen: bool,
+    /// Whether the robot itself set something after this patrol's looks.
+    pub robot_acted: bool,
 }
 
 /// The dimensions a log has: each weather cue the feed gave at least once, each object whose
@@ -145,7 +147,13 @@ impl Belief {
             }
         }
         let values: Option<Vec<f64>> = self.current.iter().copied().collect();
-        values.map(|values| View { row, time_secs: record.time_secs, values, occupant_seen: record.occupant.is_some() })
+        values.map(|values| View {
+            row,
+            time_secs: record.time_secs,
+            values,
+            occupant_seen: record.occupant.is_some(),
+            robot_acted: !record.robot_changes.is_empty(),
+        })
     }
 }
 

@@ -20,7 +20,7 @@ use crate::household::{ObjectState, OutdoorState};
 use crate::sim::DoorState;
 
 /// One patrol's perceptions.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ObservationRecord {
     /// When the patrol started \[s of sim time\].
     pub time_secs: f64,
@@ -32,6 +32,9 @@ pub struct ObservationRecord {
     pub objects: Vec<(String, Option<Percept>)>,
     /// Where the occupant was seen last on this patrol (none: not seen).
     pub occupant: Option<Vector>,
+    /// What the robot itself set after this patrol's looks (object, state as the log writes
+    /// it), so that learning does not take its changes for the occupant's.
+    pub robot_changes: Vec<(String, String)>,
 }
 
 /// The text of a percept's state for the log.
@@ -82,6 +85,7 @@ impl ObservationLog {
         }
         let mut writer = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
         let mut header: Vec<String> = FIXED_COLUMNS.map(String::from).to_vec();
+        header.push(ROBOT_COLUMN.to_string());
         for name in objects {
             header.push(name.clone());
             header.push(format!("{name}_confidence"));
@@ -106,6 +110,7 @@ impl ObservationLog {
             u8::from(record.occupant.is_some()).to_string(),
             number(record.occupant.map(|p| p.x)),
             number(record.occupant.map(|p| p.y)),
+            record.robot_changes.iter().map(|(o, s)| format!("{o}={s}")).collect::<Vec<_>>().join(";"),
         ];
         for (_, percept) in &record.objects {
             row.push(percept.as_ref().map_or(String::new(), state_text));
@@ -116,7 +121,11 @@ impl ObservationLog {
     }
 }
 
-/// The fixed columns before the objects'.
+/// The column after the fixed ones, before the objects': the robot's own changes. Logs written
+/// before the robot could act lack it.
+const ROBOT_COLUMN: &str = "robot_changes";
+
+/// The fixed columns before the objects' (and the robot's).
 const FIXED_COLUMNS: [&str; 9] = [
     "time_secs",
     "local_time",
@@ -145,7 +154,9 @@ pub fn read_observations(path: &Path) -> Result<(Vec<String>, Vec<ObservationRec
             return Err(fail(format!("column {} must be \"{expected}\", found {:?}", i + 1, header.get(i))));
         }
     }
-    let object_columns = &header[FIXED_COLUMNS.len()..];
+    let has_robot = header.get(FIXED_COLUMNS.len()).is_some_and(|h| h == ROBOT_COLUMN);
+    let first_object = FIXED_COLUMNS.len() + usize::from(has_robot);
+    let object_columns = &header[first_object..];
     if !object_columns.len().is_multiple_of(2) {
         return Err(fail("the object columns must come in pairs: <name>, <name>_confidence".into()));
     }
@@ -185,7 +196,7 @@ pub fn read_observations(path: &Path) -> Result<(Vec<String>, Vec<ObservationRec
         };
         let mut objects = Vec::with_capacity(names.len());
         for (k, name) in names.iter().enumerate() {
-            let (c, cc) = (FIXED_COLUMNS.len() + 2 * k, FIXED_COLUMNS.len() + 2 * k + 1);
+            let (c, cc) = (first_object + 2 * k, first_object + 2 * k + 1);
             let confidence = number(cc)?.unwrap_or(0.0);
             let percept = match cell(c) {
                 "" => None,
@@ -201,7 +212,18 @@ pub fn read_observations(path: &Path) -> Result<(Vec<String>, Vec<ObservationRec
             };
             objects.push((name.clone(), percept));
         }
-        records.push(ObservationRecord { time_secs, local_time, outdoor, objects, occupant });
+        let mut robot_changes = Vec::new();
+        if has_robot {
+            for change in cell(FIXED_COLUMNS.len()).split(';').filter(|c| !c.is_empty()) {
+                match change.split_once('=') {
+                    Some((object, state)) if names.iter().any(|n| n == object) => {
+                        robot_changes.push((object.to_string(), state.to_string()));
+                    }
+                    _ => return Err(bad(FIXED_COLUMNS.len(), "a list of object=state")),
+                }
+            }
+        }
+        records.push(ObservationRecord { time_secs, local_time, outdoor, objects, occupant, robot_changes });
     }
     Ok((names, records))
 }

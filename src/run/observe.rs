@@ -53,6 +53,8 @@ pub(super) struct Eyes {
     current: Vec<Option<(Percept, bool)>>,
     truth: Vec<Option<ObjectState>>,
     occupant_truth: Option<Vector>,
+    /// What the robot set on this patrol (object, state).
+    robot_changes: Vec<(String, String)>,
     sighting: Option<Vector>,
     in_view_scans: u32,
     occupant_home: bool,
@@ -88,6 +90,7 @@ impl Eyes {
             current: vec![None; objects.len()],
             truth: vec![None; objects.len()],
             occupant_truth: None,
+            robot_changes: Vec::new(),
             sighting: None,
             in_view_scans: 0,
             occupant_home: false,
@@ -100,6 +103,7 @@ impl Eyes {
         self.current.iter_mut().for_each(|p| *p = None);
         self.truth.iter_mut().for_each(|p| *p = None);
         self.occupant_truth = None;
+        self.robot_changes.clear();
         self.sighting = None;
         self.in_view_scans = 0;
         self.occupant_home = false;
@@ -183,7 +187,13 @@ impl Eyes {
             outdoor: household.map(|h| h.home().outdoor(start_secs)),
             objects: objects.iter().zip(&self.current).map(|(o, p)| (o.name.clone(), p.map(|(p, _)| p))).collect(),
             occupant: self.sighting,
+            robot_changes: self.robot_changes.clone(),
         }
+    }
+
+    /// Notes that the robot set `object` to `state` (as the log writes it) on this patrol.
+    pub fn robot_changed(&mut self, object: &str, state: String) {
+        self.robot_changes.push((object.to_string(), state));
     }
 
     /// Where the person detector last saw someone on this patrol.

@@ -84,6 +84,7 @@ fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
             ("east_thermometer".into(), Some(Percept::Thermometer { reading_c: 25.0, confidence: 1.0 })),
         ],
         occupant: None,
+        robot_changes: Vec::new(),
     };
     let mut learner = Learner::new(&["door".to_string(), "east_thermometer".to_string()]);
     learner.observe(&[record(DoorState::Closed), record(DoorState::Open)]);
@@ -91,7 +92,10 @@ fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
     let model = learner.learn(Method::BaselineNearest, &config).unwrap().model;
     // Two patrols of the closed-door home: on the first the east room is out of reach and the
     // robot opens the door before going home; on the second it gets in.
-    let options = PatrolOptions { days: 0.03, act_with: Some(model), ..Default::default() };
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("observations.csv");
+    let options =
+        PatrolOptions { days: 0.03, act_with: Some(model), observations: Some(log.clone()), ..Default::default() };
     let summary = run_patrol(&scenario("door_robot"), &options, &AtomicBool::new(false)).unwrap();
     let actions = summary.actions.unwrap();
     assert_eq!((actions.decided, actions.made, actions.confirmed), (1, 1, 1), "{actions:?}");
@@ -105,4 +109,9 @@ fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
         .map(|c| c.count)
         .sum();
     assert_eq!(robot_changes, 1);
+    // The log says the robot opened it (learning then does not take the change for the
+    // occupant's: `habits::footprints`), and the next patrol sees it open.
+    let (_, records) = habitbot::perception::read_observations(&log).unwrap();
+    assert_eq!(records[0].robot_changes, vec![("door".to_string(), "open".to_string())]);
+    assert_eq!(records[1].objects[0].1.map(|p| habitbot::perception::state_text(&p)).as_deref(), Some("open"));
 }

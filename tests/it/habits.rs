@@ -28,6 +28,7 @@ fn record(time_secs: f64, weather: [f32; 4], objects: Vec<(&str, Percept)>, seen
         }),
         objects: objects.into_iter().map(|(n, p)| (n.to_string(), Some(p))).collect(),
         occupant: seen.then_some(rapier2d::math::Vector::new(0.0, 0.0)),
+        robot_changes: Vec::new(),
     }
 }
 
@@ -211,7 +212,13 @@ fn the_transition_model_counts_what_it_saw() {
     let views: Vec<View> = sequence
         .iter()
         .enumerate()
-        .map(|(row, &(ac, t))| View { row, time_secs: row as f64, values: vec![ac as f64, t], occupant_seen: false })
+        .map(|(row, &(ac, t))| View {
+            row,
+            time_secs: row as f64,
+            values: vec![ac as f64, t],
+            occupant_seen: false,
+            robot_acted: false,
+        })
         .collect();
     let abstraction = Abstraction::partition(&dims, &views, &ClusterConfig { relation: 0.95, bins: 2 });
     assert_eq!(abstraction.cues[0].edges, vec![20.0]);
@@ -254,7 +261,7 @@ fn regularity_experiment(seed: u64, config: &RegularityConfig) -> (f64, f64) {
         .map(|row| {
             let mut values = random_cue(&mut rng);
             values.extend([f64::from(rng.random_range(0..3u8)), f64::from(u8::from(rng.random_bool(0.5)))]);
-            View { row, time_secs: 0.0, values, occupant_seen: true }
+            View { row, time_secs: 0.0, values, occupant_seen: true, robot_acted: false }
         })
         .collect();
     // The habit: AC on at 27–29 °C inside and off at 23–25; the door opened at 19–25 °C
@@ -503,8 +510,9 @@ fn learning_in_two_steps_is_learning_once() {
 fn learned_cluster_edges_are_quantiles_of_the_observations() {
     // Hand check of the discretisation: 0..100 in steps of 1, four bins: edges at 25, 50, 75.
     let dims = vec![Dimension { name: "thermometer".into(), kind: DimensionKind::Reading }];
-    let views: Vec<View> =
-        (0..100).map(|k| View { row: k, time_secs: 0.0, values: vec![k as f64], occupant_seen: false }).collect();
+    let views: Vec<View> = (0..100)
+        .map(|k| View { row: k, time_secs: 0.0, values: vec![k as f64], occupant_seen: false, robot_acted: false })
+        .collect();
     let a = Abstraction::partition(&dims, &views, &ClusterConfig::default());
     assert_eq!(a.cues, vec![CueCluster { members: vec![0], edges: vec![25.0, 50.0, 75.0] }]);
     assert_eq!(a.cue_bins(&[25.0]), vec![0]);

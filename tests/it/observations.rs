@@ -70,7 +70,8 @@ fn a_patrol_logs_what_it_perceived_one_row_per_patrol() {
             "occupant_y_m"
         ]
     );
-    assert_eq!(header[9..].len(), 2 * scenario.file.objects.len());
+    assert_eq!(header[9], "robot_changes");
+    assert_eq!(header[10..].len(), 2 * scenario.file.objects.len());
     let rows: Vec<BTreeMap<&str, &str>> = lines.map(|l| header.iter().copied().zip(l.split(',')).collect()).collect();
     // Three hours from midnight: 6 patrols, every object seen, readings agreeing with the truth.
     assert_eq!(rows.len(), 6);
@@ -82,6 +83,7 @@ fn a_patrol_logs_what_it_perceived_one_row_per_patrol() {
     assert_eq!((rows[0]["outdoor_c"], rows[0]["humidity_pct"], rows[0]["wind_mps"]), ("26.100", "66.580", "4.630"));
     assert_eq!(rows[1]["time_secs"], "1800.0");
     for row in &rows {
+        assert_eq!(row["robot_changes"], "", "a robot that only observes changes nothing");
         assert!(["closed", "half_open", "open"].contains(&row["front_door"]), "{row:?}");
         assert!(["on", "off"].contains(&row["living_room_ac"]));
         let reading: f64 = row["thermometer"].parse().unwrap();

@@ -160,6 +160,7 @@ impl PatrolRun<'_> {
             return Ok(Change::Unreachable);
         }
         self.event(false, &format!("robot: set {name} {wanted}"))?;
+        self.eyes.robot_changed(&name, wanted.clone());
         self.log_household()?;
         let back = Waypoint { name: format!("{name} (to confirm)"), pose: view, dwell: true };
         match self.go_to(&back, interrupt)? {
@@ -171,7 +172,7 @@ impl PatrolRun<'_> {
             Outcome::Interrupted => return Ok(Change::Interrupted),
         }
         self.dwell(self.scenario.file.patrol.dwell_secs, interrupt)?;
-        let percept = self.look(index)?;
+        let percept = self.look(index, false)?;
         let confirmed = object_state_text(target) == state_text(&percept);
         let text = if confirmed {
             format!("robot: confirmed {name} is {wanted}")

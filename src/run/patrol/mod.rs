@@ -143,7 +143,7 @@ pub fn run_patrol(
                         run.event(false, &format!("patrol {k}: reached {}", waypoint.name))?;
                         run.dwell(scenario.file.patrol.dwell_secs, interrupt)?;
                         let look_again_below = scenario.file.patrol.look_again_below;
-                        if run.look(i)?.confidence() < look_again_below && !run.look_closer(i, interrupt)? {
+                        if run.look(i, true)?.confidence() < look_again_below && !run.look_closer(i, interrupt)? {
                             break 'patrols;
                         }
                     } else {
@@ -359,12 +359,15 @@ impl<'a> PatrolRun<'a> {
         self.log_household()
     }
 
-    /// Looks at object `index` from where the robot stands: the reading is kept for the
-    /// observation log and recorded with its patch, and returned.
-    fn look(&mut self, index: usize) -> Result<Percept, Error> {
+    /// Looks at object `index` from where the robot stands: the reading is recorded with its
+    /// patch, kept for the observation log if `keep` (the patrol's looks; not the looks that
+    /// confirm the robot's own changes), and returned.
+    fn look(&mut self, index: usize, keep: bool) -> Result<Percept, Error> {
         let spec = &self.scenario.file.objects[index];
         let look = self.eyes.look(spec, self.world.robot_pose(), self.household.as_ref(), self.now_secs);
-        self.eyes.keep(index, &look);
+        if keep {
+            self.eyes.keep(index, &look);
+        }
         if let Some(recorder) = &self.recorder {
             recorder.set_time(self.now_secs);
             recorder.log_look(&spec.name, &look.patch, &look.percept, &look.truth)?;
@@ -397,7 +400,7 @@ impl<'a> PatrolRun<'a> {
         match self.go_to(&waypoint, interrupt)? {
             Outcome::Arrived => {
                 self.dwell(self.scenario.file.patrol.dwell_secs, interrupt)?;
-                self.look(index)?;
+                self.look(index, true)?;
             }
             Outcome::Failed(failure) => self.event(true, &format!("{}: {failure}", waypoint.name))?,
             Outcome::Interrupted => return Ok(false),
