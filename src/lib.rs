@@ -68,6 +68,9 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
+    /// The demo could not be completed.
+    #[error("demo: {0}")]
+    Demo(String),
     /// An output file could not be written.
     #[error("{}: cannot write: {source}", path.display())]
     Write {

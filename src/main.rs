@@ -1,6 +1,6 @@
 //! The `habitbot` command: parses arguments, calls the library, prints errors once.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -109,7 +109,9 @@ enum Command {
         #[command(subcommand)]
         command: IrlCommand,
     },
-    /// The demo: a one-day patrol of the small house, written to out/demo.rrd and out/demo/.
+    /// The demo: two weeks of the small house — the robot observes in week 1, learns, and acts
+    /// by itself in week 2 (IRL and baseline robots, and no robot, compared); out/demo.rrd and
+    /// out/demo/.
     Demo {
         /// The scenario to demonstrate.
         #[arg(long, default_value = "assets/scenarios/small_house.toml")]
@@ -261,7 +263,7 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         Command::Learn { log, out, method, config, days } => {
             let config = config.map(|c| habitbot::run::read_learn_config(&c)).transpose()?.unwrap_or_default();
             let report = habitbot::run::learn_from_log(&log, method, &config, days)?;
-            write_file(&out, &to_json(&report))?;
+            habitbot::run::write_text(&out, &to_json(&report))?;
             let s = &report.samples;
             eprintln!(
                 "habitbot: {} footprints and {} agreeable samples, {} kept, {} dropped; {} basis functions, margin {:.4}{} ({}) -> {}",
@@ -292,23 +294,15 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             Ok(())
         }
         Command::Demo { scenario } => {
-            let args = PatrolArgs {
-                scenario,
-                days: 1.0,
-                seed: None,
-                rrd: Some(PathBuf::from("out/demo.rrd")),
-                spawn: false,
-                connect: None,
-                summary: Some(PathBuf::from("out/demo/summary.json")),
-                observations: Some(PathBuf::from("out/demo/observations.csv")),
-                truth: None,
-                learn: true,
-                act_after_days: None,
-                method: habitbot::habits::Method::Irl,
-            };
-            patrol(args, interrupt)?;
+            let scenario = Scenario::load(&scenario)?;
+            let started = std::time::Instant::now();
+            let out = PathBuf::from("out/demo");
+            let report = habitbot::run::run_demo(&scenario, &PathBuf::from("out/demo.rrd"), &out, interrupt)?;
+            print_line(&demo_table(&report));
             eprintln!(
-                "habitbot: demo recording in out/demo.rrd (open it with `rerun out/demo.rrd`), summary in out/demo/summary.json"
+                "habitbot: {:.0} s; recording of the IRL robot in out/demo.rrd (open it with `rerun out/demo.rrd`), \
+                 report and logs in out/demo/",
+                started.elapsed().as_secs_f64()
             );
             Ok(())
         }
@@ -337,13 +331,14 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
             method: args.method,
             config: habitbot::habits::LearnConfig::default(),
             act_after_days: args.act_after_days,
+            save_to: None,
         }),
         act_with: None,
     };
     let summary = run_patrol(&scenario, &options, interrupt)?;
     let json = to_json(&summary);
     if let Some(path) = &args.summary {
-        write_file(path, &json)?;
+        habitbot::run::write_text(path, &json)?;
     }
     print_line(&json);
     Ok(())
@@ -376,6 +371,29 @@ fn classify(kind: habitbot::household::ObjectKind, files: &[PathBuf]) -> Result<
     if failed > 0 { Err(Error::Unclassified { failed, total: files.len() }) } else { Ok(()) }
 }
 
+/// The demo's results as a short table.
+fn demo_table(report: &habitbot::run::DemoReport) -> String {
+    let share = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1} %", 100.0 * v));
+    let mut lines = vec![
+        format!("week 2 of {} (seed {}), the robot acting on what it learned in week 1:", report.scenario, report.seed),
+        format!("{:<16} {:>8} {:>8} {:>9} {:>22}", "", "r_A", "r_D", "comfort", "robot's changes"),
+        format!("{:<16} {:>8} {:>8} {:>9} {:>22}", "no robot", "-", "-", share(report.comfort_without_robot), "-"),
+    ];
+    for (name, arm) in [("baseline robot", &report.baseline), ("IRL robot", &report.irl)] {
+        let actions = arm.actions.map_or("-".to_string(), |a| format!("{} ({} confirmed)", a.made, a.confirmed));
+        lines.push(format!(
+            "{:<16} {:>8} {:>8} {:>9} {:>22}",
+            name,
+            share(Some(arm.r_a)),
+            share(Some(arm.r_d)),
+            share(arm.comfort),
+            actions
+        ));
+    }
+    lines.push("r_A: states judged as the occupant would; r_D: their decisions the robot would make otherwise (lower is better); comfort: their time at home in agreeable states.".into());
+    lines.join("\n")
+}
+
 /// Prints a line to standard output; a reader that went away (`| head`) is not an error.
 fn print_line(text: &str) {
     use std::io::Write;
@@ -385,14 +403,4 @@ fn print_line(text: &str) {
 fn to_json(value: &impl serde::Serialize) -> String {
     // Serialising plain structs of numbers and strings cannot fail.
     serde_json::to_string_pretty(value).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
-}
-
-fn write_file(path: &Path, text: &str) -> Result<(), Error> {
-    let write = || -> std::io::Result<()> {
-        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(parent)?;
-        }
-        std::fs::write(path, format!("{text}\n"))
-    };
-    write().map_err(|source| Error::Write { path: path.to_path_buf(), source })
 }

@@ -24,7 +24,7 @@ pub use occupant::{
     Occupant, OccupantAction, OccupantConfig, OccupantStats, PersonPlanner, Place, Point, Walk, stand_point,
 };
 pub use schedule::ScheduleConfig;
-pub use simulation::{COMFORT_EVERY_SECS, Comfort, Household};
+pub use simulation::{COMFORT_EVERY_SECS, Comfort, Household, agreeable_share};
 pub use weather::{
     Counts, CsvMapping, DEFAULT_MAX_GAP_HOURS, DepthUnit, HumidityUnit, MappedColumn, OutdoorState, Ranges, SpeedUnit,
     StationFilter, TemperatureUnit, TimeColumns, WeatherError, WeatherInfo, WeatherRecord, WeatherTrace, read_csv,

@@ -38,10 +38,15 @@ pub struct Comfort {
 impl Comfort {
     /// The share of samples agreeable on days `from_day..to_day` (none: no sample).
     pub fn share(&self, from_day: usize, to_day: usize) -> Option<f64> {
-        let days = self.by_day.get(from_day.min(self.by_day.len())..to_day.min(self.by_day.len()))?;
-        let (home, agreeable) = days.iter().fold((0, 0), |(h, a), (dh, da)| (h + dh, a + da));
-        (home > 0).then(|| agreeable as f64 / home as f64)
+        agreeable_share(&self.by_day, from_day, to_day)
     }
+}
+
+/// The agreeable share of per-day (home, agreeable) sample counts over days `from_day..to_day`.
+pub fn agreeable_share(by_day: &[(usize, usize)], from_day: usize, to_day: usize) -> Option<f64> {
+    let days = &by_day[from_day.min(by_day.len())..to_day.min(by_day.len())];
+    let (home, agreeable) = days.iter().fold((0, 0), |(h, a), (dh, da)| (h + dh, a + da));
+    (home > 0).then(|| agreeable as f64 / home as f64)
 }
 
 impl Household {

@@ -8,7 +8,7 @@ use crate::habits::{LearnConfig, LearnReport, Learner, Method};
 use crate::household::Habit;
 use crate::perception::{ObservationRecord, read_observations};
 
-use super::score::{AgreeabilityScore, object_kinds, score_agreeability};
+use super::score::{HabitScore, object_kinds, score_habit};
 
 /// A file of the learning stage that cannot be used, with what is wrong.
 fn bad(path: &Path, message: impl std::fmt::Display) -> Error {
@@ -53,7 +53,7 @@ pub fn score_from_logs(
     truth: &Path,
     habit: &Path,
     from_day: f64,
-) -> Result<AgreeabilityScore, Error> {
+) -> Result<HabitScore, Error> {
     let text = std::fs::read_to_string(model).map_err(|e| bad(model, format!("cannot read: {e}")))?;
     let report: LearnReport =
         serde_json::from_str(&text).map_err(|e| bad(model, format!("not a learned habit: {e}")))?;
@@ -67,5 +67,5 @@ pub fn score_from_logs(
     }
     let habit = Habit::load(habit, &object_kinds(&names, &true_records)).map_err(crate::ScenarioError::from)?;
     let from_secs = observed.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
-    score_agreeability(&report.model, &names, &observed, &true_records, &habit, from_secs).map_err(|e| bad(truth, e))
+    score_habit(&report.model, &names, &observed, &true_records, &habit, from_secs).map_err(|e| bad(truth, e))
 }

@@ -2,6 +2,7 @@
 //!
 //! In: a scenario and options. Out: summaries (JSON-serialisable) and recordings.
 
+mod demo;
 mod habit_files;
 mod household;
 mod observe;
@@ -9,9 +10,21 @@ mod patrol;
 mod score;
 mod summary;
 
+pub use demo::{DemoArm, DemoReport, OBSERVE_DAYS, run_demo};
 pub use habit_files::{learn_from_log, read_learn_config, score_from_logs};
 pub use household::build_household;
 pub use observe::PerceptionSummary;
 pub use patrol::{ActionSummary, LearnPlan, PatrolOptions, run_patrol};
-pub use score::{AgreeabilityScore, object_kinds, score_agreeability};
+pub use score::{HabitScore, object_kinds, score_habit};
 pub use summary::{ComfortSummary, HabitSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
+
+/// Writes `text` and a newline to `path`, creating its folder.
+pub fn write_text(path: &std::path::Path, text: &str) -> Result<(), crate::Error> {
+    let write = || -> std::io::Result<()> {
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent)?;
+        }
+        std::fs::write(path, format!("{text}\n"))
+    };
+    write().map_err(|source| crate::Error::Write { path: path.to_path_buf(), source })
+}

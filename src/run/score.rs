@@ -1,5 +1,7 @@
 //! Scoring a learned habit against the occupant's (ground truth, for evaluation only): r_A, the
-//! share of home states the model judges as the occupant would.
+//! share of home states the model judges as the occupant would, and r_D, the share of the
+//! occupant's decision points — patrols with them at home and something in the home they would
+//! change — where the model would do otherwise than they would.
 //!
 //! The model judges each held-out patrol from what the robot perceived (the observation log,
 //! believed forward as in learning); the oracle judges the true state at the same patrol (the
@@ -11,9 +13,9 @@ use crate::habits::{HabitModel, Learned, state::Belief};
 use crate::household::{Cues, Habit, HomeState, ObjectKind, ObjectState};
 use crate::perception::{ObservationRecord, Percept, object_state_text};
 
-/// How well a model judges agreeability.
+/// How well a model judges agreeability and chooses actions.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
-pub struct AgreeabilityScore {
+pub struct HabitScore {
     /// Held-out states judged.
     pub states: usize,
     /// Judged as the occupant would.
@@ -24,6 +26,12 @@ pub struct AgreeabilityScore {
     pub truly_agreeable: usize,
     /// States the model judges agreeable.
     pub judged_agreeable: usize,
+    /// Decision points: held-out patrols with the occupant home and a change they would make.
+    pub decision_points: usize,
+    /// Of those, where the model's changes are not the occupant's.
+    pub decisions_differing: usize,
+    /// r_D = decisions_differing / decision_points.
+    pub r_d: f64,
     /// Each state judged wrongly: its row, what the model would change and what the occupant
     /// would.
     pub mistakes: Vec<Mistake>,
@@ -54,14 +62,14 @@ pub fn object_kinds(names: &[String], truth: &[ObservationRecord]) -> Vec<(Strin
 
 /// Scores `model` on the patrols at or after `from_secs`; `observed` and `truth` are the same
 /// run's logs, row for row.
-pub fn score_agreeability(
+pub fn score_habit(
     model: &Learned,
     names: &[String],
     observed: &[ObservationRecord],
     truth: &[ObservationRecord],
     habit: &Habit,
     from_secs: f64,
-) -> Result<AgreeabilityScore, String> {
+) -> Result<HabitScore, String> {
     if observed.len() != truth.len() {
         return Err(format!(
             "the logs have {} and {} patrols; they must be of the same run",
@@ -69,7 +77,7 @@ pub fn score_agreeability(
             truth.len()
         ));
     }
-    let mut score = AgreeabilityScore::default();
+    let mut score = HabitScore::default();
     let mut belief = Belief::default();
     for (row, (seen, true_record)) in observed.iter().zip(truth).enumerate() {
         if (seen.time_secs - true_record.time_secs).abs() > 1.0 {
@@ -84,13 +92,23 @@ pub fn score_agreeability(
         let truly = verdict.agreeable();
         let action = model.best_action(&view.values);
         let judged = action.is_empty();
+        let dims = model.dims();
+        let mut model_changes: Vec<String> =
+            action.iter().map(|&(d, l)| format!("{}={}", dims[d].name, dims[d].kind.level_name(l))).collect();
+        let mut occupant_changes: Vec<String> =
+            verdict.changes.iter().map(|(o, s)| format!("{o}={}", object_state_text(*s))).collect();
+        model_changes.sort();
+        occupant_changes.sort();
+        if true_record.occupant.is_some() && !truly {
+            score.decision_points += 1;
+            score.decisions_differing += usize::from(model_changes != occupant_changes);
+        }
         if truly != judged {
-            let dims = model.dims();
-            let model_text: Vec<String> =
-                action.iter().map(|&(d, l)| format!("{}={}", dims[d].name, dims[d].kind.level_name(l))).collect();
-            let occupant_text: Vec<String> =
-                verdict.changes.iter().map(|(o, s)| format!("{o}={}", object_state_text(*s))).collect();
-            score.mistakes.push(Mistake { row, model: model_text.join(", "), occupant: occupant_text.join(", ") });
+            score.mistakes.push(Mistake {
+                row,
+                model: model_changes.join(", "),
+                occupant: occupant_changes.join(", "),
+            });
         }
         score.states += 1;
         score.correct += usize::from(truly == judged);
@@ -98,6 +116,8 @@ pub fn score_agreeability(
         score.judged_agreeable += usize::from(judged);
     }
     score.r_a = if score.states > 0 { score.correct as f64 / score.states as f64 } else { 0.0 };
+    score.r_d =
+        if score.decision_points > 0 { score.decisions_differing as f64 / score.decision_points as f64 } else { 0.0 };
     Ok(score)
 }
 

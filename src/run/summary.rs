@@ -93,15 +93,19 @@ pub struct PatrolSummary {
 pub struct ComfortSummary {
     /// Over the whole run (none if they were never home).
     pub share: Option<f64>,
-    /// Per simulated day.
-    pub by_day: Vec<Option<f64>>,
+    /// Per simulated day: samples with the occupant home, and of them agreeable.
+    pub by_day: Vec<(usize, usize)>,
 }
 
 impl ComfortSummary {
     /// The summary of a household's comfort samples.
     pub fn of(comfort: &crate::household::Comfort) -> Self {
-        let days = comfort.by_day.len();
-        Self { share: comfort.share(0, days), by_day: (0..days).map(|d| comfort.share(d, d + 1)).collect() }
+        Self { share: comfort.share(0, comfort.by_day.len()), by_day: comfort.by_day.clone() }
+    }
+
+    /// The share over days `from_day..to_day` (none if they were never home then).
+    pub fn share_of_days(&self, from_day: usize, to_day: usize) -> Option<f64> {
+        crate::household::agreeable_share(&self.by_day, from_day, to_day)
     }
 }
 

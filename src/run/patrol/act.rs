@@ -65,6 +65,10 @@ impl PatrolRun<'_> {
         let result = learner.learn(plan.method, &plan.config);
         match &result {
             Ok(report) => {
+                if let Some(path) = &plan.save_to {
+                    let json = serde_json::to_string_pretty(report).unwrap_or_default();
+                    crate::run::write_text(path, &json)?;
+                }
                 if let Some(recorder) = &self.recorder {
                     recorder.set_time(self.now_secs);
                     recorder.log_learned(report)?;

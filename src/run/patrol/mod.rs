@@ -63,6 +63,8 @@ pub struct LearnPlan {
     /// Learn at the first patrol at or after this many days and act on the habit from then on;
     /// `None`: learn at the end of the run, and only observe.
     pub act_after_days: Option<f64>,
+    /// Where to write what was learned (the JSON of `habitbot learn --out`), if anywhere.
+    pub save_to: Option<std::path::PathBuf>,
 }
 
 /// Runs the scenario's patrols for `options.days`. `interrupt` ends the run early (Ctrl-C);

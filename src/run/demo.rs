@@ -1,0 +1,158 @@
+//! The demo: two weeks of the small house. In week 1 the robot only observes; at the start of
+//! week 2 it learns the habit and from then on acts on it by itself. It is run twice, in
+//! parallel — the IRL robot (recorded) and the memorising baseline robot — and the household once
+//! more with no robot at all; week 2 is scored for each: r_A, r_D (from the run's observation
+//! and truth logs) and the occupant's comfort.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use serde::Serialize;
+
+use super::household::build_household;
+use super::patrol::{ActionSummary, LearnPlan, PatrolOptions, run_patrol};
+use super::score::score_habit;
+use super::summary::{ComfortSummary, HabitSummary, PatrolSummary};
+use crate::Error;
+use crate::habits::{LearnConfig, LearnReport, Method};
+use crate::log::RecordingTarget;
+use crate::perception::read_observations;
+use crate::scenario::Scenario;
+use crate::sim::World;
+
+/// Days the robot only observes; as many again it acts.
+pub const OBSERVE_DAYS: usize = 7;
+
+/// One robot's week of acting.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DemoArm {
+    /// How its habit was learned.
+    pub method: Method,
+    /// What learning made of week 1.
+    pub learned: Option<HabitSummary>,
+    /// r_A over week 2's patrols.
+    pub r_a: f64,
+    /// r_D over week 2's decision points (and how many there were).
+    pub r_d: f64,
+    /// Decision points in week 2.
+    pub decision_points: usize,
+    /// The occupant's comfort in week 2.
+    pub comfort: Option<f64>,
+    /// What the robot did by itself.
+    pub actions: Option<ActionSummary>,
+    /// Wall and occupant contacts over the two weeks.
+    pub wall_contacts: u64,
+    /// Robot–occupant contacts.
+    pub occupant_contacts: u64,
+    /// Wall-clock time of its run \[s\].
+    pub wall_seconds: f64,
+}
+
+/// The demo's results (`out/demo/report.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DemoReport {
+    /// The scenario and seed.
+    pub scenario: String,
+    /// Its seed.
+    pub seed: u64,
+    /// The occupant's comfort in week 2 with no robot.
+    pub comfort_without_robot: Option<f64>,
+    /// The memorising baseline robot (exact match).
+    pub baseline: DemoArm,
+    /// The IRL robot.
+    pub irl: DemoArm,
+}
+
+/// Runs the demo, writing `recording` and the logs and report into `out`.
+pub fn run_demo(
+    scenario: &Scenario,
+    recording: &Path,
+    out: &Path,
+    interrupt: &AtomicBool,
+) -> Result<DemoReport, Error> {
+    let days = 2 * OBSERVE_DAYS;
+    let arm = |method: Method, recorded: bool| {
+        let name = if method == Method::Irl { "irl" } else { "baseline" };
+        let options = PatrolOptions {
+            days: days as f64,
+            recording: recorded.then(|| RecordingTarget::File(recording.to_path_buf())),
+            progress: recorded,
+            observations: Some(out.join(format!("{name}_observations.csv"))),
+            truth: Some(out.join(format!("{name}_truth.csv"))),
+            learn: Some(LearnPlan {
+                method,
+                config: LearnConfig::default(),
+                act_after_days: Some(OBSERVE_DAYS as f64),
+                save_to: Some(out.join(format!("{name}_habit.json"))),
+            }),
+            act_with: None,
+        };
+        (name, options)
+    };
+    let (irl_name, irl_options) = arm(Method::Irl, true);
+    let (baseline_name, baseline_options) = arm(Method::BaselineExact, false);
+    // The two robots are independent runs of the same scenario: one core each.
+    let (irl, baseline) = std::thread::scope(|scope| {
+        let baseline = scope.spawn(|| run_patrol(scenario, &baseline_options, interrupt));
+        let irl = run_patrol(scenario, &irl_options, interrupt);
+        (irl, baseline.join().unwrap_or_else(|_| Err(Error::Demo("the baseline run panicked".into()))))
+    });
+    let (irl, baseline) = (irl?, baseline?);
+    let report = DemoReport {
+        scenario: scenario.file.name.clone(),
+        seed: scenario.file.seed,
+        comfort_without_robot: comfort_without_robot(scenario, days)?.share_of_days(OBSERVE_DAYS, days),
+        baseline: score_arm(scenario, out, baseline_name, Method::BaselineExact, &baseline)?,
+        irl: score_arm(scenario, out, irl_name, Method::Irl, &irl)?,
+    };
+    super::write_text(&out.join("report.json"), &serde_json::to_string_pretty(&report).unwrap_or_default())?;
+    Ok(report)
+}
+
+/// Week 2 of one robot's run, scored from its own logs.
+fn score_arm(
+    scenario: &Scenario,
+    out: &Path,
+    name: &str,
+    method: Method,
+    run: &PatrolSummary,
+) -> Result<DemoArm, Error> {
+    let path = |file: String| -> PathBuf { out.join(file) };
+    let read = |p: PathBuf| read_observations(&p).map_err(Error::from);
+    let (names, observed) = read(path(format!("{name}_observations.csv")))?;
+    let (_, truth) = read(path(format!("{name}_truth.csv")))?;
+    let habit_file = path(format!("{name}_habit.json"));
+    let learned: Option<LearnReport> =
+        std::fs::read_to_string(&habit_file).ok().and_then(|text| serde_json::from_str(&text).ok());
+    let score = match (&learned, &scenario.habit) {
+        (Some(report), Some(habit)) => {
+            let from_secs = (OBSERVE_DAYS * 86_400) as f64;
+            Some(score_habit(&report.model, &names, &observed, &truth, habit, from_secs).map_err(Error::Demo)?)
+        }
+        _ => None,
+    };
+    Ok(DemoArm {
+        method,
+        learned: run.habit.clone(),
+        r_a: score.as_ref().map_or(0.0, |s| s.r_a),
+        r_d: score.as_ref().map_or(0.0, |s| s.r_d),
+        decision_points: score.as_ref().map_or(0, |s| s.decision_points),
+        comfort: run.comfort.as_ref().and_then(|c| c.share_of_days(OBSERVE_DAYS, 2 * OBSERVE_DAYS)),
+        actions: run.actions,
+        wall_contacts: run.wall_contacts,
+        occupant_contacts: run.occupant_contacts,
+        wall_seconds: run.wall_seconds,
+    })
+}
+
+/// The household over `days` with the robot never leaving its dock: the occupant's comfort on
+/// their own.
+fn comfort_without_robot(scenario: &Scenario, days: usize) -> Result<ComfortSummary, Error> {
+    let file = &scenario.file;
+    let mut world = World::new(&scenario.map, file.robot.model.spec(), file.robot.start.pose(), file.dt_secs);
+    let secs = (days * 86_400) as f64;
+    let mut household = build_household(scenario, &mut world, Default::default(), secs)
+        .ok_or_else(|| Error::Demo(format!("{} has no household to serve", scenario.source.display())))?;
+    household.advance_to(secs, &mut world);
+    Ok(ComfortSummary::of(household.comfort()))
+}
