@@ -104,6 +104,18 @@ enum Command {
         #[arg(long, default_value_t = 0.0)]
         from_day: f64,
     },
+    /// The paper's experiment: observe for N days, learn, score r_A and r_D on held-out days of
+    /// the same weather and of weather never seen; every method and ablation, many seeds. Writes
+    /// results.csv (one row per model and split), summary.csv (means and 95 % intervals) and
+    /// report.json into the output folder.
+    Experiment {
+        /// The experiment (TOML, docs/FORMATS.md), e.g. assets/experiments/paper.toml.
+        #[arg(long)]
+        config: PathBuf,
+        /// The output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Inverse reinforcement learning on its own.
     Irl {
         #[command(subcommand)]
@@ -281,6 +293,39 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         }
         Command::Score { model, log, truth, habit, from_day } => {
             print_line(&to_json(&habitbot::run::score_from_logs(&model, &log, &truth, &habit, from_day)?));
+            Ok(())
+        }
+        Command::Experiment { config, out } => {
+            let started = std::time::Instant::now();
+            let experiment = habitbot::run::read_experiment(&config)?;
+            let rows = habitbot::run::run_experiment(&experiment, &out)?;
+            let summary = habitbot::run::summarise(&rows);
+            habitbot::run::write_csv(&out.join("results.csv"), &rows)?;
+            habitbot::run::write_csv(&out.join("summary.csv"), &summary)?;
+            let claims = habitbot::run::claims(&rows, experiment.observe_days);
+            for c in &claims {
+                print_line(&format!(
+                    "{} / {} vs {}: r_A on seen cues {} ({:+.3} ± {:.3}); r_D on new cues {} ({:+.3} ± {:.3})",
+                    c.habit,
+                    c.objects,
+                    c.baseline,
+                    c.r_a_on_seen_cues,
+                    c.same_weather_r_a_diff.0,
+                    c.same_weather_r_a_diff.1,
+                    c.r_d_on_new_cues,
+                    c.new_cues_r_d_diff.0,
+                    c.new_cues_r_d_diff.1
+                ));
+            }
+            let report = serde_json::json!({ "config": experiment, "claims": claims, "summary": summary });
+            habitbot::run::write_text(&out.join("report.json"), &to_json(&report))?;
+            eprintln!(
+                "habitbot: {} results from {} runs in {:.0} s: {}",
+                rows.len(),
+                experiment.habits.len() as u64 * experiment.seeds * 2,
+                started.elapsed().as_secs_f64(),
+                out.display()
+            );
             Ok(())
         }
         Command::Irl { command: IrlCommand::Solve { diffs } } => {

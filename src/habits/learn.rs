@@ -31,6 +31,17 @@ pub enum Method {
     BaselineNearest,
 }
 
+impl Method {
+    /// Its name on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Irl => "irl",
+            Self::BaselineExact => "baseline-exact",
+            Self::BaselineNearest => "baseline-nearest",
+        }
+    }
+}
+
 /// Every parameter of learning.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -158,6 +158,11 @@ impl Belief {
 }
 
 impl Belief {
+    /// Whether dimension `d` has been seen.
+    pub fn is_known(&self, d: usize) -> bool {
+        self.current.get(d).is_some_and(Option::is_some)
+    }
+
     /// The belief's values, with `typical` standing in for dimensions never seen yet.
     pub fn values_or(&self, typical: &[f64]) -> Vec<f64> {
         typical.iter().enumerate().map(|(d, t)| self.current.get(d).copied().flatten().unwrap_or(*t)).collect()
@@ -203,6 +208,9 @@ pub struct Scale {
     pub mean: Vec<f64>,
     /// Standard deviation of each (1 where a dimension never varies).
     pub std: Vec<f64>,
+    /// Median of each: the typical value, taken for a dimension the robot has not seen yet.
+    #[serde(default)]
+    pub median: Vec<f64>,
 }
 
 impl Scale {
@@ -216,7 +224,14 @@ impl Scale {
                 if var > 1e-12 { var.sqrt() } else { 1.0 }
             })
             .collect();
-        Self { mean, std }
+        let median = (0..dims)
+            .map(|d| {
+                let mut values: Vec<f64> = views.iter().map(|v| v.values[d]).collect();
+                values.sort_by(f64::total_cmp);
+                values.get(values.len() / 2).copied().unwrap_or(0.0)
+            })
+            .collect();
+        Self { mean, std, median }
     }
 
     /// `values` in standard units.

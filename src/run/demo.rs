@@ -44,6 +44,8 @@ pub struct DemoArm {
     pub wall_contacts: u64,
     /// Robot–occupant contacts.
     pub occupant_contacts: u64,
+    /// Smallest gap between the robot's and the occupant's bodies \[m\].
+    pub min_occupant_gap_m: Option<f32>,
     /// Wall-clock time of its run \[s\].
     pub wall_seconds: f64,
 }
@@ -141,6 +143,7 @@ fn score_arm(
         actions: run.actions,
         wall_contacts: run.wall_contacts,
         occupant_contacts: run.occupant_contacts,
+        min_occupant_gap_m: run.min_occupant_gap_m,
         wall_seconds: run.wall_seconds,
     })
 }

@@ -3,6 +3,7 @@
 //! In: a scenario and options. Out: summaries (JSON-serialisable) and recordings.
 
 mod demo;
+mod experiment;
 mod habit_files;
 mod household;
 mod observe;
@@ -11,6 +12,10 @@ mod score;
 mod summary;
 
 pub use demo::{DemoArm, DemoReport, OBSERVE_DAYS, run_demo};
+pub use experiment::{
+    ClaimRow, ExperimentConfig, ResultRow, SummaryRow, claims, mean_ci, read_experiment, run_experiment, summarise,
+    write_csv,
+};
 pub use habit_files::{learn_from_log, read_learn_config, score_from_logs};
 pub use household::build_household;
 pub use observe::PerceptionSummary;

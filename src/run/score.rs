@@ -83,14 +83,19 @@ pub fn score_habit(
         if (seen.time_secs - true_record.time_secs).abs() > 1.0 {
             return Err(format!("row {}: the patrols start at different times", row + 2));
         }
-        let view = belief.update(model.dims(), names, row, seen);
-        let (Some(view), Some(state)) = (view, home_state(true_record)) else { continue };
-        if seen.time_secs < from_secs {
+        belief.update(model.dims(), names, row, seen);
+        let Some(state) = home_state(true_record) else { continue };
+        // Every setting must have been seen; a cue the feed does not give (no rain in the
+        // file) is taken as the model's typical value, as when acting.
+        let settings_known =
+            model.dims().iter().enumerate().all(|(d, dim)| !dim.kind.is_setting() || belief.is_known(d));
+        if seen.time_secs < from_secs || !settings_known {
             continue;
         }
+        let values = belief.values_or(&model.abstraction().scale.median);
         let verdict = habit.verdict(&state);
         let truly = verdict.agreeable();
-        let action = model.best_action(&view.values);
+        let action = model.best_action(&values);
         let judged = action.is_empty();
         let dims = model.dims();
         let mut model_changes: Vec<String> =

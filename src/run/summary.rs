@@ -73,6 +73,9 @@ pub struct PatrolSummary {
     pub object_changes: Vec<ObjectChanges>,
     /// Times the robot and the occupant touched.
     pub occupant_contacts: u64,
+    /// Smallest gap between the robot's and the occupant's bodies while the robot moved \[m\]
+    /// (none if they never shared the world).
+    pub min_occupant_gap_m: Option<f32>,
     /// What the occupant did (ground truth, for scoring), if the home has one.
     pub occupant: Option<OccupantSummary>,
     /// How perception did, scored against the truth.

@@ -23,6 +23,9 @@ pub struct WorldStats {
     pub min_wall_clearance_m: f32,
     /// Times the occupant and the robot touched (rising edges).
     pub occupant_contacts: u64,
+    /// Smallest gap between the robot's and the occupant's bodies after any step \[m\]
+    /// (infinite if they never shared the world).
+    pub min_occupant_gap_m: f32,
     /// Distance the robot's centre travelled \[m\].
     pub distance_m: f64,
     /// Physics steps taken.
@@ -80,6 +83,7 @@ impl World {
             wall_contacts: 0,
             min_wall_clearance_m: f32::INFINITY,
             occupant_contacts: 0,
+            min_occupant_gap_m: f32::INFINITY,
             distance_m: 0.0,
             physics_steps: 0,
         };
@@ -212,6 +216,11 @@ impl World {
         let after = self.robot_pose().position();
         self.stats.distance_m += f64::from((after - before).length());
         self.stats.min_wall_clearance_m = self.stats.min_wall_clearance_m.min(self.wall_clearance_m());
+        if let (Some(person), Some((_, collider))) = (self.occupant_position(), self.occupant) {
+            let radius = self.physics.colliders[collider].shape().as_ball().map_or(0.0, |b| b.radius);
+            let gap = (person - after).length() - radius - self.spec.radius_m;
+            self.stats.min_occupant_gap_m = self.stats.min_occupant_gap_m.min(gap);
+        }
         self.stats.physics_steps += 1;
         applied
     }

@@ -3,6 +3,7 @@
 
 mod cli_errors;
 mod door;
+mod experiment;
 mod habits;
 mod irl;
 mod maps;

@@ -78,7 +78,7 @@ impl PatrolRun<'_> {
                     for (row, record) in self.eyes.records.iter().enumerate() {
                         belief.update(report.model.dims(), &names, row, record);
                     }
-                    let method = format!("{:?}", plan.method).to_lowercase();
+                    let method = plan.method.name();
                     self.event(false, &format!("robot: learned the habit ({method}); acting on it from now on"))?;
                     self.servant = Some(Servant { belief, ..Servant::new(report.model.clone()) });
                 }
@@ -107,7 +107,7 @@ impl PatrolRun<'_> {
         let mut belief = servant.belief.clone();
         belief.update(servant.model.dims(), &names, 0, &record);
         // What it has never seen (a room it could not get into) it takes to be as usual.
-        let values = belief.values_or(&servant.model.abstraction().scale.mean);
+        let values = belief.values_or(&servant.model.abstraction().scale.median);
         let mut go_on = true;
         servant.summary.patrols_judged += 1;
         let dims = servant.model.dims().to_vec();

@@ -223,6 +223,7 @@ pub fn run_patrol(
                 .collect()
         }),
         occupant_contacts: stats.occupant_contacts,
+        min_occupant_gap_m: stats.min_occupant_gap_m.is_finite().then_some(stats.min_occupant_gap_m),
         occupant: run.household.as_ref().and_then(Household::occupant).map(OccupantSummary::of),
         perception: run.eyes.summary.clone(),
         habit,

@@ -1,0 +1,436 @@
+//! The paper's experiment (`habitbot experiment`): for each habit and seed the robot observes the
+//! home for a week and is then tested on days it did not learn from — the days right after, in
+//! the same weather (`same_weather`), and days of another city's summer it never saw
+//! (`new_cues`). Learning is done from the first N = 1 … `observe_days` days, for every method
+//! and ablation, with and without the thermometer; each model is scored with r_A and r_D on the
+//! test days. The simulations (the expensive part) run once per habit, seed and split, in
+//! parallel; everything after them is read from their logs.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::patrol::{PatrolOptions, run_patrol};
+use super::score::score_habit;
+use crate::Error;
+use crate::habits::{LearnConfig, Learner, Method};
+use crate::household::Habit;
+use crate::perception::{ObservationRecord, read_observations};
+use crate::scenario::Scenario;
+
+/// An experiment (TOML; paths relative to the file).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// The home.
+    pub scenario: PathBuf,
+    /// The occupants' habits, each run in turn.
+    pub habits: Vec<PathBuf>,
+    /// Seeds `first_seed .. first_seed + seeds`.
+    pub seeds: u64,
+    /// The first seed.
+    #[serde(default = "one")]
+    pub first_seed: u64,
+    /// Days the robot observes (N runs from 1 to this).
+    pub observe_days: usize,
+    /// Test days, in each split.
+    pub test_days: f64,
+    /// The weather of the new-cue split.
+    pub new_cues: NewCues,
+    /// The object a second object set leaves out (the paper's Figure 6 has no thermometer).
+    #[serde(default)]
+    pub without: Option<String>,
+}
+
+fn one() -> u64 {
+    1
+}
+
+/// Where the new-cue split's weather comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NewCues {
+    /// A weather file (CSV or EPW).
+    pub weather: PathBuf,
+    /// Its local time at the start of the test, `YYYY-MM-DDTHH:MM:SS`.
+    pub start: String,
+}
+
+/// One learned model scored on one split.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResultRow {
+    /// The habit's name.
+    pub habit: String,
+    /// `all` or `without_<object>`.
+    pub objects: String,
+    /// `same_weather` or `new_cues`.
+    pub split: String,
+    /// `irl`, `baseline-exact`, `baseline-nearest`, `irl-no-filter`, `irl-no-clusters`.
+    pub method: String,
+    /// Days observed.
+    pub days: usize,
+    /// The seed.
+    pub seed: u64,
+    /// Samples learned from.
+    pub samples: usize,
+    /// r_A on the test days.
+    pub r_a: f64,
+    /// r_D on the test days.
+    pub r_d: f64,
+    /// States scored.
+    pub states: usize,
+    /// Decision points scored.
+    pub decision_points: usize,
+}
+
+/// The methods and ablations compared: a name, a method, and what changes in its parameters.
+fn variants() -> Vec<(&'static str, Method, LearnConfig)> {
+    let default = LearnConfig::default();
+    let mut no_clusters = default;
+    no_clusters.clusters.relation = 2.0;
+    vec![
+        ("irl", Method::Irl, default),
+        ("baseline-exact", Method::BaselineExact, default),
+        ("baseline-nearest", Method::BaselineNearest, default),
+        ("irl-no-filter", Method::Irl, LearnConfig { filter: false, ..default }),
+        ("irl-no-clusters", Method::Irl, no_clusters),
+    ]
+}
+
+/// Reads an experiment file.
+pub fn read_experiment(path: &Path) -> Result<ExperimentConfig, Error> {
+    let bad = |message: String| Error::Learn { path: path.to_path_buf(), message };
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    let mut config: ExperimentConfig =
+        toml::from_str(&text).map_err(|e| bad(crate::toml_error::describe_toml_error(&e, &text)))?;
+    let folder = path.parent().unwrap_or(Path::new("."));
+    config.scenario = folder.join(&config.scenario);
+    config.habits = config.habits.iter().map(|h| absolute(&folder.join(h))).collect();
+    config.new_cues.weather = absolute(&folder.join(&config.new_cues.weather));
+    if config.habits.is_empty() || config.seeds == 0 || config.observe_days == 0 || config.test_days <= 0.0 {
+        return Err(bad("habits, seeds, observe_days and test_days must not be empty or zero".into()));
+    }
+    Ok(config)
+}
+
+fn absolute(path: &Path) -> PathBuf {
+    std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
+}
+
+/// The scenario with another habit and seed, and for the new-cue split another weather.
+fn variant(config: &ExperimentConfig, habit: &Path, seed: u64, new_cues: bool) -> Result<Scenario, Error> {
+    let path = &config.scenario;
+    let bad = |message: String| Error::Learn { path: path.clone(), message };
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    let mut table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let household = table
+        .get_mut("household")
+        .and_then(toml::Value::as_table_mut)
+        .ok_or_else(|| bad("an experiment needs a scenario with a [household]".into()))?;
+    if new_cues {
+        household.insert("weather".into(), config.new_cues.weather.display().to_string().into());
+        household.insert("start".into(), config.new_cues.start.clone().into());
+        household.remove("weather_mapping");
+    }
+    household
+        .get_mut("occupant")
+        .and_then(toml::Value::as_table_mut)
+        .ok_or_else(|| bad("an experiment needs a scenario with an occupant".into()))?
+        .insert("habit".into(), habit.display().to_string().into());
+    let text = toml::to_string(&table).map_err(|e| bad(e.to_string()))?;
+    Ok(Scenario::from_toml_str(&text, path)?.with_seed(seed))
+}
+
+/// One simulated run's logs: object names, what the robot perceived, the truth.
+type Logs = (Vec<String>, Vec<ObservationRecord>, Vec<ObservationRecord>);
+
+/// Runs the scenario for `days` observing only, with its logs under `folder/<name>_*.csv`.
+fn simulate(scenario: &Scenario, days: f64, folder: &Path, name: &str) -> Result<Logs, Error> {
+    let observations = folder.join(format!("{name}_observations.csv"));
+    let truth = folder.join(format!("{name}_truth.csv"));
+    let options = PatrolOptions {
+        days,
+        observations: Some(observations.clone()),
+        truth: Some(truth.clone()),
+        ..Default::default()
+    };
+    run_patrol(scenario, &options, &AtomicBool::new(false))?;
+    let (names, observed) = read_observations(&observations)?;
+    let (_, truth) = read_observations(&truth)?;
+    Ok((names, observed, truth))
+}
+
+/// `records` without the object `without` (the names and each record's column).
+fn drop_object(
+    names: &[String],
+    records: &[ObservationRecord],
+    without: &str,
+) -> (Vec<String>, Vec<ObservationRecord>) {
+    let keep: Vec<bool> = names.iter().map(|n| n != without).collect();
+    let names = names.iter().zip(&keep).filter(|(_, k)| **k).map(|(n, _)| n.clone()).collect();
+    let records = records
+        .iter()
+        .map(|r| {
+            let mut r = r.clone();
+            let mut flags = keep.iter();
+            r.objects.retain(|_| *flags.next().unwrap_or(&true));
+            r
+        })
+        .collect();
+    (names, records)
+}
+
+/// Runs the experiment, writing the runs' logs under `out/runs/` and returning every result row
+/// in a fixed order.
+pub fn run_experiment(config: &ExperimentConfig, out: &Path) -> Result<Vec<ResultRow>, Error> {
+    let runs_folder = out.join("runs");
+    std::fs::create_dir_all(&runs_folder).map_err(|source| Error::Write { path: runs_folder.clone(), source })?;
+    let jobs: Vec<(usize, u64)> = (0..config.habits.len())
+        .flat_map(|h| (config.first_seed..config.first_seed + config.seeds).map(move |s| (h, s)))
+        .collect();
+    let rows: Result<Vec<Vec<ResultRow>>, Error> = jobs
+        .par_iter()
+        .map(|&(h, seed)| {
+            let habit_path = &config.habits[h];
+            let same = variant(config, habit_path, seed, false)?;
+            let habit: Habit = same.habit.clone().ok_or_else(|| Error::Demo("the scenario has no occupant".into()))?;
+            let name = format!("{}_seed{seed}", habit.name);
+            let seen =
+                simulate(&same, config.observe_days as f64 + config.test_days, &runs_folder, &format!("{name}_same"))?;
+            let new = variant(config, habit_path, seed, true)?;
+            let unseen = simulate(&new, config.test_days, &runs_folder, &format!("{name}_new"))?;
+            Ok(evaluate(config, &habit, seed, &seen, &unseen))
+        })
+        .collect();
+    Ok(rows?.into_iter().flatten().collect())
+}
+
+/// Every model of one habit and seed, scored on both splits.
+fn evaluate(config: &ExperimentConfig, habit: &Habit, seed: u64, seen: &Logs, unseen: &Logs) -> Vec<ResultRow> {
+    let observe_secs = config.observe_days as f64 * 86_400.0;
+    let mut object_sets = vec![("all".to_string(), None)];
+    if let Some(without) = &config.without {
+        object_sets.push((format!("without_{without}"), Some(without.as_str())));
+    }
+    let mut rows = Vec::new();
+    for (objects, without) in &object_sets {
+        let view = |logs: &Logs| match without {
+            Some(w) => drop_object(&logs.0, &logs.1, w),
+            None => (logs.0.clone(), logs.1.clone()),
+        };
+        let (names, seen_observed) = view(seen);
+        let (unseen_names, unseen_observed) = view(unseen);
+        for days in 1..=config.observe_days {
+            let training: Vec<ObservationRecord> =
+                seen_observed.iter().filter(|r| r.time_secs < days as f64 * 86_400.0).cloned().collect();
+            let mut learner = Learner::new(&names);
+            learner.observe(&training);
+            for (method_name, method, learn_config) in variants() {
+                let Ok(report) = learner.learn(method, &learn_config) else { continue };
+                let splits = [
+                    ("same_weather", &names, &seen_observed, &seen.2, observe_secs),
+                    ("new_cues", &unseen_names, &unseen_observed, &unseen.2, 0.0),
+                ];
+                for (split, split_names, observed, truth, from_secs) in splits {
+                    let Ok(score) = score_habit(&report.model, split_names, observed, truth, habit, from_secs) else {
+                        continue;
+                    };
+                    rows.push(ResultRow {
+                        habit: habit.name.clone(),
+                        objects: objects.clone(),
+                        split: split.to_string(),
+                        method: method_name.to_string(),
+                        days,
+                        seed,
+                        samples: report.samples.kept,
+                        r_a: score.r_a,
+                        r_d: score.r_d,
+                        states: score.states,
+                        decision_points: score.decision_points,
+                    });
+                }
+            }
+        }
+    }
+    rows
+}
+
+/// Mean and 95 % confidence interval of one group of rows.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SummaryRow {
+    /// The habit.
+    pub habit: String,
+    /// The object set.
+    pub objects: String,
+    /// The split.
+    pub split: String,
+    /// The method.
+    pub method: String,
+    /// Days observed.
+    pub days: usize,
+    /// Seeds in the group.
+    pub seeds: usize,
+    /// Mean r_A.
+    pub r_a: f64,
+    /// Half-width of its 95 % confidence interval (Student's t).
+    pub r_a_ci95: f64,
+    /// Mean r_D (over seeds with decision points).
+    pub r_d: f64,
+    /// Half-width of its 95 % confidence interval.
+    pub r_d_ci95: f64,
+}
+
+/// Groups `rows` by habit, objects, split, method and days.
+pub fn summarise(rows: &[ResultRow]) -> Vec<SummaryRow> {
+    let mut groups: std::collections::BTreeMap<(String, String, String, String, usize), Vec<&ResultRow>> =
+        Default::default();
+    for row in rows {
+        let key = (row.habit.clone(), row.objects.clone(), row.split.clone(), row.method.clone(), row.days);
+        groups.entry(key).or_default().push(row);
+    }
+    groups
+        .into_iter()
+        .map(|((habit, objects, split, method, days), group)| {
+            let r_a: Vec<f64> = group.iter().map(|r| r.r_a).collect();
+            let r_d: Vec<f64> = group.iter().filter(|r| r.decision_points > 0).map(|r| r.r_d).collect();
+            let (r_a, r_a_ci95) = mean_ci(&r_a);
+            let (r_d, r_d_ci95) = mean_ci(&r_d);
+            SummaryRow { habit, objects, split, method, days, seeds: group.len(), r_a, r_a_ci95, r_d, r_d_ci95 }
+        })
+        .collect()
+}
+
+/// The mean and the half-width of its 95 % confidence interval (Student's t with n − 1 degrees
+/// of freedom; 0 for fewer than two values).
+pub fn mean_ci(values: &[f64]) -> (f64, f64) {
+    let n = values.len();
+    if n == 0 {
+        return (0.0, 0.0);
+    }
+    let mean = values.iter().sum::<f64>() / n as f64;
+    if n < 2 {
+        return (mean, 0.0);
+    }
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    (mean, t_975(n - 1) * (var / n as f64).sqrt())
+}
+
+/// The 97.5 % quantile of Student's t with `df` degrees of freedom.
+fn t_975(df: usize) -> f64 {
+    const TABLE: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+        2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
+    ];
+    match df {
+        0 => f64::INFINITY,
+        1..=30 => TABLE[df - 1],
+        31..=60 => 2.000,
+        61..=120 => 1.980,
+        _ => 1.960,
+    }
+}
+
+/// Writes `rows` as CSV to `path`.
+pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), Error> {
+    let fail =
+        |e: &dyn std::fmt::Display| Error::Learn { path: path.to_path_buf(), message: format!("cannot write: {e}") };
+    let mut writer = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
+    for row in rows {
+        writer.serialize(row).map_err(|e| fail(&e))?;
+    }
+    writer.flush().map_err(|e| fail(&e))
+}
+
+/// The paper's two claims, tested on one habit and object set after the full observation
+/// period, as paired differences over seeds (IRL minus the baseline, same seed).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClaimRow {
+    /// The habit.
+    pub habit: String,
+    /// The object set.
+    pub objects: String,
+    /// The baseline compared with.
+    pub baseline: String,
+    /// Days observed.
+    pub days: usize,
+    /// Seeds paired.
+    pub seeds: usize,
+    /// On the same weather: mean r_A(IRL) − r_A(baseline), and the 95 % half-width.
+    pub same_weather_r_a_diff: (f64, f64),
+    /// On new cues: mean r_D(IRL) − r_D(baseline), and the 95 % half-width.
+    pub new_cues_r_d_diff: (f64, f64),
+    /// "similar" when the r_A interval holds 0 or the difference is under 5 points, else which
+    /// is higher.
+    pub r_a_on_seen_cues: String,
+    /// "IRL lower" when the whole r_D interval is below 0, "baseline lower" when above, else
+    /// "no clear difference".
+    pub r_d_on_new_cues: String,
+}
+
+/// The claims for every habit and object set, at `days` observed.
+pub fn claims(rows: &[ResultRow], days: usize) -> Vec<ClaimRow> {
+    let mut keys: Vec<(String, String)> = rows.iter().map(|r| (r.habit.clone(), r.objects.clone())).collect();
+    keys.sort();
+    keys.dedup();
+    let value = |habit: &str, objects: &str, split: &str, method: &str, seed: u64| {
+        rows.iter().find(|r| {
+            r.habit == habit
+                && r.objects == objects
+                && r.split == split
+                && r.method == method
+                && r.days == days
+                && r.seed == seed
+        })
+    };
+    let mut seeds: Vec<u64> = rows.iter().map(|r| r.seed).collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    let mut out = Vec::new();
+    for (habit, objects) in keys {
+        for baseline in ["baseline-exact", "baseline-nearest"] {
+            let paired = |split: &str, pick: fn(&ResultRow) -> Option<f64>| -> Vec<f64> {
+                seeds
+                    .iter()
+                    .filter_map(|&s| {
+                        let irl = pick(value(&habit, &objects, split, "irl", s)?)?;
+                        let base = pick(value(&habit, &objects, split, baseline, s)?)?;
+                        Some(irl - base)
+                    })
+                    .collect()
+            };
+            let r_a = paired("same_weather", |r| Some(r.r_a));
+            let r_d = paired("new_cues", |r| (r.decision_points > 0).then_some(r.r_d));
+            let (a, a_ci) = mean_ci(&r_a);
+            let (d, d_ci) = mean_ci(&r_d);
+            let similar = (a - a_ci <= 0.0 && 0.0 <= a + a_ci) || a.abs() < 0.05;
+            out.push(ClaimRow {
+                habit: habit.clone(),
+                objects: objects.clone(),
+                baseline: baseline.to_string(),
+                days,
+                seeds: r_a.len(),
+                same_weather_r_a_diff: (a, a_ci),
+                new_cues_r_d_diff: (d, d_ci),
+                r_a_on_seen_cues: if similar {
+                    "similar".into()
+                } else if a > 0.0 {
+                    "IRL higher".into()
+                } else {
+                    "baseline higher".into()
+                },
+                r_d_on_new_cues: if r_d.is_empty() {
+                    "no decision points".into()
+                } else if d + d_ci < 0.0 {
+                    "IRL lower".into()
+                } else if d - d_ci > 0.0 {
+                    "baseline lower".into()
+                } else {
+                    "no clear difference".into()
+                },
+            });
+        }
+    }
+    out
+}

@@ -1,0 +1,58 @@
+//! The experiment command: reproducible, and its statistics right.
+
+use crate::support::{habitbot, repo};
+
+fn run(out: &std::path::Path) -> String {
+    let status = habitbot()
+        .args(["experiment", "--config", "tests/fixtures/experiments/tiny.toml", "--out"])
+        .arg(out)
+        .current_dir(repo(""))
+        .status()
+        .unwrap();
+    assert!(status.success());
+    std::fs::read_to_string(out.join("results.csv")).unwrap()
+}
+
+#[test]
+fn the_same_experiment_gives_the_same_csv() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let first = run(a.path());
+    assert_eq!(first, run(b.path()), "same config and seeds, same results");
+    let mut lines = first.lines();
+    assert_eq!(lines.next(), Some("habit,objects,split,method,days,seed,samples,r_a,r_d,states,decision_points"));
+    // 1 habit × 2 seeds × 2 object sets × 1 day × 5 methods × 2 splits.
+    assert_eq!(lines.count(), 40);
+    let summary = std::fs::read_to_string(a.path().join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 20);
+    for split in ["same_weather", "new_cues"] {
+        for method in ["irl", "baseline-exact", "baseline-nearest", "irl-no-filter", "irl-no-clusters"] {
+            let needle = format!("cool_and_airy,without_thermometer,{split},{method},1,2,");
+            assert!(summary.contains(&needle), "{needle} in {summary}");
+        }
+    }
+    // The runs' logs are kept.
+    assert!(a.path().join("runs/cool_and_airy_seed1_new_observations.csv").exists());
+}
+
+#[test]
+fn confidence_intervals_use_students_t() {
+    // 1, 2, 3: mean 2, sample standard deviation 1, t(0.975, 2) = 4.303: 4.303 / √3.
+    let (mean, half) = habitbot::run::mean_ci(&[1.0, 2.0, 3.0]);
+    assert!((mean - 2.0).abs() < 1e-12 && (half - 4.303 / 3f64.sqrt()).abs() < 1e-9, "{mean} ± {half}");
+    assert_eq!(habitbot::run::mean_ci(&[0.7]), (0.7, 0.0));
+}
+
+#[test]
+fn a_bad_experiment_file_is_named_with_its_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "scenario = \"x.toml\"\nhabits = []\nseeds = 2\nobserve_days = 1\ntest_days = 1\nrepeats = 3\n",
+    )
+    .unwrap();
+    let out = habitbot().args(["experiment", "--config"]).arg(&bad).args(["--out"]).arg(dir.path()).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("bad.toml") && stderr.contains("repeats"), "{stderr}");
+}
