@@ -435,6 +435,14 @@ fn demo_table(report: &habitbot::run::DemoReport) -> String {
             actions
         ));
     }
+    for (name, arm) in [("baseline robot", &report.baseline), ("IRL robot", &report.irl)] {
+        lines.push(format!(
+            "{name}: {} wall and {} occupant contacts, closest to the occupant {}",
+            arm.wall_contacts,
+            arm.occupant_contacts,
+            arm.min_occupant_gap_m.map_or("-".to_string(), |g| format!("{g:.2} m"))
+        ));
+    }
     lines.push("r_A: states judged as the occupant would; r_D: their decisions the robot would make otherwise (lower is better); comfort: their time at home in agreeable states.".into());
     lines.join("\n")
 }
