@@ -116,6 +116,16 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Draw an experiment's curves again from its summary.csv (PNG, one per habit, object set
+    /// and split).
+    PlotExperiment {
+        /// The summary.csv `experiment` wrote.
+        #[arg(long)]
+        summary: PathBuf,
+        /// The folder for the figures.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Inverse reinforcement learning on its own.
     Irl {
         #[command(subcommand)]
@@ -319,13 +329,23 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             }
             let report = serde_json::json!({ "config": experiment, "claims": claims, "summary": summary });
             habitbot::run::write_text(&out.join("report.json"), &to_json(&report))?;
+            let figures = habitbot::run::plot_curves(&summary, &out)?;
             eprintln!(
-                "habitbot: {} results from {} runs in {:.0} s: {}",
+                "habitbot: {} results from {} runs, {} figures, in {:.0} s: {}",
                 rows.len(),
                 experiment.habits.len() as u64 * experiment.seeds * 2,
+                figures.len(),
                 started.elapsed().as_secs_f64(),
                 out.display()
             );
+            Ok(())
+        }
+        Command::PlotExperiment { summary, out } => {
+            let summary = habitbot::run::read_summary(&summary)?;
+            std::fs::create_dir_all(&out).map_err(|source| Error::Write { path: out.clone(), source })?;
+            for figure in habitbot::run::plot_curves(&summary, &out)? {
+                eprintln!("habitbot: {}", figure.display());
+            }
             Ok(())
         }
         Command::Irl { command: IrlCommand::Solve { diffs } } => {

@@ -258,7 +258,7 @@ fn evaluate(config: &ExperimentConfig, habit: &Habit, seed: u64, seen: &Logs, un
 }
 
 /// Mean and 95 % confidence interval of one group of rows.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SummaryRow {
     /// The habit.
     pub habit: String,
@@ -330,6 +330,13 @@ fn t_975(df: usize) -> f64 {
         61..=120 => 1.980,
         _ => 1.960,
     }
+}
+
+/// Reads a `summary.csv` an experiment wrote.
+pub fn read_summary(path: &Path) -> Result<Vec<SummaryRow>, Error> {
+    let bad = |message: String| Error::Learn { path: path.to_path_buf(), message };
+    let mut reader = csv::Reader::from_path(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    reader.deserialize().enumerate().map(|(i, row)| row.map_err(|e| bad(format!("row {}: {e}", i + 2)))).collect()
 }
 
 /// Writes `rows` as CSV to `path`.

@@ -30,6 +30,14 @@ fn the_same_experiment_gives_the_same_csv() {
             assert!(summary.contains(&needle), "{needle} in {summary}");
         }
     }
+    // A figure per habit, object set and split.
+    for objects in ["all", "without_thermometer"] {
+        for split in ["same_weather", "new_cues"] {
+            let png = a.path().join(format!("curves_cool_and_airy_{objects}_{split}.png"));
+            let image = image::open(&png).unwrap();
+            assert_eq!((image.width(), image.height()), (1000, 420), "{}", png.display());
+        }
+    }
     // The runs' logs are kept.
     assert!(a.path().join("runs/cool_and_airy_seed1_new_observations.csv").exists());
 }

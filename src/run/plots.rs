@@ -1,0 +1,88 @@
+//! The experiment's curves as PNGs (plotters): r_A and r_D against the days observed, one line
+//! per method with its 95 % interval as error bars, one figure per habit, object set and split.
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::prelude::*;
+
+use super::experiment::SummaryRow;
+use crate::Error;
+
+/// The font the figures are lettered in, shipped with the project (assets/fonts, its licence
+/// beside it), so that no system font is needed.
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+/// The methods drawn and their colours.
+const LINES: [(&str, RGBColor); 3] = [
+    ("irl", RGBColor(200, 40, 40)),
+    ("baseline-exact", RGBColor(40, 90, 200)),
+    ("baseline-nearest", RGBColor(40, 150, 60)),
+];
+
+/// Draws every figure of `summary` into `folder`; returns the files written.
+pub fn plot_curves(summary: &[SummaryRow], folder: &Path) -> Result<Vec<PathBuf>, Error> {
+    REGISTER.call_once(|| {
+        // The bytes are the shipped font; a failure would leave the figures without text.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+    let mut keys: Vec<(String, String, String)> =
+        summary.iter().map(|r| (r.habit.clone(), r.objects.clone(), r.split.clone())).collect();
+    keys.sort();
+    keys.dedup();
+    let mut written = Vec::new();
+    for (habit, objects, split) in keys {
+        let path = folder.join(format!("curves_{habit}_{objects}_{split}.png"));
+        let rows: Vec<&SummaryRow> =
+            summary.iter().filter(|r| r.habit == habit && r.objects == objects && r.split == split).collect();
+        draw(&rows, &format!("{habit}, {objects}, {split}"), &path)
+            .map_err(|e| Error::Learn { path: path.clone(), message: format!("cannot draw: {e}") })?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// One figure: r_A on the left, r_D on the right.
+fn draw(rows: &[&SummaryRow], title: &str, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let root = BitMapBackend::new(path, (1000, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(title, ("sans-serif", 20))?;
+    let days = rows.iter().map(|r| r.days).max().unwrap_or(1).max(2);
+    let panels = root.split_evenly((1, 2));
+    for (panel, (name, pick)) in panels.iter().zip([
+        (
+            "r_A: states judged as the occupant would",
+            (|r: &SummaryRow| (r.r_a, r.r_a_ci95)) as fn(&SummaryRow) -> (f64, f64),
+        ),
+        ("r_D: decisions made otherwise (lower is better)", |r: &SummaryRow| (r.r_d, r.r_d_ci95)),
+    ]) {
+        let mut chart = ChartBuilder::on(panel)
+            .caption(name, ("sans-serif", 15))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(45)
+            .build_cartesian_2d(0.5f64..days as f64 + 0.5, 0.0f64..1.0)?;
+        chart.configure_mesh().x_desc("days observed").x_labels(days).y_labels(6).draw()?;
+        for (method, colour) in LINES {
+            let points: Vec<(f64, f64, f64)> = rows
+                .iter()
+                .filter(|r| r.method == method)
+                .map(|r| {
+                    let (mean, ci) = pick(r);
+                    (r.days as f64, mean, ci)
+                })
+                .collect();
+            chart
+                .draw_series(LineSeries::new(points.iter().map(|&(x, y, _)| (x, y)), colour.stroke_width(2)))?
+                .label(method)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            chart.draw_series(points.iter().map(|&(x, y, ci)| {
+                ErrorBar::new_vertical(x, (y - ci).max(0.0), y, (y + ci).min(1.0), colour.filled(), 6)
+            }))?;
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
