@@ -38,6 +38,8 @@ pub struct DemoArm {
     pub decision_points: usize,
     /// The occupant's comfort in week 2.
     pub comfort: Option<f64>,
+    /// Their comfort on each day of the two weeks.
+    pub comfort_by_day: Vec<Option<f64>>,
     /// What the robot did by itself.
     pub actions: Option<ActionSummary>,
     /// Wall and occupant contacts over the two weeks.
@@ -59,6 +61,8 @@ pub struct DemoReport {
     pub seed: u64,
     /// The occupant's comfort in week 2 with no robot.
     pub comfort_without_robot: Option<f64>,
+    /// With no robot, on each day.
+    pub comfort_without_robot_by_day: Vec<Option<f64>>,
     /// The memorising baseline robot (exact match).
     pub baseline: DemoArm,
     /// The IRL robot.
@@ -100,14 +104,22 @@ pub fn run_demo(
         (irl, baseline.join().unwrap_or_else(|_| Err(Error::Demo("the baseline run panicked".into()))))
     });
     let (irl, baseline) = (irl?, baseline?);
+    let alone = comfort_without_robot(scenario, days)?;
     let report = DemoReport {
         scenario: scenario.file.name.clone(),
         seed: scenario.file.seed,
-        comfort_without_robot: comfort_without_robot(scenario, days)?.share_of_days(OBSERVE_DAYS, days),
+        comfort_without_robot: alone.share_of_days(OBSERVE_DAYS, days),
+        comfort_without_robot_by_day: daily(&alone),
         baseline: score_arm(scenario, out, baseline_name, Method::BaselineExact, &baseline)?,
         irl: score_arm(scenario, out, irl_name, Method::Irl, &irl)?,
     };
     super::write_text(&out.join("report.json"), &serde_json::to_string_pretty(&report).unwrap_or_default())?;
+    let series = [
+        ("no robot", report.comfort_without_robot_by_day.clone()),
+        ("baseline robot", report.baseline.comfort_by_day.clone()),
+        ("IRL robot", report.irl.comfort_by_day.clone()),
+    ];
+    super::plots::plot_comfort(&series, OBSERVE_DAYS, &out.join("comfort.png"))?;
     Ok(report)
 }
 
@@ -140,12 +152,18 @@ fn score_arm(
         r_d: score.as_ref().map_or(0.0, |s| s.r_d),
         decision_points: score.as_ref().map_or(0, |s| s.decision_points),
         comfort: run.comfort.as_ref().and_then(|c| c.share_of_days(OBSERVE_DAYS, 2 * OBSERVE_DAYS)),
+        comfort_by_day: run.comfort.as_ref().map_or_else(Vec::new, daily),
         actions: run.actions,
         wall_contacts: run.wall_contacts,
         occupant_contacts: run.occupant_contacts,
         min_occupant_gap_m: run.min_occupant_gap_m,
         wall_seconds: run.wall_seconds,
     })
+}
+
+/// Comfort on each day of the demo (a sample at its very end opens no new day).
+fn daily(comfort: &ComfortSummary) -> Vec<Option<f64>> {
+    (0..comfort.by_day.len().min(2 * OBSERVE_DAYS)).map(|d| comfort.share_of_days(d, d + 1)).collect()
 }
 
 /// The household over `days` with the robot never leaving its dock: the occupant's comfort on

@@ -21,12 +21,56 @@ const LINES: [(&str, RGBColor); 3] = [
     ("baseline-nearest", RGBColor(40, 150, 60)),
 ];
 
-/// Draws every figure of `summary` into `folder`; returns the files written.
-pub fn plot_curves(summary: &[SummaryRow], folder: &Path) -> Result<Vec<PathBuf>, Error> {
+/// Registers the shipped font once.
+fn register_font() {
     REGISTER.call_once(|| {
         // The bytes are the shipped font; a failure would leave the figures without text.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     });
+}
+
+/// The demo's figure: the occupant's comfort on each day, one line per robot (none, baseline,
+/// IRL), the day the robots start acting marked.
+pub fn plot_comfort(series: &[(&str, Vec<Option<f64>>)], acting_from_day: usize, path: &Path) -> Result<(), Error> {
+    register_font();
+    draw_comfort(series, acting_from_day, path)
+        .map_err(|e| Error::Learn { path: path.to_path_buf(), message: format!("cannot draw: {e}") })
+}
+
+fn draw_comfort(
+    series: &[(&str, Vec<Option<f64>>)],
+    acting_from_day: usize,
+    path: &Path,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let root = BitMapBackend::new(path, (900, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let days = series.iter().map(|(_, v)| v.len()).max().unwrap_or(1).max(2);
+    let mut chart = ChartBuilder::on(&root)
+        .caption("the occupant's comfort: share of their time at home in agreeable states", ("sans-serif", 17))
+        .margin(12)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(0.5f64..days as f64 + 0.5, 0.5f64..1.0)?;
+    chart.configure_mesh().x_desc("day").x_labels(days).y_labels(6).draw()?;
+    let start = acting_from_day as f64 + 0.5;
+    chart.draw_series(std::iter::once(PathElement::new(vec![(start, 0.5), (start, 1.0)], BLACK.mix(0.5))))?;
+    let colours = [RGBColor(120, 120, 120), RGBColor(40, 90, 200), RGBColor(200, 40, 40)];
+    for ((name, values), colour) in series.iter().zip(colours) {
+        let points: Vec<(f64, f64)> =
+            values.iter().enumerate().filter_map(|(d, v)| v.map(|v| (d as f64 + 1.0, v))).collect();
+        chart
+            .draw_series(LineSeries::new(points, colour.stroke_width(2)))?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Draws every figure of `summary` into `folder`; returns the files written.
+pub fn plot_curves(summary: &[SummaryRow], folder: &Path) -> Result<Vec<PathBuf>, Error> {
+    register_font();
     let mut keys: Vec<(String, String, String)> =
         summary.iter().map(|r| (r.habit.clone(), r.objects.clone(), r.split.clone())).collect();
     keys.sort();
