@@ -10,19 +10,18 @@ mod observe;
 mod patrol;
 mod plots;
 mod score;
+mod statistics;
 mod summary;
 
 pub use demo::{DemoArm, DemoReport, OBSERVE_DAYS, run_demo};
-pub use experiment::{
-    ClaimRow, ExperimentConfig, ResultRow, SummaryRow, claims, mean_ci, read_experiment, read_summary, run_experiment,
-    summarise, write_csv,
-};
+pub use experiment::{ExperimentConfig, ResultRow, read_experiment, read_summary, run_experiment, write_csv};
 pub use habit_files::{learn_from_log, read_learn_config, score_from_logs};
 pub use household::build_household;
 pub use observe::PerceptionSummary;
 pub use patrol::{ActionSummary, LearnPlan, PatrolOptions, run_patrol};
 pub use plots::plot_curves;
 pub use score::{HabitScore, object_kinds, score_habit};
+pub use statistics::{ClaimRow, SummaryRow, claims, mean_ci, summarise};
 pub use summary::{ComfortSummary, HabitSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
 
 /// Writes `text` and a newline to `path`, creating its folder.

@@ -6,7 +6,7 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
-use super::experiment::SummaryRow;
+use super::statistics::SummaryRow;
 use crate::Error;
 
 /// The font the figures are lettered in, shipped with the project (assets/fonts, its licence

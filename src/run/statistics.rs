@@ -1,0 +1,173 @@
+//! The experiment's statistics: means over seeds with Student-t 95 % intervals, and the paper's
+//! two claims as paired differences.
+
+use serde::{Deserialize, Serialize};
+
+use super::experiment::ResultRow;
+
+/// Mean and 95 % confidence interval of one group of rows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SummaryRow {
+    /// The habit.
+    pub habit: String,
+    /// The object set.
+    pub objects: String,
+    /// The split.
+    pub split: String,
+    /// The method.
+    pub method: String,
+    /// Days observed.
+    pub days: usize,
+    /// Seeds in the group.
+    pub seeds: usize,
+    /// Mean r_A.
+    pub r_a: f64,
+    /// Half-width of its 95 % confidence interval (Student's t).
+    pub r_a_ci95: f64,
+    /// Mean r_D (over seeds with decision points).
+    pub r_d: f64,
+    /// Half-width of its 95 % confidence interval.
+    pub r_d_ci95: f64,
+}
+
+/// Groups `rows` by habit, objects, split, method and days.
+pub fn summarise(rows: &[ResultRow]) -> Vec<SummaryRow> {
+    let mut groups: std::collections::BTreeMap<(String, String, String, String, usize), Vec<&ResultRow>> =
+        Default::default();
+    for row in rows {
+        let key = (row.habit.clone(), row.objects.clone(), row.split.clone(), row.method.clone(), row.days);
+        groups.entry(key).or_default().push(row);
+    }
+    groups
+        .into_iter()
+        .map(|((habit, objects, split, method, days), group)| {
+            let r_a: Vec<f64> = group.iter().map(|r| r.r_a).collect();
+            let r_d: Vec<f64> = group.iter().filter(|r| r.decision_points > 0).map(|r| r.r_d).collect();
+            let (r_a, r_a_ci95) = mean_ci(&r_a);
+            let (r_d, r_d_ci95) = mean_ci(&r_d);
+            SummaryRow { habit, objects, split, method, days, seeds: group.len(), r_a, r_a_ci95, r_d, r_d_ci95 }
+        })
+        .collect()
+}
+
+/// The mean and the half-width of its 95 % confidence interval (Student's t with n − 1 degrees
+/// of freedom; 0 for fewer than two values).
+pub fn mean_ci(values: &[f64]) -> (f64, f64) {
+    let n = values.len();
+    if n == 0 {
+        return (0.0, 0.0);
+    }
+    let mean = values.iter().sum::<f64>() / n as f64;
+    if n < 2 {
+        return (mean, 0.0);
+    }
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    (mean, t_975(n - 1) * (var / n as f64).sqrt())
+}
+
+/// The 97.5 % quantile of Student's t with `df` degrees of freedom.
+fn t_975(df: usize) -> f64 {
+    const TABLE: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+        2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
+    ];
+    match df {
+        0 => f64::INFINITY,
+        1..=30 => TABLE[df - 1],
+        31..=60 => 2.000,
+        61..=120 => 1.980,
+        _ => 1.960,
+    }
+}
+
+/// The paper's two claims, tested on one habit and object set after the full observation
+/// period, as paired differences over seeds (IRL minus the baseline, same seed).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClaimRow {
+    /// The habit.
+    pub habit: String,
+    /// The object set.
+    pub objects: String,
+    /// The baseline compared with.
+    pub baseline: String,
+    /// Days observed.
+    pub days: usize,
+    /// Seeds paired.
+    pub seeds: usize,
+    /// On the same weather: mean r_A(IRL) − r_A(baseline), and the 95 % half-width.
+    pub same_weather_r_a_diff: (f64, f64),
+    /// On new cues: mean r_D(IRL) − r_D(baseline), and the 95 % half-width.
+    pub new_cues_r_d_diff: (f64, f64),
+    /// "similar" when the r_A interval holds 0 or the difference is under 5 points, else which
+    /// is higher.
+    pub r_a_on_seen_cues: String,
+    /// "IRL lower" when the whole r_D interval is below 0, "baseline lower" when above, else
+    /// "no clear difference".
+    pub r_d_on_new_cues: String,
+}
+
+/// The claims for every habit and object set, at `days` observed.
+pub fn claims(rows: &[ResultRow], days: usize) -> Vec<ClaimRow> {
+    let mut keys: Vec<(String, String)> = rows.iter().map(|r| (r.habit.clone(), r.objects.clone())).collect();
+    keys.sort();
+    keys.dedup();
+    let value = |habit: &str, objects: &str, split: &str, method: &str, seed: u64| {
+        rows.iter().find(|r| {
+            r.habit == habit
+                && r.objects == objects
+                && r.split == split
+                && r.method == method
+                && r.days == days
+                && r.seed == seed
+        })
+    };
+    let mut seeds: Vec<u64> = rows.iter().map(|r| r.seed).collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    let mut out = Vec::new();
+    for (habit, objects) in keys {
+        for baseline in ["baseline-exact", "baseline-nearest"] {
+            let paired = |split: &str, pick: fn(&ResultRow) -> Option<f64>| -> Vec<f64> {
+                seeds
+                    .iter()
+                    .filter_map(|&s| {
+                        let irl = pick(value(&habit, &objects, split, "irl", s)?)?;
+                        let base = pick(value(&habit, &objects, split, baseline, s)?)?;
+                        Some(irl - base)
+                    })
+                    .collect()
+            };
+            let r_a = paired("same_weather", |r| Some(r.r_a));
+            let r_d = paired("new_cues", |r| (r.decision_points > 0).then_some(r.r_d));
+            let (a, a_ci) = mean_ci(&r_a);
+            let (d, d_ci) = mean_ci(&r_d);
+            let similar = (a - a_ci <= 0.0 && 0.0 <= a + a_ci) || a.abs() < 0.05;
+            out.push(ClaimRow {
+                habit: habit.clone(),
+                objects: objects.clone(),
+                baseline: baseline.to_string(),
+                days,
+                seeds: r_a.len(),
+                same_weather_r_a_diff: (a, a_ci),
+                new_cues_r_d_diff: (d, d_ci),
+                r_a_on_seen_cues: if similar {
+                    "similar".into()
+                } else if a > 0.0 {
+                    "IRL higher".into()
+                } else {
+                    "baseline higher".into()
+                },
+                r_d_on_new_cues: if r_d.is_empty() {
+                    "no decision points".into()
+                } else if d + d_ci < 0.0 {
+                    "IRL lower".into()
+                } else if d - d_ci > 0.0 {
+                    "baseline lower".into()
+                } else {
+                    "no clear difference".into()
+                },
+            });
+        }
+    }
+    out
+}
