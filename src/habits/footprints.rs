@@ -45,16 +45,15 @@ impl Sample {
         if self.changes.is_empty() {
             return "nothing".to_string();
         }
-        let parts: Vec<String> = self
-            .changes
-            .iter()
-            .map(|&(d, to)| {
-                let from = self.cue[d] as usize;
-                format!("{} {}→{}", dims[d].name, dims[d].kind.level_name(from), dims[d].kind.level_name(to))
-            })
-            .collect();
+        let parts: Vec<String> =
+            self.changes.iter().map(|&(d, to)| change_text(dims, d, self.cue[d] as usize, to)).collect();
         parts.join(", ")
     }
+}
+
+/// One setting's change as text: `front_door closed→open`.
+pub fn change_text(dims: &[Dimension], d: usize, from: usize, to: usize) -> String {
+    format!("{} {}→{}", dims[d].name, dims[d].kind.level_name(from), dims[d].kind.level_name(to))
 }
 
 /// The footprints and agreeable samples of consecutive views, in order.

@@ -15,7 +15,7 @@ use super::footprints::{Sample, samples};
 use super::irl::{IrlError, max_margin};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
-use super::state::{Belief, Dimension, View, dimensions};
+use super::state::{Dimension, dimensions, views};
 use super::transitions::{TransitionConfig, Transitions};
 use crate::perception::ObservationRecord;
 
@@ -247,9 +247,7 @@ impl Learner {
     /// Learns a model by `method` from every patrol observed.
     pub fn learn(&self, method: Method, config: &LearnConfig) -> Result<LearnReport, LearnError> {
         let dims = dimensions(&self.names, &self.records);
-        let mut belief = Belief::default();
-        let views: Vec<View> =
-            self.records.iter().enumerate().filter_map(|(row, r)| belief.update(&dims, &self.names, row, r)).collect();
+        let views = views(&dims, &self.names, &self.records);
         if views.is_empty() {
             return Err(LearnError::NoViews);
         }

@@ -19,7 +19,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::footprints::Sample;
+use super::footprints::{Sample, change_text};
 use super::state::{Dimension, View};
 
 /// The filter's parameters.
@@ -126,7 +126,7 @@ pub fn filter(dims: &[Dimension], samples: &[Sample], home: &[View], config: &Re
     }
     let mut behaviours = Vec::with_capacity(kinds.len());
     for &((d, from, to), ref members) in &kinds {
-        let name = format!("{} {}→{}", dims[d].name, dims[d].kind.level_name(from), dims[d].kind.level_name(to));
+        let name = change_text(dims, d, from, to);
         let mut spread = Vec::with_capacity(cue_dims.len());
         let mut coverage = Vec::with_capacity(cue_dims.len());
         let mut consistent = Vec::new();

@@ -232,6 +232,11 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The objects' names, in the scenario's order (the observation log's columns).
+    pub fn object_names(&self) -> Vec<String> {
+        self.file.objects.iter().map(|o| o.name.clone()).collect()
+    }
+
     /// Reads, parses and validates a scenario file and loads its map.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let text =

@@ -3,7 +3,7 @@
 //! the baselines, and degenerate logs.
 
 use habitbot::habits::basis::{Basis, Discount};
-use habitbot::habits::clusters::{Abstraction, ClusterConfig, CueCluster, SettingCluster};
+use habitbot::habits::clusters::{Abstraction, ClusterConfig, CueCluster};
 use habitbot::habits::footprints::Sample;
 use habitbot::habits::regularity::{RegularityConfig, filter};
 use habitbot::habits::state::{Dimension, DimensionKind, View};
@@ -518,5 +518,4 @@ fn learned_cluster_edges_are_quantiles_of_the_observations() {
     assert_eq!(a.cue_bins(&[25.0]), vec![0]);
     assert_eq!(a.cue_bins(&[25.5]), vec![1]);
     assert_eq!(a.cue_bins(&[99.0]), vec![3]);
-    let _: &[SettingCluster] = &a.settings;
 }

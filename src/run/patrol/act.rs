@@ -59,7 +59,7 @@ impl PatrolRun<'_> {
     /// Learns the habit by `plan` from the patrols so far and records it; if the plan acts,
     /// the robot serves from now on.
     pub(super) fn learn(&mut self, plan: &LearnPlan) -> Result<HabitSummary, Error> {
-        let names: Vec<String> = self.scenario.file.objects.iter().map(|o| o.name.clone()).collect();
+        let names = self.scenario.object_names();
         let mut learner = Learner::new(&names);
         learner.observe(&self.eyes.records);
         let result = learner.learn(plan.method, &plan.config);
@@ -90,11 +90,10 @@ impl PatrolRun<'_> {
 
     /// Adds the patrol just closed to the belief the robot acts on.
     pub(super) fn believe_last_patrol(&mut self) {
-        let names: Vec<String> = self.scenario.file.objects.iter().map(|o| o.name.clone()).collect();
+        let names = self.scenario.object_names();
         if let (Some(servant), Some(record)) = (self.servant.as_mut(), self.eyes.records.last()) {
             let row = self.eyes.records.len() - 1;
-            let dims = servant.model.dims().to_vec();
-            servant.belief.update(&dims, &names, row, record);
+            servant.belief.update(servant.model.dims(), &names, row, record);
         }
     }
 
@@ -102,7 +101,7 @@ impl PatrolRun<'_> {
     /// false if the run was interrupted.
     pub(super) fn serve(&mut self, patrol_start: f64, interrupt: &AtomicBool) -> Result<bool, Error> {
         let Some(mut servant) = self.servant.take() else { return Ok(true) };
-        let names: Vec<String> = self.scenario.file.objects.iter().map(|o| o.name.clone()).collect();
+        let names = self.scenario.object_names();
         let record = self.eyes.record(patrol_start, &self.scenario.file.objects, self.household.as_ref());
         let mut belief = servant.belief.clone();
         belief.update(servant.model.dims(), &names, 0, &record);
@@ -110,7 +109,7 @@ impl PatrolRun<'_> {
         let values = belief.values_or(&servant.model.abstraction().scale.median);
         let mut go_on = true;
         servant.summary.patrols_judged += 1;
-        let dims = servant.model.dims().to_vec();
+        let dims = servant.model.dims();
         for (d, level) in servant.model.best_action(&values) {
             servant.summary.decided += 1;
             let Some(index) = names.iter().position(|n| *n == dims[d].name) else { continue };

@@ -81,7 +81,7 @@ pub fn run_patrol(
         .map(|target| Recorder::open(target, &scenario.file.name, scenario.file.seed))
         .transpose()?;
     let duration_secs = options.days * 86_400.0;
-    let names: Vec<String> = scenario.file.objects.iter().map(|o| o.name.clone()).collect();
+    let names = scenario.object_names();
     let log = options.observations.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
     let truth = options.truth.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
     let mut run = PatrolRun::new(scenario, recorder, duration_secs, log, truth)?;
