@@ -329,6 +329,7 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             }
             let report = serde_json::json!({ "config": experiment, "claims": claims, "summary": summary });
             habitbot::run::write_text(&out.join("report.json"), &to_json(&report))?;
+            habitbot::run::record_experiment(&experiment, &summary, &claims, &out.join("experiment.rrd"))?;
             let figures = habitbot::run::plot_curves(&summary, &out)?;
             eprintln!(
                 "habitbot: {} results from {} runs, {} figures, in {:.0} s: {}",

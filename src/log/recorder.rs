@@ -63,6 +63,9 @@ pub mod paths {
     /// The learned habit: `…/weights` (ω as a bar chart), `…/clusters` and `…/basis` (text),
     /// `…/margin` (t).
     pub const HABIT: &str = "habit";
+    /// The experiment's curves, `…/<habit>/<objects>/<split>/<r_a|r_d>/<method>` on the
+    /// `days_observed` timeline, and `…/claims` (a table).
+    pub const EXPERIMENT: &str = "experiment";
 }
 
 /// Where the recording goes.

@@ -14,10 +14,11 @@ use serde::{Deserialize, Serialize};
 
 use super::patrol::{PatrolOptions, run_patrol};
 use super::score::score_habit;
-use super::statistics::SummaryRow;
+use super::statistics::{ClaimRow, SummaryRow};
 use crate::Error;
 use crate::habits::{LearnConfig, Learner, Method};
 use crate::household::Habit;
+use crate::log::{Recorder, RecordingTarget};
 use crate::perception::{ObservationRecord, read_observations};
 use crate::scenario::Scenario;
 
@@ -256,6 +257,18 @@ fn evaluate(config: &ExperimentConfig, habit: &Habit, seed: u64, seen: &Logs, un
         }
     }
     rows
+}
+
+/// Writes the experiment's curves and claims as a rerun recording at `path`.
+pub fn record_experiment(
+    config: &ExperimentConfig,
+    summary: &[SummaryRow],
+    claims: &[ClaimRow],
+    path: &Path,
+) -> Result<(), Error> {
+    let recorder = Recorder::open(&RecordingTarget::File(path.to_path_buf()), "experiment", config.first_seed)?;
+    recorder.log_experiment(summary, claims)?;
+    Ok(recorder.flush()?)
 }
 
 /// Reads a `summary.csv` an experiment wrote.

@@ -14,11 +14,14 @@ mod statistics;
 mod summary;
 
 pub use demo::{DemoArm, DemoReport, OBSERVE_DAYS, run_demo};
-pub use experiment::{ExperimentConfig, ResultRow, read_experiment, read_summary, run_experiment, write_csv};
+pub use experiment::{
+    ExperimentConfig, ResultRow, read_experiment, read_summary, record_experiment, run_experiment, write_csv,
+};
 pub use habit_files::{learn_from_log, read_learn_config, score_from_logs};
 pub use household::build_household;
 pub use observe::PerceptionSummary;
 pub use patrol::{ActionSummary, LearnPlan, PatrolOptions, run_patrol};
+pub(crate) use plots::METHOD_COLOURS;
 pub use plots::plot_curves;
 pub use score::{HabitScore, object_kinds, score_habit};
 pub use statistics::{ClaimRow, SummaryRow, claims, mean_ci, summarise};

@@ -14,12 +14,16 @@ use crate::Error;
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-/// The methods drawn and their colours.
-const LINES: [(&str, RGBColor); 3] = [
-    ("irl", RGBColor(200, 40, 40)),
-    ("baseline-exact", RGBColor(40, 90, 200)),
-    ("baseline-nearest", RGBColor(40, 150, 60)),
+/// Each method's colour, in the figures and on the experiment's recording; the figures draw the
+/// first three (the paper's comparison), the recording all.
+pub(crate) const METHOD_COLOURS: [(&str, [u8; 3]); 5] = [
+    ("irl", [200, 40, 40]),
+    ("baseline-exact", [40, 90, 200]),
+    ("baseline-nearest", [40, 150, 60]),
+    ("irl-no-filter", [150, 60, 170]),
+    ("irl-no-clusters", [230, 140, 30]),
 ];
+const FIGURE_METHODS: usize = 3;
 
 /// Registers the shipped font once.
 fn register_font() {
@@ -108,7 +112,8 @@ fn draw(rows: &[&SummaryRow], title: &str, path: &Path) -> Result<(), Box<dyn st
             .y_label_area_size(45)
             .build_cartesian_2d(0.5f64..days as f64 + 0.5, 0.0f64..1.0)?;
         chart.configure_mesh().x_desc("days observed").x_labels(days).y_labels(6).draw()?;
-        for (method, colour) in LINES {
+        for &(method, [r, g, b]) in &METHOD_COLOURS[..FIGURE_METHODS] {
+            let colour = RGBColor(r, g, b);
             let points: Vec<(f64, f64, f64)> = rows
                 .iter()
                 .filter(|r| r.method == method)

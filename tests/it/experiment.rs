@@ -1,6 +1,6 @@
 //! The experiment command: reproducible, and its statistics right.
 
-use crate::support::{habitbot, repo};
+use crate::support::{habitbot, repo, rerun_cli};
 
 fn run(out: &std::path::Path) -> String {
     let status = habitbot()
@@ -40,6 +40,23 @@ fn the_same_experiment_gives_the_same_csv() {
     }
     // The runs' logs are kept.
     assert!(a.path().join("runs/cool_and_airy_seed1_new_observations.csv").exists());
+    // The recording holds every curve and the claims, and rerun reads it.
+    let rrd = a.path().join("experiment.rrd");
+    let verify = rerun_cli().args(["rrd", "verify"]).arg(&rrd).output().unwrap();
+    assert!(verify.status.success(), "{}", String::from_utf8_lossy(&verify.stderr));
+    let listing = rerun_cli().args(["rrd", "print"]).arg(&rrd).output().unwrap();
+    let listing = String::from_utf8_lossy(&listing.stdout);
+    let mut r_a_curves: Vec<&str> = listing
+        .lines()
+        .filter(|line| line.contains("Scalars:scalars"))
+        .filter_map(|line| line.split(" - ").nth(1))
+        .filter(|entity| entity.starts_with("/experiment/cool_and_airy/") && entity.contains("/r_a/"))
+        .collect();
+    r_a_curves.sort();
+    r_a_curves.dedup();
+    // 2 object sets × 2 splits × 5 methods.
+    assert_eq!(r_a_curves.len(), 20, "{r_a_curves:?}");
+    assert!(listing.lines().any(|l| l.contains(" - /experiment/claims - ") && l.contains("TextDocument:text")));
 }
 
 #[test]
