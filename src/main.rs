@@ -235,6 +235,9 @@ struct PatrolArgs {
     /// Learn the habit at the first patrol after this many days, and act on it from then on.
     #[arg(long)]
     act_after_days: Option<f64>,
+    /// While acting, learn the habit again this often, from every patrol so far.
+    #[arg(long, requires = "act_after_days")]
+    relearn_every_days: Option<f64>,
     /// How to learn (with --learn or --act-after-days).
     #[arg(long, value_enum, default_value = "irl")]
     method: habitbot::habits::Method,
@@ -397,6 +400,7 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
             method: args.method,
             config: habitbot::habits::LearnConfig::default(),
             act_after_days: args.act_after_days,
+            relearn_every_days: args.relearn_every_days,
             save_to: None,
         }),
         act_with: None,
@@ -440,20 +444,38 @@ fn classify(kind: habitbot::household::ObjectKind, files: &[PathBuf]) -> Result<
 /// The demo's results as a short table.
 fn demo_table(report: &habitbot::run::DemoReport) -> String {
     let share = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1} %", 100.0 * v));
+    let count = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
     let mut lines = vec![
-        format!("week 2 of {} (seed {}), the robot acting on what it learned in week 1:", report.scenario, report.seed),
-        format!("{:<16} {:>8} {:>8} {:>9} {:>22}", "", "r_A", "r_D", "comfort", "robot's changes"),
-        format!("{:<16} {:>8} {:>8} {:>9} {:>22}", "no robot", "-", "-", share(report.comfort_without_robot), "-"),
+        format!(
+            "week 2 of {} (seed {}), the robot acting on what it learned in week 1 (and learning on):",
+            report.scenario, report.seed
+        ),
+        format!(
+            "{:<16} {:>8} {:>8} {:>9} {:>31} {:>19}",
+            "", "r_A", "r_D", "comfort", "robot's changes", "occupant's changes"
+        ),
+        format!(
+            "{:<16} {:>8} {:>8} {:>9} {:>31} {:>19}",
+            "no robot",
+            "-",
+            "-",
+            share(report.comfort_without_robot),
+            "-",
+            count(report.occupant_changes_without_robot)
+        ),
     ];
     for (name, arm) in [("baseline robot", &report.baseline), ("IRL robot", &report.irl)] {
-        let actions = arm.actions.map_or("-".to_string(), |a| format!("{} ({} confirmed)", a.made, a.confirmed));
+        let actions = arm.actions.map_or("-".to_string(), |a| {
+            format!("{} ({} confirmed, {} undone)", a.made, a.confirmed, arm.robot_changes_undone)
+        });
         lines.push(format!(
-            "{:<16} {:>8} {:>8} {:>9} {:>22}",
+            "{:<16} {:>8} {:>8} {:>9} {:>31} {:>19}",
             name,
             share(Some(arm.r_a)),
             share(Some(arm.r_d)),
             share(arm.comfort),
-            actions
+            actions,
+            count(arm.occupant_changes)
         ));
     }
     for (name, arm) in [("baseline robot", &report.baseline), ("IRL robot", &report.irl)] {
@@ -464,7 +486,7 @@ fn demo_table(report: &habitbot::run::DemoReport) -> String {
             arm.min_occupant_gap_m.map_or("-".to_string(), |g| format!("{g:.2} m"))
         ));
     }
-    lines.push("r_A: states judged as the occupant would; r_D: their decisions the robot would make otherwise (lower is better); comfort: their time at home in agreeable states.".into());
+    lines.push("r_A: states judged as the occupant would; r_D: their decisions the robot would make otherwise (lower is better); comfort: their time at home in agreeable states; undone: robot's changes the occupant reverted by the next patrol.".into());
     lines.join("\n")
 }
 

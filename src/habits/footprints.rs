@@ -1,13 +1,14 @@
 //! Behavioural footprints and their cues, and the agreeable samples, from the robot's views.
 //!
 //! A footprint is a change of a setting (a door's, a switch's) between two consecutive patrols
-//! that the robot did not make (it does not act yet, so every change is the occupant's); its cue
-//! is the home as the robot believed it on the patrol before — the paper's samples "right before
-//! the operator's emergence". A patrol on which the occupant was seen, followed by one with
-//! nothing set differently, is an agreeable sample: they were there and left the home as it was.
-//! Either way the sample's cue is the earlier patrol and its label what happened after it. A pair
-//! of patrols between which the robot set something itself is no sample: what changed is partly
-//! its doing, and what stayed may be the occupant's tolerance of it.
+//! that the robot did not make; its cue is the home as the robot believed it on the patrol before
+//! — the paper's samples "right before the operator's emergence". A patrol on which the occupant
+//! was seen, followed by one with nothing set differently, is an agreeable sample: they were there
+//! and left the home as it was. Either way the sample's cue is the earlier patrol and its label
+//! what happened after it. Where the robot set something after the earlier patrol's looks, the
+//! cue is the home as the robot left it: an occupant who undoes the robot's change leaves a
+//! footprint against it, one who keeps it an agreeable sample — so an acting robot learns from
+//! being corrected, and its own changes are never taken for the occupant's.
 //! Thermometer readings drift with the climate and are cues, never footprints.
 
 use super::state::{Dimension, View};
@@ -60,18 +61,15 @@ pub fn change_text(dims: &[Dimension], d: usize, from: usize, to: usize) -> Stri
 pub fn samples(dims: &[Dimension], views: &[View]) -> Vec<Sample> {
     let mut found = Vec::new();
     for pair in views.windows(2) {
-        let (before, after) = (&pair[0], &pair[1]);
-        if before.robot_acted {
-            continue;
-        }
+        let (met, after) = (pair[0].left_as(), &pair[1]);
         let changes: Vec<(usize, usize)> = dims
             .iter()
             .enumerate()
-            .filter(|(d, dim)| dim.kind.is_setting() && before.values[*d] != after.values[*d])
+            .filter(|(d, dim)| dim.kind.is_setting() && met[*d] != after.values[*d])
             .map(|(d, _)| (d, after.values[d] as usize))
             .collect();
-        if !changes.is_empty() || before.occupant_seen {
-            found.push(Sample { row: after.row, time_secs: after.time_secs, cue: before.values.clone(), changes });
+        if !changes.is_empty() || pair[0].occupant_seen {
+            found.push(Sample { row: after.row, time_secs: after.time_secs, cue: met, changes });
         }
     }
     found
@@ -96,7 +94,7 @@ mod tests {
             time_secs: row as f64 * 1800.0,
             values: vec![door, ac, reading_c],
             occupant_seen: seen,
-            robot_acted: false,
+            robot_set: Vec::new(),
         }
     }
 
@@ -123,13 +121,17 @@ mod tests {
     }
 
     #[test]
-    fn what_the_robot_set_is_not_a_footprint() {
-        let mut acted = view(0, 0.0, 0.0, 26.0, true);
-        acted.robot_acted = true;
-        // The robot opened the door after patrol 0's looks; patrol 1 sees it open.
-        let views = vec![acted, view(1, 2.0, 0.0, 26.5, true), view(2, 2.0, 0.0, 26.4, false)];
-        let found = samples(&dims(), &views);
-        assert_eq!(found.len(), 1, "{found:?}");
-        assert!(found[0].agreeable() && found[0].row == 2, "only the pair after the robot's: {found:?}");
+    fn what_the_robot_set_is_no_footprint_and_undoing_it_is_one() {
+        let opened = |row, seen| View { robot_set: vec![(0, 2)], ..view(row, 0.0, 0.0, 26.0, seen) };
+        // The robot opened the door after patrol 0's looks, patrol 1 sees it open: the occupant
+        // (seen on 0) kept it so — agreeable, the cue with the door open.
+        let kept = samples(&dims(), &[opened(0, true), view(1, 2.0, 0.0, 26.5, false)]);
+        assert_eq!(kept.len(), 1, "{kept:?}");
+        assert!(kept[0].agreeable() && kept[0].cue == vec![2.0, 0.0, 26.0], "{kept:?}");
+        // Patrol 1 sees it closed again: the occupant undid it, open→closed, even unseen.
+        let undone = samples(&dims(), &[opened(0, false), view(1, 0.0, 0.0, 26.5, false)]);
+        assert_eq!(undone.len(), 1, "{undone:?}");
+        assert_eq!(undone[0].changes, vec![(0, 0)]);
+        assert_eq!(undone[0].behaviour(&dims()), "door open→closed");
     }
 }

@@ -88,8 +88,19 @@ pub struct View {
     pub values: Vec<f64>,
     /// Whether the occupant was seen on this patrol.
     pub occupant_seen: bool,
-    /// Whether the robot itself set something after this patrol's looks.
-    pub robot_acted: bool,
+    /// What the robot itself set after this patrol's looks: (dimension, level).
+    pub robot_set: Vec<(usize, usize)>,
+}
+
+impl View {
+    /// The home as the robot left it after this patrol: the belief with its own changes made.
+    pub fn left_as(&self) -> Vec<f64> {
+        let mut values = self.values.clone();
+        for &(d, level) in &self.robot_set {
+            values[d] = level as f64;
+        }
+        values
+    }
 }
 
 /// The dimensions a log has: each weather cue the feed gave at least once, each object whose
@@ -147,12 +158,25 @@ impl Belief {
             }
         }
         let values: Option<Vec<f64>> = self.current.iter().copied().collect();
+        let robot_set: Vec<(usize, usize)> = record
+            .robot_changes
+            .iter()
+            .filter_map(|(object, state)| {
+                let d = dims.iter().position(|dim| dim.name == *object && dim.kind.is_setting())?;
+                let level = (0..dims[d].kind.levels()).find(|&l| dims[d].kind.level_name(l) == state)?;
+                Some((d, level))
+            })
+            .collect();
+        // Until it looks again, the robot takes what it set to be as it left it.
+        for &(d, level) in &robot_set {
+            self.current[d] = Some(level as f64);
+        }
         values.map(|values| View {
             row,
             time_secs: record.time_secs,
             values,
             occupant_seen: record.occupant.is_some(),
-            robot_acted: !record.robot_changes.is_empty(),
+            robot_set,
         })
     }
 }

@@ -12,16 +12,19 @@ use serde::Serialize;
 use super::household::build_household;
 use super::patrol::{ActionSummary, LearnPlan, PatrolOptions, run_patrol};
 use super::score::score_habit;
-use super::summary::{ComfortSummary, HabitSummary, PatrolSummary};
+use super::summary::{ComfortSummary, HabitSummary, OccupantSummary, PatrolSummary};
 use crate::Error;
 use crate::habits::{LearnConfig, LearnReport, Method};
 use crate::log::RecordingTarget;
-use crate::perception::read_observations;
+use crate::perception::{ObservationRecord, read_observations, state_text};
 use crate::scenario::Scenario;
 use crate::sim::World;
 
 /// Days the robot only observes; as many again it acts.
 pub const OBSERVE_DAYS: usize = 7;
+
+/// How often the acting robots learn again in week 2, from all they have seen.
+pub const RELEARN_EVERY_DAYS: f64 = 1.0;
 
 /// One robot's week of acting.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -42,6 +45,10 @@ pub struct DemoArm {
     pub comfort_by_day: Vec<Option<f64>>,
     /// What the robot did by itself.
     pub actions: Option<ActionSummary>,
+    /// Of its changes, those the occupant had undone by the next patrol (ground truth).
+    pub robot_changes_undone: usize,
+    /// The changes the occupant still made themselves in week 2.
+    pub occupant_changes: Option<usize>,
     /// Wall and occupant contacts over the two weeks.
     pub wall_contacts: u64,
     /// Robot–occupant contacts.
@@ -63,6 +70,8 @@ pub struct DemoReport {
     pub comfort_without_robot: Option<f64>,
     /// With no robot, on each day.
     pub comfort_without_robot_by_day: Vec<Option<f64>>,
+    /// The changes the occupant made in week 2 with no robot.
+    pub occupant_changes_without_robot: Option<usize>,
     /// The memorising baseline robot (exact match).
     pub baseline: DemoArm,
     /// The IRL robot.
@@ -89,6 +98,7 @@ pub fn run_demo(
                 method,
                 config: LearnConfig::default(),
                 act_after_days: Some(OBSERVE_DAYS as f64),
+                relearn_every_days: Some(RELEARN_EVERY_DAYS),
                 save_to: Some(out.join(format!("{name}_habit.json"))),
             }),
             act_with: None,
@@ -97,19 +107,27 @@ pub fn run_demo(
     };
     let (irl_name, irl_options) = arm(Method::Irl, true);
     let (baseline_name, baseline_options) = arm(Method::BaselineExact, false);
-    // The two robots are independent runs of the same scenario: one core each.
-    let (irl, baseline) = std::thread::scope(|scope| {
-        let baseline = scope.spawn(|| run_patrol(scenario, &baseline_options, interrupt));
+    // The two robots are independent runs of the same scenario: one core each; the household
+    // alone (a few seconds) follows the shorter, baseline run.
+    let (irl, baseline, alone) = std::thread::scope(|scope| {
+        let others = scope.spawn(|| {
+            let baseline = run_patrol(scenario, &baseline_options, interrupt);
+            (baseline, without_robot(scenario, days))
+        });
         let irl = run_patrol(scenario, &irl_options, interrupt);
-        (irl, baseline.join().unwrap_or_else(|_| Err(Error::Demo("the baseline run panicked".into()))))
+        let (baseline, alone) = others.join().unwrap_or_else(|_| {
+            let panicked = || Error::Demo("the baseline run panicked".into());
+            (Err(panicked()), Err(panicked()))
+        });
+        (irl, baseline, alone)
     });
-    let (irl, baseline) = (irl?, baseline?);
-    let alone = comfort_without_robot(scenario, days)?;
+    let (irl, baseline, (alone, occupant_alone)) = (irl?, baseline?, alone?);
     let report = DemoReport {
         scenario: scenario.file.name.clone(),
         seed: scenario.file.seed,
         comfort_without_robot: alone.share_of_days(OBSERVE_DAYS, days),
         comfort_without_robot_by_day: daily(&alone),
+        occupant_changes_without_robot: occupant_alone.map(|o| o.changes_on_days(OBSERVE_DAYS, days)),
         baseline: score_arm(scenario, out, baseline_name, Method::BaselineExact, &baseline)?,
         irl: score_arm(scenario, out, irl_name, Method::Irl, &irl)?,
     };
@@ -154,11 +172,26 @@ fn score_arm(
         comfort: run.comfort.as_ref().and_then(|c| c.share_of_days(OBSERVE_DAYS, 2 * OBSERVE_DAYS)),
         comfort_by_day: run.comfort.as_ref().map_or_else(Vec::new, daily),
         actions: run.actions,
+        robot_changes_undone: undone(&truth),
+        occupant_changes: run.occupant.as_ref().map(|o| o.changes_on_days(OBSERVE_DAYS, 2 * OBSERVE_DAYS)),
         wall_contacts: run.wall_contacts,
         occupant_contacts: run.occupant_contacts,
         min_occupant_gap_m: run.min_occupant_gap_m,
         wall_seconds: run.wall_seconds,
     })
+}
+
+/// The robot's changes that the true state no longer shows at the next patrol: the occupant
+/// undid them.
+fn undone(truth: &[ObservationRecord]) -> usize {
+    truth
+        .windows(2)
+        .flat_map(|pair| pair[0].robot_changes.iter().map(move |change| (change, &pair[1])))
+        .filter(|((object, state), next)| {
+            let now = next.objects.iter().find(|(name, _)| name == object).and_then(|(_, p)| p.as_ref());
+            now.is_some_and(|p| state_text(p) != *state)
+        })
+        .count()
 }
 
 /// Comfort on each day of the demo (a sample at its very end opens no new day).
@@ -167,13 +200,13 @@ fn daily(comfort: &ComfortSummary) -> Vec<Option<f64>> {
 }
 
 /// The household over `days` with the robot never leaving its dock: the occupant's comfort on
-/// their own.
-fn comfort_without_robot(scenario: &Scenario, days: usize) -> Result<ComfortSummary, Error> {
+/// their own, and what they did.
+fn without_robot(scenario: &Scenario, days: usize) -> Result<(ComfortSummary, Option<OccupantSummary>), Error> {
     let file = &scenario.file;
     let mut world = World::new(&scenario.map, file.robot.model.spec(), file.robot.start.pose(), file.dt_secs);
     let secs = (days * 86_400) as f64;
     let mut household = build_household(scenario, &mut world, Default::default(), secs)
         .ok_or_else(|| Error::Demo(format!("{} has no household to serve", scenario.source.display())))?;
     household.advance_to(secs, &mut world);
-    Ok(ComfortSummary::of(household.comfort()))
+    Ok((ComfortSummary::of(household.comfort()), household.occupant().map(OccupantSummary::of)))
 }

@@ -178,6 +178,15 @@ pub struct OccupantSummary {
     /// Share of the regular changes that the oracle, judging the home just before, would also
     /// make (1 with none).
     pub habit_agreement: f64,
+    /// Their changes, regular and irregular, on each day (the last day with one ends the list).
+    pub changes_by_day: Vec<usize>,
+}
+
+impl OccupantSummary {
+    /// Their changes on days `from .. to`.
+    pub fn changes_on_days(&self, from: usize, to: usize) -> usize {
+        self.changes_by_day.iter().take(to).skip(from).sum()
+    }
 }
 
 impl OccupantSummary {
@@ -197,6 +206,14 @@ impl OccupantSummary {
             irregular_changes,
             irregular_share: if actions.is_empty() { 0.0 } else { irregular_changes as f64 / actions.len() as f64 },
             habit_agreement: if regular.is_empty() { 1.0 } else { agreed as f64 / regular.len() as f64 },
+            changes_by_day: actions.iter().fold(Vec::new(), |mut days, a| {
+                let day = (a.time_secs / 86_400.0) as usize;
+                if days.len() <= day {
+                    days.resize(day + 1, 0);
+                }
+                days[day] += 1;
+                days
+            }),
         }
     }
 }

@@ -217,7 +217,7 @@ fn the_transition_model_counts_what_it_saw() {
             time_secs: row as f64,
             values: vec![ac as f64, t],
             occupant_seen: false,
-            robot_acted: false,
+            robot_set: Vec::new(),
         })
         .collect();
     let abstraction = Abstraction::partition(&dims, &views, &ClusterConfig { relation: 0.95, bins: 2 });
@@ -261,7 +261,7 @@ fn regularity_experiment(seed: u64, config: &RegularityConfig) -> (f64, f64) {
         .map(|row| {
             let mut values = random_cue(&mut rng);
             values.extend([f64::from(rng.random_range(0..3u8)), f64::from(u8::from(rng.random_bool(0.5)))]);
-            View { row, time_secs: 0.0, values, occupant_seen: true, robot_acted: false }
+            View { row, time_secs: 0.0, values, occupant_seen: true, robot_set: Vec::new() }
         })
         .collect();
     // The habit: AC on at 27–29 °C inside and off at 23–25; the door opened at 19–25 °C
@@ -511,11 +511,36 @@ fn learned_cluster_edges_are_quantiles_of_the_observations() {
     // Hand check of the discretisation: 0..100 in steps of 1, four bins: edges at 25, 50, 75.
     let dims = vec![Dimension { name: "thermometer".into(), kind: DimensionKind::Reading }];
     let views: Vec<View> = (0..100)
-        .map(|k| View { row: k, time_secs: 0.0, values: vec![k as f64], occupant_seen: false, robot_acted: false })
+        .map(|k| View { row: k, time_secs: 0.0, values: vec![k as f64], occupant_seen: false, robot_set: Vec::new() })
         .collect();
     let a = Abstraction::partition(&dims, &views, &ClusterConfig::default());
     assert_eq!(a.cues, vec![CueCluster { members: vec![0], edges: vec![25.0, 50.0, 75.0] }]);
     assert_eq!(a.cue_bins(&[25.0]), vec![0]);
     assert_eq!(a.cue_bins(&[25.5]), vec![1]);
     assert_eq!(a.cue_bins(&[99.0]), vec![3]);
+}
+
+#[test]
+fn the_robot_believes_what_it_set_until_it_looks_again() {
+    let names = vec!["door".to_string(), "ac".to_string()];
+    let weather = [24.0, 85.0, 3.0, 0.0];
+    let mut set_it = record(0.0, weather, vec![("door", door(0)), ("ac", switch(false))], true);
+    set_it.robot_changes = vec![("door".into(), "open".into())];
+    // Next patrol the door is not seen (a closed room, say), then it is seen closed again.
+    let mut unseen = record(1800.0, weather, vec![("ac", switch(false))], false);
+    unseen.objects.insert(0, ("door".into(), None));
+    let closed = record(3600.0, weather, vec![("door", door(0)), ("ac", switch(false))], false);
+    let records = [set_it, unseen, closed];
+    let dims = habitbot::habits::state::dimensions(&names, &records);
+    let d = dims.iter().position(|dim| dim.name == "door").unwrap();
+    let views = habitbot::habits::state::views(&dims, &names, &records);
+    // The first view is what it saw (closed), with what it set (open = level 2) beside it.
+    assert_eq!((views[0].values[d], views[0].robot_set.clone()), (0.0, vec![(d, 2)]));
+    assert_eq!(views[1].values[d], 2.0, "unseen, the door is as the robot left it");
+    // The occupant, seen on the first patrol, kept the door open a while (agreeable), then shut it:
+    // a footprint open→closed whose cue has the door open.
+    let found = habitbot::habits::footprints::samples(&dims, &views);
+    assert_eq!(found.len(), 2, "{found:?}");
+    assert!(found[0].agreeable() && found[0].cue[d] == 2.0, "{found:?}");
+    assert_eq!((found[1].changes.clone(), found[1].cue[d]), (vec![(d, 0)], 2.0));
 }

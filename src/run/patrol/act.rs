@@ -56,16 +56,16 @@ impl Servant {
 }
 
 impl PatrolRun<'_> {
-    /// Learns the habit by `plan` from the patrols so far and records it; if the plan acts,
-    /// the robot serves from now on.
-    pub(super) fn learn(&mut self, plan: &LearnPlan) -> Result<HabitSummary, Error> {
+    /// Learns the habit by `plan` from the patrols so far and records it (and saves it, if
+    /// `first`); if the plan acts, the robot serves on it from now on.
+    pub(super) fn learn(&mut self, plan: &LearnPlan, first: bool) -> Result<HabitSummary, Error> {
         let names = self.scenario.object_names();
         let mut learner = Learner::new(&names);
         learner.observe(&self.eyes.records);
         let result = learner.learn(plan.method, &plan.config);
         match &result {
             Ok(report) => {
-                if let Some(path) = &plan.save_to {
+                if let Some(path) = plan.save_to.as_ref().filter(|_| first) {
                     let json = serde_json::to_string_pretty(report).unwrap_or_default();
                     crate::run::write_text(path, &json)?;
                 }
@@ -78,9 +78,12 @@ impl PatrolRun<'_> {
                     for (row, record) in self.eyes.records.iter().enumerate() {
                         belief.update(report.model.dims(), &names, row, record);
                     }
-                    let method = plan.method.name();
-                    self.event(false, &format!("robot: learned the habit ({method}); acting on it from now on"))?;
-                    self.servant = Some(Servant { belief, ..Servant::new(report.model.clone()) });
+                    let (method, patrols) = (plan.method.name(), self.eyes.records.len());
+                    let text = if first { "acting on it from now on" } else { "acting on the new one" };
+                    self.event(false, &format!("robot: learned the habit ({method}) from {patrols} patrols; {text}"))?;
+                    // What it has done so far stays counted.
+                    let summary = self.servant.take().map(|s| s.summary).unwrap_or_default();
+                    self.servant = Some(Servant { belief, summary, model: report.model.clone() });
                 }
             }
             Err(e) => self.event(true, &format!("habit learning: {e}"))?,

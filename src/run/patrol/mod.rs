@@ -63,7 +63,11 @@ pub struct LearnPlan {
     /// Learn at the first patrol at or after this many days and act on the habit from then on;
     /// `None`: learn at the end of the run, and only observe.
     pub act_after_days: Option<f64>,
-    /// Where to write what was learned (the JSON of `habitbot learn --out`), if anywhere.
+    /// While acting, learn again this often from every patrol so far — those where the occupant
+    /// kept or undid the robot's changes among them; `None`: keep the first habit.
+    pub relearn_every_days: Option<f64>,
+    /// Where to write the habit learned first (the JSON of `habitbot learn --out`), if anywhere:
+    /// the one learned from observing only, which the demo scores on the days after.
     pub save_to: Option<std::path::PathBuf>,
 }
 
@@ -109,6 +113,7 @@ pub fn run_patrol(
 
     let mut patrols = 0;
     let mut learned = false;
+    let mut learn_at_secs = options.learn.as_ref().and_then(|p| p.act_after_days).map(|d| d * 86_400.0);
     let mut habit = None;
     let mut visits_reached = 0;
     let mut missed = Vec::new();
@@ -123,12 +128,12 @@ pub fn run_patrol(
         run.update_household()?;
         let patrol_start = run.now_secs;
         if let Some(plan) = &options.learn
-            && let Some(days) = plan.act_after_days
-            && !learned
-            && patrol_start >= days * 86_400.0
+            && let Some(at_secs) = learn_at_secs
+            && patrol_start >= at_secs
         {
+            habit = Some(run.learn(plan, !learned)?);
             learned = true;
-            habit = Some(run.learn(plan)?);
+            learn_at_secs = plan.relearn_every_days.map(|every| at_secs + every * 86_400.0);
         }
         run.eyes.start_patrol();
         progress.set_message(format!("patrol {}/{}", k + 1, starts.len()));
@@ -186,7 +191,7 @@ pub fn run_patrol(
         && !learned
         && !interrupted
     {
-        habit = Some(run.learn(plan)?);
+        habit = Some(run.learn(plan, true)?);
     }
     if let Some(recorder) = &run.recorder {
         recorder.flush()?;
