@@ -115,6 +115,10 @@ enum Command {
         /// The output folder.
         #[arg(long)]
         out: PathBuf,
+        /// Read the runs' logs an earlier experiment left in OUT/runs instead of simulating them
+        /// again (same scenario, habits, seeds and days; to learn and score anew).
+        #[arg(long)]
+        reuse_runs: bool,
     },
     /// Draw an experiment's curves again from its summary.csv (PNG, one per habit, object set
     /// and split).
@@ -308,10 +312,10 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             print_line(&to_json(&habitbot::run::score_from_logs(&model, &log, &truth, &habit, from_day)?));
             Ok(())
         }
-        Command::Experiment { config, out } => {
+        Command::Experiment { config, out, reuse_runs } => {
             let started = std::time::Instant::now();
             let experiment = habitbot::run::read_experiment(&config)?;
-            let rows = habitbot::run::run_experiment(&experiment, &out)?;
+            let rows = habitbot::run::run_experiment(&experiment, &out, reuse_runs)?;
             let summary = habitbot::run::summarise(&rows);
             habitbot::run::write_csv(&out.join("results.csv"), &rows)?;
             habitbot::run::write_csv(&out.join("summary.csv"), &summary)?;

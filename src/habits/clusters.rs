@@ -6,11 +6,11 @@
 //! changed often enough for the correlation to mean something ([`MIN_CHANGES_TO_MERGE`]). Cues (weather,
 //! readings) cluster with cues and settings with settings: a setting is what an action changes,
 //! so it must not dissolve into the weather it answers. A cluster is represented by its first
-//! dimension: a cue cluster's state is that dimension's quantile bin over the observations, a
-//! setting cluster's is its level — and one action on the cluster sets every member to the level
-//! it was seen with most often alongside. A dimension that duplicates another therefore adds
-//! nothing to the basis; one that varies on its own adds a cluster; a removed object simply is
-//! not in the log.
+//! dimension: a cue cluster's state is that dimension's quantile bin (over the observed patrols,
+//! or over the cues of the occupant's footprints: [`EdgesAt`]), a setting cluster's is its level
+//! — and one action on the cluster sets every member to the level it was seen with most often
+//! alongside. A dimension that duplicates another therefore adds nothing to the basis; one that
+//! varies on its own adds a cluster; a removed object simply is not in the log.
 
 use serde::{Deserialize, Serialize};
 
@@ -28,13 +28,28 @@ pub struct ClusterConfig {
     pub relation: f64,
     /// Quantile bins of a cue cluster.
     pub bins: usize,
+    /// Which values the bins' quantiles are taken over.
+    #[serde(default)]
+    pub edges_at: EdgesAt,
+}
+
+/// Which values a cue cluster's bin edges are the quantiles of.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EdgesAt {
+    /// Every observed patrol: equal shares of the home's time in each bin.
+    #[default]
+    Patrols,
+    /// The cues of the footprints kept: the resolution goes where the occupant acts (patrols
+    /// again while there are fewer footprints than bins).
+    Footprints,
 }
 
 impl Default for ClusterConfig {
     fn default() -> Self {
         // Outdoor and indoor temperature correlate at 0.77–0.90 over a week of a July heat wave;
         // only near-duplicates should merge (docs/METHOD.md).
-        Self { relation: 0.95, bins: 4 }
+        Self { relation: 0.95, bins: 4, edges_at: EdgesAt::Patrols }
     }
 }
 
@@ -72,8 +87,9 @@ pub struct Abstraction {
 }
 
 impl Abstraction {
-    /// Clusters and discretises `dims` as observed in `views`.
-    pub fn partition(dims: &[Dimension], views: &[View], config: &ClusterConfig) -> Self {
+    /// Clusters and discretises `dims` as observed in `views`; `footprint_cues` are the cues of
+    /// the occupant's (kept) footprints, for [`EdgesAt::Footprints`].
+    pub fn partition(dims: &[Dimension], views: &[View], footprint_cues: &[&[f64]], config: &ClusterConfig) -> Self {
         let n = dims.len();
         let scale = Scale::of(n, views);
         let z: Vec<Vec<f64>> = views.iter().map(|v| scale.normalise(&v.values)).collect();
@@ -110,15 +126,21 @@ impl Abstraction {
                 let follow = members.iter().map(|&m| follow(views, rep, m, levels, dims[m].kind.levels())).collect();
                 settings.push(SettingCluster { members, levels, follow });
             } else {
-                let mut values: Vec<f64> = views.iter().map(|v| v.values[rep]).collect();
+                let mut values: Vec<f64> = match config.edges_at {
+                    EdgesAt::Footprints if footprint_cues.len() >= config.bins => {
+                        footprint_cues.iter().map(|cue| cue[rep]).collect()
+                    }
+                    _ => views.iter().map(|v| v.values[rep]).collect(),
+                };
                 values.sort_by(f64::total_cmp);
                 let mut edges: Vec<f64> = (1..config.bins.max(1))
                     .filter_map(|k| values.get(k * values.len() / config.bins))
                     .copied()
                     .collect();
                 edges.dedup();
-                // An edge at the maximum separates nothing.
-                edges.retain(|e| values.last().is_some_and(|max| e < max));
+                // An edge at the home's maximum separates nothing.
+                let max = views.iter().map(|v| v.values[rep]).fold(f64::NEG_INFINITY, f64::max);
+                edges.retain(|e| *e < max);
                 cues.push(CueCluster { members, edges });
             }
         }

@@ -258,10 +258,11 @@ impl Learner {
         if all.is_empty() {
             return Err(LearnError::NoSamples { patrols: self.records.len() });
         }
-        let abstraction = Abstraction::partition(&dims, &views, &config.clusters);
         let filtered = filter(&dims, &all, &views, &config.regularity);
         let keep = |i: usize| !config.filter || filtered.dropped[i].is_none();
         let kept: Vec<&Sample> = all.iter().enumerate().filter(|(i, _)| keep(*i)).map(|(_, s)| s).collect();
+        let footprint_cues: Vec<&[f64]> = kept.iter().filter(|s| !s.agreeable()).map(|s| s.cue.as_slice()).collect();
+        let abstraction = Abstraction::partition(&dims, &views, &footprint_cues, &config.clusters);
         let dropped: Vec<DroppedSample> = all
             .iter()
             .zip(&filtered.dropped)

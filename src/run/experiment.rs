@@ -12,6 +12,7 @@ use std::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::habit_files::read_log;
 use super::patrol::{PatrolOptions, run_patrol};
 use super::score::score_habit;
 use super::statistics::{ClaimRow, SummaryRow};
@@ -44,6 +45,10 @@ pub struct ExperimentConfig {
     /// The object a second object set leaves out (the paper's Figure 6 has no thermometer).
     #[serde(default)]
     pub without: Option<String>,
+    /// The learning parameters every method starts from (the ablations change theirs from
+    /// here); missing fields keep their defaults.
+    #[serde(default)]
+    pub learn: LearnConfig,
 }
 
 fn one() -> u64 {
@@ -88,8 +93,7 @@ pub struct ResultRow {
 }
 
 /// The methods and ablations compared: a name, a method, and what changes in its parameters.
-fn variants() -> Vec<(&'static str, Method, LearnConfig)> {
-    let default = LearnConfig::default();
+fn variants(default: LearnConfig) -> Vec<(&'static str, Method, LearnConfig)> {
     let mut no_clusters = default;
     no_clusters.clusters.relation = 2.0;
     vec![
@@ -148,10 +152,16 @@ fn variant(config: &ExperimentConfig, habit: &Path, seed: u64, new_cues: bool) -
 /// One simulated run's logs: object names, what the robot perceived, the truth.
 type Logs = (Vec<String>, Vec<ObservationRecord>, Vec<ObservationRecord>);
 
-/// Runs the scenario for `days` observing only, with its logs under `folder/<name>_*.csv`.
-fn simulate(scenario: &Scenario, days: f64, folder: &Path, name: &str) -> Result<Logs, Error> {
+/// Runs the scenario for `days` observing only, with its logs under `folder/<name>_*.csv` —
+/// or, with `reuse`, reads those logs if an earlier run left both.
+fn simulate(scenario: &Scenario, days: f64, folder: &Path, name: &str, reuse: bool) -> Result<Logs, Error> {
     let observations = folder.join(format!("{name}_observations.csv"));
     let truth = folder.join(format!("{name}_truth.csv"));
+    if reuse && observations.exists() && truth.exists() {
+        let (names, observed) = read_log(&observations)?;
+        let (_, truth) = read_log(&truth)?;
+        return Ok((names, observed, truth));
+    }
     let options = PatrolOptions {
         days,
         observations: Some(observations.clone()),
@@ -185,8 +195,10 @@ fn drop_object(
 }
 
 /// Runs the experiment, writing the runs' logs under `out/runs/` and returning every result row
-/// in a fixed order.
-pub fn run_experiment(config: &ExperimentConfig, out: &Path) -> Result<Vec<ResultRow>, Error> {
+/// in a fixed order. With `reuse_runs`, runs whose logs are already there are read, not
+/// simulated again (for learning and scoring anew; the logs must come from the same scenario,
+/// habits, seeds and days).
+pub fn run_experiment(config: &ExperimentConfig, out: &Path, reuse_runs: bool) -> Result<Vec<ResultRow>, Error> {
     let runs_folder = out.join("runs");
     std::fs::create_dir_all(&runs_folder).map_err(|source| Error::Write { path: runs_folder.clone(), source })?;
     let jobs: Vec<(usize, u64)> = (0..config.habits.len())
@@ -199,10 +211,10 @@ pub fn run_experiment(config: &ExperimentConfig, out: &Path) -> Result<Vec<Resul
             let same = variant(config, habit_path, seed, false)?;
             let habit: Habit = same.habit.clone().ok_or_else(|| Error::Demo("the scenario has no occupant".into()))?;
             let name = format!("{}_seed{seed}", habit.name);
-            let seen =
-                simulate(&same, config.observe_days as f64 + config.test_days, &runs_folder, &format!("{name}_same"))?;
+            let days = config.observe_days as f64 + config.test_days;
+            let seen = simulate(&same, days, &runs_folder, &format!("{name}_same"), reuse_runs)?;
             let new = variant(config, habit_path, seed, true)?;
-            let unseen = simulate(&new, config.test_days, &runs_folder, &format!("{name}_new"))?;
+            let unseen = simulate(&new, config.test_days, &runs_folder, &format!("{name}_new"), reuse_runs)?;
             Ok(evaluate(config, &habit, seed, &seen, &unseen))
         })
         .collect();
@@ -229,7 +241,7 @@ fn evaluate(config: &ExperimentConfig, habit: &Habit, seed: u64, seen: &Logs, un
                 seen_observed.iter().filter(|r| r.time_secs < days as f64 * 86_400.0).cloned().collect();
             let mut learner = Learner::new(&names);
             learner.observe(&training);
-            for (method_name, method, learn_config) in variants() {
+            for (method_name, method, learn_config) in variants(config.learn) {
                 let Ok(report) = learner.learn(method, &learn_config) else { continue };
                 let splits = [
                     ("same_weather", &names, &seen_observed, &seen.2, observe_secs),

@@ -15,8 +15,8 @@ fn bad(path: &Path, message: impl std::fmt::Display) -> Error {
     Error::Learn { path: path.to_path_buf(), message: message.to_string() }
 }
 
-/// Reads an observation log, as learning needs it.
-fn read_log(path: &Path) -> Result<(Vec<String>, Vec<ObservationRecord>), Error> {
+/// Reads an observation log, as learning needs it (a malformed one is bad input).
+pub(super) fn read_log(path: &Path) -> Result<(Vec<String>, Vec<ObservationRecord>), Error> {
     read_observations(path).map_err(|e| bad(path, e.message))
 }
 

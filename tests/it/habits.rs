@@ -3,7 +3,7 @@
 //! the baselines, and degenerate logs.
 
 use habitbot::habits::basis::{Basis, Discount};
-use habitbot::habits::clusters::{Abstraction, ClusterConfig, CueCluster};
+use habitbot::habits::clusters::{Abstraction, ClusterConfig, CueCluster, EdgesAt};
 use habitbot::habits::footprints::Sample;
 use habitbot::habits::regularity::{RegularityConfig, filter};
 use habitbot::habits::state::{Dimension, DimensionKind, View};
@@ -220,7 +220,8 @@ fn the_transition_model_counts_what_it_saw() {
             robot_set: Vec::new(),
         })
         .collect();
-    let abstraction = Abstraction::partition(&dims, &views, &ClusterConfig { relation: 0.95, bins: 2 });
+    let abstraction =
+        Abstraction::partition(&dims, &views, &[], &ClusterConfig { bins: 2, ..ClusterConfig::default() });
     assert_eq!(abstraction.cues[0].edges, vec![20.0]);
     let fitted = Transitions::fit(&abstraction, &views, &TransitionConfig { smoothing: 0.0, prior: 0.0 });
     let (off, on) = (&fitted.matrices[0][0], &fitted.matrices[0][1]);
@@ -513,11 +514,22 @@ fn learned_cluster_edges_are_quantiles_of_the_observations() {
     let views: Vec<View> = (0..100)
         .map(|k| View { row: k, time_secs: 0.0, values: vec![k as f64], occupant_seen: false, robot_set: Vec::new() })
         .collect();
-    let a = Abstraction::partition(&dims, &views, &ClusterConfig::default());
+    let a = Abstraction::partition(&dims, &views, &[], &ClusterConfig::default());
     assert_eq!(a.cues, vec![CueCluster { members: vec![0], edges: vec![25.0, 50.0, 75.0] }]);
     assert_eq!(a.cue_bins(&[25.0]), vec![0]);
     assert_eq!(a.cue_bins(&[25.5]), vec![1]);
     assert_eq!(a.cue_bins(&[99.0]), vec![3]);
+    // At the footprints' cues instead: four footprints at 10, 20, 30, 40 give edges at the
+    // quantiles of those, 20, 30, 40 (none of them the home's maximum); with three footprints,
+    // fewer than the bins, the patrols' edges again.
+    let footprints = EdgesAt::Footprints;
+    let cues: Vec<Vec<f64>> = [40.0, 10.0, 30.0, 20.0].iter().map(|&c| vec![c]).collect();
+    let cues: Vec<&[f64]> = cues.iter().map(Vec::as_slice).collect();
+    let at = |cues: &[&[f64]]| {
+        Abstraction::partition(&dims, &views, cues, &ClusterConfig { edges_at: footprints, ..Default::default() })
+    };
+    assert_eq!(at(&cues).cues[0].edges, vec![20.0, 30.0, 40.0]);
+    assert_eq!(at(&cues[..3]).cues[0].edges, vec![25.0, 50.0, 75.0]);
 }
 
 #[test]
