@@ -94,8 +94,14 @@ fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
     // robot opens the door before going home; on the second it gets in.
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("observations.csv");
-    let options =
-        PatrolOptions { days: 0.03, act_with: Some(model), observations: Some(log.clone()), ..Default::default() };
+    let rrd = dir.path().join("door.rrd");
+    let options = PatrolOptions {
+        days: 0.03,
+        act_with: Some(model),
+        observations: Some(log.clone()),
+        recording: Some(habitbot::log::RecordingTarget::File(rrd.clone())),
+        ..Default::default()
+    };
     let summary = run_patrol(&scenario("door_robot"), &options, &AtomicBool::new(false)).unwrap();
     let actions = summary.actions.unwrap();
     assert_eq!((actions.decided, actions.made, actions.confirmed), (1, 1, 1), "{actions:?}");
@@ -114,4 +120,18 @@ fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
     let (_, records) = habitbot::perception::read_observations(&log).unwrap();
     assert_eq!(records[0].robot_changes, vec![("door".to_string(), "open".to_string())]);
     assert_eq!(records[1].objects[0].1.map(|p| habitbot::perception::state_text(&p)).as_deref(), Some("open"));
+    // Every step is on the recording, in order: the decision, the change, the confirming look.
+    let printed = crate::support::rerun_cli().args(["rrd", "print", "-vvv"]).arg(&rrd).output().unwrap();
+    assert!(printed.status.success(), "{}", String::from_utf8_lossy(&printed.stderr));
+    let text = String::from_utf8_lossy(&printed.stdout);
+    let time_of = |event: &str| -> f64 {
+        let line =
+            text.lines().find(|l| l.contains(event)).unwrap_or_else(|| panic!("no \"{event}\" on the recording"));
+        // Rows print their sim_time as an ISO 8601 duration, `PT123.45S`.
+        let at = line.find("PT").unwrap() + 2;
+        line[at..].split('S').next().unwrap().parse().unwrap()
+    };
+    let (decided, set, confirmed) =
+        (time_of("robot: to set door open"), time_of("robot: set door open"), time_of("robot: confirmed door is open"));
+    assert!(decided < set && set < confirmed, "{decided} {set} {confirmed}");
 }
