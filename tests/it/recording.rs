@@ -165,3 +165,29 @@ fn a_run_that_learns_records_the_weights_clusters_and_margin() {
         assert!(found, "{entity} with {column} missing from the recording");
     }
 }
+
+#[test]
+fn a_robot_that_learns_on_records_each_habit_it_acts_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("learning_on.rrd");
+    // Acting from 6 h, learning again every 6 h of one day: habits at 6, 12 and 18 h.
+    let out = habitbot()
+        .args(["patrol", "--scenario"])
+        .arg(repo("assets/scenarios/small_house.toml"))
+        .args(["--days", "1", "--act-after-days", "0.25", "--relearn-every-days", "0.25", "--rrd"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let printed = rerun_cli().args(["rrd", "print", "-vvv"]).arg(&rrd).output().unwrap();
+    let text = String::from_utf8_lossy(&printed.stdout);
+    // Each learning is logged with how many patrols it learned from: 12, 24 and 36 (one every
+    // 30 min before it).
+    let learned: Vec<&str> = text.lines().filter(|l| l.contains("robot: learned the habit (irl) from")).collect();
+    assert_eq!(learned.len(), 3, "{learned:?}");
+    for (line, patrols) in learned.iter().zip([12, 24, 36]) {
+        assert!(line.contains(&format!("from {patrols} patrols")), "{line}");
+    }
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(summary["actions"]["patrols_judged"].as_u64() == Some(36), "{}", summary["actions"]);
+}
