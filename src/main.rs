@@ -142,6 +142,9 @@ enum Command {
         /// The scenario to demonstrate.
         #[arg(long, default_value = "assets/scenarios/small_house.toml")]
         scenario: PathBuf,
+        /// Overrides the scenario's seed.
+        #[arg(long)]
+        seed: Option<u64>,
     },
 }
 
@@ -366,8 +369,12 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             print_line(&to_json(&habitbot::perception::evaluate(count, robustness, &mut rng)));
             Ok(())
         }
-        Command::Demo { scenario } => {
+        Command::Demo { scenario, seed } => {
             let scenario = Scenario::load(&scenario)?;
+            let scenario = match seed {
+                Some(seed) => scenario.with_seed(seed),
+                None => scenario,
+            };
             let started = std::time::Instant::now();
             let out = PathBuf::from("out/demo");
             let report = habitbot::run::run_demo(&scenario, &PathBuf::from("out/demo.rrd"), &out, interrupt)?;
@@ -490,7 +497,7 @@ fn demo_table(report: &habitbot::run::DemoReport) -> String {
             arm.min_occupant_gap_m.map_or("-".to_string(), |g| format!("{g:.2} m"))
         ));
     }
-    lines.push("r_A: states judged as the occupant would; r_D: their decisions the robot would make otherwise (lower is better); comfort: their time at home in agreeable states; undone: robot's changes the occupant reverted by the next patrol.".into());
+    lines.push("r_A: patrols where the robot did something exactly when the occupant would; r_D: their decisions it made otherwise (lower is better); comfort: their time at home in agreeable states; undone: its changes they reverted by the next patrol.".into());
     lines.join("\n")
 }
 

@@ -1,8 +1,9 @@
 //! The demo: two weeks of the small house. In week 1 the robot only observes; at the start of
 //! week 2 it learns the habit and from then on acts on it by itself. It is run twice, in
 //! parallel — the IRL robot (recorded) and the memorising baseline robot — and the household once
-//! more with no robot at all; week 2 is scored for each: r_A, r_D (from the run's observation
-//! and truth logs) and the occupant's comfort.
+//! more with no robot at all; week 2 is scored for each from the run's truth log: r_A and r_D of
+//! what the robot did (and of the habit it learned in week 1), the occupant's comfort, the
+//! changes they undid and those they still made themselves.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -11,7 +12,7 @@ use serde::Serialize;
 
 use super::household::build_household;
 use super::patrol::{ActionSummary, LearnPlan, PatrolOptions, run_patrol};
-use super::score::score_habit;
+use super::score::{score_habit, score_robot_decisions};
 use super::summary::{ComfortSummary, HabitSummary, OccupantSummary, PatrolSummary};
 use crate::Error;
 use crate::habits::{LearnConfig, LearnReport, Method};
@@ -31,14 +32,23 @@ pub const RELEARN_EVERY_DAYS: f64 = 1.0;
 pub struct DemoArm {
     /// How its habit was learned.
     pub method: Method,
-    /// What learning made of week 1.
+    /// The habit it acted on last.
     pub learned: Option<HabitSummary>,
-    /// r_A over week 2's patrols.
+    /// r_A of what the robot did in week 2: over its patrols, the share where it changed nothing
+    /// exactly when the occupant's habit found the true home agreeable.
     pub r_a: f64,
-    /// r_D over week 2's decision points (and how many there were).
+    /// r_D of what it did: over the occupant's decision points in week 2 (at home, something
+    /// they would change), the share where its changes were not theirs.
     pub r_d: f64,
-    /// Decision points in week 2.
+    /// Those decision points.
     pub decision_points: usize,
+    /// r_A of the habit learned in week 1, judging week 2's states (which the robot's acting
+    /// shaped) as `habitbot score` does.
+    pub habit_r_a: f64,
+    /// Its r_D there.
+    pub habit_r_d: f64,
+    /// Its decision points.
+    pub habit_decision_points: usize,
     /// The occupant's comfort in week 2.
     pub comfort: Option<f64>,
     /// Their comfort on each day of the two weeks.
@@ -156,19 +166,24 @@ fn score_arm(
     let habit_file = path(format!("{name}_habit.json"));
     let learned: Option<LearnReport> =
         std::fs::read_to_string(&habit_file).ok().and_then(|text| serde_json::from_str(&text).ok());
+    let from_secs = (OBSERVE_DAYS * 86_400) as f64;
     let score = match (&learned, &scenario.habit) {
         (Some(report), Some(habit)) => {
-            let from_secs = (OBSERVE_DAYS * 86_400) as f64;
             Some(score_habit(&report.model, &names, &observed, &truth, habit, from_secs).map_err(Error::Demo)?)
         }
         _ => None,
     };
+    let acted =
+        scenario.habit.as_ref().map(|habit| score_robot_decisions(&truth, habit, from_secs)).unwrap_or_default();
     Ok(DemoArm {
         method,
         learned: run.habit.clone(),
-        r_a: score.as_ref().map_or(0.0, |s| s.r_a),
-        r_d: score.as_ref().map_or(0.0, |s| s.r_d),
-        decision_points: score.as_ref().map_or(0, |s| s.decision_points),
+        r_a: acted.r_a,
+        r_d: acted.r_d,
+        decision_points: acted.decision_points,
+        habit_r_a: score.as_ref().map_or(0.0, |s| s.r_a),
+        habit_r_d: score.as_ref().map_or(0.0, |s| s.r_d),
+        habit_decision_points: score.as_ref().map_or(0, |s| s.decision_points),
         comfort: run.comfort.as_ref().and_then(|c| c.share_of_days(OBSERVE_DAYS, 2 * OBSERVE_DAYS)),
         comfort_by_day: run.comfort.as_ref().map_or_else(Vec::new, daily),
         actions: run.actions,

@@ -93,40 +93,70 @@ pub fn score_habit(
             continue;
         }
         let values = belief.values_or(&model.abstraction().scale.median);
-        let verdict = habit.verdict(&state);
-        let truly = verdict.agreeable();
-        let action = model.best_action(&values);
-        let judged = action.is_empty();
         let dims = model.dims();
-        let mut model_changes: Vec<String> =
-            action.iter().map(|&(d, l)| format!("{}={}", dims[d].name, dims[d].kind.level_name(l))).collect();
-        let mut occupant_changes: Vec<String> =
-            verdict.changes.iter().map(|(o, s)| format!("{o}={}", object_state_text(*s))).collect();
-        model_changes.sort();
-        occupant_changes.sort();
-        if true_record.occupant.is_some() && !truly {
-            score.decision_points += 1;
-            score.decisions_differing += usize::from(model_changes != occupant_changes);
-        }
-        if truly != judged {
-            score.mistakes.push(Mistake {
-                row,
-                model: model_changes.join(", "),
-                occupant: occupant_changes.join(", "),
-            });
-        }
-        score.states += 1;
-        score.correct += usize::from(truly == judged);
-        score.truly_agreeable += usize::from(truly);
-        score.judged_agreeable += usize::from(judged);
+        let action: Vec<String> = model
+            .best_action(&values)
+            .iter()
+            .map(|&(d, l)| format!("{}={}", dims[d].name, dims[d].kind.level_name(l)))
+            .collect();
+        score.tally(row, true_record, &state, habit, action);
     }
-    score.r_a = if score.states > 0 { score.correct as f64 / score.states as f64 } else { 0.0 };
-    score.r_d =
-        if score.decision_points > 0 { score.decisions_differing as f64 / score.decision_points as f64 } else { 0.0 };
-    Ok(score)
+    Ok(score.finish())
 }
 
-/// The true home state of a truth-log row (none if something was not looked at).
+/// The acting robot's own decisions in `truth` (a run's truth log, which lists what it set
+/// after each patrol's looks) from `from_secs` on, scored as [`score_habit`] scores a model:
+/// doing nothing is judging the home agreeable, and what it set is its decision.
+pub fn score_robot_decisions(truth: &[ObservationRecord], habit: &Habit, from_secs: f64) -> HabitScore {
+    let mut score = HabitScore::default();
+    for (row, record) in truth.iter().enumerate() {
+        let Some(state) = home_state(record).filter(|_| record.time_secs >= from_secs) else { continue };
+        let decided = record.robot_changes.iter().map(|(object, state)| format!("{object}={state}")).collect();
+        score.tally(row, record, &state, habit, decided);
+    }
+    score.finish()
+}
+
+impl HabitScore {
+    /// Counts one patrol: `decided` (`object=state` each; none: "agreeable") against the
+    /// occupant's verdict on the true `state` of `record`.
+    fn tally(
+        &mut self,
+        row: usize,
+        record: &ObservationRecord,
+        state: &HomeState,
+        habit: &Habit,
+        mut decided: Vec<String>,
+    ) {
+        let verdict = habit.verdict(state);
+        let truly = verdict.agreeable();
+        let judged = decided.is_empty();
+        let mut occupant: Vec<String> =
+            verdict.changes.iter().map(|(o, s)| format!("{o}={}", object_state_text(*s))).collect();
+        decided.sort();
+        occupant.sort();
+        if record.occupant.is_some() && !truly {
+            self.decision_points += 1;
+            self.decisions_differing += usize::from(decided != occupant);
+        }
+        if truly != judged {
+            self.mistakes.push(Mistake { row, model: decided.join(", "), occupant: occupant.join(", ") });
+        }
+        self.states += 1;
+        self.correct += usize::from(truly == judged);
+        self.truly_agreeable += usize::from(truly);
+        self.judged_agreeable += usize::from(judged);
+    }
+
+    /// The shares from the counts.
+    fn finish(mut self) -> Self {
+        self.r_a = if self.states > 0 { self.correct as f64 / self.states as f64 } else { 0.0 };
+        self.r_d =
+            if self.decision_points > 0 { self.decisions_differing as f64 / self.decision_points as f64 } else { 0.0 };
+        self
+    }
+}
+
 fn home_state(record: &ObservationRecord) -> Option<HomeState> {
     let outdoor = record.outdoor?;
     let mut objects = std::collections::BTreeMap::new();
@@ -143,4 +173,66 @@ fn home_state(record: &ObservationRecord) -> Option<HomeState> {
         objects.insert(name.clone(), state);
     }
     Some(HomeState { cues: Cues { outdoor, indoor_c: indoor_c? }, objects })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::household::{HabitFile, ObjectKind, OutdoorState};
+    use crate::sim::DoorState;
+
+    /// A patrol's true record: outdoor °C, the door, someone home, what the robot set after it.
+    fn patrol(
+        time_secs: f64,
+        outdoor_c: f32,
+        door: DoorState,
+        home: bool,
+        robot: &[(&str, &str)],
+    ) -> ObservationRecord {
+        ObservationRecord {
+            time_secs,
+            local_time: None,
+            outdoor: Some(OutdoorState {
+                temperature_c: outdoor_c,
+                humidity_pct: 50.0,
+                wind_mps: 2.0,
+                rain_mm: Some(0.0),
+            }),
+            objects: vec![
+                ("door".into(), Some(Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })),
+                ("thermometer".into(), Some(Percept::Thermometer { reading_c: 25.0, confidence: 1.0 })),
+            ],
+            occupant: home.then_some(rapier2d::math::Vector::new(0.0, 0.0)),
+            robot_changes: robot.iter().map(|(o, s)| (o.to_string(), s.to_string())).collect(),
+        }
+    }
+
+    #[test]
+    fn the_robots_own_decisions_are_scored_against_the_habit() {
+        // Door open when it is below 30 °C outside, closed above.
+        let file: HabitFile = toml::from_str(
+            "name = \"t\"\n[[rules]]\nobject = \"door\"\nset = \"closed\"\nwhen = { outdoor_c = { above = 30.0 } }\n\
+             [[rules]]\nobject = \"door\"\nset = \"open\"\n",
+        )
+        .unwrap();
+        let objects = [("door".to_string(), ObjectKind::Door), ("thermometer".to_string(), ObjectKind::Thermometer)];
+        let habit = Habit::from_file(file, std::path::Path::new("t.toml"), &objects).unwrap();
+        let truth = [
+            // Before `from_secs`: not scored.
+            patrol(0.0, 35.0, DoorState::Open, true, &[]),
+            // Hot, open, home: a decision point; the robot closes it — right on both counts.
+            patrol(10.0, 35.0, DoorState::Open, true, &[("door", "closed")]),
+            // Hot, open, home: a decision point; the robot does nothing — wrong on both.
+            patrol(20.0, 35.0, DoorState::Open, true, &[]),
+            // Mild, open: agreeable; the robot half-opens it — a wrong judgement, no decision point.
+            patrol(30.0, 20.0, DoorState::Open, true, &[("door", "half_open")]),
+            // Mild, closed, nobody home: disagreeable, no decision point; the robot opens it: right.
+            patrol(40.0, 20.0, DoorState::Closed, false, &[("door", "open")]),
+        ];
+        let score = score_robot_decisions(&truth, &habit, 10.0);
+        assert_eq!((score.states, score.correct, score.decision_points, score.decisions_differing), (4, 2, 2, 1));
+        assert_eq!((score.r_a, score.r_d), (0.5, 0.5));
+        let mistaken: Vec<usize> = score.mistakes.iter().map(|m| m.row).collect();
+        assert_eq!(mistaken, vec![2, 3]);
+    }
 }
