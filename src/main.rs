@@ -378,7 +378,7 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             let started = std::time::Instant::now();
             let out = PathBuf::from("out/demo");
             let report = habitbot::run::run_demo(&scenario, &PathBuf::from("out/demo.rrd"), &out, interrupt)?;
-            print_line(&demo_table(&report));
+            print_line(&report.table());
             eprintln!(
                 "habitbot: {:.0} s; recording of the IRL robot in out/demo.rrd (open it with `rerun out/demo.rrd`), \
                  report and logs in out/demo/",
@@ -450,55 +450,6 @@ fn classify(kind: habitbot::household::ObjectKind, files: &[PathBuf]) -> Result<
         }
     }
     if failed > 0 { Err(Error::Unclassified { failed, total: files.len() }) } else { Ok(()) }
-}
-
-/// The demo's results as a short table.
-fn demo_table(report: &habitbot::run::DemoReport) -> String {
-    let share = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1} %", 100.0 * v));
-    let count = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
-    let mut lines = vec![
-        format!(
-            "week 2 of {} (seed {}), the robot acting on what it learned in week 1 (and learning on):",
-            report.scenario, report.seed
-        ),
-        format!(
-            "{:<16} {:>8} {:>8} {:>9} {:>31} {:>19}",
-            "", "r_A", "r_D", "comfort", "robot's changes", "occupant's changes"
-        ),
-        format!(
-            "{:<16} {:>8} {:>8} {:>9} {:>31} {:>19}",
-            "no robot",
-            "-",
-            "-",
-            share(report.comfort_without_robot),
-            "-",
-            count(report.occupant_changes_without_robot)
-        ),
-    ];
-    for (name, arm) in [("baseline robot", &report.baseline), ("IRL robot", &report.irl)] {
-        let actions = arm.actions.map_or("-".to_string(), |a| {
-            format!("{} ({} confirmed, {} undone)", a.made, a.confirmed, arm.robot_changes_undone)
-        });
-        lines.push(format!(
-            "{:<16} {:>8} {:>8} {:>9} {:>31} {:>19}",
-            name,
-            share(Some(arm.r_a)),
-            share(Some(arm.r_d)),
-            share(arm.comfort),
-            actions,
-            count(arm.occupant_changes)
-        ));
-    }
-    for (name, arm) in [("baseline robot", &report.baseline), ("IRL robot", &report.irl)] {
-        lines.push(format!(
-            "{name}: {} wall and {} occupant contacts, closest to the occupant {}",
-            arm.wall_contacts,
-            arm.occupant_contacts,
-            arm.min_occupant_gap_m.map_or("-".to_string(), |g| format!("{g:.2} m"))
-        ));
-    }
-    lines.push("r_A: patrols where the robot did something exactly when the occupant would; r_D: their decisions it made otherwise (lower is better); comfort: their time at home in agreeable states; undone: its changes they reverted by the next patrol.".into());
-    lines.join("\n")
 }
 
 /// Prints a line to standard output; a reader that went away (`| head`) is not an error.

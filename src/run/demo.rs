@@ -151,6 +151,57 @@ pub fn run_demo(
     Ok(report)
 }
 
+impl DemoReport {
+    /// The results as a short table.
+    pub fn table(&self) -> String {
+        let share = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1} %", 100.0 * v));
+        let count = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
+        let mut lines = vec![
+            format!(
+                "week 2 of {} (seed {}), the robot acting on what it learned in week 1 (and learning on):",
+                self.scenario, self.seed
+            ),
+            format!(
+                "{:<16} {:>8} {:>8} {:>9} {:>31} {:>19}",
+                "", "r_A", "r_D", "comfort", "robot's changes", "occupant's changes"
+            ),
+            format!(
+                "{:<16} {:>8} {:>8} {:>9} {:>31} {:>19}",
+                "no robot",
+                "-",
+                "-",
+                share(self.comfort_without_robot),
+                "-",
+                count(self.occupant_changes_without_robot)
+            ),
+        ];
+        for (name, arm) in [("baseline robot", &self.baseline), ("IRL robot", &self.irl)] {
+            let actions = arm.actions.map_or("-".to_string(), |a| {
+                format!("{} ({} confirmed, {} undone)", a.made, a.confirmed, arm.robot_changes_undone)
+            });
+            lines.push(format!(
+                "{:<16} {:>8} {:>8} {:>9} {:>31} {:>19}",
+                name,
+                share(Some(arm.r_a)),
+                share(Some(arm.r_d)),
+                share(arm.comfort),
+                actions,
+                count(arm.occupant_changes)
+            ));
+        }
+        for (name, arm) in [("baseline robot", &self.baseline), ("IRL robot", &self.irl)] {
+            lines.push(format!(
+                "{name}: {} wall and {} occupant contacts, closest to the occupant {}",
+                arm.wall_contacts,
+                arm.occupant_contacts,
+                arm.min_occupant_gap_m.map_or("-".to_string(), |g| format!("{g:.2} m"))
+            ));
+        }
+        lines.push("r_A: patrols where the robot did something exactly when the occupant would; r_D: their decisions it made otherwise (lower is better); comfort: their time at home in agreeable states; undone: its changes they reverted by the next patrol.".into());
+        lines.join("\n")
+    }
+}
+
 /// Week 2 of one robot's run, scored from its own logs.
 fn score_arm(
     scenario: &Scenario,
