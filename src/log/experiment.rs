@@ -1,6 +1,9 @@
-//! The experiment on a recording: every curve of the figures as a time series over the
-//! `days_observed` timeline — `experiment/<habit>/<objects>/<split>/<r_a|r_d>/<method>`, three
-//! lines each (the mean and the ends of its 95 % interval) — and the claims as a table.
+//! The experiment on a recording: its curves as time series over the `days_observed` timeline,
+//! one plot each — `experiment/<habit>/<objects>/<split>/<r_a|r_d>`, every method's mean over
+//! the seeds a line in its colour (the intervals are in summary.csv and the figures) — and the
+//! claims as a table.
+
+use std::collections::BTreeMap;
 
 use crate::run::{ClaimRow, METHOD_COLOURS, SummaryRow};
 
@@ -11,55 +14,65 @@ impl Recorder {
     /// The experiment's summary and claims.
     pub fn log_experiment(&self, summary: &[SummaryRow], claims: &[ClaimRow]) -> Result<(), LogError> {
         let base = paths::EXPERIMENT;
-        let mut styled = std::collections::BTreeSet::new();
+        let methods: Vec<&str> = METHOD_COLOURS.iter().map(|(m, _)| *m).collect();
+        // Per plot and day, each method's mean r_A and r_D.
+        let mut plots: BTreeMap<(String, usize), Vec<[f64; 2]>> = BTreeMap::new();
         for row in summary {
-            self.stream.set_time_sequence("days_observed", row.days as i64);
+            let Some(m) = methods.iter().position(|m| *m == row.method) else { continue };
             let group = format!("{base}/{}/{}/{}", row.habit, row.objects, row.split);
-            for (metric, mean, ci) in [("r_a", row.r_a, row.r_a_ci95), ("r_d", row.r_d, row.r_d_ci95)] {
-                // No decision point on any seed leaves r_D undefined: a gap, not a zero.
-                if !mean.is_finite() {
-                    continue;
-                }
-                let path = format!("{group}/{metric}/{}", row.method);
+            let slots = plots.entry((group, row.days)).or_insert_with(|| vec![[f64::NAN; 2]; methods.len()]);
+            slots[m] = [row.r_a, row.r_d];
+        }
+        let mut styled = std::collections::BTreeSet::new();
+        for ((group, days), slots) in &plots {
+            self.stream.set_time_sequence("days_observed", *days as i64);
+            for (k, metric) in ["r_a", "r_d"].into_iter().enumerate() {
+                let path = format!("{group}/{metric}");
                 if styled.insert(path.clone()) {
-                    let rgb = METHOD_COLOURS.iter().find(|(m, _)| *m == row.method).map_or([90, 90, 90], |c| c.1);
-                    let faint = [rgb[0], rgb[1], rgb[2], 110];
-                    let style = rerun::SeriesLines::new()
-                        .with_names([
-                            row.method.clone(),
-                            format!("{} 95 % low", row.method),
-                            format!("{} 95 % high", row.method),
-                        ])
-                        .with_colors([[rgb[0], rgb[1], rgb[2], 255], faint, faint])
-                        .with_widths([2.0, 1.0, 1.0]);
-                    self.stream.log_static(path.as_str(), &style).map_err(|e| self.fail(e))?;
+                    self.stream.log_static(path.as_str(), &series_style(&methods)).map_err(|e| self.fail(e))?;
                 }
-                let ci = if ci.is_finite() { ci } else { 0.0 };
-                self.log(&path, &rerun::Scalars::new([mean, mean - ci, mean + ci]))?;
+                // One series per method, in `series_style`'s order; a value no seed had (r_D
+                // without decision points, a method missing) is NaN, a gap in the line.
+                let values: Vec<f64> = slots.iter().map(|slot| slot[k]).collect();
+                self.log(&path, &rerun::Scalars::new(values))?;
             }
         }
-        let mut table = String::from(
-            "| habit | objects | vs | days | seeds | r_A seen cues (IRL − baseline) | | r_D new cues (IRL − baseline) | |\n\
-             |---|---|---|---|---|---|---|---|---|\n",
-        );
-        for c in claims {
-            table.push_str(&format!(
-                "| {} | {} | {} | {} | {} | {:+.3} ± {:.3} | {} | {:+.3} ± {:.3} | {} |\n",
-                c.habit,
-                c.objects,
-                c.baseline,
-                c.days,
-                c.seeds,
-                c.same_weather_r_a_diff.0,
-                c.same_weather_r_a_diff.1,
-                c.r_a_on_seen_cues,
-                c.new_cues_r_d_diff.0,
-                c.new_cues_r_d_diff.1,
-                c.r_d_on_new_cues
-            ));
-        }
         self.stream
-            .log_static(format!("{base}/claims"), &rerun::TextDocument::from_markdown(table))
+            .log_static(format!("{base}/claims"), &rerun::TextDocument::from_markdown(claims_table(claims)))
             .map_err(|e| self.fail(e))
     }
+}
+
+/// Each method's line in its colour.
+fn series_style(methods: &[&str]) -> rerun::SeriesLines {
+    let colours = METHOD_COLOURS.iter().map(|(_, [r, g, b])| [*r, *g, *b, 255]);
+    rerun::SeriesLines::new()
+        .with_names(methods.iter().map(|m| m.to_string()))
+        .with_colors(colours)
+        .with_widths(methods.iter().map(|_| 2.0f32))
+}
+
+/// The claims as a Markdown table.
+fn claims_table(claims: &[ClaimRow]) -> String {
+    let mut table = String::from(
+        "| habit | objects | vs | days | seeds | r_A seen cues (IRL − baseline) | | r_D new cues (IRL − baseline) | |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for c in claims {
+        table.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {:+.3} ± {:.3} | {} | {:+.3} ± {:.3} | {} |\n",
+            c.habit,
+            c.objects,
+            c.baseline,
+            c.days,
+            c.seeds,
+            c.same_weather_r_a_diff.0,
+            c.same_weather_r_a_diff.1,
+            c.r_a_on_seen_cues,
+            c.new_cues_r_d_diff.0,
+            c.new_cues_r_d_diff.1,
+            c.r_d_on_new_cues
+        ));
+    }
+    table
 }

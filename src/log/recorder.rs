@@ -63,7 +63,7 @@ pub mod paths {
     /// The learned habit: `…/weights` (ω as a bar chart), `…/clusters` and `…/basis` (text),
     /// `…/margin` (t).
     pub const HABIT: &str = "habit";
-    /// The experiment's curves, `…/<habit>/<objects>/<split>/<r_a|r_d>/<method>` on the
+    /// The experiment's curves, `…/<habit>/<objects>/<split>/<r_a|r_d>` (a series per method) on the
     /// `days_observed` timeline, and `…/claims` (a table).
     pub const EXPERIMENT: &str = "experiment";
 }
@@ -99,8 +99,17 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// Opens a recording for scenario `name` run with `seed`.
+    /// Opens a recording for scenario `name` run with `seed`, its world in the map frame.
     pub fn open(target: &RecordingTarget, name: &str, seed: u64) -> Result<Self, LogError> {
+        let recorder = Self::open_for("habitbot", target, name, seed)?;
+        recorder.log_static(paths::WORLD, &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        Ok(recorder)
+    }
+
+    /// Opens an empty recording of application `app`: the viewer keeps one layout per
+    /// application, so a kind of recording with other entities (an experiment's curves) gets
+    /// its own.
+    pub fn open_for(app: &'static str, target: &RecordingTarget, name: &str, seed: u64) -> Result<Self, LogError> {
         let target_text = target.to_string();
         let fail =
             |e: &dyn std::fmt::Display| LogError::Recording { target: target_text.clone(), message: e.to_string() };
@@ -112,7 +121,7 @@ impl Recorder {
             flush_num_rows: u64::MAX,
             ..rerun::log::ChunkBatcherConfig::DEFAULT
         };
-        let builder = RecordingStreamBuilder::new("habitbot")
+        let builder = RecordingStreamBuilder::new(app)
             .recording_id(format!("{name}-seed-{seed}"))
             .recording_name(format!("{name} (seed {seed})"))
             .recording_started(rerun::components::Timestamp(rerun::datatypes::TimeInt(0)))
@@ -128,9 +137,7 @@ impl Recorder {
             RecordingTarget::Connect(url) => builder.connect_grpc_opts(url.clone()).map_err(|e| fail(&e))?,
         };
         stream.set_log_time_enabled(false);
-        let recorder = Self { stream, target: target_text };
-        recorder.log_static(paths::WORLD, &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
-        Ok(recorder)
+        Ok(Self { stream, target: target_text })
     }
 
     pub(super) fn fail(&self, e: impl std::fmt::Display) -> LogError {

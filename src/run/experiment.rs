@@ -278,7 +278,8 @@ pub fn record_experiment(
     claims: &[ClaimRow],
     path: &Path,
 ) -> Result<(), Error> {
-    let recorder = Recorder::open(&RecordingTarget::File(path.to_path_buf()), "experiment", config.first_seed)?;
+    let target = RecordingTarget::File(path.to_path_buf());
+    let recorder = Recorder::open_for("habitbot-experiment", &target, "experiment", config.first_seed)?;
     recorder.log_experiment(summary, claims)?;
     Ok(recorder.flush()?)
 }

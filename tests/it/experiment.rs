@@ -46,16 +46,17 @@ fn the_same_experiment_gives_the_same_csv() {
     assert!(verify.status.success(), "{}", String::from_utf8_lossy(&verify.stderr));
     let listing = rerun_cli().args(["rrd", "print"]).arg(&rrd).output().unwrap();
     let listing = String::from_utf8_lossy(&listing.stdout);
-    let mut r_a_curves: Vec<&str> = listing
+    let mut plots: Vec<&str> = listing
         .lines()
         .filter(|line| line.contains("Scalars:scalars"))
         .filter_map(|line| line.split(" - ").nth(1))
-        .filter(|entity| entity.starts_with("/experiment/cool_and_airy/") && entity.contains("/r_a/"))
+        .filter(|entity| entity.starts_with("/experiment/cool_and_airy/"))
         .collect();
-    r_a_curves.sort();
-    r_a_curves.dedup();
-    // 2 object sets × 2 splits × 5 methods.
-    assert_eq!(r_a_curves.len(), 20, "{r_a_curves:?}");
+    plots.sort();
+    plots.dedup();
+    // One plot of r_A and one of r_D (every method a line) per object set and split.
+    assert_eq!(plots.len(), 2 * 2 * 2, "{plots:?}");
+    assert!(plots.contains(&"/experiment/cool_and_airy/without_thermometer/new_cues/r_d"), "{plots:?}");
     assert!(listing.lines().any(|l| l.contains(" - /experiment/claims - ") && l.contains("TextDocument:text")));
 }
 
