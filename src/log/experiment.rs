@@ -14,13 +14,12 @@ impl Recorder {
     /// The experiment's summary and claims.
     pub fn log_experiment(&self, summary: &[SummaryRow], claims: &[ClaimRow]) -> Result<(), LogError> {
         let base = paths::EXPERIMENT;
-        let methods: Vec<&str> = METHOD_COLOURS.iter().map(|(m, _)| *m).collect();
         // Per plot and day, each method's mean r_A and r_D.
         let mut plots: BTreeMap<(String, usize), Vec<[f64; 2]>> = BTreeMap::new();
         for row in summary {
-            let Some(m) = methods.iter().position(|m| *m == row.method) else { continue };
+            let Some(m) = METHOD_COLOURS.iter().position(|(m, _)| *m == row.method) else { continue };
             let group = format!("{base}/{}/{}/{}", row.habit, row.objects, row.split);
-            let slots = plots.entry((group, row.days)).or_insert_with(|| vec![[f64::NAN; 2]; methods.len()]);
+            let slots = plots.entry((group, row.days)).or_insert_with(|| vec![[f64::NAN; 2]; METHOD_COLOURS.len()]);
             slots[m] = [row.r_a, row.r_d];
         }
         let mut styled = std::collections::BTreeSet::new();
@@ -29,7 +28,7 @@ impl Recorder {
             for (k, metric) in ["r_a", "r_d"].into_iter().enumerate() {
                 let path = format!("{group}/{metric}");
                 if styled.insert(path.clone()) {
-                    self.stream.log_static(path.as_str(), &series_style(&methods)).map_err(|e| self.fail(e))?;
+                    self.stream.log_static(path.as_str(), &series_style()).map_err(|e| self.fail(e))?;
                 }
                 // One series per method, in `series_style`'s order; a value no seed had (r_D
                 // without decision points, a method missing) is NaN, a gap in the line.
@@ -43,13 +42,12 @@ impl Recorder {
     }
 }
 
-/// Each method's line in its colour.
-fn series_style(methods: &[&str]) -> rerun::SeriesLines {
-    let colours = METHOD_COLOURS.iter().map(|(_, [r, g, b])| [*r, *g, *b, 255]);
+/// Each method's line in its colour, in `METHOD_COLOURS`' order.
+fn series_style() -> rerun::SeriesLines {
     rerun::SeriesLines::new()
-        .with_names(methods.iter().map(|m| m.to_string()))
-        .with_colors(colours)
-        .with_widths(methods.iter().map(|_| 2.0f32))
+        .with_names(METHOD_COLOURS.iter().map(|(m, _)| m.to_string()))
+        .with_colors(METHOD_COLOURS.iter().map(|(_, [r, g, b])| [*r, *g, *b, 255]))
+        .with_widths(METHOD_COLOURS.iter().map(|_| 2.0f32))
 }
 
 /// The claims as a Markdown table.
