@@ -8,12 +8,12 @@ use std::sync::atomic::AtomicBool;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use habitbot::geometry::Pose;
 use habitbot::habits::{LearnConfig, Learner, Method};
-use habitbot::household::OutdoorState;
 use habitbot::map::{INSCRIBED, InflationConfig, Map};
 use habitbot::nav::GridPlanner;
-use habitbot::perception::{ObservationRecord, Percept};
+use habitbot::obslog::{ObservationRecord, Percept};
 use habitbot::seed::{Stream, rng_for};
 use habitbot::sim::{Lidar, LidarSpec, RobotModel, Twist, WallCaster, World};
+use habitbot::vocab::OutdoorState;
 use habitbot::{PatrolOptions, Scenario, run_patrol};
 use rand::Rng;
 
@@ -134,8 +134,8 @@ fn patrol(c: &mut Criterion) {
 
 /// Classifying patches (the goal: 20,000 a second per core), and rendering them.
 fn perception(c: &mut Criterion) {
-    use habitbot::household::ObjectKind;
     use habitbot::perception::{classify, random_shot, render};
+    use habitbot::vocab::ObjectKind;
     let mut rng = rng_for(5, Stream::Camera);
     let mut group = c.benchmark_group("perception");
     for kind in [ObjectKind::Door, ObjectKind::AcSwitch, ObjectKind::Thermometer] {

@@ -1,8 +1,18 @@
-//! Poses in the plane, shared by every stage. Points are [`rapier2d::math::Vector`] in metres;
-//! grid cells are [`crate::map::Cell`]: the two are different types on purpose.
+//! Poses in the plane, shared by the simulated stages. Points are [`rapier2d::math::Vector`] in
+//! metres (the plain [`crate::vocab::Point`] of the logs and files converts to one); grid cells
+//! are [`crate::map::Cell`]: the two are different types on purpose.
 
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
+
+use crate::vocab::Point;
+
+impl Point {
+    /// As a vector \[m\].
+    pub fn vector(self) -> Vector {
+        Vector::new(self.x, self.y)
+    }
+}
 
 /// A pose in the map frame: position \[m\] and heading \[rad, counter-clockwise from +x\].
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

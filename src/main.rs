@@ -1,13 +1,19 @@
 //! The `habitbot` command: parses arguments, calls the library, prints errors once.
+//!
+//! Exit codes: 0 done, 1 the run failed (an output that could not be written, a solver or a
+//! thread that failed), 2 bad input (a file or an option; the message names it), 130
+//! interrupted. Built without the `sim` feature it has only the commands that need no
+//! simulator: `learn`, `score` and `irl solve`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use clap::{Args, Parser, Subcommand};
-use habitbot::log::RecordingTarget;
-use habitbot::{Error, Map, PatrolOptions, Scenario, run_patrol};
+use clap::{Parser, Subcommand};
+use habitbot::Error;
+use habitbot::habits::Method;
+#[cfg(feature = "sim")]
+use habitbot::{Map, PatrolOptions, Scenario, log::RecordingTarget, run_patrol};
 
 /// A testbed for personalised home robots: a simulated TurtleBot patrols a home and records it.
 #[derive(Parser)]
@@ -19,18 +25,22 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    #[cfg(feature = "sim")]
     /// Inspect map_server maps.
     Map {
         #[command(subcommand)]
         command: MapCommand,
     },
+    #[cfg(feature = "sim")]
     /// Inspect weather files (CSV station records or EnergyPlus EPW).
     Weather {
         #[command(subcommand)]
         command: WeatherCommand,
     },
+    #[cfg(feature = "sim")]
     /// Patrol a scenario's home on schedule, recording everything.
     Patrol(PatrolArgs),
+    #[cfg(feature = "sim")]
     /// Render labelled image patches of every kind of object: PNGs and labels.csv.
     RenderFixtures {
         /// The folder to write into.
@@ -43,6 +53,7 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    #[cfg(feature = "sim")]
     /// Classify image patches of one kind of object; one JSON line per file.
     Classify {
         /// What the patches show.
@@ -52,6 +63,7 @@ enum Command {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+    #[cfg(feature = "sim")]
     /// Measure the classifiers on fresh renders: accuracy, confusion, errors by condition and
     /// under blur, darkening, rotation and JPEG; JSON.
     EvaluatePerception {
@@ -77,7 +89,7 @@ enum Command {
         out: PathBuf,
         /// How to learn.
         #[arg(long, value_enum, default_value = "irl")]
-        method: habitbot::habits::Method,
+        method: MethodArg,
         /// Learning parameters (TOML; every field optional, docs/FORMATS.md).
         #[arg(long)]
         config: Option<PathBuf>,
@@ -104,6 +116,7 @@ enum Command {
         #[arg(long, default_value_t = 0.0)]
         from_day: f64,
     },
+    #[cfg(feature = "sim")]
     /// The paper's experiment: observe for N days, learn, score r_A and r_D on held-out days of
     /// the same weather and of weather never seen; every method and ablation, many seeds. Writes
     /// results.csv (one row per model and split), summary.csv (means and 95 % intervals) and
@@ -120,6 +133,7 @@ enum Command {
         #[arg(long)]
         reuse_runs: bool,
     },
+    #[cfg(feature = "sim")]
     /// Draw an experiment's curves again from its summary.csv (PNG, one per habit, object set
     /// and split).
     PlotExperiment {
@@ -135,6 +149,7 @@ enum Command {
         #[command(subcommand)]
         command: IrlCommand,
     },
+    #[cfg(feature = "sim")]
     /// The demo: two weeks of the small house — the robot observes in week 1, learns, and acts
     /// by itself in week 2 (IRL and baseline robots, and no robot, compared); out/demo.rrd and
     /// out/demo/.
@@ -148,7 +163,29 @@ enum Command {
     },
 }
 
+/// A learning method on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum MethodArg {
+    /// Max-margin inverse reinforcement learning.
+    Irl,
+    /// The memorising baseline, exact match of the discretised cue.
+    BaselineExact,
+    /// The memorising baseline, nearest normalised cue.
+    BaselineNearest,
+}
+
+impl From<MethodArg> for Method {
+    fn from(arg: MethodArg) -> Self {
+        match arg {
+            MethodArg::Irl => Self::Irl,
+            MethodArg::BaselineExact => Self::BaselineExact,
+            MethodArg::BaselineNearest => Self::BaselineNearest,
+        }
+    }
+}
+
 /// A kind of object on the command line.
+#[cfg(feature = "sim")]
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum KindArg {
     /// A door.
@@ -160,12 +197,14 @@ enum KindArg {
     Thermometer,
 }
 
+#[cfg(feature = "sim")]
 impl KindArg {
-    fn kind(self) -> habitbot::household::ObjectKind {
+    fn kind(self) -> habitbot::vocab::ObjectKind {
+        use habitbot::vocab::ObjectKind;
         match self {
-            Self::Door => habitbot::household::ObjectKind::Door,
-            Self::Switch => habitbot::household::ObjectKind::AcSwitch,
-            Self::Thermometer => habitbot::household::ObjectKind::Thermometer,
+            Self::Door => ObjectKind::Door,
+            Self::Switch => ObjectKind::AcSwitch,
+            Self::Thermometer => ObjectKind::Thermometer,
         }
     }
 }
@@ -181,6 +220,7 @@ enum IrlCommand {
     },
 }
 
+#[cfg(feature = "sim")]
 #[derive(Subcommand)]
 enum MapCommand {
     /// Print a map's size, origin, cell counts and wall colliders as JSON.
@@ -190,6 +230,7 @@ enum MapCommand {
     },
 }
 
+#[cfg(feature = "sim")]
 #[derive(Subcommand)]
 enum WeatherCommand {
     /// Print a weather file's period, cadence, ranges and missing values as JSON.
@@ -206,7 +247,8 @@ enum WeatherCommand {
     },
 }
 
-#[derive(Args)]
+#[cfg(feature = "sim")]
+#[derive(clap::Args)]
 struct PatrolArgs {
     /// The scenario TOML file.
     #[arg(long, default_value = "assets/scenarios/small_house.toml")]
@@ -247,15 +289,12 @@ struct PatrolArgs {
     relearn_every_days: Option<f64>,
     /// How to learn (with --learn or --act-after-days).
     #[arg(long, value_enum, default_value = "irl")]
-    method: habitbot::habits::Method,
+    method: MethodArg,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let interrupt = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&interrupt);
-    // A failed handler only means Ctrl-C ends the process the hard way.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    let interrupt = interrupt_flag();
     match run(cli, &interrupt) {
         Ok(()) if interrupt.load(Ordering::Relaxed) => ExitCode::from(130),
         Ok(()) => ExitCode::SUCCESS,
@@ -271,92 +310,25 @@ fn main() -> ExitCode {
     }
 }
 
+/// A flag Ctrl-C sets, so that long runs end cleanly with their outputs readable.
+fn interrupt_flag() -> std::sync::Arc<AtomicBool> {
+    let interrupt = std::sync::Arc::new(AtomicBool::new(false));
+    #[cfg(feature = "sim")]
+    {
+        let flag = std::sync::Arc::clone(&interrupt);
+        // A failed handler only means Ctrl-C ends the process the hard way.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    }
+    interrupt
+}
+
+#[cfg_attr(not(feature = "sim"), expect(unused_variables, reason = "only the simulator's commands are interrupted"))]
 fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
     match cli.command {
-        Command::Map { command: MapCommand::Info { map } } => {
-            let map = Map::load(&map)?;
-            print_line(&to_json(&map.info()));
-            Ok(())
-        }
-        Command::Weather { command: WeatherCommand::Info { file, mapping, max_gap_hours } } => {
-            let mapping = mapping.map(|m| habitbot::household::CsvMapping::from_toml_file(&m)).transpose()?;
-            let trace = habitbot::household::read_weather(&file, mapping.as_ref(), max_gap_hours)?;
-            print_line(&to_json(trace.info()));
-            Ok(())
-        }
-        Command::Patrol(args) => patrol(args, interrupt),
-        Command::RenderFixtures { out, count, seed } => {
-            let mut rng = habitbot::seed::rng_for(seed, habitbot::seed::Stream::Camera);
-            let labels = habitbot::perception::write_fixtures(&out, count, &mut rng)?;
-            eprintln!("habitbot: {} patches and labels.csv in {}", labels.len(), out.display());
-            Ok(())
-        }
-        Command::Classify { kind, files } => classify(kind.kind(), &files),
-        Command::Learn { log, out, method, config, days } => {
-            let config = config.map(|c| habitbot::run::read_learn_config(&c)).transpose()?.unwrap_or_default();
-            let report = habitbot::run::learn_from_log(&log, method, &config, days)?;
-            habitbot::run::write_text(&out, &to_json(&report))?;
-            let s = &report.samples;
-            eprintln!(
-                "habitbot: {} footprints and {} agreeable samples, {} kept, {} dropped; {} basis functions, margin {:.4}{} ({}) -> {}",
-                s.footprints,
-                s.agreeable,
-                s.kept,
-                s.dropped,
-                report.weights.len(),
-                report.margin,
-                if report.soft_margin { " (soft margin)" } else { "" },
-                report.status,
-                out.display()
-            );
-            Ok(())
-        }
+        Command::Learn { log, out, method, config, days } => learn(&log, &out, method.into(), config, days),
         Command::Score { model, log, truth, habit, from_day } => {
+            habitbot::check_days("from-day", from_day)?;
             print_line(&to_json(&habitbot::run::score_from_logs(&model, &log, &truth, &habit, from_day)?));
-            Ok(())
-        }
-        Command::Experiment { config, out, reuse_runs } => {
-            let started = std::time::Instant::now();
-            let experiment = habitbot::run::read_experiment(&config)?;
-            let rows = habitbot::run::run_experiment(&experiment, &out, reuse_runs)?;
-            let summary = habitbot::run::summarise(&rows);
-            habitbot::run::write_csv(&out.join("results.csv"), &rows)?;
-            habitbot::run::write_csv(&out.join("summary.csv"), &summary)?;
-            let claims = habitbot::run::claims(&rows, experiment.observe_days);
-            for c in &claims {
-                print_line(&format!(
-                    "{} / {} vs {}: r_A on seen cues {} ({:+.3} ± {:.3}); r_D on new cues {} ({:+.3} ± {:.3})",
-                    c.habit,
-                    c.objects,
-                    c.baseline,
-                    c.r_a_on_seen_cues,
-                    c.same_weather_r_a_diff.0,
-                    c.same_weather_r_a_diff.1,
-                    c.r_d_on_new_cues,
-                    c.new_cues_r_d_diff.0,
-                    c.new_cues_r_d_diff.1
-                ));
-            }
-            let report = serde_json::json!({ "config": experiment, "claims": claims, "summary": summary });
-            habitbot::run::write_text(&out.join("report.json"), &to_json(&report))?;
-            habitbot::run::record_experiment(&experiment, &summary, &claims, &out.join("experiment.rrd"))?;
-            let figures = habitbot::run::plot_curves(&summary, &out)?;
-            eprintln!(
-                "habitbot: {} results from {} runs, {} figures, in {:.0} s: {}",
-                rows.len(),
-                experiment.habits.len() as u64 * experiment.seeds * 2,
-                figures.len(),
-                started.elapsed().as_secs_f64(),
-                out.display()
-            );
-            Ok(())
-        }
-        Command::PlotExperiment { summary, out } => {
-            let summary = habitbot::run::read_summary(&summary)?;
-            std::fs::create_dir_all(&out).map_err(|source| Error::Write { path: out.clone(), source })?;
-            for figure in habitbot::run::plot_curves(&summary, &out)? {
-                eprintln!("habitbot: {}", figure.display());
-            }
             Ok(())
         }
         Command::Irl { command: IrlCommand::Solve { diffs } } => {
@@ -364,31 +336,137 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             print_line(&to_json(&habitbot::habits::max_margin(&diffs)?));
             Ok(())
         }
+        #[cfg(feature = "sim")]
+        Command::Map { command: MapCommand::Info { map } } => {
+            let map = Map::load(&map)?;
+            print_line(&to_json(&map.info()));
+            Ok(())
+        }
+        #[cfg(feature = "sim")]
+        Command::Weather { command: WeatherCommand::Info { file, mapping, max_gap_hours } } => {
+            let mapping = mapping.map(|m| habitbot::household::CsvMapping::from_toml_file(&m)).transpose()?;
+            let trace = habitbot::household::read_weather(&file, mapping.as_ref(), max_gap_hours)?;
+            print_line(&to_json(trace.info()));
+            Ok(())
+        }
+        #[cfg(feature = "sim")]
+        Command::Patrol(args) => patrol(args, interrupt),
+        #[cfg(feature = "sim")]
+        Command::RenderFixtures { out, count, seed } => {
+            let mut rng = habitbot::seed::rng_for(seed, habitbot::seed::Stream::Camera);
+            let labels = habitbot::perception::write_fixtures(&out, count, &mut rng)?;
+            eprintln!("habitbot: {} patches and labels.csv in {}", labels.len(), out.display());
+            Ok(())
+        }
+        #[cfg(feature = "sim")]
+        Command::Classify { kind, files } => classify(kind.kind(), &files),
+        #[cfg(feature = "sim")]
+        Command::Experiment { config, out, reuse_runs } => experiment(&config, &out, reuse_runs),
+        #[cfg(feature = "sim")]
+        Command::PlotExperiment { summary, out } => {
+            let summary = habitbot::run::read_summary(&summary)?;
+            std::fs::create_dir_all(&out).map_err(|error| Error::Write { path: out.clone(), error })?;
+            for figure in habitbot::eval::plot_curves(&summary, &out)? {
+                eprintln!("habitbot: {}", figure.display());
+            }
+            Ok(())
+        }
+        #[cfg(feature = "sim")]
         Command::EvaluatePerception { count, robustness, seed } => {
             let mut rng = habitbot::seed::rng_for(seed, habitbot::seed::Stream::Camera);
-            print_line(&to_json(&habitbot::perception::evaluate(count, robustness, &mut rng)));
+            print_line(&to_json(&habitbot::eval::evaluate(count, robustness, &mut rng)));
             Ok(())
         }
-        Command::Demo { scenario, seed } => {
-            let scenario = Scenario::load(&scenario)?;
-            let scenario = match seed {
-                Some(seed) => scenario.with_seed(seed),
-                None => scenario,
-            };
-            let started = std::time::Instant::now();
-            let out = PathBuf::from("out/demo");
-            let report = habitbot::run::run_demo(&scenario, &PathBuf::from("out/demo.rrd"), &out, interrupt)?;
-            print_line(&report.table());
-            eprintln!(
-                "habitbot: {:.0} s; recording of the IRL robot in out/demo.rrd (open it with `rerun out/demo.rrd`), \
-                 report and logs in out/demo/",
-                started.elapsed().as_secs_f64()
-            );
-            Ok(())
-        }
+        #[cfg(feature = "sim")]
+        Command::Demo { scenario, seed } => demo(&scenario, seed, interrupt),
     }
 }
 
+fn learn(
+    log: &std::path::Path,
+    out: &std::path::Path,
+    method: Method,
+    config: Option<PathBuf>,
+    days: Option<f64>,
+) -> Result<(), Error> {
+    if let Some(days) = days {
+        habitbot::check_days("days", days)?;
+    }
+    let config = config.map(|c| habitbot::habits::LearnConfig::from_toml_file(&c)).transpose()?.unwrap_or_default();
+    let report = habitbot::run::learn_from_log(log, method, &config, days)?;
+    habitbot::write_json(out, &report)?;
+    let s = &report.samples;
+    eprintln!(
+        "habitbot: {} footprints and {} agreeable samples, {} kept, {} dropped; {} basis functions, margin {:.4}{} ({}) -> {}",
+        s.footprints,
+        s.agreeable,
+        s.kept,
+        s.dropped,
+        report.weights.len(),
+        report.margin,
+        if report.soft_margin { " (soft margin)" } else { "" },
+        report.status,
+        out.display()
+    );
+    Ok(())
+}
+
+#[cfg(feature = "sim")]
+fn experiment(config: &std::path::Path, out: &std::path::Path, reuse_runs: bool) -> Result<(), Error> {
+    let started = std::time::Instant::now();
+    let experiment = habitbot::run::read_experiment(config)?;
+    let run = habitbot::run::run_experiment(&experiment, out, reuse_runs)?;
+    for c in &run.claims {
+        print_line(&format!(
+            "{} / {} vs {}: r_A on seen cues {} ({:+.3} ± {:.3}); r_D on new cues {} ({:+.3} ± {:.3})",
+            c.habit,
+            c.objects,
+            c.baseline,
+            c.r_a_on_seen_cues,
+            c.same_weather_r_a_diff.0,
+            c.same_weather_r_a_diff.1,
+            c.r_d_on_new_cues,
+            c.new_cues_r_d_diff.0,
+            c.new_cues_r_d_diff.1
+        ));
+    }
+    if !run.not_learned.is_empty() {
+        eprintln!(
+            "habitbot: {} models could not be learned (too little seen; each with its reason in report.json)",
+            run.not_learned.len()
+        );
+    }
+    eprintln!(
+        "habitbot: {} results from {} runs, {} figures, in {:.0} s: {}",
+        run.rows.len(),
+        run.runs,
+        run.figures.len(),
+        started.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(())
+}
+
+#[cfg(feature = "sim")]
+fn demo(scenario: &std::path::Path, seed: Option<u64>, interrupt: &AtomicBool) -> Result<(), Error> {
+    let scenario = Scenario::load(scenario)?;
+    let scenario = match seed {
+        Some(seed) => scenario.with_seed(seed),
+        None => scenario,
+    };
+    let started = std::time::Instant::now();
+    let out = PathBuf::from("out/demo");
+    let report = habitbot::run::run_demo(&scenario, &PathBuf::from("out/demo.rrd"), &out, interrupt)?;
+    print_line(&report.table());
+    eprintln!(
+        "habitbot: {:.0} s; recording of the IRL robot in out/demo.rrd (open it with `rerun out/demo.rrd`), \
+         report and logs in out/demo/",
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+#[cfg(feature = "sim")]
 fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
     let mut scenario = Scenario::load(&args.scenario)?;
     if let Some(seed) = args.seed {
@@ -408,7 +486,7 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
         observations: args.observations,
         truth: args.truth,
         learn: (args.learn || args.act_after_days.is_some()).then(|| habitbot::run::LearnPlan {
-            method: args.method,
+            method: args.method.into(),
             config: habitbot::habits::LearnConfig::default(),
             act_after_days: args.act_after_days,
             relearn_every_days: args.relearn_every_days,
@@ -419,7 +497,7 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
     let summary = run_patrol(&scenario, &options, interrupt)?;
     let json = to_json(&summary);
     if let Some(path) = &args.summary {
-        habitbot::run::write_text(path, &json)?;
+        habitbot::write_text(path, &json)?;
     }
     print_line(&json);
     Ok(())
@@ -427,7 +505,8 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
 
 /// Classifies each file, printing a JSON line for each that could be read and an error for
 /// each that could not; fails at the end if any could not.
-fn classify(kind: habitbot::household::ObjectKind, files: &[PathBuf]) -> Result<(), Error> {
+#[cfg(feature = "sim")]
+fn classify(kind: habitbot::vocab::ObjectKind, files: &[PathBuf]) -> Result<(), Error> {
     let mut failed = 0;
     for file in files {
         let percept = image::open(file)

@@ -78,13 +78,42 @@ pub enum IrlError {
     #[error("the cone solver failed: {0}")]
     Solver(String),
     /// A diffs file could not be read.
-    #[error("{}: {message}", file.display())]
-    File {
+    #[error("{}: cannot read: {error}", file.display())]
+    Read {
         /// The file.
         file: PathBuf,
-        /// What is wrong, with the row and column.
-        message: String,
+        /// Why.
+        error: csv::Error,
     },
+    /// A row of a diffs file is not CSV.
+    #[error("{}: row {row}: {error}", file.display())]
+    Row {
+        /// The file.
+        file: PathBuf,
+        /// The row, from 1.
+        row: usize,
+        /// Why.
+        error: csv::Error,
+    },
+    /// A value of a diffs file is not a number.
+    #[error("{}: row {row}, column {column}: \"{value}\" is not a number", file.display())]
+    Value {
+        /// The file.
+        file: PathBuf,
+        /// The row, from 1.
+        row: usize,
+        /// The column, from 1.
+        column: usize,
+        /// The value as written.
+        value: String,
+    },
+}
+
+impl IrlError {
+    /// Whether the input is at fault (rather than the solver).
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, Self::Solver(_))
+    }
 }
 
 /// Solves the max-margin problem on `diffs` (one comparison each, all the same length).
@@ -180,15 +209,15 @@ fn csc(m: usize, n: usize, mut triplets: Vec<(usize, usize, f64)>) -> CscMatrix<
 
 /// Reads comparisons from a CSV file: one per row, d numbers, an optional header row.
 pub fn read_diffs(path: &Path) -> Result<Vec<Vec<f64>>, IrlError> {
-    let fail = |message: String| IrlError::File { file: path.to_path_buf(), message };
+    let file = || path.to_path_buf();
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .trim(csv::Trim::All)
         .from_path(path)
-        .map_err(|e| fail(format!("cannot read: {e}")))?;
+        .map_err(|error| IrlError::Read { file: file(), error })?;
     let mut diffs = Vec::new();
     for (i, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| fail(format!("row {}: {e}", i + 1)))?;
+        let record = record.map_err(|error| IrlError::Row { file: file(), row: i + 1, error })?;
         let parsed: Result<Vec<f64>, usize> =
             record.iter().enumerate().map(|(c, v)| v.parse::<f64>().map_err(|_| c)).collect();
         match parsed {
@@ -196,7 +225,8 @@ pub fn read_diffs(path: &Path) -> Result<Vec<Vec<f64>>, IrlError> {
             // A first row that is not numbers is a header.
             Err(_) if i == 0 => {}
             Err(c) => {
-                return Err(fail(format!("row {}, column {}: \"{}\" is not a number", i + 1, c + 1, &record[c])));
+                let value = record[c].to_string();
+                return Err(IrlError::Value { file: file(), row: i + 1, column: c + 1, value });
             }
         }
     }

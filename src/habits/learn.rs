@@ -12,15 +12,15 @@ use super::baseline::{Match, Memory};
 use super::basis::{Basis, Discount};
 use super::clusters::{Abstraction, ClusterConfig};
 use super::footprints::{Sample, samples};
-use super::irl::{IrlError, max_margin};
+use super::irl::{IrlError, MarginSolution, max_margin};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
-use super::state::{Dimension, dimensions, views};
+use super::state::{Dimension, View, dimensions, views};
 use super::transitions::{TransitionConfig, Transitions};
-use crate::perception::ObservationRecord;
+use crate::obslog::ObservationRecord;
 
 /// Which habit model to learn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// Max-margin inverse reinforcement learning.
@@ -246,6 +246,51 @@ impl Learner {
 
     /// Learns a model by `method` from every patrol observed.
     pub fn learn(&self, method: Method, config: &LearnConfig) -> Result<LearnReport, LearnError> {
+        let prepared = self.prepare(config)?;
+        let Prepared { dims, views, kept, dropped, counts, behaviours, abstraction } = prepared;
+        let kept: Vec<&Sample> = kept.iter().collect();
+        let clusters = cluster_report(&abstraction);
+        let kept_report =
+            kept.iter().map(|s| KeptSample { row: s.row, time_secs: s.time_secs, behaviour: s.behaviour(&dims) });
+        let kept_report: Vec<KeptSample> = kept_report.collect();
+        let (model, fit) = match method {
+            Method::BaselineExact | Method::BaselineNearest => {
+                let matching = if method == Method::BaselineExact { Match::Exact } else { Match::Nearest };
+                (Learned::Baseline(Memory::new(matching, abstraction, &kept)), IrlFit::default())
+            }
+            Method::Irl => {
+                if kept.is_empty() {
+                    return Err(LearnError::AllIrregular { footprints: counts.footprints });
+                }
+                let (model, fit) = fit_irl(abstraction, &views, &kept, config)?;
+                (Learned::Irl(model), fit)
+            }
+        };
+        let decision_gain = if let Learned::Irl(m) = &model { m.better_by } else { 0.0 };
+        let IrlFit { solution, comparisons, basis } = fit;
+        Ok(LearnReport {
+            method,
+            config: *config,
+            samples: counts,
+            dropped,
+            kept: kept_report,
+            behaviours,
+            clusters,
+            basis,
+            weights: solution.weights,
+            margin: solution.margin,
+            soft_margin: solution.soft_margin,
+            status: if comparisons > 0 { solution.status } else { "none".into() },
+            decision_gain,
+            comparisons,
+            solve_secs: solution.solve_secs,
+            model,
+        })
+    }
+
+    /// The steps before fitting a model: the log's dimensions and views, the samples, the
+    /// regularity filter (if on) and the clusters of the kept samples.
+    fn prepare(&self, config: &LearnConfig) -> Result<Prepared, LearnError> {
         let dims = dimensions(&self.names, &self.records);
         let views = views(&dims, &self.names, &self.records);
         if views.is_empty() {
@@ -260,7 +305,7 @@ impl Learner {
         }
         let filtered = filter(&dims, &all, &views, &config.regularity);
         let keep = |i: usize| !config.filter || filtered.dropped[i].is_none();
-        let kept: Vec<&Sample> = all.iter().enumerate().filter(|(i, _)| keep(*i)).map(|(_, s)| s).collect();
+        let kept: Vec<Sample> = all.iter().enumerate().filter(|(i, _)| keep(*i)).map(|(_, s)| s.clone()).collect();
         let footprint_cues: Vec<&[f64]> = kept.iter().filter(|s| !s.agreeable()).map(|s| s.cue.as_slice()).collect();
         let abstraction = Abstraction::partition(&dims, &views, &footprint_cues, &config.clusters);
         let dropped: Vec<DroppedSample> = all
@@ -283,59 +328,49 @@ impl Learner {
             kept: kept.len(),
             dropped: dropped.len(),
         };
-        let clusters = cluster_report(&abstraction);
-        let (model, solved) = match method {
-            Method::BaselineExact | Method::BaselineNearest => {
-                let matching = if method == Method::BaselineExact { Match::Exact } else { Match::Nearest };
-                (Learned::Baseline(Memory::new(matching, abstraction, &kept)), None)
-            }
-            Method::Irl => {
-                if kept.is_empty() {
-                    return Err(LearnError::AllIrregular { footprints: counts.footprints });
-                }
-                let basis = Basis::of(&abstraction);
-                let transitions = Transitions::fit(&abstraction, &views, &config.transitions);
-                let mut model = IrlHabit {
-                    abstraction,
-                    basis,
-                    transitions,
-                    discount: config.discount,
-                    weights: Vec::new(),
-                    better_by: 0.0,
-                };
-                let diffs = comparisons(&model, &kept);
-                let solution = max_margin(&diffs)?;
-                model.weights.clone_from(&solution.weights);
-                // Within rounding of t: the support vectors' own gains are t.
-                model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);
-                let basis = model.basis.describe(&model.abstraction);
-                (Learned::Irl(model), Some((solution, diffs.len(), basis)))
-            }
-        };
-        let (solution, comparisons, basis) = solved.unwrap_or_default();
-        let decision_gain = if let Learned::Irl(m) = &model { m.better_by } else { 0.0 };
-        Ok(LearnReport {
-            method,
-            config: *config,
-            samples: counts,
-            dropped,
-            kept: kept
-                .iter()
-                .map(|s| KeptSample { row: s.row, time_secs: s.time_secs, behaviour: s.behaviour(&dims) })
-                .collect(),
-            behaviours: filtered.behaviours,
-            clusters,
-            basis,
-            weights: solution.weights,
-            margin: solution.margin,
-            soft_margin: solution.soft_margin,
-            status: if comparisons > 0 { solution.status } else { "none".into() },
-            decision_gain,
-            comparisons,
-            solve_secs: solution.solve_secs,
-            model,
-        })
+        Ok(Prepared { dims, views, kept, dropped, counts, behaviours: filtered.behaviours, abstraction })
     }
+}
+
+/// What learning has before it fits a model.
+struct Prepared {
+    dims: Vec<Dimension>,
+    views: Vec<View>,
+    kept: Vec<Sample>,
+    dropped: Vec<DroppedSample>,
+    counts: SampleCounts,
+    behaviours: Vec<BehaviourRegularity>,
+    abstraction: Abstraction,
+}
+
+/// The max-margin fit of an IRL model: the solution, the comparisons it separated, and the
+/// basis functions in words (all empty for the baseline).
+#[derive(Default)]
+struct IrlFit {
+    solution: MarginSolution,
+    comparisons: usize,
+    basis: Vec<String>,
+}
+
+/// Fits the IRL reward on the kept samples: basis functions, the cue transitions, the feature
+/// expectations' comparisons and the max-margin weights.
+fn fit_irl(
+    abstraction: Abstraction,
+    views: &[View],
+    kept: &[&Sample],
+    config: &LearnConfig,
+) -> Result<(IrlHabit, IrlFit), LearnError> {
+    let basis = Basis::of(&abstraction);
+    let transitions = Transitions::fit(&abstraction, views, &config.transitions);
+    let mut model =
+        IrlHabit { abstraction, basis, transitions, discount: config.discount, weights: Vec::new(), better_by: 0.0 };
+    let diffs = comparisons(&model, kept);
+    let solution = max_margin(&diffs)?;
+    model.weights.clone_from(&solution.weights);
+    // Within rounding of t: the support vectors' own gains are t.
+    model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);
+    let basis = model.basis.describe(&model.abstraction);
+    Ok((model, IrlFit { solution, comparisons: diffs.len(), basis }))
 }
 
 /// The comparisons of the max-margin problem: at each kept sample's cue, the settings the

@@ -8,10 +8,15 @@
 //! merged, cues discretised) → [`basis`] and [`transitions`] (basis functions, feature
 //! expectations) → [`irl`] (the max-margin cone program) → [`model`] (choosing actions);
 //! [`baseline`] memorises instead; [`learn`] runs them all.
+//!
+//! In: observation records ([`crate::obslog`]). Out: a [`LearnReport`] with the learned model.
+//! The stage depends on [`crate::vocab`] and [`crate::obslog`] only, so it learns from a real
+//! home's log without the simulator.
 
 pub mod baseline;
 pub mod basis;
 pub mod clusters;
+mod files;
 pub mod footprints;
 pub mod irl;
 pub mod learn;
@@ -20,6 +25,7 @@ pub mod regularity;
 pub mod state;
 pub mod transitions;
 
+pub use files::LearnFileError;
 pub use irl::{IrlError, MarginSolution, max_margin, read_diffs};
 pub use learn::{LearnConfig, LearnError, LearnReport, Learned, Learner, Method};
 pub use model::HabitModel;

@@ -8,9 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::household::ObjectState;
-use crate::perception::{ObservationRecord, Percept};
-use crate::sim::DoorState;
+use crate::obslog::{ObservationRecord, Percept};
+use crate::vocab::{DoorState, switch_text};
 
 /// What a dimension holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -41,26 +40,12 @@ impl DimensionKind {
         }
     }
 
-    /// The object state a setting's level stands for (none for a cue).
-    pub fn object_state(self, level: usize) -> Option<ObjectState> {
-        match self {
-            Self::Door => {
-                Some(ObjectState::Door([DoorState::Closed, DoorState::HalfOpen, DoorState::Open][level.min(2)]))
-            }
-            Self::Switch => Some(ObjectState::Switch { on: level == 1 }),
-            Self::Weather | Self::Reading => None,
-        }
-    }
-
-    /// The name of a setting's level.
+    /// The name of a setting's level, as the log writes the state (empty for a cue).
     pub fn level_name(self, level: usize) -> &'static str {
-        match (self, level) {
-            (Self::Door, 0) => "closed",
-            (Self::Door, 1) => "half_open",
-            (Self::Door, _) => "open",
-            (Self::Switch, 0) => "off",
-            (Self::Switch, _) => "on",
-            _ => "",
+        match self {
+            Self::Door => DoorState::from_level(level).text(),
+            Self::Switch => switch_text(level >= 1),
+            Self::Weather | Self::Reading => "",
         }
     }
 }
@@ -202,11 +187,7 @@ pub fn views(dims: &[Dimension], names: &[String], records: &[ObservationRecord]
 /// The value of a percept in a dimension of `kind` (none if the percept is of another kind).
 fn percept_value(kind: DimensionKind, percept: &Percept) -> Option<f64> {
     match (kind, percept) {
-        (DimensionKind::Door, Percept::Door { state, .. }) => Some(match state {
-            DoorState::Closed => 0.0,
-            DoorState::HalfOpen => 1.0,
-            DoorState::Open => 2.0,
-        }),
+        (DimensionKind::Door, Percept::Door { state, .. }) => Some(state.level() as f64),
         (DimensionKind::Switch, Percept::Switch { on, .. }) => Some(f64::from(u8::from(*on))),
         (DimensionKind::Reading, Percept::Thermometer { reading_c, .. }) => Some(f64::from(*reading_c)),
         _ => None,

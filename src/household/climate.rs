@@ -18,7 +18,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::weather::OutdoorState;
+use crate::checks::{FieldProblem, non_negative, positive, within};
+use crate::vocab::OutdoorState;
 
 /// Climate parameters. Defaults are typical of a small house: an envelope time constant of 8 h
 /// closed and 1 h with the door wide open, and a split AC that pulls toward 24 °C / 50 % with a
@@ -91,6 +92,19 @@ impl IndoorClimate {
         let h_inf = (g * f64::from(outdoor.humidity_pct) + ac * config.ac_humidity_pct) / rate;
         self.temperature_c = t_inf + (self.temperature_c - t_inf) * decay;
         self.humidity_pct = (h_inf + (self.humidity_pct - h_inf) * decay).clamp(0.0, 100.0);
+    }
+}
+
+impl ClimateConfig {
+    /// Checks the model's numbers, naming the field within `climate`: time constants above 0,
+    /// the AC's setpoint and humidity plausible, the occupant's gain not negative.
+    pub fn validate(&self) -> Result<(), FieldProblem> {
+        positive("closed_time_constant_h", self.closed_time_constant_h)?;
+        positive("open_time_constant_h", self.open_time_constant_h)?;
+        positive("ac_time_constant_h", self.ac_time_constant_h)?;
+        within("ac_setpoint_c", self.ac_setpoint_c, 5.0, 40.0)?;
+        within("ac_humidity_pct", self.ac_humidity_pct, 0.0, 100.0)?;
+        non_negative("occupant_gain_c_per_h", self.occupant_gain_c_per_h)
     }
 }
 

@@ -18,10 +18,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::objects::{ObjectKind, ObjectState};
-use super::weather::OutdoorState;
-use crate::sim::DoorState;
 use crate::toml_error::describe_toml_error;
+use crate::vocab::{DoorState, ObjectKind, ObjectState, OutdoorState};
 
 /// What is wrong with a habit file.
 #[derive(Debug, thiserror::Error)]

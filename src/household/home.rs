@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use super::climate::{ClimateConfig, ClimateInputs, IndoorClimate};
 use super::occupant::OccupantConfig;
-use super::weather::{OutdoorState, WeatherTrace};
+use super::weather::WeatherTrace;
+use crate::vocab::OutdoorState;
 
 /// Longest step of the climate while inputs are sampled from the weather \[s\]: the solution is
 /// exact for constant inputs, and the weather changes hourly.

@@ -7,59 +7,9 @@
 use std::collections::BTreeMap;
 
 use rapier2d::math::Vector;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-use crate::sim::DoorState;
-
-/// The kinds of household objects.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ObjectKind {
-    /// A door: closed, half open or open.
-    Door,
-    /// An air-conditioner switch: on or off.
-    AcSwitch,
-    /// A thermometer showing the indoor temperature.
-    Thermometer,
-}
-
-/// An object's state.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ObjectState {
-    /// How far the door is open.
-    Door(DoorState),
-    /// Whether the switch is on.
-    Switch {
-        /// On.
-        on: bool,
-    },
-    /// What the thermometer shows \[°C\].
-    Thermometer {
-        /// The reading \[°C\].
-        reading_c: f64,
-    },
-}
-
-impl ObjectState {
-    /// The state an object of `kind` starts in: doors closed, switches off, thermometers at 0.
-    pub fn initial(kind: ObjectKind) -> Self {
-        match kind {
-            ObjectKind::Door => Self::Door(DoorState::Closed),
-            ObjectKind::AcSwitch => Self::Switch { on: false },
-            ObjectKind::Thermometer => Self::Thermometer { reading_c: 0.0 },
-        }
-    }
-
-    /// The kind of object with this state.
-    pub fn kind(&self) -> ObjectKind {
-        match self {
-            Self::Door(_) => ObjectKind::Door,
-            Self::Switch { .. } => ObjectKind::AcSwitch,
-            Self::Thermometer { .. } => ObjectKind::Thermometer,
-        }
-    }
-}
+use crate::vocab::{ObjectKind, ObjectState};
 
 /// Who changed an object.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -219,6 +169,7 @@ impl Objects {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vocab::DoorState;
 
     fn home() -> Objects {
         let mut objects = Objects::new(0.6);

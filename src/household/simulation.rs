@@ -8,9 +8,10 @@ use rapier2d::math::Vector;
 
 use super::habit::{Cues, HomeState};
 use super::home::{Home, HomeInputs};
-use super::objects::{Actor, ChangeError, ObjectState, Objects};
+use super::objects::{Actor, ChangeError, Objects};
 use super::occupant::Occupant;
 use crate::sim::World;
+use crate::vocab::ObjectState;
 
 /// The simulated household (ground truth): weather and climate, objects, and the occupant.
 pub struct Household {

@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::run::{ClaimRow, METHOD_COLOURS, SummaryRow};
+use crate::eval::{ClaimRow, SummaryRow, Variant};
 
 use super::LogError;
 use super::recorder::{Recorder, paths};
@@ -17,9 +17,9 @@ impl Recorder {
         // Per plot and day, each method's mean r_A and r_D.
         let mut plots: BTreeMap<(String, usize), Vec<[f64; 2]>> = BTreeMap::new();
         for row in summary {
-            let Some(m) = METHOD_COLOURS.iter().position(|(m, _)| *m == row.method) else { continue };
+            let m = row.method.index();
             let group = format!("{base}/{}/{}/{}", row.habit, row.objects, row.split);
-            let slots = plots.entry((group, row.days)).or_insert_with(|| vec![[f64::NAN; 2]; METHOD_COLOURS.len()]);
+            let slots = plots.entry((group, row.days)).or_insert_with(|| vec![[f64::NAN; 2]; Variant::ALL.len()]);
             slots[m] = [row.r_a, row.r_d];
         }
         let mut styled = std::collections::BTreeSet::new();
@@ -42,12 +42,15 @@ impl Recorder {
     }
 }
 
-/// Each method's line in its colour, in `METHOD_COLOURS`' order.
+/// Each method's line in its colour, in [`Variant::ALL`]'s order.
 fn series_style() -> rerun::SeriesLines {
     rerun::SeriesLines::new()
-        .with_names(METHOD_COLOURS.iter().map(|(m, _)| m.to_string()))
-        .with_colors(METHOD_COLOURS.iter().map(|(_, [r, g, b])| [*r, *g, *b, 255]))
-        .with_widths(METHOD_COLOURS.iter().map(|_| 2.0f32))
+        .with_names(Variant::ALL.map(|v| v.name().to_string()))
+        .with_colors(Variant::ALL.map(|v| {
+            let [r, g, b] = v.colour();
+            [r, g, b, 255]
+        }))
+        .with_widths(Variant::ALL.map(|_| 2.0f32))
 }
 
 /// The claims as a Markdown table.

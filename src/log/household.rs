@@ -3,7 +3,8 @@
 
 use rapier2d::math::Vector;
 
-use crate::household::{ChangeEvent, IndoorClimate, ObjectState, OutdoorState};
+use crate::household::{ChangeEvent, IndoorClimate};
+use crate::vocab::{ObjectState, OutdoorState};
 
 use super::LogError;
 use super::recorder::{Recorder, paths};

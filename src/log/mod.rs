@@ -13,6 +13,15 @@ mod recorder;
 
 pub use recorder::{Recorder, RecordingTarget, paths};
 
+/// How much an event on the recording's log matters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventLevel {
+    /// Something that happened as planned.
+    Info,
+    /// Something that went wrong or needs a look.
+    Warning,
+}
+
 /// What can go wrong writing the recording.
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {

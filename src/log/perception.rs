@@ -3,8 +3,8 @@
 
 use image::RgbImage;
 
-use crate::household::ObjectState;
-use crate::perception::{Percept, state_text};
+use crate::obslog::Percept;
+use crate::vocab::ObjectState;
 
 use super::LogError;
 use super::recorder::{Recorder, paths};
@@ -24,7 +24,7 @@ impl Recorder {
             &format!("{path}/patch"),
             &rerun::Image::from_rgb24(patch.as_raw().clone(), [patch.width(), patch.height()]),
         )?;
-        let text = format!("read {} ({:.2}); truth {truth:?}", state_text(percept), percept.confidence());
+        let text = format!("read {} ({:.2}); truth {truth:?}", percept.text(), percept.confidence());
         self.log(&path, &rerun::TextLog::new(text))
     }
 }

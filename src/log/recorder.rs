@@ -12,7 +12,7 @@ use crate::map::Map;
 use crate::scenario::ObjectSpec;
 use crate::sim::Scan;
 
-use super::LogError;
+use super::{EventLevel, LogError};
 
 /// Entity paths, hierarchical: `world/...` in the map frame (metres, z up).
 pub mod paths {
@@ -314,8 +314,11 @@ impl Recorder {
     }
 
     /// A patrol or navigation event.
-    pub fn log_event(&self, warning: bool, text: &str) -> Result<(), LogError> {
-        let level = if warning { rerun::TextLogLevel::WARN } else { rerun::TextLogLevel::INFO };
+    pub fn log_event(&self, level: EventLevel, text: &str) -> Result<(), LogError> {
+        let level = match level {
+            EventLevel::Info => rerun::TextLogLevel::INFO,
+            EventLevel::Warning => rerun::TextLogLevel::WARN,
+        };
         self.log(paths::EVENTS, &rerun::TextLog::new(text).with_level(level))
     }
 

@@ -17,6 +17,8 @@ use super::distance::DistanceField;
 use super::grid::OccupancyGrid;
 use super::image_rules::UNKNOWN;
 
+use crate::checks::{FieldProblem, non_negative, positive};
+
 /// Cost of a cell nothing is known about.
 pub const NO_INFORMATION: u8 = 255;
 /// Cost of an occupied cell.
@@ -122,6 +124,14 @@ pub fn inflation_cost(distance_m: f32, inscribed_radius_m: f32, config: &Inflati
         (f32::from(INSCRIBED - 1) * factor) as u8
     } else {
         0
+    }
+}
+
+impl InflationConfig {
+    /// Checks every number, naming the field within `inflation`.
+    pub fn validate(&self) -> Result<(), FieldProblem> {
+        non_negative("inflation_radius_m", f64::from(self.inflation_radius_m))?;
+        positive("cost_scaling_factor", f64::from(self.cost_scaling_factor))
     }
 }
 

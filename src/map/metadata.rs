@@ -45,8 +45,7 @@ pub struct MapMetadata {
 impl MapMetadata {
     /// Reads and validates a map_server YAML file. Every error names the file and the key.
     pub fn from_yaml_file(path: &Path) -> Result<Self, MapError> {
-        let text =
-            std::fs::read_to_string(path).map_err(|source| MapError::Read { file: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|error| MapError::Read { file: path.to_path_buf(), error })?;
         Self::from_yaml_str(&text, path)
     }
 

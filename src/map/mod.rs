@@ -26,12 +26,12 @@ pub use walls::{WallRect, merge_wall_rectangles};
 #[derive(Debug, thiserror::Error)]
 pub enum MapError {
     /// The YAML file could not be read.
-    #[error("{}: cannot read: {source}", file.display())]
+    #[error("{}: cannot read: {error}", file.display())]
     Read {
         /// The YAML file.
         file: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The YAML file is not valid YAML.
     #[error("{}: not valid YAML: {message}", file.display())]

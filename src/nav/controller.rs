@@ -10,6 +10,7 @@
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
+use crate::checks::{FieldProblem, non_negative, positive, within};
 use crate::geometry::Pose;
 use crate::sim::{RobotSpec, Twist};
 
@@ -177,6 +178,33 @@ fn lookahead_point(path: &[Vector], start: usize, position: Vector, lookahead_m:
 fn remaining_length_m(path: &[Vector], progress: usize, position: Vector) -> f32 {
     let Some(&nearest) = path.get(progress) else { return 0.0 };
     (nearest - position).length() + path[progress..].windows(2).map(|w| (w[1] - w[0]).length()).sum::<f32>()
+}
+
+impl ControllerConfig {
+    /// Checks every number, naming the field within `controller`; the lookahead's bounds must
+    /// be in order.
+    pub fn validate(&self) -> Result<(), FieldProblem> {
+        for (field, value) in [
+            ("lookahead_time_secs", self.lookahead_time_secs),
+            ("min_lookahead_m", self.min_lookahead_m),
+            ("rotate_to_heading_radps", self.rotate_to_heading_radps),
+            ("regulated_min_radius_m", self.regulated_min_radius_m),
+            ("approach_distance_m", self.approach_distance_m),
+            ("near_obstacle_distance_m", self.near_obstacle_distance_m),
+        ] {
+            positive(field, f64::from(value))?;
+        }
+        non_negative("rotate_to_heading_min_angle_rad", f64::from(self.rotate_to_heading_min_angle_rad))?;
+        non_negative("min_approach_mps", f64::from(self.min_approach_mps))?;
+        within("near_obstacle_min_scale", f64::from(self.near_obstacle_min_scale), 0.0, 1.0)?;
+        if !(self.max_lookahead_m >= self.min_lookahead_m) {
+            return Err(FieldProblem::new(
+                "max_lookahead_m",
+                format!("must be >= min_lookahead_m {}, got {}", self.min_lookahead_m, self.max_lookahead_m),
+            ));
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::checks::{FieldProblem, positive};
 use crate::map::{Cell, Costmap, InflationConfig, Map, edge_distance_m, inflation_cost};
 use crate::sim::{LidarSpec, Scan};
 
@@ -145,4 +146,12 @@ fn inflation_kernel(res: f32, reach: i64, inscribed_radius_m: f32, inflation: &I
         }
     }
     kernel
+}
+
+impl ObstacleLayerConfig {
+    /// Checks every number, naming the field within `obstacles`.
+    pub fn validate(&self) -> Result<(), FieldProblem> {
+        positive("mark_range_m", f64::from(self.mark_range_m))?;
+        positive("mark_lifetime_secs", self.mark_lifetime_secs)
+    }
 }

@@ -14,6 +14,7 @@
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
+use crate::checks::{FieldProblem, non_negative, positive};
 use crate::geometry::{Pose, wrap_angle};
 use crate::map::{INSCRIBED, InflationConfig, Map};
 use crate::sim::{LidarSpec, RobotSpec, Scan, Twist};
@@ -400,5 +401,30 @@ impl Navigator {
         map.grid
             .cell_at(point)
             .map_or(0.0, |cell| map.distance.at_index(map.grid.index(cell)) * map.grid.resolution_m())
+    }
+}
+
+impl NavConfig {
+    /// Checks every number, naming the field within `nav`.
+    pub fn validate(&self) -> Result<(), FieldProblem> {
+        for (field, value) in [
+            ("xy_goal_tolerance_m", f64::from(self.xy_goal_tolerance_m)),
+            ("yaw_goal_tolerance_rad", f64::from(self.yaw_goal_tolerance_rad)),
+            ("blocked_check_distance_m", f64::from(self.blocked_check_distance_m)),
+            ("stuck_window_secs", self.stuck_window_secs),
+        ] {
+            positive(field, value)?;
+        }
+        for (field, value) in [
+            ("travel_cost_weight", f64::from(self.travel_cost_weight)),
+            ("stuck_distance_m", f64::from(self.stuck_distance_m)),
+            ("stuck_turn_rad", f64::from(self.stuck_turn_rad)),
+            ("blocked_wait_secs", self.blocked_wait_secs),
+        ] {
+            non_negative(field, value)?;
+        }
+        self.inflation.validate().map_err(|p| p.within("inflation"))?;
+        self.obstacles.validate().map_err(|p| p.within("obstacles"))?;
+        self.controller.validate().map_err(|p| p.within("controller"))
     }
 }

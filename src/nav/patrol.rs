@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::checks::{FieldProblem, non_negative, positive};
 use crate::geometry::Pose;
 
 /// Patrol timing.
@@ -54,4 +55,14 @@ pub struct Waypoint {
     pub pose: Pose,
     /// Whether the robot dwells here to look.
     pub dwell: bool,
+}
+
+impl PatrolConfig {
+    /// Checks the schedule's numbers, naming the field within `patrol`.
+    pub fn validate(&self) -> Result<(), FieldProblem> {
+        positive("period_min", self.period_min)?;
+        non_negative("look_again_below", f64::from(self.look_again_below))?;
+        non_negative("dwell_secs", self.dwell_secs)?;
+        non_negative("first_patrol_min", self.first_patrol_min)
+    }
 }

@@ -10,7 +10,7 @@ use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Pose, wrap_angle};
-use crate::household::ObjectKind;
+use crate::vocab::ObjectKind;
 
 /// Side of a patch \[px\].
 pub const PATCH_SIZE: u32 = 96;

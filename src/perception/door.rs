@@ -23,7 +23,7 @@
 use image::RgbImage;
 
 use super::render::DOOR_HALF_WIDTH_M;
-use crate::sim::DoorState;
+use crate::vocab::DoorState;
 
 /// A door's perceived state.
 #[derive(Debug, Clone, Copy, PartialEq)]

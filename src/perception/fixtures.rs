@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use super::render::{Shown, render};
 use super::shots::{Shot, random_shot};
-use crate::household::ObjectKind;
-use crate::sim::DoorState;
+use crate::vocab::DoorState;
+use crate::vocab::ObjectKind;
 
 /// The door state an opening angle belongs to: closed below 22.5°, open from 67.5°.
 pub fn door_state_of(angle_deg: f32) -> DoorState {

@@ -2,14 +2,12 @@
 //!
 //! In: the robot's pose at a viewing pose, the object's pose, and — given only to the renderer —
 //! the object's true state and the scene's light. Out: an RGB patch, and from the patch alone a
-//! [`Percept`]: door closed / half open / open with its angle, switch on / off, thermometer
+//! [`Percept`] of the observation log: door closed / half open / open with its angle, switch on / off, thermometer
 //! reading, each with a confidence. The classifiers never see anything but pixels.
 
 mod camera;
 mod door;
-mod evaluate;
 mod fixtures;
-mod observations;
 mod people;
 mod pixels;
 mod render;
@@ -18,15 +16,10 @@ mod switch;
 mod thermometer;
 
 use image::RgbImage;
-use serde::Serialize;
 
 pub use camera::{Conditions, Occlusion, PATCH_SIZE, Viewpoint, daylight_at, focal_px, occlusion_by};
 pub use door::{DoorReading, read_door};
-pub use evaluate::{KindReport, Score, evaluate};
 pub use fixtures::{FixtureError, FixtureLabel, door_state_of, read_labels, write_fixtures};
-pub use observations::{
-    ObservationLog, ObservationLogError, ObservationRecord, object_state_text, read_observations, state_text,
-};
 pub use people::{PersonDetector, Sighting};
 pub use pixels::Planes;
 pub use render::{Shown, render};
@@ -34,57 +27,8 @@ pub use shots::{Shot, random_shot};
 pub use switch::{SwitchReading, read_switch};
 pub use thermometer::{ThermometerReading, read_thermometer};
 
-use crate::household::ObjectKind;
-use crate::sim::DoorState;
-
-/// What the robot made of a patch.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Percept {
-    /// A door.
-    Door {
-        /// Its state.
-        state: DoorState,
-        /// Estimated opening angle \[deg\].
-        angle_deg: f32,
-        /// 0 … 1.
-        confidence: f32,
-    },
-    /// A switch.
-    Switch {
-        /// On.
-        on: bool,
-        /// 0 … 1.
-        confidence: f32,
-    },
-    /// A thermometer.
-    Thermometer {
-        /// The reading \[°C\].
-        reading_c: f32,
-        /// 0 … 1.
-        confidence: f32,
-    },
-}
-
-impl Percept {
-    /// How much the classifier trusts it, 0 … 1.
-    pub fn confidence(&self) -> f32 {
-        match *self {
-            Self::Door { confidence, .. } | Self::Switch { confidence, .. } | Self::Thermometer { confidence, .. } => {
-                confidence
-            }
-        }
-    }
-
-    /// The kind of object it is a reading of.
-    pub fn kind(&self) -> ObjectKind {
-        match self {
-            Self::Door { .. } => ObjectKind::Door,
-            Self::Switch { .. } => ObjectKind::AcSwitch,
-            Self::Thermometer { .. } => ObjectKind::Thermometer,
-        }
-    }
-}
+use crate::obslog::Percept;
+use crate::vocab::ObjectKind;
 
 /// Why a patch could not be classified.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

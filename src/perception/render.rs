@@ -24,7 +24,7 @@ use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use super::camera::{Conditions, PATCH_SIZE, Viewpoint, focal_px};
-use crate::household::ObjectKind;
+use crate::vocab::ObjectKind;
 
 /// What is shown (ground truth, given to the renderer only).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

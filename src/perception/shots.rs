@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::camera::{Conditions, Occlusion, Viewpoint};
 use super::render::Shown;
-use crate::household::ObjectKind;
+use crate::vocab::ObjectKind;
 
 /// One shot: what is shown, from where, in what light.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -11,13 +11,16 @@ use std::sync::atomic::AtomicBool;
 use serde::Serialize;
 
 use super::household::build_household;
-use super::patrol::{ActionSummary, LearnPlan, PatrolOptions, run_patrol};
-use super::score::{score_habit, score_robot_decisions};
-use super::summary::{ComfortSummary, HabitSummary, OccupantSummary, PatrolSummary};
+use super::patrol::{LearnPlan, PatrolOptions, run_patrol};
 use crate::Error;
+use crate::act::ActionSummary;
+use crate::eval::{
+    ComfortSummary, HabitSummary, OccupantSummary, PatrolSummary, plot_comfort, score_habit, score_robot_decisions,
+};
 use crate::habits::{LearnConfig, LearnReport, Method};
+use crate::household::Habit;
 use crate::log::RecordingTarget;
-use crate::perception::{ObservationRecord, read_observations, state_text};
+use crate::obslog::{ObservationRecord, read_observations};
 use crate::scenario::Scenario;
 use crate::sim::World;
 
@@ -95,6 +98,9 @@ pub fn run_demo(
     out: &Path,
     interrupt: &AtomicBool,
 ) -> Result<DemoReport, Error> {
+    let Some(habit) = scenario.habit.as_ref() else {
+        return Err(Error::NoHousehold { path: scenario.source.clone() });
+    };
     let days = 2 * OBSERVE_DAYS;
     let arm = |method: Method, recorded: bool| {
         let name = if method == Method::Irl { "irl" } else { "baseline" };
@@ -109,7 +115,7 @@ pub fn run_demo(
                 config: LearnConfig::default(),
                 act_after_days: Some(OBSERVE_DAYS as f64),
                 relearn_every_days: Some(RELEARN_EVERY_DAYS),
-                save_to: Some(out.join(format!("{name}_habit.json"))),
+                save_to: Some(habit_file(out, name)),
             }),
             act_with: None,
         };
@@ -117,6 +123,14 @@ pub fn run_demo(
     };
     let (irl_name, irl_options) = arm(Method::Irl, true);
     let (baseline_name, baseline_options) = arm(Method::BaselineExact, false);
+    // A habit file is written only if the first learning succeeds: none may be left from before.
+    for name in [irl_name, baseline_name] {
+        let path = habit_file(out, name);
+        match std::fs::remove_file(&path) {
+            Err(error) if error.kind() != std::io::ErrorKind::NotFound => return Err(Error::Write { path, error }),
+            _ => {}
+        }
+    }
     // The two robots are independent runs of the same scenario: one core each; the household
     // alone (a few seconds) follows the shorter, baseline run.
     let (irl, baseline, alone) = std::thread::scope(|scope| {
@@ -126,8 +140,8 @@ pub fn run_demo(
         });
         let irl = run_patrol(scenario, &irl_options, interrupt);
         let (baseline, alone) = others.join().unwrap_or_else(|_| {
-            let panicked = || Error::Demo("the baseline run panicked".into());
-            (Err(panicked()), Err(panicked()))
+            let stopped = || Error::DemoArm { arm: "baseline" };
+            (Err(stopped()), Err(stopped()))
         });
         (irl, baseline, alone)
     });
@@ -138,16 +152,16 @@ pub fn run_demo(
         comfort_without_robot: alone.share_of_days(OBSERVE_DAYS, days),
         comfort_without_robot_by_day: daily(&alone),
         occupant_changes_without_robot: occupant_alone.map(|o| o.changes_on_days(OBSERVE_DAYS, days)),
-        baseline: score_arm(scenario, out, baseline_name, Method::BaselineExact, &baseline)?,
-        irl: score_arm(scenario, out, irl_name, Method::Irl, &irl)?,
+        baseline: score_arm(habit, out, baseline_name, Method::BaselineExact, &baseline)?,
+        irl: score_arm(habit, out, irl_name, Method::Irl, &irl)?,
     };
-    super::write_text(&out.join("report.json"), &serde_json::to_string_pretty(&report).unwrap_or_default())?;
+    crate::write_json(&out.join("report.json"), &report)?;
     let series = [
         ("no robot", report.comfort_without_robot_by_day.clone()),
         ("baseline robot", report.baseline.comfort_by_day.clone()),
         ("IRL robot", report.irl.comfort_by_day.clone()),
     ];
-    super::plots::plot_comfort(&series, OBSERVE_DAYS, &out.join("comfort.png"))?;
+    plot_comfort(&series, OBSERVE_DAYS, &out.join("comfort.png"))?;
     Ok(report)
 }
 
@@ -202,30 +216,22 @@ impl DemoReport {
     }
 }
 
-/// Week 2 of one robot's run, scored from its own logs.
-fn score_arm(
-    scenario: &Scenario,
-    out: &Path,
-    name: &str,
-    method: Method,
-    run: &PatrolSummary,
-) -> Result<DemoArm, Error> {
-    let path = |file: String| -> PathBuf { out.join(file) };
-    let read = |p: PathBuf| read_observations(&p).map_err(Error::from);
-    let (names, observed) = read(path(format!("{name}_observations.csv")))?;
-    let (_, truth) = read(path(format!("{name}_truth.csv")))?;
-    let habit_file = path(format!("{name}_habit.json"));
-    let learned: Option<LearnReport> =
-        std::fs::read_to_string(&habit_file).ok().and_then(|text| serde_json::from_str(&text).ok());
+/// Where an arm's first habit is saved.
+fn habit_file(out: &Path, name: &str) -> PathBuf {
+    out.join(format!("{name}_habit.json"))
+}
+
+/// Week 2 of one robot's run, scored from its own logs against the occupant's `habit`.
+fn score_arm(habit: &Habit, out: &Path, name: &str, method: Method, run: &PatrolSummary) -> Result<DemoArm, Error> {
+    let (names, observed) = read_observations(&out.join(format!("{name}_observations.csv")))?;
+    let (_, truth) = read_observations(&out.join(format!("{name}_truth.csv")))?;
+    // The first learning saved its habit, unless it failed (then the run's summary says why).
+    let habit_file = habit_file(out, name);
+    let learned = habit_file.exists().then(|| LearnReport::from_json_file(&habit_file)).transpose()?;
     let from_secs = (OBSERVE_DAYS * 86_400) as f64;
-    let score = match (&learned, &scenario.habit) {
-        (Some(report), Some(habit)) => {
-            Some(score_habit(&report.model, &names, &observed, &truth, habit, from_secs).map_err(Error::Demo)?)
-        }
-        _ => None,
-    };
-    let acted =
-        scenario.habit.as_ref().map(|habit| score_robot_decisions(&truth, habit, from_secs)).unwrap_or_default();
+    let score =
+        learned.map(|report| score_habit(&report.model, &names, &observed, &truth, habit, from_secs)).transpose()?;
+    let acted = score_robot_decisions(&truth, habit, from_secs);
     Ok(DemoArm {
         method,
         learned: run.habit.clone(),
@@ -255,7 +261,7 @@ fn undone(truth: &[ObservationRecord]) -> usize {
         .flat_map(|pair| pair[0].robot_changes.iter().map(move |change| (change, &pair[1])))
         .filter(|((object, state), next)| {
             let now = next.objects.iter().find(|(name, _)| name == object).and_then(|(_, p)| p.as_ref());
-            now.is_some_and(|p| state_text(p) != *state)
+            now.is_some_and(|p| p.text() != *state)
         })
         .count()
 }
@@ -272,7 +278,7 @@ fn without_robot(scenario: &Scenario, days: usize) -> Result<(ComfortSummary, Op
     let mut world = World::new(&scenario.map, file.robot.model.spec(), file.robot.start.pose(), file.dt_secs);
     let secs = (days * 86_400) as f64;
     let mut household = build_household(scenario, &mut world, Default::default(), secs)
-        .ok_or_else(|| Error::Demo(format!("{} has no household to serve", scenario.source.display())))?;
+        .ok_or_else(|| Error::NoHousehold { path: scenario.source.clone() })?;
     household.advance_to(secs, &mut world);
     Ok((ComfortSummary::of(household.comfort()), household.occupant().map(OccupantSummary::of)))
 }

@@ -12,16 +12,53 @@ use std::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::habit_files::read_log;
 use super::patrol::{PatrolOptions, run_patrol};
-use super::score::score_habit;
-use super::statistics::{ClaimRow, SummaryRow};
 use crate::Error;
-use crate::habits::{LearnConfig, Learner, Method};
+use crate::eval::{ClaimRow, ResultRow, SummaryRow, Variant, claims, plot_curves, score_habit, summarise};
+use crate::habits::{LearnConfig, Learner};
 use crate::household::Habit;
 use crate::log::{Recorder, RecordingTarget};
-use crate::perception::{ObservationRecord, read_observations};
+use crate::obslog::{ObservationRecord, read_observations};
 use crate::scenario::Scenario;
+
+/// Why an experiment's files cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// A file could not be read.
+    #[error("{}: cannot read: {error}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A file that is not what it should be: where, and what is wrong.
+    #[error("{}: {problem}", path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// Where and what, as `line 6 (`repeats = 3`): unknown field ...`.
+        problem: String,
+    },
+    /// A CSV file that could not be opened.
+    #[error("{}: cannot read: {error}", path.display())]
+    ReadCsv {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: csv::Error,
+    },
+    /// A summary.csv row that is not one.
+    #[error("{}: row {line}: {error}", path.display())]
+    SummaryRow {
+        /// The file.
+        path: PathBuf,
+        /// The line, 1 = the header.
+        line: usize,
+        /// Why.
+        error: csv::Error,
+    },
+}
 
 /// An experiment (TOML; paths relative to the file).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,50 +102,11 @@ pub struct NewCues {
     pub start: String,
 }
 
-/// One learned model scored on one split.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ResultRow {
-    /// The habit's name.
-    pub habit: String,
-    /// `all` or `without_<object>`.
-    pub objects: String,
-    /// `same_weather` or `new_cues`.
-    pub split: String,
-    /// `irl`, `baseline-exact`, `baseline-nearest`, `irl-no-filter`, `irl-no-clusters`.
-    pub method: String,
-    /// Days observed.
-    pub days: usize,
-    /// The seed.
-    pub seed: u64,
-    /// Samples learned from.
-    pub samples: usize,
-    /// r_A on the test days.
-    pub r_a: f64,
-    /// r_D on the test days.
-    pub r_d: f64,
-    /// States scored.
-    pub states: usize,
-    /// Decision points scored.
-    pub decision_points: usize,
-}
-
-/// The methods and ablations compared: a name, a method, and what changes in its parameters.
-fn variants(default: LearnConfig) -> Vec<(&'static str, Method, LearnConfig)> {
-    let mut no_clusters = default;
-    no_clusters.clusters.relation = 2.0;
-    vec![
-        ("irl", Method::Irl, default),
-        ("baseline-exact", Method::BaselineExact, default),
-        ("baseline-nearest", Method::BaselineNearest, default),
-        ("irl-no-filter", Method::Irl, LearnConfig { filter: false, ..default }),
-        ("irl-no-clusters", Method::Irl, no_clusters),
-    ]
-}
-
 /// Reads an experiment file.
-pub fn read_experiment(path: &Path) -> Result<ExperimentConfig, Error> {
-    let bad = |message: String| Error::Learn { path: path.to_path_buf(), message };
-    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+pub fn read_experiment(path: &Path) -> Result<ExperimentConfig, ExperimentError> {
+    let bad = |problem: String| ExperimentError::Invalid { path: path.to_path_buf(), problem };
+    let text =
+        std::fs::read_to_string(path).map_err(|error| ExperimentError::Read { path: path.to_path_buf(), error })?;
     let mut config: ExperimentConfig =
         toml::from_str(&text).map_err(|e| bad(crate::toml_error::describe_toml_error(&e, &text)))?;
     let folder = path.parent().unwrap_or(Path::new("."));
@@ -117,6 +115,18 @@ pub fn read_experiment(path: &Path) -> Result<ExperimentConfig, Error> {
     config.new_cues.weather = absolute(&folder.join(&config.new_cues.weather));
     if config.habits.is_empty() || config.seeds == 0 || config.observe_days == 0 || config.test_days <= 0.0 {
         return Err(bad("habits, seeds, observe_days and test_days must not be empty or zero".into()));
+    }
+    if !config.test_days.is_finite() {
+        return Err(bad(format!("test_days: {} is not a finite number of days", config.test_days)));
+    }
+    // Every run's seed must be one a scenario file can hold (a TOML integer), so that any run
+    // can be repeated on its own by writing its seed into the scenario.
+    let largest = i64::MAX.unsigned_abs();
+    if config.first_seed.checked_add(config.seeds - 1).is_none_or(|last| last > largest) {
+        return Err(bad(format!(
+            "seeds: {} seeds from first_seed {} run past the largest seed a scenario can hold, {largest}",
+            config.seeds, config.first_seed
+        )));
     }
     Ok(config)
 }
@@ -128,8 +138,8 @@ fn absolute(path: &Path) -> PathBuf {
 /// The scenario with another habit and seed, and for the new-cue split another weather.
 fn variant(config: &ExperimentConfig, habit: &Path, seed: u64, new_cues: bool) -> Result<Scenario, Error> {
     let path = &config.scenario;
-    let bad = |message: String| Error::Learn { path: path.clone(), message };
-    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    let bad = |problem: String| ExperimentError::Invalid { path: path.clone(), problem };
+    let text = std::fs::read_to_string(path).map_err(|error| ExperimentError::Read { path: path.clone(), error })?;
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
     let household = table
         .get_mut("household")
@@ -158,8 +168,8 @@ fn simulate(scenario: &Scenario, days: f64, folder: &Path, name: &str, reuse: bo
     let observations = folder.join(format!("{name}_observations.csv"));
     let truth = folder.join(format!("{name}_truth.csv"));
     if reuse && observations.exists() && truth.exists() {
-        let (names, observed) = read_log(&observations)?;
-        let (_, truth) = read_log(&truth)?;
+        let (names, observed) = read_observations(&observations)?;
+        let (_, truth) = read_observations(&truth)?;
         return Ok((names, observed, truth));
     }
     let options = PatrolOptions {
@@ -194,41 +204,120 @@ fn drop_object(
     (names, records)
 }
 
-/// Runs the experiment, writing the runs' logs under `out/runs/` and returning every result row
-/// in a fixed order. With `reuse_runs`, runs whose logs are already there are read, not
-/// simulated again (for learning and scoring anew; the logs must come from the same scenario,
-/// habits, seeds and days).
-pub fn run_experiment(config: &ExperimentConfig, out: &Path, reuse_runs: bool) -> Result<Vec<ResultRow>, Error> {
+/// What an experiment came to: every result row, the claims, the figures drawn, and the models
+/// that could not be learned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentRun {
+    /// Simulated runs (each habit and seed, both splits).
+    pub runs: u64,
+    /// One row per model and split, in a fixed order.
+    pub rows: Vec<ResultRow>,
+    /// The paper's claims at the full observation period.
+    pub claims: Vec<ClaimRow>,
+    /// The figures written.
+    pub figures: Vec<PathBuf>,
+    /// Models with no result row because nothing could be learned.
+    pub not_learned: Vec<NotLearned>,
+}
+
+/// A model of the experiment that could not be learned, and why (too few days to see a
+/// footprint, say).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NotLearned {
+    /// The habit.
+    pub habit: String,
+    /// The object set.
+    pub objects: String,
+    /// The method.
+    pub method: Variant,
+    /// Days observed.
+    pub days: usize,
+    /// The seed.
+    pub seed: u64,
+    /// Why.
+    pub reason: String,
+}
+
+/// Runs the experiment of `config` into `out`: the runs' logs under `out/runs/`, then
+/// results.csv (one row per model and split), summary.csv (means and 95 % intervals),
+/// report.json (the config, claims, summary and the models not learned), experiment.rrd and the
+/// figures. With `reuse_runs`, runs whose logs are already there are read, not simulated again
+/// (for learning and scoring anew; the logs must come from the same scenario, habits, seeds and
+/// days).
+pub fn run_experiment(config: &ExperimentConfig, out: &Path, reuse_runs: bool) -> Result<ExperimentRun, Error> {
+    let (rows, not_learned) = results(config, out, reuse_runs)?;
+    let summary = summarise(&rows);
+    write_csv(&out.join("results.csv"), &rows)?;
+    write_csv(&out.join("summary.csv"), &summary)?;
+    let claims = claims(&rows, config.observe_days);
+    let report = serde_json::json!({
+        "config": config, "claims": claims, "summary": summary, "not_learned": not_learned
+    });
+    crate::write_json(&out.join("report.json"), &report)?;
+    record_experiment(config, &summary, &claims, &out.join("experiment.rrd"))?;
+    let figures = plot_curves(&summary, out)?;
+    let runs = config.habits.len() as u64 * config.seeds * 2;
+    Ok(ExperimentRun { runs, rows, claims, figures, not_learned })
+}
+
+/// Every result row in a fixed order, and the models that could not be learned.
+fn results(
+    config: &ExperimentConfig,
+    out: &Path,
+    reuse_runs: bool,
+) -> Result<(Vec<ResultRow>, Vec<NotLearned>), Error> {
     let runs_folder = out.join("runs");
-    std::fs::create_dir_all(&runs_folder).map_err(|source| Error::Write { path: runs_folder.clone(), source })?;
+    std::fs::create_dir_all(&runs_folder).map_err(|error| Error::Write { path: runs_folder.clone(), error })?;
     let jobs: Vec<(usize, u64)> = (0..config.habits.len())
         .flat_map(|h| (config.first_seed..config.first_seed + config.seeds).map(move |s| (h, s)))
         .collect();
-    let rows: Result<Vec<Vec<ResultRow>>, Error> = jobs
+    let evaluated: Result<Vec<Evaluated>, Error> = jobs
         .par_iter()
         .map(|&(h, seed)| {
             let habit_path = &config.habits[h];
             let same = variant(config, habit_path, seed, false)?;
-            let habit: Habit = same.habit.clone().ok_or_else(|| Error::Demo("the scenario has no occupant".into()))?;
+            // `variant` puts the habit into the scenario's occupant, so it is there.
+            let habit: Habit = same.habit.clone().ok_or_else(|| ExperimentError::Invalid {
+                path: config.scenario.clone(),
+                problem: "an experiment needs a scenario with an occupant".into(),
+            })?;
             let name = format!("{}_seed{seed}", habit.name);
             let days = config.observe_days as f64 + config.test_days;
             let seen = simulate(&same, days, &runs_folder, &format!("{name}_same"), reuse_runs)?;
             let new = variant(config, habit_path, seed, true)?;
             let unseen = simulate(&new, config.test_days, &runs_folder, &format!("{name}_new"), reuse_runs)?;
-            Ok(evaluate(config, &habit, seed, &seen, &unseen))
+            evaluate(config, &habit, seed, &seen, &unseen)
         })
         .collect();
-    Ok(rows?.into_iter().flatten().collect())
+    let (mut rows, mut not_learned) = (Vec::new(), Vec::new());
+    for evaluated in evaluated? {
+        rows.extend(evaluated.rows);
+        not_learned.extend(evaluated.not_learned);
+    }
+    Ok((rows, not_learned))
+}
+
+/// The rows of one habit and seed, and its models that could not be learned.
+#[derive(Default)]
+struct Evaluated {
+    rows: Vec<ResultRow>,
+    not_learned: Vec<NotLearned>,
 }
 
 /// Every model of one habit and seed, scored on both splits.
-fn evaluate(config: &ExperimentConfig, habit: &Habit, seed: u64, seen: &Logs, unseen: &Logs) -> Vec<ResultRow> {
+fn evaluate(
+    config: &ExperimentConfig,
+    habit: &Habit,
+    seed: u64,
+    seen: &Logs,
+    unseen: &Logs,
+) -> Result<Evaluated, Error> {
     let observe_secs = config.observe_days as f64 * 86_400.0;
     let mut object_sets = vec![("all".to_string(), None)];
     if let Some(without) = &config.without {
         object_sets.push((format!("without_{without}"), Some(without.as_str())));
     }
-    let mut rows = Vec::new();
+    let mut evaluated = Evaluated::default();
     for (objects, without) in &object_sets {
         let view = |logs: &Logs| match without {
             Some(w) => drop_object(&logs.0, &logs.1, w),
@@ -241,21 +330,26 @@ fn evaluate(config: &ExperimentConfig, habit: &Habit, seed: u64, seen: &Logs, un
                 seen_observed.iter().filter(|r| r.time_secs < days as f64 * 86_400.0).cloned().collect();
             let mut learner = Learner::new(&names);
             learner.observe(&training);
-            for (method_name, method, learn_config) in variants(config.learn) {
-                let Ok(report) = learner.learn(method, &learn_config) else { continue };
+            for method in Variant::ALL {
+                let report = match learner.learn(method.method(), &method.config(config.learn)) {
+                    Ok(report) => report,
+                    Err(error) => {
+                        let (habit, objects, reason) = (habit.name.clone(), objects.clone(), error.to_string());
+                        evaluated.not_learned.push(NotLearned { habit, objects, method, days, seed, reason });
+                        continue;
+                    }
+                };
                 let splits = [
                     ("same_weather", &names, &seen_observed, &seen.2, observe_secs),
                     ("new_cues", &unseen_names, &unseen_observed, &unseen.2, 0.0),
                 ];
                 for (split, split_names, observed, truth, from_secs) in splits {
-                    let Ok(score) = score_habit(&report.model, split_names, observed, truth, habit, from_secs) else {
-                        continue;
-                    };
-                    rows.push(ResultRow {
+                    let score = score_habit(&report.model, split_names, observed, truth, habit, from_secs)?;
+                    evaluated.rows.push(ResultRow {
                         habit: habit.name.clone(),
                         objects: objects.clone(),
                         split: split.to_string(),
-                        method: method_name.to_string(),
+                        method,
                         days,
                         seed,
                         samples: report.samples.kept,
@@ -268,7 +362,7 @@ fn evaluate(config: &ExperimentConfig, habit: &Habit, seed: u64, seen: &Logs, un
             }
         }
     }
-    rows
+    Ok(evaluated)
 }
 
 /// Writes the experiment's curves and claims as a rerun recording at `path`.
@@ -285,19 +379,22 @@ pub fn record_experiment(
 }
 
 /// Reads a `summary.csv` an experiment wrote.
-pub fn read_summary(path: &Path) -> Result<Vec<SummaryRow>, Error> {
-    let bad = |message: String| Error::Learn { path: path.to_path_buf(), message };
-    let mut reader = csv::Reader::from_path(path).map_err(|e| bad(format!("cannot read: {e}")))?;
-    reader.deserialize().enumerate().map(|(i, row)| row.map_err(|e| bad(format!("row {}: {e}", i + 2)))).collect()
+pub fn read_summary(path: &Path) -> Result<Vec<SummaryRow>, ExperimentError> {
+    let file = || path.to_path_buf();
+    let mut reader = csv::Reader::from_path(path).map_err(|error| ExperimentError::ReadCsv { path: file(), error })?;
+    reader
+        .deserialize()
+        .enumerate()
+        .map(|(i, row)| row.map_err(|error| ExperimentError::SummaryRow { path: file(), line: i + 2, error }))
+        .collect()
 }
 
 /// Writes `rows` as CSV to `path`.
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), Error> {
-    let fail =
-        |e: &dyn std::fmt::Display| Error::Learn { path: path.to_path_buf(), message: format!("cannot write: {e}") };
-    let mut writer = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
+    let fail = |error: csv::Error| Error::Csv { path: path.to_path_buf(), error };
+    let mut writer = csv::Writer::from_path(path).map_err(fail)?;
     for row in rows {
-        writer.serialize(row).map_err(|e| fail(&e))?;
+        writer.serialize(row).map_err(fail)?;
     }
-    writer.flush().map_err(|e| fail(&e))
+    writer.flush().map_err(|e| fail(e.into()))
 }

@@ -2,10 +2,11 @@
 
 use std::collections::BTreeMap;
 
-use crate::household::{Home, Household, ObjectKind, ObjectState, Objects, Occupant, stand_point};
+use crate::household::{Home, Household, Objects, Occupant, stand_point};
 use crate::scenario::Scenario;
 use crate::seed::{Stream, rng_for};
 use crate::sim::World;
+use crate::vocab::{ObjectKind, ObjectState};
 
 /// The scenario's household for a run of `duration_secs`, if it has one. `door_bodies` maps door
 /// objects to their bodies already in `world`; the occupant's body is added to it.

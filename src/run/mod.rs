@@ -1,39 +1,31 @@
 //! The commands: the stages wired into runs a researcher starts from the command line.
 //!
-//! In: a scenario and options. Out: summaries (JSON-serialisable) and recordings.
+//! In: a scenario (or a log) and options. Out: summaries (JSON-serialisable), logs, figures and
+//! recordings. Only [`learning`]'s commands are built without the `sim` feature.
 
+mod learning;
+
+#[cfg(feature = "sim")]
 mod demo;
+#[cfg(feature = "sim")]
 mod experiment;
-mod habit_files;
+#[cfg(feature = "sim")]
 mod household;
+#[cfg(feature = "sim")]
 mod observe;
+#[cfg(feature = "sim")]
 mod patrol;
-mod plots;
-mod score;
-mod statistics;
-mod summary;
 
+pub use learning::{learn_from_log, score_from_logs};
+
+#[cfg(feature = "sim")]
 pub use demo::{DemoArm, DemoReport, OBSERVE_DAYS, run_demo};
+#[cfg(feature = "sim")]
 pub use experiment::{
-    ExperimentConfig, ResultRow, read_experiment, read_summary, record_experiment, run_experiment, write_csv,
+    ExperimentConfig, ExperimentError, ExperimentRun, read_experiment, read_summary, record_experiment, run_experiment,
+    write_csv,
 };
-pub use habit_files::{learn_from_log, read_learn_config, score_from_logs};
+#[cfg(feature = "sim")]
 pub use household::build_household;
-pub use observe::PerceptionSummary;
-pub use patrol::{ActionSummary, LearnPlan, PatrolOptions, run_patrol};
-pub(crate) use plots::METHOD_COLOURS;
-pub use plots::plot_curves;
-pub use score::{HabitScore, object_kinds, score_habit};
-pub use statistics::{ClaimRow, SummaryRow, claims, mean_ci, summarise};
-pub use summary::{ComfortSummary, HabitSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
-
-/// Writes `text` and a newline to `path`, creating its folder.
-pub fn write_text(path: &std::path::Path, text: &str) -> Result<(), crate::Error> {
-    let write = || -> std::io::Result<()> {
-        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(parent)?;
-        }
-        std::fs::write(path, format!("{text}\n"))
-    };
-    write().map_err(|source| crate::Error::Write { path: path.to_path_buf(), source })
-}
+#[cfg(feature = "sim")]
+pub use patrol::{LearnPlan, PatrolOptions, run_patrol};

@@ -1,73 +1,48 @@
 //! The patrol's eyes: at each viewing pose the camera renders the object as the world has it,
 //! the classifier reads the patch, and the reading (never the truth) goes into the observation
-//! log; every lidar scan goes to the person detector. The truth is consulted here only to render
-//! and to score.
+//! log; every lidar scan goes to the person detector. The world's truth is used here only to
+//! render; scoring it is [`crate::eval::TruthKeeper`]'s, beside.
 
 use image::RgbImage;
 use rand_chacha::ChaCha8Rng;
 use rapier2d::math::Vector;
-use serde::Serialize;
 
+use crate::eval::TruthKeeper;
 use crate::geometry::Pose;
-use crate::household::{Household, ObjectKind, ObjectState};
+use crate::household::Household;
 use crate::map::Map;
+use crate::obslog::{ObservationLog, ObservationLogError, ObservationRecord, Percept};
 use crate::perception::{
-    Conditions, ObservationLog, ObservationRecord, Percept, PersonDetector, Shown, classify, daylight_at, focal_px,
-    occlusion_by, render,
+    Conditions, PersonDetector, Shown, Viewpoint, classify, daylight_at, focal_px, occlusion_by, render,
 };
 use crate::scenario::ObjectSpec;
 use crate::sim::{LidarSpec, Scan, WallCaster};
+use crate::vocab::{ObjectKind, ObjectState, Point};
 
-/// How the robot's perception did over a run, scored against the truth.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
-pub struct PerceptionSummary {
-    /// Objects read (a second look counts once, as its better reading).
-    pub observations: usize,
-    /// Second looks from closer in.
-    pub second_looks: usize,
-    /// Readings that agree with the true state (thermometers: within 1.5 °C).
-    pub agreeing: usize,
-    /// Patrols during which the occupant was in the lidar's view (in line of sight within
-    /// range for at least 1 s of scans).
-    pub patrols_occupant_in_view: usize,
-    /// Of those, patrols on which the detector saw them.
-    pub patrols_occupant_detected: usize,
-    /// Patrols with nobody home.
-    pub patrols_home_empty: usize,
-    /// Of those, patrols on which the detector saw someone anyway.
-    pub false_detections: usize,
-}
-
-/// The camera, the person detector and the observation log of a run.
+/// The camera, the person detector and the observation log of a run, and beside them the truth
+/// that scores them.
 pub(super) struct Eyes {
     rng: ChaCha8Rng,
     detector: PersonDetector,
     log: Option<ObservationLog>,
-    /// The true states at the looks, in the same format, for scoring only.
-    truth_log: Option<ObservationLog>,
-    /// Every patrol's record, for learning at the end of the run.
+    /// Every patrol's record, for learning.
     pub records: Vec<ObservationRecord>,
-    /// This patrol: each object's best reading so far (and whether it agrees with the truth,
-    /// for scoring), the last sighting, scans with the occupant truly in view, and whether
-    /// anyone was home at all.
-    current: Vec<Option<(Percept, bool)>>,
-    truth: Vec<Option<ObjectState>>,
-    occupant_truth: Option<Vector>,
+    /// This patrol: each object's best reading so far.
+    current: Vec<Option<Percept>>,
     /// What the robot set on this patrol (object, state).
     robot_changes: Vec<(String, String)>,
+    /// Where the detector last saw someone on this patrol.
     sighting: Option<Vector>,
-    in_view_scans: u32,
-    occupant_home: bool,
     /// Scans seen in the run.
     scans: u64,
-    pub summary: PerceptionSummary,
+    /// The truth at the same looks and scans (scoring only).
+    pub truth: TruthKeeper,
 }
 
-/// What one look produced: the reading, the patch, and whether it agrees with the truth.
+/// What one look produced: the reading, the patch, and the true state it was rendered from.
 pub(super) struct Look {
     pub percept: Percept,
     pub patch: RgbImage,
-    pub agrees: bool,
     pub truth: ObjectState,
 }
 
@@ -85,32 +60,24 @@ impl Eyes {
             rng,
             detector: PersonDetector::new(movers),
             log,
-            truth_log,
             records: Vec::new(),
             current: vec![None; objects.len()],
-            truth: vec![None; objects.len()],
-            occupant_truth: None,
             robot_changes: Vec::new(),
             sighting: None,
-            in_view_scans: 0,
-            occupant_home: false,
             scans: 0,
-            summary: PerceptionSummary::default(),
+            truth: TruthKeeper::new(objects.len(), truth_log),
         }
     }
 
     pub fn start_patrol(&mut self) {
         self.current.iter_mut().for_each(|p| *p = None);
-        self.truth.iter_mut().for_each(|p| *p = None);
-        self.occupant_truth = None;
         self.robot_changes.clear();
         self.sighting = None;
-        self.in_view_scans = 0;
-        self.occupant_home = false;
+        self.truth.start_patrol();
     }
 
     /// Feeds every other scan to the detector (2.5 Hz is enough to confirm someone within its
-    /// 1.5 s), and notes (for scoring) whether the occupant was in view.
+    /// 1.5 s); the truth notes whether the occupant was in view.
     pub fn on_scan(
         &mut self,
         map: &Map,
@@ -125,17 +92,7 @@ impl Eyes {
         {
             self.sighting = Some(sighting.position);
         }
-        if let Some(person) = occupant {
-            self.occupant_home = true;
-            self.occupant_truth = Some(person);
-            let to_person = person - scan.pose.position();
-            let distance = to_person.length();
-            let direction = to_person / distance.max(1e-6);
-            let walls = caster.cast(scan.pose.position(), direction, distance).unwrap_or(f32::INFINITY);
-            if distance <= lidar.max_range_m && walls >= distance - 0.2 {
-                self.in_view_scans += 1;
-            }
-        }
+        self.truth.on_scan(scan, lidar, caster, occupant);
     }
 
     /// Looks at `spec` from the camera at `camera`, the world as `household` has it at
@@ -144,37 +101,24 @@ impl Eyes {
         let object = spec.pose.pose();
         let truth = household.and_then(|h| h.objects().state(&spec.name)).unwrap_or(ObjectState::initial(spec.kind));
         let shown = match truth {
-            ObjectState::Door(door) => Shown::Door { angle_deg: 90.0 * door.openness() },
+            ObjectState::Door(door) => Shown::Door { angle_deg: door.nominal_angle_deg() },
             ObjectState::Switch { on } => Shown::Switch { on },
             ObjectState::Thermometer { reading_c } => Shown::Thermometer { reading_c: reading_c as f32 },
         };
-        let view = crate::perception::Viewpoint::from_poses(camera, object);
+        let view = Viewpoint::from_poses(camera, object);
         let conditions = scene(spec.kind, camera, object.position(), household, now_secs);
         let patch = render(&shown, &view, &conditions, &mut self.rng);
         let percept = classify(spec.kind, &patch).expect("a rendered patch has the camera's size");
-        let agrees = match (truth, percept) {
-            (ObjectState::Door(door), Percept::Door { state, .. }) => door == state,
-            (ObjectState::Switch { on }, Percept::Switch { on: read, .. }) => on == read,
-            (ObjectState::Thermometer { reading_c }, Percept::Thermometer { reading_c: read, .. }) => {
-                (f64::from(read) - reading_c).abs() <= 1.5
-            }
-            _ => false,
-        };
-        Look { percept, patch, agrees, truth }
+        Look { percept, patch, truth }
     }
 
     /// Keeps the better of what was read of object `index` on this patrol.
     pub fn keep(&mut self, index: usize, look: &Look) {
         let slot = &mut self.current[index];
-        if slot.is_none_or(|(p, _)| look.percept.confidence() > p.confidence()) {
-            *slot = Some((look.percept, look.agrees));
-            self.truth[index] = Some(look.truth);
+        if slot.is_none_or(|p| look.percept.confidence() > p.confidence()) {
+            *slot = Some(look.percept);
+            self.truth.kept(index, look.truth, &look.percept);
         }
-    }
-
-    /// Counts a second look.
-    pub fn looked_again(&mut self) {
-        self.summary.second_looks += 1;
     }
 
     /// What this patrol has perceived so far, as the log's record of a patrol that started at
@@ -185,8 +129,8 @@ impl Eyes {
             local_time: household.map(|h| h.home().local_time(start_secs)),
             // The robot reads a weather feed, as in the paper.
             outdoor: household.map(|h| h.home().outdoor(start_secs)),
-            objects: objects.iter().zip(&self.current).map(|(o, p)| (o.name.clone(), p.map(|(p, _)| p))).collect(),
-            occupant: self.sighting,
+            objects: objects.iter().zip(&self.current).map(|(o, p)| (o.name.clone(), *p)).collect(),
+            occupant: self.sighting.map(|p| Point::new(p.x, p.y)),
             robot_changes: self.robot_changes.clone(),
         }
     }
@@ -201,47 +145,21 @@ impl Eyes {
         self.sighting
     }
 
-    /// Closes the patrol that started at `start_secs`: scores it and appends its row to the log.
+    /// Closes the patrol that started at `start_secs`: appends its row to the log, and the
+    /// truth's to the truth log.
     pub fn end_patrol(
         &mut self,
         start_secs: f64,
         objects: &[ObjectSpec],
         household: Option<&Household>,
-    ) -> Result<(), crate::perception::ObservationLogError> {
-        for (_, agrees) in self.current.iter().flatten() {
-            self.summary.observations += 1;
-            self.summary.agreeing += usize::from(*agrees);
-        }
-        // A second of scans (5 at 5 Hz) in view counts as "in view".
-        if self.in_view_scans >= 5 {
-            self.summary.patrols_occupant_in_view += 1;
-            self.summary.patrols_occupant_detected += usize::from(self.sighting.is_some());
-        }
-        if !self.occupant_home {
-            self.summary.patrols_home_empty += 1;
-            self.summary.false_detections += usize::from(self.sighting.is_some());
-        }
+    ) -> Result<(), ObservationLogError> {
         let record = self.record(start_secs, objects, household);
         if let Some(log) = &mut self.log {
             log.append(&record)?;
         }
-        if let Some(log) = &mut self.truth_log {
-            let objects = objects.iter().zip(&self.truth).map(|(o, t)| (o.name.clone(), t.map(as_percept)));
-            let truth =
-                ObservationRecord { objects: objects.collect(), occupant: self.occupant_truth, ..record.clone() };
-            log.append(&truth)?;
-        }
+        self.truth.end_patrol(&record)?;
         self.records.push(record);
         Ok(())
-    }
-}
-
-/// A true state written as a certain percept, for the truth log.
-fn as_percept(state: ObjectState) -> Percept {
-    match state {
-        ObjectState::Door(state) => Percept::Door { state, angle_deg: 90.0 * state.openness(), confidence: 1.0 },
-        ObjectState::Switch { on } => Percept::Switch { on, confidence: 1.0 },
-        ObjectState::Thermometer { reading_c } => Percept::Thermometer { reading_c: reading_c as f32, confidence: 1.0 },
     }
 }
 

@@ -12,7 +12,6 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::Pose;
-pub use crate::household::ObjectKind;
 use crate::household::{
     CsvMapping, Habit, HabitError, HouseholdConfig, OccupantConfig, PersonPlanner, WeatherError, WeatherTrace,
     read_weather,
@@ -21,17 +20,18 @@ use crate::map::{Map, MapError};
 use crate::nav::{NavConfig, PatrolConfig};
 use crate::sim::{DoorGeometry, LidarSpec, OdometryConfig, RobotModel};
 use crate::toml_error::describe_toml_error;
+use crate::vocab::ObjectKind;
 
 /// What can go wrong reading a scenario.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("{}: cannot read: {source}", file.display())]
+    #[error("{}: cannot read: {error}", file.display())]
     Read {
         /// The scenario file.
         file: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The file is not valid TOML for a scenario (wrong type, unknown field, bad syntax).
     #[error("{}: {message}", file.display())]
@@ -240,7 +240,7 @@ impl Scenario {
     /// Reads, parses and validates a scenario file and loads its map.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let text =
-            std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { file: path.to_path_buf(), source })?;
+            std::fs::read_to_string(path).map_err(|error| ScenarioError::Read { file: path.to_path_buf(), error })?;
         Self::from_toml_str(&text, path)
     }
 

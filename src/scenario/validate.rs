@@ -4,6 +4,7 @@ use std::collections::BTreeSet;
 
 use rapier2d::math::Vector;
 
+use crate::checks::FieldProblem;
 use crate::household::{OccupantConfig, stand_point};
 use crate::map::INSCRIBED;
 
@@ -20,28 +21,16 @@ pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
     if !(file.dt_secs > 0.0 && file.dt_secs <= 0.2) {
         return Err(bad("dt_secs", format!("must be in (0, 0.2] s, got {}", file.dt_secs)));
     }
-    let lidar = &file.lidar;
-    if lidar.beams == 0 {
-        return Err(bad("lidar.beams", "must be at least 1, got 0".into()));
-    }
-    if !(lidar.min_range_m >= 0.0 && lidar.min_range_m < lidar.max_range_m) {
-        return Err(bad(
-            "lidar.min_range_m",
-            format!("must be >= 0 and below max_range_m {}, got {}", lidar.max_range_m, lidar.min_range_m),
-        ));
-    }
-    if lidar.rate_hz.is_nan() || lidar.rate_hz <= 0.0 {
-        return Err(bad("lidar.rate_hz", format!("must be > 0, got {}", lidar.rate_hz)));
-    }
-    let patrol = &file.patrol;
-    if patrol.period_min.is_nan() || patrol.period_min <= 0.0 {
-        return Err(bad("patrol.period_min", format!("must be > 0, got {}", patrol.period_min)));
-    }
-    if patrol.look_again_below.is_nan() || patrol.look_again_below < 0.0 {
-        return Err(bad("patrol.look_again_below", format!("must be >= 0, got {}", patrol.look_again_below)));
-    }
-    if !(patrol.dwell_secs >= 0.0 && patrol.first_patrol_min >= 0.0) {
-        return Err(bad("patrol", "dwell_secs and first_patrol_min must be >= 0".into()));
+    // Each stage checks its own section.
+    let section = |result: Result<(), FieldProblem>, name: &str| {
+        result.map_err(|p| p.within(name)).map_err(|p| bad(&p.field, p.problem))
+    };
+    section(file.lidar.validate(), "lidar")?;
+    section(file.robot.odometry.validate(), "robot.odometry")?;
+    section(file.patrol.validate(), "patrol")?;
+    section(file.nav.validate(), "nav")?;
+    if let Some(household) = &file.household {
+        section(household.climate.validate(), "household.climate")?;
     }
     if !(file.log.pose_every_secs > 0.0 && file.log.lidar_every_secs > 0.0) {
         return Err(bad("log", "pose_every_secs and lidar_every_secs must be > 0".into()));

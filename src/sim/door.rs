@@ -8,29 +8,7 @@
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
-/// How far a door is open.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DoorState {
-    /// Spanning the doorway.
-    #[default]
-    Closed,
-    /// Halfway between closed and open.
-    HalfOpen,
-    /// Fully open.
-    Open,
-}
-
-impl DoorState {
-    /// 0 closed, 0.5 half open, 1 open.
-    pub fn openness(self) -> f32 {
-        match self {
-            Self::Closed => 0.0,
-            Self::HalfOpen => 0.5,
-            Self::Open => 1.0,
-        }
-    }
-}
+use crate::vocab::DoorState;
 
 /// A door's geometry, as written in a scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

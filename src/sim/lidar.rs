@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::raycast::WallCaster;
 use super::world::World;
+use crate::checks::{FieldProblem, non_negative, positive};
 use crate::geometry::Pose;
 
 /// Lidar parameters. Defaults are the LDS-01 on TurtleBot3 (ROBOTIS e-Manual).
@@ -176,5 +177,24 @@ impl Lidar {
         let z: f32 = self.rng.sample(StandardNormal);
         let measured = range + z * self.spec.accuracy_m(range) / 2.0;
         if measured > self.spec.max_range_m { f32::INFINITY } else { measured.max(self.spec.min_range_m) }
+    }
+}
+
+impl LidarSpec {
+    /// Checks the lidar's numbers, naming the field within `lidar`.
+    pub fn validate(&self) -> Result<(), FieldProblem> {
+        if self.beams == 0 {
+            return Err(FieldProblem::new("beams", "must be at least 1, got 0"));
+        }
+        if !(self.min_range_m >= 0.0 && self.min_range_m < self.max_range_m) {
+            return Err(FieldProblem::new(
+                "min_range_m",
+                format!("must be >= 0 and below max_range_m {}, got {}", self.max_range_m, self.min_range_m),
+            ));
+        }
+        positive("rate_hz", f64::from(self.rate_hz))?;
+        non_negative("near_accuracy_m", f64::from(self.near_accuracy_m))?;
+        non_negative("near_limit_m", f64::from(self.near_limit_m))?;
+        non_negative("far_accuracy_fraction", f64::from(self.far_accuracy_fraction))
     }
 }

@@ -12,7 +12,7 @@ mod raycast;
 mod robot;
 mod world;
 
-pub use door::{DoorGeometry, DoorState};
+pub use door::DoorGeometry;
 pub use lidar::{Lidar, LidarSpec, Scan};
 pub use odometry::{Odometry, OdometryConfig};
 pub use raycast::WallCaster;

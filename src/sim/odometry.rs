@@ -9,6 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
+use crate::checks::{FieldProblem, within};
 use crate::geometry::{Pose, wrap_angle};
 
 use super::robot::{RobotSpec, Twist};
@@ -54,6 +55,13 @@ impl Odometry {
     /// The estimated pose.
     pub fn pose(&self) -> Pose {
         self.pose
+    }
+}
+
+impl OdometryConfig {
+    /// Checks the noise, naming the field within `odometry`: a fraction of the speed, 0 … 1.
+    pub fn validate(&self) -> Result<(), FieldProblem> {
+        within("wheel_slip_stddev", f64::from(self.wheel_slip_stddev), 0.0, 1.0)
     }
 }
 

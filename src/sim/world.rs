@@ -10,8 +10,9 @@ use rapier2d::prelude::*;
 use crate::geometry::Pose;
 use crate::map::Map;
 
-use super::door::{DoorGeometry, DoorState};
+use super::door::DoorGeometry;
 use super::robot::{RobotSpec, Twist};
+use crate::vocab::DoorState;
 
 /// Running measurements of the robot's physical run.
 #[derive(Debug, Clone, Copy, PartialEq)]

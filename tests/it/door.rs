@@ -5,7 +5,8 @@ use std::sync::atomic::AtomicBool;
 
 use habitbot::geometry::Pose;
 use habitbot::seed::{Stream, rng_for};
-use habitbot::sim::{DoorState, Lidar, LidarSpec, RobotModel, Twist, WallCaster, World};
+use habitbot::sim::{Lidar, LidarSpec, RobotModel, Twist, WallCaster, World};
+use habitbot::vocab::DoorState;
 use habitbot::{PatrolOptions, Scenario, run_patrol};
 
 use crate::support::repo;
@@ -71,8 +72,8 @@ fn a_closed_door_blocks_the_patrol_and_an_open_one_does_not() {
 #[test]
 fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
     use habitbot::habits::{LearnConfig, Learner, Method};
-    use habitbot::household::OutdoorState;
-    use habitbot::perception::{ObservationRecord, Percept};
+    use habitbot::obslog::{ObservationRecord, Percept};
+    use habitbot::vocab::OutdoorState;
     // A remembered footprint: someone opened the closed door. The nearest-cue baseline replays
     // it whatever the weather.
     let record = |door: DoorState| ObservationRecord {
@@ -92,7 +93,7 @@ fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
     let model = learner.learn(Method::BaselineNearest, &config).unwrap().model;
     // Two patrols of the closed-door home: on the first the east room is out of reach and the
     // robot opens the door before going home; on the second it gets in.
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let log = dir.path().join("observations.csv");
     let rrd = dir.path().join("door.rrd");
     let options = PatrolOptions {
@@ -111,15 +112,15 @@ fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
     let robot_changes: usize = summary
         .object_changes
         .iter()
-        .filter(|c| c.actor == habitbot::household::Actor::Robot && c.kind == habitbot::household::ObjectKind::Door)
+        .filter(|c| c.actor == habitbot::household::Actor::Robot && c.kind == habitbot::vocab::ObjectKind::Door)
         .map(|c| c.count)
         .sum();
     assert_eq!(robot_changes, 1);
     // The log says the robot opened it (learning then does not take the change for the
     // occupant's: `habits::footprints`), and the next patrol sees it open.
-    let (_, records) = habitbot::perception::read_observations(&log).unwrap();
+    let (_, records) = habitbot::obslog::read_observations(&log).unwrap();
     assert_eq!(records[0].robot_changes, vec![("door".to_string(), "open".to_string())]);
-    assert_eq!(records[1].objects[0].1.map(|p| habitbot::perception::state_text(&p)).as_deref(), Some("open"));
+    assert_eq!(records[1].objects[0].1.map(|p| p.text()).as_deref(), Some("open"));
     // Every step is on the recording, in order: the decision, the change, the confirming look.
     let printed = crate::support::rerun_cli().args(["rrd", "print", "-vvv"]).arg(&rrd).output().unwrap();
     assert!(printed.status.success(), "{}", String::from_utf8_lossy(&printed.stderr));

@@ -15,7 +15,7 @@ fn run(out: &std::path::Path) -> String {
 
 #[test]
 fn the_same_experiment_gives_the_same_csv() {
-    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (a, b) = (crate::support::tempdir().unwrap(), crate::support::tempdir().unwrap());
     let first = run(a.path());
     assert_eq!(first, run(b.path()), "same config and seeds, same results");
     let mut lines = first.lines();
@@ -63,14 +63,14 @@ fn the_same_experiment_gives_the_same_csv() {
 #[test]
 fn confidence_intervals_use_students_t() {
     // 1, 2, 3: mean 2, sample standard deviation 1, t(0.975, 2) = 4.303: 4.303 / √3.
-    let (mean, half) = habitbot::run::mean_ci(&[1.0, 2.0, 3.0]);
+    let (mean, half) = habitbot::eval::mean_ci(&[1.0, 2.0, 3.0]);
     assert!((mean - 2.0).abs() < 1e-12 && (half - 4.303 / 3f64.sqrt()).abs() < 1e-9, "{mean} ± {half}");
-    assert_eq!(habitbot::run::mean_ci(&[0.7]), (0.7, 0.0));
+    assert_eq!(habitbot::eval::mean_ci(&[0.7]), (0.7, 0.0));
 }
 
 #[test]
 fn a_bad_experiment_file_is_named_with_its_field() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let bad = dir.path().join("bad.toml");
     std::fs::write(
         &bad,
@@ -85,7 +85,7 @@ fn a_bad_experiment_file_is_named_with_its_field() {
 
 #[test]
 fn reused_runs_are_read_and_a_learn_table_applies_to_every_method() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     run(dir.path());
     // The same experiment with the regularity filter off for every method, on the runs just
     // simulated: `irl` is then `irl-no-filter`, row for row.

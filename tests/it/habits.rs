@@ -9,9 +9,9 @@ use habitbot::habits::regularity::{RegularityConfig, filter};
 use habitbot::habits::state::{Dimension, DimensionKind, View};
 use habitbot::habits::transitions::{TransitionConfig, Transitions};
 use habitbot::habits::{HabitModel, LearnConfig, LearnError, Learned, Learner, Method};
-use habitbot::household::OutdoorState;
-use habitbot::perception::{ObservationRecord, Percept};
-use habitbot::sim::DoorState;
+use habitbot::obslog::{ObservationRecord, Percept};
+use habitbot::vocab::DoorState;
+use habitbot::vocab::OutdoorState;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -27,7 +27,7 @@ fn record(time_secs: f64, weather: [f32; 4], objects: Vec<(&str, Percept)>, seen
             rain_mm: Some(weather[3]),
         }),
         objects: objects.into_iter().map(|(n, p)| (n.to_string(), Some(p))).collect(),
-        occupant: seen.then_some(rapier2d::math::Vector::new(0.0, 0.0)),
+        occupant: seen.then_some(habitbot::vocab::Point::new(0.0, 0.0)),
         robot_changes: Vec::new(),
     }
 }

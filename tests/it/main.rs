@@ -1,16 +1,30 @@
-//! Integration tests: one binary, one module per concern.
+//! Integration tests: one binary, one module per concern. Without the `sim` feature only the
+//! learner's (`habits`, `irl`, `learning_cli`, `layering`) are built.
 #![allow(clippy::unwrap_used, reason = "tests fail loudly on unexpected errors")]
 
-mod cli_errors;
-mod door;
-mod experiment;
 mod habits;
 mod irl;
-mod maps;
-mod observations;
-mod occupant;
-mod patrol;
-mod perception;
-mod recording;
+mod layering;
+mod learning_cli;
 mod support;
+
+#[cfg(feature = "sim")]
+mod cli_errors;
+#[cfg(feature = "sim")]
+mod door;
+#[cfg(feature = "sim")]
+mod experiment;
+#[cfg(feature = "sim")]
+mod maps;
+#[cfg(feature = "sim")]
+mod observations;
+#[cfg(feature = "sim")]
+mod occupant;
+#[cfg(feature = "sim")]
+mod patrol;
+#[cfg(feature = "sim")]
+mod perception;
+#[cfg(feature = "sim")]
+mod recording;
+#[cfg(feature = "sim")]
 mod weather;

@@ -6,7 +6,8 @@ use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
 
 use habitbot::geometry::Pose;
-use habitbot::perception::{PersonDetector, read_observations, state_text};
+use habitbot::obslog::read_observations;
+use habitbot::perception::PersonDetector;
 use habitbot::seed::{Stream, rng_for};
 use habitbot::sim::{Lidar, LidarSpec, RobotModel, WallCaster, World};
 use habitbot::{PatrolOptions, Scenario, run_patrol};
@@ -42,7 +43,7 @@ fn the_detector_finds_a_person_over_two_scans_and_nobody_in_an_empty_room() {
 
 #[test]
 fn a_patrol_logs_what_it_perceived_one_row_per_patrol() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let csv = dir.path().join("observations.csv");
     let scenario = Scenario::load(&repo("assets/scenarios/small_house.toml")).unwrap();
     let options = PatrolOptions {
@@ -103,7 +104,7 @@ fn a_patrol_logs_what_it_perceived_one_row_per_patrol() {
         assert_eq!(format!("{:.3}", record.outdoor.unwrap().temperature_c), row["outdoor_c"]);
         assert_eq!(record.occupant.is_some(), row["occupant_seen"] == "1");
         for (name, percept) in &record.objects {
-            assert_eq!(state_text(&percept.unwrap()), row[name.as_str()], "{name}");
+            assert_eq!(percept.unwrap().text(), row[name.as_str()], "{name}");
         }
     }
 }

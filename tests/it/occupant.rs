@@ -6,10 +6,11 @@ use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
 
 use habitbot::geometry::Pose;
-use habitbot::household::{Household, ObjectKind, ObjectState, OccupantAction};
+use habitbot::household::{Household, OccupantAction};
 use habitbot::run::build_household;
 use habitbot::seed::{Stream, rng_for};
-use habitbot::sim::{DoorState, Lidar, LidarSpec, RobotModel, Twist, WallCaster, World};
+use habitbot::sim::{Lidar, LidarSpec, RobotModel, Twist, WallCaster, World};
+use habitbot::vocab::{DoorState, ObjectKind, ObjectState};
 use habitbot::{PatrolOptions, Scenario, run_patrol};
 use rapier2d::math::Vector;
 

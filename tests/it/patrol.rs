@@ -3,7 +3,8 @@
 
 use std::sync::atomic::AtomicBool;
 
-use habitbot::{PatrolOptions, PatrolSummary, Scenario, run_patrol};
+use habitbot::eval::PatrolSummary;
+use habitbot::{PatrolOptions, Scenario, run_patrol};
 
 use crate::support::repo;
 

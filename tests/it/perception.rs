@@ -1,9 +1,11 @@
 //! Perception: the classifiers read the committed fixtures as labelled, and a fresh render with a
 //! seed not used in development meets the accuracy bars.
 
-use habitbot::household::ObjectKind;
-use habitbot::perception::{Percept, classify, door_state_of, evaluate, read_labels};
+use habitbot::eval::evaluate;
+use habitbot::obslog::Percept;
+use habitbot::perception::{classify, door_state_of, read_labels};
 use habitbot::seed::{Stream, rng_for};
+use habitbot::vocab::ObjectKind;
 
 use crate::support::repo;
 

@@ -20,7 +20,7 @@ fn record(scenario: &str, days: &str, rrd: &std::path::Path) {
 
 #[test]
 fn the_same_seed_gives_recordings_rerun_calls_equal() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let (a, b) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"));
     record("tests/fixtures/scenarios/unmapped_box.toml", "0.01", &a);
     record("tests/fixtures/scenarios/unmapped_box.toml", "0.01", &b);
@@ -32,7 +32,7 @@ fn the_same_seed_gives_recordings_rerun_calls_equal() {
 
 #[test]
 fn the_household_and_its_occupant_record_the_same_for_the_same_seed() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let (a, b) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"));
     // Three patrols of the small house on Monday night: the occupant is home and busy.
     record("assets/scenarios/small_house.toml", "0.05", &a);
@@ -43,7 +43,7 @@ fn the_household_and_its_occupant_record_the_same_for_the_same_seed() {
 
 #[test]
 fn another_seed_gives_a_different_recording() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let (a, b) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"));
     record("tests/fixtures/scenarios/unmapped_box.toml", "0.01", &a);
     let status = habitbot()
@@ -61,7 +61,7 @@ fn another_seed_gives_a_different_recording() {
 
 #[test]
 fn an_interrupted_run_leaves_a_readable_recording() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let rrd = dir.path().join("interrupted.rrd");
     let summary = dir.path().join("summary.json");
     let mut child = habitbot()
@@ -94,7 +94,7 @@ fn an_interrupted_run_leaves_a_readable_recording() {
 
 #[test]
 fn the_recording_holds_map_robot_lidar_path_objects_and_events() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
     record("tests/fixtures/scenarios/unmapped_box.toml", "0.01", &rrd);
     let out = rerun_cli().args(["rrd", "print"]).arg(&rrd).output().unwrap();
@@ -120,7 +120,7 @@ fn the_recording_holds_map_robot_lidar_path_objects_and_events() {
 
 #[test]
 fn the_recording_holds_the_weather_and_indoor_climate_series() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let rrd = dir.path().join("house.rrd");
     record("assets/scenarios/small_house.toml", "0.02", &rrd);
     let out = rerun_cli().args(["rrd", "print"]).arg(&rrd).output().unwrap();
@@ -140,7 +140,7 @@ fn the_recording_holds_the_weather_and_indoor_climate_series() {
 
 #[test]
 fn a_run_that_learns_records_the_weights_clusters_and_margin() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let rrd = dir.path().join("learned.rrd");
     let out = habitbot()
         .args(["patrol", "--scenario"])
@@ -168,7 +168,7 @@ fn a_run_that_learns_records_the_weights_clusters_and_margin() {
 
 #[test]
 fn a_robot_that_learns_on_records_each_habit_it_acts_on() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = crate::support::tempdir().unwrap();
     let rrd = dir.path().join("learning_on.rrd");
     // Acting from 6 h, learning again every 6 h of one day: habits at 6, 12 and 18 h.
     let out = habitbot()

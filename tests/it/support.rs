@@ -11,8 +11,48 @@ pub fn habitbot() -> Command {
     Command::new(env!("CARGO_BIN_EXE_habitbot"))
 }
 
+/// A fresh folder under the system's temporary folder, removed when dropped. (Our own, not the
+/// `tempfile` crate's: that dev-dependency turned on features of crates rerun builds on, and
+/// `cargo test` then rebuilt half of rerun after `cargo run`.)
+pub struct TempDir(PathBuf);
+
+impl TempDir {
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A new [`TempDir`], named by the process, a counter and the clock so that parallel tests and
+/// runs never share one.
+pub fn tempdir() -> std::io::Result<TempDir> {
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    loop {
+        let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+        let path = std::env::temp_dir().join(format!("habitbot-test-{}-{n}-{nanos}", std::process::id()));
+        match std::fs::create_dir(&path) {
+            Ok(()) => return Ok(TempDir(path)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// Runs the CLI in the repository and returns (exit code, stderr).
+pub fn run(args: &[&str]) -> (Option<i32>, String) {
+    let out = habitbot().args(args).current_dir(repo("")).output().unwrap();
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
 /// rerun's own CLI, which reads recordings independently of our writer. `.ci/run` installs it
 /// into `.venv-rerun`; `HABITBOT_RERUN` may point elsewhere.
+#[cfg(feature = "sim")]
 pub fn rerun_cli() -> Command {
     let candidates = [
         std::env::var_os("HABITBOT_RERUN").map(PathBuf::from),

@@ -2,7 +2,8 @@
 
 use std::path::Path;
 
-use habitbot::household::{CsvMapping, DEFAULT_MAX_GAP_HOURS, OutdoorState, WeatherTrace, read_weather};
+use habitbot::household::{CsvMapping, DEFAULT_MAX_GAP_HOURS, WeatherTrace, read_weather};
+use habitbot::vocab::OutdoorState;
 
 use crate::support::{habitbot, repo};
 

@@ -29,25 +29,17 @@ use serde::{Deserialize, Serialize};
 pub use walk::{PersonPlanner, Walk};
 
 use super::habit::{Cues, Habit, HomeState};
-use super::objects::{Actor, ObjectKind, ObjectState, Objects};
+use super::objects::{Actor, Objects};
 use super::schedule::ScheduleConfig;
-use crate::sim::DoorState;
+use crate::vocab::{DoorState, ObjectKind, ObjectState, Point};
 
-/// A point in the map frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Point {
-    /// x \[m\].
-    pub x: f32,
-    /// y \[m\].
-    pub y: f32,
-}
-
-impl Point {
-    /// As a vector.
-    pub fn vector(self) -> Vector {
-        Vector::new(self.x, self.y)
-    }
+/// Where the occupant was, sampled along their walks and at their stops.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Track {
+    /// Sim times \[s\].
+    pub times_secs: Vec<f64>,
+    /// Positions at those times \[m\].
+    pub positions: Vec<Vector>,
 }
 
 /// A place where the occupant spends time (the sofa, the desk, the kitchen).
@@ -186,7 +178,7 @@ pub struct Occupant {
     rng: ChaCha8Rng,
     actions: Vec<OccupantAction>,
     /// Positions to record: times \[s\] and points, sampled while walking.
-    track: (Vec<f64>, Vec<Vector>),
+    track: Track,
     next_sample_secs: f64,
     /// Arrivals (true) and departures (false) to record.
     presence: Vec<(f64, bool)>,
@@ -230,7 +222,7 @@ impl Occupant {
             rerouted_clearance_m: None,
             rng,
             actions: Vec::new(),
-            track: (Vec::new(), Vec::new()),
+            track: Track::default(),
             next_sample_secs: 0.0,
             presence: Vec::new(),
             paths: Vec::new(),
@@ -351,14 +343,14 @@ impl Occupant {
         let Some((walk, _)) = &self.walk else { return };
         while self.next_sample_secs <= time_secs {
             let t = self.next_sample_secs;
-            self.track.0.push(t);
-            self.track.1.push(walk.position(t));
+            self.track.times_secs.push(t);
+            self.track.positions.push(walk.position(t));
             self.next_sample_secs += TRACK_EVERY_SECS;
         }
     }
 
     /// Takes the positions recorded since the last call: times \[s\] and points.
-    pub fn take_track(&mut self) -> (Vec<f64>, Vec<Vector>) {
+    pub fn take_track(&mut self) -> Track {
         std::mem::take(&mut self.track)
     }
 
@@ -373,8 +365,8 @@ impl Occupant {
     }
 
     fn record_position(&mut self, time_secs: f64) {
-        self.track.0.push(time_secs);
-        self.track.1.push(self.position);
+        self.track.times_secs.push(time_secs);
+        self.track.positions.push(self.position);
     }
 
     /// A walk ended at the errand's place: do what it was for.

@@ -16,6 +16,8 @@ use std::path::{Path, PathBuf};
 use chrono::NaiveDateTime;
 use serde::Serialize;
 
+use crate::vocab::OutdoorState;
+
 pub use csv_file::{CsvMapping, MappedColumn, StationFilter, TimeColumns, read_csv};
 pub use epw::read_epw;
 pub use units::{DepthUnit, HumidityUnit, SpeedUnit, TemperatureUnit};
@@ -115,26 +117,6 @@ pub struct WeatherRecord {
     pub wind_mps: Option<f64>,
     /// Precipitation in the record's interval \[mm\].
     pub rain_mm: Option<f64>,
-}
-
-/// The outdoor state at one moment.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct OutdoorState {
-    /// Air temperature \[°C\].
-    pub temperature_c: f32,
-    /// Relative humidity \[%\].
-    pub humidity_pct: f32,
-    /// Wind speed \[m/s\].
-    pub wind_mps: f32,
-    /// Precipitation of the current record interval \[mm\], `None` if the file did not observe it.
-    pub rain_mm: Option<f32>,
-}
-
-impl OutdoorState {
-    /// Whether it rains (any observed precipitation).
-    pub fn is_raining(&self) -> bool {
-        self.rain_mm.is_some_and(|r| r > 0.0)
-    }
 }
 
 /// A weather trace: records with gaps filled, sampled by time since its first record.

@@ -3,46 +3,110 @@
 
 use rapier2d::math::Vector;
 
-use super::PatrolRun;
+use super::body::PatrolRun;
 use crate::Error;
+use crate::geometry::Pose;
 use crate::household::Actor;
+use crate::log::EventLevel;
+
+/// Poses of a leg not yet logged.
+#[derive(Debug, Default)]
+pub(super) struct PoseBuffer {
+    times_secs: Vec<f64>,
+    truth: Vec<Pose>,
+    odometry: Vec<Pose>,
+}
+
+impl PoseBuffer {
+    /// Adds the true and the odometry pose at `time_secs`.
+    pub fn push(&mut self, time_secs: f64, truth: Pose, odometry: Pose) {
+        self.times_secs.push(time_secs);
+        self.truth.push(truth);
+        self.odometry.push(odometry);
+    }
+}
+
+/// Scans of a leg not yet logged: their times, every return of all of them, and how many
+/// returns each has.
+#[derive(Debug, Default)]
+pub(super) struct ScanBuffer {
+    times_secs: Vec<f64>,
+    points: Vec<[f32; 3]>,
+    lengths: Vec<usize>,
+}
+
+impl ScanBuffer {
+    /// Adds a scan at `time_secs` with its `points`.
+    pub fn push(&mut self, time_secs: f64, points: impl Iterator<Item = [f32; 3]>) {
+        let before = self.points.len();
+        self.points.extend(points);
+        self.lengths.push(self.points.len() - before);
+        self.times_secs.push(time_secs);
+    }
+}
+
+/// Object changes already on the recording.
+#[derive(Debug, Default)]
+pub(super) struct LoggedChanges {
+    /// All of them.
+    events: usize,
+    /// Of them, the occupant's.
+    by_occupant: usize,
+}
+
+/// Whether a leg's trail goes on the recording when its poses do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Trail {
+    /// A drive: its trail is drawn.
+    Drawn,
+    /// Standing still: no trail.
+    None,
+}
 
 impl PatrolRun<'_> {
-    pub(super) fn event(&self, warning: bool, text: &str) -> Result<(), Error> {
+    /// Puts a note on the event log.
+    pub(super) fn note(&self, text: &str) -> Result<(), Error> {
+        self.event(EventLevel::Info, text)
+    }
+
+    /// Puts a warning on the event log.
+    pub(super) fn warn(&self, text: &str) -> Result<(), Error> {
+        self.event(EventLevel::Warning, text)
+    }
+
+    fn event(&self, level: EventLevel, text: &str) -> Result<(), Error> {
         if let Some(recorder) = &self.recorder {
             recorder.set_time(self.now_secs);
-            recorder.log_event(warning, text)?;
+            recorder.log_event(level, text)?;
         }
         Ok(())
     }
 
-    /// Logs the buffered poses as columns, and the leg's trail if `with_trail`.
-    pub(super) fn log_track(&mut self, with_trail: bool) -> Result<(), Error> {
-        let (times, truth, odometry) = &mut self.track;
+    /// Logs the buffered poses and scans as columns, and the leg's trail if it was a drive.
+    pub(super) fn log_track(&mut self, trail: Trail) -> Result<(), Error> {
+        let track = &mut self.track;
         if let Some(recorder) = &self.recorder {
-            recorder.log_pose_track(crate::log::paths::ROBOT, times, truth)?;
-            recorder.log_pose_track(crate::log::paths::ODOMETRY, times, odometry)?;
-            if with_trail && let Some(&end) = times.last() {
-                let mut trail: Vec<Vector> = Vec::new();
-                for pose in truth.iter() {
-                    if trail.last().is_none_or(|p| (*p - pose.position()).length() > 0.05) {
-                        trail.push(pose.position());
+            recorder.log_pose_track(crate::log::paths::ROBOT, &track.times_secs, &track.truth)?;
+            recorder.log_pose_track(crate::log::paths::ODOMETRY, &track.times_secs, &track.odometry)?;
+            if trail == Trail::Drawn
+                && let Some(&end) = track.times_secs.last()
+            {
+                let mut points: Vec<Vector> = Vec::new();
+                for pose in &track.truth {
+                    if points.last().is_none_or(|p| (*p - pose.position()).length() > 0.05) {
+                        points.push(pose.position());
                     }
                 }
                 recorder.set_time(end);
-                recorder.log_trail(&trail)?;
+                recorder.log_trail(&points)?;
             }
         }
-        times.clear();
-        truth.clear();
-        odometry.clear();
-        let (scan_times, points, lengths) = &mut self.scans;
+        *track = PoseBuffer::default();
+        let scans = &mut self.scans;
         if let Some(recorder) = &self.recorder {
-            recorder.log_scan_track(scan_times, points, lengths)?;
+            recorder.log_scan_track(&scans.times_secs, &scans.points, &scans.lengths)?;
         }
-        scan_times.clear();
-        points.clear();
-        lengths.clear();
+        *scans = ScanBuffer::default();
         Ok(())
     }
 
@@ -68,17 +132,17 @@ impl PatrolRun<'_> {
             .map(|o| (o.take_track(), o.take_presence(), o.take_paths(), o.radius_m()))
             .unwrap_or_default();
         let Some(recorder) = &self.recorder else { return Ok(()) };
-        let (events, by_occupant) = &mut self.logged_changes;
+        let logged = &mut self.logged_changes;
         let actions = household.occupant().map_or(&[][..], |o| o.actions());
-        for event in &household.objects().events()[*events..] {
+        for event in &household.objects().events()[logged.events..] {
             let regular = (event.actor == Actor::Occupant).then(|| {
-                *by_occupant += 1;
-                actions.get(*by_occupant - 1).is_some_and(|a| a.regular)
+                logged.by_occupant += 1;
+                actions.get(logged.by_occupant - 1).is_some_and(|a| a.regular)
             });
             recorder.log_object_change(event, regular)?;
         }
-        *events = household.objects().events().len();
-        recorder.log_occupant_track(&track.0, &track.1)?;
+        logged.events = household.objects().events().len();
+        recorder.log_occupant_track(&track.times_secs, &track.positions)?;
         for (time_secs, present) in presence {
             recorder.log_occupant_presence(time_secs, present, radius_m)?;
         }

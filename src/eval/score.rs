@@ -10,8 +10,38 @@
 use serde::Serialize;
 
 use crate::habits::{HabitModel, Learned, state::Belief};
-use crate::household::{Cues, Habit, HomeState, ObjectKind, ObjectState};
-use crate::perception::{ObservationRecord, Percept, object_state_text};
+use crate::household::{Cues, Habit, HomeState};
+use crate::obslog::{ObservationRecord, Percept};
+use crate::vocab::{ObjectKind, ObjectState};
+
+/// Why two logs cannot be scored together.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScoreError {
+    /// The logs have different numbers of patrols.
+    #[error("the logs have {observed} and {truth} patrols; they must be of the same run")]
+    Lengths {
+        /// Patrols in the observation log.
+        observed: usize,
+        /// Patrols in the truth log.
+        truth: usize,
+    },
+    /// A patrol starts at different times in the two logs.
+    #[error("row {line}: the patrols start at different times")]
+    Times {
+        /// The line of the files, 1 = the header.
+        line: usize,
+    },
+    /// The truth log is of other objects than the observation log.
+    #[error("{}: its objects ({}) are not the log's ({})", path.display(), truth.join(", "), observed.join(", "))]
+    Objects {
+        /// The truth log.
+        path: std::path::PathBuf,
+        /// Its objects.
+        truth: Vec<String>,
+        /// The observation log's.
+        observed: Vec<String>,
+    },
+}
 
 /// How well a model judges agreeability and chooses actions.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
@@ -69,19 +99,15 @@ pub fn score_habit(
     truth: &[ObservationRecord],
     habit: &Habit,
     from_secs: f64,
-) -> Result<HabitScore, String> {
+) -> Result<HabitScore, ScoreError> {
     if observed.len() != truth.len() {
-        return Err(format!(
-            "the logs have {} and {} patrols; they must be of the same run",
-            observed.len(),
-            truth.len()
-        ));
+        return Err(ScoreError::Lengths { observed: observed.len(), truth: truth.len() });
     }
     let mut score = HabitScore::default();
     let mut belief = Belief::default();
     for (row, (seen, true_record)) in observed.iter().zip(truth).enumerate() {
         if (seen.time_secs - true_record.time_secs).abs() > 1.0 {
-            return Err(format!("row {}: the patrols start at different times", row + 2));
+            return Err(ScoreError::Times { line: row + 2 });
         }
         belief.update(model.dims(), names, row, seen);
         let Some(state) = home_state(true_record) else { continue };
@@ -131,8 +157,7 @@ impl HabitScore {
         let verdict = habit.verdict(state);
         let truly = verdict.agreeable();
         let judged = decided.is_empty();
-        let mut occupant: Vec<String> =
-            verdict.changes.iter().map(|(o, s)| format!("{o}={}", object_state_text(*s))).collect();
+        let mut occupant: Vec<String> = verdict.changes.iter().map(|(o, s)| format!("{o}={}", s.text())).collect();
         decided.sort();
         occupant.sort();
         if record.occupant.is_some() && !truly {
@@ -162,14 +187,10 @@ fn home_state(record: &ObservationRecord) -> Option<HomeState> {
     let mut objects = std::collections::BTreeMap::new();
     let mut indoor_c = None;
     for (name, percept) in &record.objects {
-        let state = match (*percept)? {
-            Percept::Door { state, .. } => ObjectState::Door(state),
-            Percept::Switch { on, .. } => ObjectState::Switch { on },
-            Percept::Thermometer { reading_c, .. } => {
-                indoor_c.get_or_insert(f64::from(reading_c));
-                ObjectState::Thermometer { reading_c: f64::from(reading_c) }
-            }
-        };
+        let state = percept.as_ref().map(Percept::state)?;
+        if let ObjectState::Thermometer { reading_c } = state {
+            indoor_c.get_or_insert(reading_c);
+        }
         objects.insert(name.clone(), state);
     }
     Some(HomeState { cues: Cues { outdoor, indoor_c: indoor_c? }, objects })
@@ -178,8 +199,8 @@ fn home_state(record: &ObservationRecord) -> Option<HomeState> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::household::{HabitFile, ObjectKind, OutdoorState};
-    use crate::sim::DoorState;
+    use crate::household::HabitFile;
+    use crate::vocab::{DoorState, OutdoorState, Point};
 
     /// A patrol's true record: outdoor °C, the door, someone home, what the robot set after it.
     fn patrol(
@@ -202,7 +223,7 @@ mod tests {
                 ("door".into(), Some(Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })),
                 ("thermometer".into(), Some(Percept::Thermometer { reading_c: 25.0, confidence: 1.0 })),
             ],
-            occupant: home.then_some(rapier2d::math::Vector::new(0.0, 0.0)),
+            occupant: home.then_some(Point::new(0.0, 0.0)),
             robot_changes: robot.iter().map(|(o, s)| (o.to_string(), s.to_string())).collect(),
         }
     }

@@ -7,12 +7,9 @@ use image::RgbImage;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::fixtures::door_state_of;
-use super::render::{Shown, render};
-use super::shots::{Shot, random_shot};
-use super::{Percept, classify};
-use crate::household::ObjectKind;
-use crate::sim::DoorState;
+use crate::obslog::Percept;
+use crate::perception::{Shot, Shown, classify, door_state_of, random_shot, render};
+use crate::vocab::{DoorState, ObjectKind};
 
 /// How well one kind was read under one condition (or overall).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -57,11 +54,7 @@ struct Outcome {
 
 fn score(shown: &Shown, percept: &Percept) -> Outcome {
     let low_confidence = percept.confidence() < 0.5;
-    let door_class = |s: DoorState| match s {
-        DoorState::Closed => 0,
-        DoorState::HalfOpen => 1,
-        DoorState::Open => 2,
-    };
+    let door_class = DoorState::level;
     match (*shown, *percept) {
         (Shown::Door { angle_deg }, Percept::Door { state, .. }) => {
             let (t, r) = (door_class(door_state_of(angle_deg)), door_class(state));
@@ -172,7 +165,7 @@ pub fn evaluate(count: usize, robustness_count: usize, rng: &mut ChaCha8Rng) -> 
             }
         }
         let classes: Vec<String> = match kind {
-            ObjectKind::Door => vec!["closed".into(), "half_open".into(), "open".into()],
+            ObjectKind::Door => DoorState::ALL.map(|s| s.text().to_string()).to_vec(),
             ObjectKind::AcSwitch => vec!["off".into(), "on".into()],
             ObjectKind::Thermometer => Vec::new(),
         };

@@ -3,7 +3,113 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::experiment::ResultRow;
+use crate::habits::{LearnConfig, Method};
+
+/// The methods and ablations an experiment compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Variant {
+    /// Max-margin IRL.
+    Irl,
+    /// The memorising baseline, exact match of the discretised cue.
+    BaselineExact,
+    /// The memorising baseline, nearest normalised cue.
+    BaselineNearest,
+    /// IRL without the regularity filter.
+    IrlNoFilter,
+    /// IRL without clustering the dimensions.
+    IrlNoClusters,
+}
+
+impl Variant {
+    /// Every variant, in the order of the results, the figures' legend and the recording.
+    pub const ALL: [Self; 5] =
+        [Self::Irl, Self::BaselineExact, Self::BaselineNearest, Self::IrlNoFilter, Self::IrlNoClusters];
+
+    /// The baselines the paper's claims compare IRL with.
+    pub const BASELINES: [Self; 2] = [Self::BaselineExact, Self::BaselineNearest];
+
+    /// Its place in [`Self::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Its name in the results and figures.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Irl => "irl",
+            Self::BaselineExact => "baseline-exact",
+            Self::BaselineNearest => "baseline-nearest",
+            Self::IrlNoFilter => "irl-no-filter",
+            Self::IrlNoClusters => "irl-no-clusters",
+        }
+    }
+
+    /// The learning method it runs.
+    pub fn method(self) -> Method {
+        match self {
+            Self::Irl | Self::IrlNoFilter | Self::IrlNoClusters => Method::Irl,
+            Self::BaselineExact => Method::BaselineExact,
+            Self::BaselineNearest => Method::BaselineNearest,
+        }
+    }
+
+    /// Its colour, in the figures and on the experiment's recording.
+    pub fn colour(self) -> [u8; 3] {
+        match self {
+            Self::Irl => [200, 40, 40],
+            Self::BaselineExact => [40, 90, 200],
+            Self::BaselineNearest => [40, 150, 60],
+            Self::IrlNoFilter => [150, 60, 170],
+            Self::IrlNoClusters => [230, 140, 30],
+        }
+    }
+
+    /// Its parameters, from those every method starts from.
+    pub fn config(self, default: LearnConfig) -> LearnConfig {
+        let mut config = default;
+        match self {
+            Self::IrlNoFilter => config.filter = false,
+            // A relation above 1 joins no two dimensions.
+            Self::IrlNoClusters => config.clusters.relation = 2.0,
+            Self::Irl | Self::BaselineExact | Self::BaselineNearest => {}
+        }
+        config
+    }
+}
+
+impl std::fmt::Display for Variant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One learned model scored on one split.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResultRow {
+    /// The habit's name.
+    pub habit: String,
+    /// `all` or `without_<object>`.
+    pub objects: String,
+    /// `same_weather` or `new_cues`.
+    pub split: String,
+    /// The method or ablation.
+    pub method: Variant,
+    /// Days observed.
+    pub days: usize,
+    /// The seed.
+    pub seed: u64,
+    /// Samples learned from.
+    pub samples: usize,
+    /// r_A on the test days.
+    pub r_a: f64,
+    /// r_D on the test days.
+    pub r_d: f64,
+    /// States scored.
+    pub states: usize,
+    /// Decision points scored.
+    pub decision_points: usize,
+}
 
 /// Mean and 95 % confidence interval of one group of rows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -15,7 +121,7 @@ pub struct SummaryRow {
     /// The split.
     pub split: String,
     /// The method.
-    pub method: String,
+    pub method: Variant,
     /// Days observed.
     pub days: usize,
     /// Seeds in the group.
@@ -32,15 +138,16 @@ pub struct SummaryRow {
 
 /// Groups `rows` by habit, objects, split, method and days.
 pub fn summarise(rows: &[ResultRow]) -> Vec<SummaryRow> {
-    let mut groups: std::collections::BTreeMap<(String, String, String, String, usize), Vec<&ResultRow>> =
+    // Grouped in the order of the method's name, as the summary has always been sorted.
+    let mut groups: std::collections::BTreeMap<(String, String, String, &str, usize), (Variant, Vec<&ResultRow>)> =
         Default::default();
     for row in rows {
-        let key = (row.habit.clone(), row.objects.clone(), row.split.clone(), row.method.clone(), row.days);
-        groups.entry(key).or_default().push(row);
+        let key = (row.habit.clone(), row.objects.clone(), row.split.clone(), row.method.name(), row.days);
+        groups.entry(key).or_insert_with(|| (row.method, Vec::new())).1.push(row);
     }
     groups
         .into_iter()
-        .map(|((habit, objects, split, method, days), group)| {
+        .map(|((habit, objects, split, _, days), (method, group))| {
             let r_a: Vec<f64> = group.iter().map(|r| r.r_a).collect();
             let r_d: Vec<f64> = group.iter().filter(|r| r.decision_points > 0).map(|r| r.r_d).collect();
             let (r_a, r_a_ci95) = mean_ci(&r_a);
@@ -89,7 +196,7 @@ pub struct ClaimRow {
     /// The object set.
     pub objects: String,
     /// The baseline compared with.
-    pub baseline: String,
+    pub baseline: Variant,
     /// Days observed.
     pub days: usize,
     /// Seeds paired.
@@ -111,7 +218,7 @@ pub fn claims(rows: &[ResultRow], days: usize) -> Vec<ClaimRow> {
     let mut keys: Vec<(String, String)> = rows.iter().map(|r| (r.habit.clone(), r.objects.clone())).collect();
     keys.sort();
     keys.dedup();
-    let value = |habit: &str, objects: &str, split: &str, method: &str, seed: u64| {
+    let value = |habit: &str, objects: &str, split: &str, method: Variant, seed: u64| {
         rows.iter().find(|r| {
             r.habit == habit
                 && r.objects == objects
@@ -126,12 +233,12 @@ pub fn claims(rows: &[ResultRow], days: usize) -> Vec<ClaimRow> {
     seeds.dedup();
     let mut out = Vec::new();
     for (habit, objects) in keys {
-        for baseline in ["baseline-exact", "baseline-nearest"] {
+        for baseline in Variant::BASELINES {
             let paired = |split: &str, pick: fn(&ResultRow) -> Option<f64>| -> Vec<f64> {
                 seeds
                     .iter()
                     .filter_map(|&s| {
-                        let irl = pick(value(&habit, &objects, split, "irl", s)?)?;
+                        let irl = pick(value(&habit, &objects, split, Variant::Irl, s)?)?;
                         let base = pick(value(&habit, &objects, split, baseline, s)?)?;
                         Some(irl - base)
                     })
@@ -145,7 +252,7 @@ pub fn claims(rows: &[ResultRow], days: usize) -> Vec<ClaimRow> {
             out.push(ClaimRow {
                 habit: habit.clone(),
                 objects: objects.clone(),
-                baseline: baseline.to_string(),
+                baseline,
                 days,
                 seeds: r_a.len(),
                 same_weather_r_a_diff: (a, a_ci),

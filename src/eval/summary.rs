@@ -2,9 +2,10 @@
 
 use serde::Serialize;
 
-use crate::household::{Actor, ObjectKind, Occupant, OccupantStats};
+use crate::household::{Actor, Occupant, OccupantStats};
+use crate::vocab::ObjectKind;
 
-use super::observe::PerceptionSummary;
+use super::truth::PerceptionSummary;
 
 /// How many changes one actor made to one kind of object.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -83,7 +84,7 @@ pub struct PatrolSummary {
     /// The habit learned from the run's observations, if learning was asked for.
     pub habit: Option<HabitSummary>,
     /// What the robot did by itself on the learned habit, if it acted.
-    pub actions: Option<super::patrol::ActionSummary>,
+    pub actions: Option<crate::act::ActionSummary>,
     /// The occupant's comfort (ground truth, for scoring), if the home has an occupant.
     pub comfort: Option<ComfortSummary>,
     /// Whether the run was interrupted (Ctrl-C) before its end.

@@ -6,24 +6,25 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
-use super::statistics::SummaryRow;
-use crate::Error;
+use super::statistics::{SummaryRow, Variant};
+
+/// A figure that could not be drawn.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: cannot draw: {problem}", path.display())]
+pub struct PlotError {
+    /// The figure's file.
+    pub path: PathBuf,
+    /// What went wrong, as plotters says it.
+    pub problem: String,
+}
 
 /// The font the figures are lettered in, shipped with the project (assets/fonts, its licence
 /// beside it), so that no system font is needed.
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-/// Each method's colour, in the figures and on the experiment's recording; the figures draw the
-/// first three (the paper's comparison), the recording all.
-pub(crate) const METHOD_COLOURS: [(&str, [u8; 3]); 5] = [
-    ("irl", [200, 40, 40]),
-    ("baseline-exact", [40, 90, 200]),
-    ("baseline-nearest", [40, 150, 60]),
-    ("irl-no-filter", [150, 60, 170]),
-    ("irl-no-clusters", [230, 140, 30]),
-];
-const FIGURE_METHODS: usize = 3;
+/// The methods the figures draw (the paper's comparison; the recording has the ablations too).
+const FIGURE_METHODS: [Variant; 3] = [Variant::Irl, Variant::BaselineExact, Variant::BaselineNearest];
 
 /// Registers the shipped font once.
 fn register_font() {
@@ -35,10 +36,10 @@ fn register_font() {
 
 /// The demo's figure: the occupant's comfort on each day, one line per robot (none, baseline,
 /// IRL), the day the robots start acting marked.
-pub fn plot_comfort(series: &[(&str, Vec<Option<f64>>)], acting_from_day: usize, path: &Path) -> Result<(), Error> {
+pub fn plot_comfort(series: &[(&str, Vec<Option<f64>>)], acting_from_day: usize, path: &Path) -> Result<(), PlotError> {
     register_font();
     draw_comfort(series, acting_from_day, path)
-        .map_err(|e| Error::Learn { path: path.to_path_buf(), message: format!("cannot draw: {e}") })
+        .map_err(|e| PlotError { path: path.to_path_buf(), problem: e.to_string() })
 }
 
 fn draw_comfort(
@@ -73,7 +74,7 @@ fn draw_comfort(
 }
 
 /// Draws every figure of `summary` into `folder`; returns the files written.
-pub fn plot_curves(summary: &[SummaryRow], folder: &Path) -> Result<Vec<PathBuf>, Error> {
+pub fn plot_curves(summary: &[SummaryRow], folder: &Path) -> Result<Vec<PathBuf>, PlotError> {
     register_font();
     let mut keys: Vec<(String, String, String)> =
         summary.iter().map(|r| (r.habit.clone(), r.objects.clone(), r.split.clone())).collect();
@@ -85,7 +86,7 @@ pub fn plot_curves(summary: &[SummaryRow], folder: &Path) -> Result<Vec<PathBuf>
         let rows: Vec<&SummaryRow> =
             summary.iter().filter(|r| r.habit == habit && r.objects == objects && r.split == split).collect();
         draw(&rows, &format!("{habit}, {objects}, {split}"), &path)
-            .map_err(|e| Error::Learn { path: path.clone(), message: format!("cannot draw: {e}") })?;
+            .map_err(|e| PlotError { path: path.clone(), problem: e.to_string() })?;
         written.push(path);
     }
     Ok(written)
@@ -112,7 +113,8 @@ fn draw(rows: &[&SummaryRow], title: &str, path: &Path) -> Result<(), Box<dyn st
             .y_label_area_size(45)
             .build_cartesian_2d(0.5f64..days as f64 + 0.5, 0.0f64..1.0)?;
         chart.configure_mesh().x_desc("days observed").x_labels(days).y_labels(6).draw()?;
-        for &(method, [r, g, b]) in &METHOD_COLOURS[..FIGURE_METHODS] {
+        for method in FIGURE_METHODS {
+            let [r, g, b] = method.colour();
             let colour = RGBColor(r, g, b);
             let points: Vec<(f64, f64, f64)> = rows
                 .iter()
@@ -124,7 +126,7 @@ fn draw(rows: &[&SummaryRow], title: &str, path: &Path) -> Result<(), Box<dyn st
                 .collect();
             chart
                 .draw_series(LineSeries::new(points.iter().map(|&(x, y, _)| (x, y)), colour.stroke_width(2)))?
-                .label(method)
+                .label(method.name())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
             chart.draw_series(points.iter().map(|&(x, y, ci)| {
                 ErrorBar::new_vertical(x, (y - ci).max(0.0), y, (y + ci).min(1.0), colour.filled(), 6)

@@ -1,0 +1,31 @@
+//! Evaluation: how well the robot judges, decides and perceives, scored against the ground truth
+//! that only this stage (and the simulated world) may read.
+//!
+//! In: learned models and observation logs, the truth logs and the occupant's habit; with the
+//! simulator, a run's world. Out: r_A and r_D ([`score`]), means, intervals and the paper's
+//! claims ([`statistics`]); with the `sim` feature also the run summaries ([`summary`]), the
+//! perception scores ([`truth`], [`perception`]) and the figures ([`plots`]).
+
+pub mod score;
+pub mod statistics;
+
+#[cfg(feature = "sim")]
+pub mod perception;
+#[cfg(feature = "sim")]
+pub mod plots;
+#[cfg(feature = "sim")]
+pub mod summary;
+#[cfg(feature = "sim")]
+pub mod truth;
+
+pub use score::{HabitScore, Mistake, ScoreError, object_kinds, score_habit, score_robot_decisions};
+pub use statistics::{ClaimRow, ResultRow, SummaryRow, Variant, claims, mean_ci, summarise};
+
+#[cfg(feature = "sim")]
+pub use perception::{KindReport, Score, evaluate};
+#[cfg(feature = "sim")]
+pub use plots::{PlotError, plot_comfort, plot_curves};
+#[cfg(feature = "sim")]
+pub use summary::{ComfortSummary, HabitSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
+#[cfg(feature = "sim")]
+pub use truth::{PerceptionSummary, TruthKeeper, agrees};

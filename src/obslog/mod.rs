@@ -1,0 +1,212 @@
+//! The observation log: what the robot perceived on each patrol — the weather feed, each object's
+//! perceived state and confidence, whether and where it saw the occupant, and what it set itself.
+//! This, not the world's true state, is what habit learning consumes; a real home's log in the
+//! same format (docs/FORMATS.md) is learned from the same way.
+//!
+//! In: records, from the simulator's patrols or from a CSV file. Out: records, and the CSV file
+//! ([`csv_file`]). Depends on [`crate::vocab`] only, so it builds without the simulator.
+
+mod csv_file;
+
+use std::path::PathBuf;
+
+use chrono::NaiveDateTime;
+use serde::Serialize;
+
+pub use csv_file::{ObservationLog, read_observations};
+
+use crate::vocab::{DoorState, ObjectKind, ObjectState, OutdoorState, Point, switch_text};
+
+/// What the robot made of a look at an object.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Percept {
+    /// A door.
+    Door {
+        /// Its state.
+        state: DoorState,
+        /// Estimated opening angle \[deg\].
+        angle_deg: f32,
+        /// 0 … 1.
+        confidence: f32,
+    },
+    /// A switch.
+    Switch {
+        /// On.
+        on: bool,
+        /// 0 … 1.
+        confidence: f32,
+    },
+    /// A thermometer.
+    Thermometer {
+        /// The reading \[°C\].
+        reading_c: f32,
+        /// 0 … 1.
+        confidence: f32,
+    },
+}
+
+impl Percept {
+    /// A true state written as a reading of full confidence (a door at its state's nominal
+    /// angle): how the truth log writes the world.
+    pub fn certain(state: ObjectState) -> Self {
+        match state {
+            ObjectState::Door(state) => Self::Door { state, angle_deg: state.nominal_angle_deg(), confidence: 1.0 },
+            ObjectState::Switch { on } => Self::Switch { on, confidence: 1.0 },
+            ObjectState::Thermometer { reading_c } => {
+                Self::Thermometer { reading_c: reading_c as f32, confidence: 1.0 }
+            }
+        }
+    }
+
+    /// How much the classifier trusts it, 0 … 1.
+    pub fn confidence(&self) -> f32 {
+        match *self {
+            Self::Door { confidence, .. } | Self::Switch { confidence, .. } | Self::Thermometer { confidence, .. } => {
+                confidence
+            }
+        }
+    }
+
+    /// The kind of object it is a reading of.
+    pub fn kind(&self) -> ObjectKind {
+        self.state().kind()
+    }
+
+    /// The state it reads.
+    pub fn state(&self) -> ObjectState {
+        match *self {
+            Self::Door { state, .. } => ObjectState::Door(state),
+            Self::Switch { on, .. } => ObjectState::Switch { on },
+            Self::Thermometer { reading_c, .. } => ObjectState::Thermometer { reading_c: f64::from(reading_c) },
+        }
+    }
+
+    /// The state as the log writes it (a thermometer's reading with two decimals).
+    pub fn text(&self) -> String {
+        match *self {
+            Self::Door { state, .. } => state.text().to_string(),
+            Self::Switch { on, .. } => switch_text(on).to_string(),
+            Self::Thermometer { reading_c, .. } => format!("{reading_c:.2}"),
+        }
+    }
+}
+
+/// One patrol's perceptions.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ObservationRecord {
+    /// When the patrol started \[s of sim time\].
+    pub time_secs: f64,
+    /// The same as local time.
+    pub local_time: Option<NaiveDateTime>,
+    /// The weather feed at the patrol's start (none without a household).
+    pub outdoor: Option<OutdoorState>,
+    /// Each object by name and what was made of it (none: not seen on this patrol).
+    pub objects: Vec<(String, Option<Percept>)>,
+    /// Where the occupant was seen last on this patrol, in the map frame (none: not seen).
+    pub occupant: Option<Point>,
+    /// What the robot itself set after this patrol's looks (object, state as the log writes
+    /// it), so that learning does not take its changes for the occupant's.
+    pub robot_changes: Vec<(String, String)>,
+}
+
+/// Why an observation log could not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum ObservationLogError {
+    /// The file could not be opened or read.
+    #[error("{}: cannot read: {error}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: csv::Error,
+    },
+    /// A fixed column is not where the format puts it.
+    #[error("{}: column {} must be \"{expected}\", found {found:?}", path.display(), index + 1)]
+    Column {
+        /// The file.
+        path: PathBuf,
+        /// The column, from 0.
+        index: usize,
+        /// The column the format puts there.
+        expected: &'static str,
+        /// What the header has there.
+        found: Option<String>,
+    },
+    /// The object columns are not pairs of a name and its confidence.
+    #[error("{}: the object columns must come in pairs: <name>, <name>_confidence", path.display())]
+    Unpaired {
+        /// The file.
+        path: PathBuf,
+    },
+    /// An object column without its confidence column after it.
+    #[error("{}: column \"{object}\" must be followed by \"{object}_confidence\"", path.display())]
+    NoConfidence {
+        /// The file.
+        path: PathBuf,
+        /// The object's column.
+        object: String,
+    },
+    /// A row that is not CSV.
+    #[error("{}: row {line}: {error}", path.display())]
+    Row {
+        /// The file.
+        path: PathBuf,
+        /// The line of the file, 1 = the header.
+        line: usize,
+        /// Why.
+        error: csv::Error,
+    },
+    /// A value that is not what its column holds.
+    #[error("{}: row {line}, column {column}: \"{value}\" is not {expected}", path.display())]
+    Value {
+        /// The file.
+        path: PathBuf,
+        /// The line of the file, 1 = the header.
+        line: usize,
+        /// The column's name.
+        column: String,
+        /// The value as written.
+        value: String,
+        /// What the column holds.
+        expected: &'static str,
+    },
+    /// The file could not be created or written.
+    #[error("{}: cannot write: {error}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: csv::Error,
+    },
+}
+
+impl ObservationLogError {
+    /// Whether the file given is at fault (rather than the disk it is written to).
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, Self::Write { .. })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_certain_percept_reads_the_state_it_was_made_of() {
+        for state in [
+            ObjectState::Door(DoorState::HalfOpen),
+            ObjectState::Switch { on: true },
+            ObjectState::Thermometer { reading_c: 23.5 },
+        ] {
+            let percept = Percept::certain(state);
+            assert_eq!(percept.state(), state);
+            assert_eq!(percept.text(), state.text());
+            assert_eq!(percept.confidence(), 1.0);
+        }
+        assert!(matches!(
+            Percept::certain(ObjectState::Door(DoorState::HalfOpen)),
+            Percept::Door { angle_deg: 45.0, .. }
+        ));
+    }
+}

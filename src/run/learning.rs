@@ -1,0 +1,49 @@
+//! The learning commands, which need no simulator: learn from an observation log file, and
+//! score a learned model on a run's logs against the occupant's habit file.
+
+use std::path::Path;
+
+use crate::Error;
+use crate::eval::{HabitScore, ScoreError, object_kinds, score_habit};
+use crate::habits::{LearnConfig, LearnError, LearnReport, Learner, Method};
+use crate::household::Habit;
+use crate::obslog::read_observations;
+
+/// Learns by `method` from the log at `log`, from its first `days` days only if given.
+pub fn learn_from_log(
+    log: &Path,
+    method: Method,
+    config: &LearnConfig,
+    days: Option<f64>,
+) -> Result<LearnReport, Error> {
+    let (names, mut records) = read_observations(log)?;
+    if let (Some(days), Some(first)) = (days, records.first().map(|r| r.time_secs)) {
+        records.retain(|r| r.time_secs < first + days * 86_400.0);
+    }
+    let mut learner = Learner::new(&names);
+    learner.observe(&records);
+    learner.learn(method, config).map_err(|error| match error {
+        LearnError::Irl(irl) => Error::Irl(irl),
+        error => Error::Learn { path: log.to_path_buf(), error },
+    })
+}
+
+/// Scores the model in the report file `model` on the patrols of `log` from day `from_day` on
+/// (counted from the log's first patrol), against `habit` on the true states of `truth`.
+pub fn score_from_logs(
+    model: &Path,
+    log: &Path,
+    truth: &Path,
+    habit: &Path,
+    from_day: f64,
+) -> Result<HabitScore, Error> {
+    let report = LearnReport::from_json_file(model)?;
+    let (names, observed) = read_observations(log)?;
+    let (truth_names, true_records) = read_observations(truth)?;
+    if truth_names != names {
+        return Err(ScoreError::Objects { path: truth.to_path_buf(), truth: truth_names, observed: names }.into());
+    }
+    let habit = Habit::load(habit, &object_kinds(&names, &true_records))?;
+    let from_secs = observed.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
+    Ok(score_habit(&report.model, &names, &observed, &true_records, &habit, from_secs)?)
+}

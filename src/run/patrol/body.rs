@@ -1,0 +1,302 @@
+//! One patrol run's world and robot: the physics world, the household, the sensors, the
+//! navigator, the clock and the recording, and what the robot does with them — drive, dwell,
+//! sense, look.
+
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rapier2d::math::Vector;
+
+use super::PatrolOptions;
+use super::recording::{PoseBuffer, ScanBuffer};
+use crate::Error;
+use crate::act::{Servant, Trip};
+use crate::geometry::Pose;
+use crate::household::{Household, Occupant};
+use crate::log::Recorder;
+use crate::nav::{NavStatus, Navigator, Waypoint};
+use crate::obslog::{ObservationLog, Percept};
+use crate::run::household::build_household;
+use crate::run::observe::Eyes;
+use crate::scenario::Scenario;
+use crate::seed::{Stream, rng_for};
+use crate::sim::{BoxObstacle, Lidar, Odometry, Twist, WallCaster, World};
+
+/// What a look is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum LookFor {
+    /// A patrol's look: its reading is kept for the observation log.
+    Patrol,
+    /// The look that confirms the robot's own change: recorded, not kept.
+    Confirmation,
+}
+
+/// The state of one run: world, sensors, navigator, clock and recording.
+pub(super) struct PatrolRun<'a> {
+    pub scenario: &'a Scenario,
+    pub world: World,
+    /// Weather, climate, objects and occupant (ground truth), if the scenario has a household.
+    pub household: Option<Household>,
+    /// Camera, person detector and observation log (and the truth that scores them).
+    pub eyes: Eyes,
+    caster: WallCaster,
+    pub lidar: Lidar,
+    pub odometry: Odometry,
+    pub nav: Navigator,
+    pub recorder: Option<Recorder>,
+    pub now_secs: f64,
+    next_scan_secs: f64,
+    next_pose_log_secs: f64,
+    next_scan_log_secs: f64,
+    /// Plans already on the recording.
+    pub logged_plans: u64,
+    /// Object changes already on the recording, and of them the occupant's.
+    pub logged_changes: super::recording::LoggedChanges,
+    /// Poses of the current leg not yet logged.
+    pub track: PoseBuffer,
+    /// Scans of the current leg not yet logged.
+    pub scans: ScanBuffer,
+    /// The habit the robot acts on, once learned.
+    pub servant: Option<Servant>,
+}
+
+impl<'a> PatrolRun<'a> {
+    /// Opens the run's recording and logs and builds its world; refuses a run longer than the
+    /// household's weather.
+    pub fn open(scenario: &'a Scenario, options: &PatrolOptions, duration_secs: f64) -> Result<Self, Error> {
+        let recorder = options
+            .recording
+            .as_ref()
+            .map(|target| Recorder::open(target, &scenario.file.name, scenario.file.seed))
+            .transpose()?;
+        let names = scenario.object_names();
+        let log = options.observations.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
+        let truth = options.truth.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
+        let run = Self::new(scenario, recorder, duration_secs, log, truth)?;
+        if let Some(home) = run.household.as_ref().map(Household::home)
+            && home.covered_secs() < duration_secs
+        {
+            return Err(crate::ScenarioError::Field {
+                file: scenario.source.clone(),
+                field: "household.weather".into(),
+                problem: format!(
+                    "covers {:.2} days from the start ({}), the run asks for {} days",
+                    home.covered_secs() / 86_400.0,
+                    home.local_time(0.0),
+                    options.days
+                ),
+            }
+            .into());
+        }
+        Ok(run)
+    }
+
+    fn new(
+        scenario: &'a Scenario,
+        recorder: Option<Recorder>,
+        duration_secs: f64,
+        log: Option<ObservationLog>,
+        truth: Option<ObservationLog>,
+    ) -> Result<Self, Error> {
+        let file = &scenario.file;
+        let spec = file.robot.model.spec();
+        let start = file.robot.start.pose();
+        let mut world = World::new(&scenario.map, spec, start, file.dt_secs);
+        let obstacles: Vec<BoxObstacle> = file
+            .obstacles
+            .iter()
+            .map(|o| BoxObstacle { pose: o.pose.pose(), half_extents_m: Vector::new(o.size_m[0], o.size_m[1]) / 2.0 })
+            .collect();
+        for obstacle in &obstacles {
+            world.add_box_obstacle(obstacle);
+        }
+        let door_bodies: BTreeMap<String, usize> =
+            file.objects.iter().filter_map(|o| o.door.map(|door| (o.name.clone(), world.add_door(door)))).collect();
+        let household = build_household(scenario, &mut world, door_bodies, duration_secs);
+        if let Some(recorder) = &recorder {
+            recorder.set_time(0.0);
+            recorder.log_map(&scenario.map)?;
+            let boxes: Vec<(Pose, Vector)> = obstacles.iter().map(|o| (o.pose, o.half_extents_m)).collect();
+            recorder.log_obstacles(&boxes)?;
+            recorder.log_layout(&file.objects, file.dock.pose(), spec.radius_m)?;
+            recorder.log_robot_pose(start)?;
+            for (name, state) in household.iter().flat_map(|h| h.objects().states()) {
+                recorder.log_object_state(name, state)?;
+            }
+        }
+        Ok(Self {
+            scenario,
+            world,
+            household,
+            eyes: Eyes::new(rng_for(file.seed, Stream::Camera), &file.objects, log, truth),
+            caster: WallCaster::new(&scenario.map),
+            lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
+            odometry: Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start),
+            nav: Navigator::new(&scenario.map, spec, file.nav),
+            recorder,
+            now_secs: 0.0,
+            next_scan_secs: 0.0,
+            next_pose_log_secs: 0.0,
+            next_scan_log_secs: 0.0,
+            logged_plans: 0,
+            logged_changes: super::recording::LoggedChanges::default(),
+            track: PoseBuffer::default(),
+            scans: ScanBuffer::default(),
+            servant: None,
+        })
+    }
+
+    /// Brings the household up to now — the occupant's doings, the objects, the climate — puts
+    /// the occupant's body where they are, and records what happened since the last call.
+    pub fn update_household(&mut self) -> Result<(), Error> {
+        let Some(household) = &mut self.household else { return Ok(()) };
+        household.advance_to(self.now_secs, &mut self.world);
+        household.update_climate(self.now_secs);
+        self.world.place_occupant(household.occupant_position(self.now_secs));
+        if let Some(recorder) = &self.recorder {
+            recorder.set_time(self.now_secs);
+            recorder.log_climate(&household.home().outdoor(self.now_secs), &household.home().indoor())?;
+        }
+        self.log_household()
+    }
+
+    /// Closes the patrol that started at `patrol_start`: the robot parks, the patrol's record
+    /// goes to the logs and to the acting robot's belief, and the recording is cut.
+    pub fn end_patrol(&mut self, patrol_start: f64) -> Result<(), Error> {
+        self.world.park();
+        self.eyes.end_patrol(patrol_start, &self.scenario.file.objects, self.household.as_ref())?;
+        self.believe_last_patrol();
+        if let Some(recorder) = &self.recorder {
+            recorder.cut()?;
+        }
+        Ok(())
+    }
+
+    /// Looks at object `index` from where the robot stands: the reading is recorded with its
+    /// patch, kept for the observation log on a patrol's look, and returned.
+    pub fn look(&mut self, index: usize, purpose: LookFor) -> Result<Percept, Error> {
+        let spec = &self.scenario.file.objects[index];
+        let look = self.eyes.look(spec, self.world.robot_pose(), self.household.as_ref(), self.now_secs);
+        if purpose == LookFor::Patrol {
+            self.eyes.keep(index, &look);
+        }
+        if let Some(recorder) = &self.recorder {
+            recorder.set_time(self.now_secs);
+            recorder.log_look(&spec.name, &look.patch, &look.percept, &look.truth)?;
+        }
+        if !crate::eval::agrees(look.truth, &look.percept) {
+            let text = format!(
+                "perception: {} read as {} ({:.2}), truly {:?}",
+                spec.name,
+                look.percept.text(),
+                look.percept.confidence(),
+                look.truth
+            );
+            self.warn(&text)?;
+        }
+        Ok(look.percept)
+    }
+
+    /// Looks at object `index` again from a pose 40 % closer along the line from the object to
+    /// its viewing pose. Returns false if the run was interrupted on the way.
+    pub fn look_closer(&mut self, index: usize, interrupt: &AtomicBool) -> Result<bool, Error> {
+        let spec = &self.scenario.file.objects[index];
+        let (object, view) = (spec.pose.pose().position(), spec.view.pose());
+        let closer = object + (view.position() - object) * 0.6;
+        let waypoint = Waypoint {
+            name: format!("{} (closer)", spec.name),
+            pose: Pose::new(closer.x, closer.y, view.yaw_rad),
+            dwell: true,
+        };
+        self.eyes.truth.looked_again();
+        match self.go_to(&waypoint, interrupt)? {
+            Trip::Arrived => {
+                self.dwell(self.scenario.file.patrol.dwell_secs, interrupt)?;
+                self.look(index, LookFor::Patrol)?;
+            }
+            Trip::Failed(failure) => self.warn(&format!("{}: {failure}", waypoint.name))?,
+            Trip::Interrupted => return Ok(false),
+        }
+        Ok(true)
+    }
+
+    /// Drives to a waypoint until the navigator arrives or gives up; the leg's poses and trail
+    /// are logged when it ends.
+    pub fn go_to(&mut self, waypoint: &Waypoint, interrupt: &AtomicBool) -> Result<Trip, Error> {
+        let trip = self.drive_to(waypoint, interrupt)?;
+        self.log_track(super::recording::Trail::Drawn)?;
+        Ok(trip)
+    }
+
+    fn drive_to(&mut self, waypoint: &Waypoint, interrupt: &AtomicBool) -> Result<Trip, Error> {
+        let map = &self.scenario.map;
+        let pose = self.world.robot_pose();
+        if let Err(failure) = self.nav.start(map, waypoint.pose, pose, self.now_secs) {
+            return Ok(Trip::Failed(failure));
+        }
+        loop {
+            if interrupt.load(Ordering::Relaxed) {
+                return Ok(Trip::Interrupted);
+            }
+            self.sense()?;
+            let status = self.nav.update(map, self.world.robot_pose(), self.world.robot_twist(), self.now_secs);
+            self.log_path_if_new()?;
+            match status {
+                NavStatus::Driving(command) => self.step(command),
+                NavStatus::Arrived => return Ok(Trip::Arrived),
+                NavStatus::Failed(failure) => return Ok(Trip::Failed(failure)),
+            }
+        }
+    }
+
+    /// Stands still for `secs`, still sensing (the time to look at an object).
+    pub fn dwell(&mut self, secs: f64, interrupt: &AtomicBool) -> Result<(), Error> {
+        let until = self.now_secs + secs;
+        while self.now_secs < until && !interrupt.load(Ordering::Relaxed) {
+            self.sense()?;
+            self.step(Twist::default());
+        }
+        self.log_track(super::recording::Trail::None)
+    }
+
+    /// Scans when a scan is due and feeds it to the navigator and the eyes.
+    fn sense(&mut self) -> Result<(), Error> {
+        if self.now_secs + 1e-9 < self.next_scan_secs {
+            return Ok(());
+        }
+        let map = &self.scenario.map;
+        let scan = self.lidar.scan(&self.caster, &self.world, self.world.robot_pose(), self.now_secs);
+        self.nav.observe(map, &scan, self.lidar.spec());
+        self.eyes.on_scan(map, &scan, self.lidar.spec(), &self.caster, self.world.occupant_position());
+        self.next_scan_secs = self.now_secs + 1.0 / f64::from(self.lidar.spec().rate_hz);
+        if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_scan_log_secs {
+            self.scans.push(self.now_secs, Recorder::scan_points(&scan));
+            self.next_scan_log_secs = self.now_secs + self.scenario.file.log.lidar_every_secs;
+        }
+        Ok(())
+    }
+
+    /// One physics step with `command`: the occupant gives way and moves, the world steps, the
+    /// odometry integrates.
+    fn step(&mut self, command: Twist) {
+        let dt = self.world.dt_secs();
+        if let Some(household) = &mut self.household {
+            // The occupant lets the robot by, then everything moves on by one step together.
+            let robot = self.world.robot_pose().position();
+            let clearance_m = self.world.spec().radius_m + household.occupant().map_or(0.0, Occupant::radius_m) + 0.15;
+            household.give_way(self.now_secs, f64::from(dt), robot, clearance_m);
+            let next_secs = self.now_secs + f64::from(dt);
+            household.advance_to(next_secs, &mut self.world);
+            if let Some(position) = household.occupant_position(next_secs) {
+                self.world.move_occupant(position);
+            }
+        }
+        self.world.step(command);
+        self.odometry.update(self.world.robot_twist(), dt, self.world.spec());
+        self.now_secs += f64::from(dt);
+        if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_pose_log_secs {
+            self.track.push(self.now_secs, self.world.robot_pose(), self.odometry.pose());
+            self.next_pose_log_secs = self.now_secs + self.scenario.file.log.pose_every_secs;
+        }
+    }
+}
