@@ -190,7 +190,7 @@ fn irl(c: &mut Criterion) {
                     ("fan".into(), Some(Percept::Switch { on: fan, confidence: 1.0 })),
                     ("thermometer".into(), Some(Percept::Thermometer { reading_c: indoor, confidence: 1.0 })),
                 ],
-                occupant: Some(rapier2d::math::Vector::new(0.0, 0.0)),
+                occupant: Some(habitbot::vocab::Point::new(0.0, 0.0)),
                 robot_changes: Vec::new(),
             };
             ac = indoor > 27.0;

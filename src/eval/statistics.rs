@@ -139,8 +139,8 @@ pub struct SummaryRow {
 /// Groups `rows` by habit, objects, split, method and days.
 pub fn summarise(rows: &[ResultRow]) -> Vec<SummaryRow> {
     // Grouped in the order of the method's name, as the summary has always been sorted.
-    let mut groups: std::collections::BTreeMap<(String, String, String, &str, usize), (Variant, Vec<&ResultRow>)> =
-        Default::default();
+    type Key<'a> = (String, String, String, &'a str, usize);
+    let mut groups: std::collections::BTreeMap<Key, (Variant, Vec<&ResultRow>)> = Default::default();
     for row in rows {
         let key = (row.habit.clone(), row.objects.clone(), row.split.clone(), row.method.name(), row.days);
         groups.entry(key).or_insert_with(|| (row.method, Vec::new())).1.push(row);

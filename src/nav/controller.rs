@@ -197,7 +197,8 @@ impl ControllerConfig {
         non_negative("rotate_to_heading_min_angle_rad", f64::from(self.rotate_to_heading_min_angle_rad))?;
         non_negative("min_approach_mps", f64::from(self.min_approach_mps))?;
         within("near_obstacle_min_scale", f64::from(self.near_obstacle_min_scale), 0.0, 1.0)?;
-        if !(self.max_lookahead_m >= self.min_lookahead_m) {
+        // Both are finite here (min checked above, max compared with it), so `<` is the negation.
+        if !self.max_lookahead_m.is_finite() || self.max_lookahead_m < self.min_lookahead_m {
             return Err(FieldProblem::new(
                 "max_lookahead_m",
                 format!("must be >= min_lookahead_m {}, got {}", self.min_lookahead_m, self.max_lookahead_m),

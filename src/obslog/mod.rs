@@ -4,7 +4,7 @@
 //! same format (docs/FORMATS.md) is learned from the same way.
 //!
 //! In: records, from the simulator's patrols or from a CSV file. Out: records, and the CSV file
-//! ([`csv_file`]). Depends on [`crate::vocab`] only, so it builds without the simulator.
+//! (`csv_file.rs`). Depends on [`crate::vocab`] only, so it builds without the simulator.
 
 mod csv_file;
 

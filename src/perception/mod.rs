@@ -2,8 +2,9 @@
 //!
 //! In: the robot's pose at a viewing pose, the object's pose, and — given only to the renderer —
 //! the object's true state and the scene's light. Out: an RGB patch, and from the patch alone a
-//! [`Percept`] of the observation log: door closed / half open / open with its angle, switch on / off, thermometer
-//! reading, each with a confidence. The classifiers never see anything but pixels.
+//! [`Percept`] (the observation log's): door closed / half open / open with its angle, switch on
+//! / off, thermometer reading, each with a confidence. The classifiers never see anything but
+//! pixels; the lidar's person detector finds the occupant.
 
 mod camera;
 mod door;

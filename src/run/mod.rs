@@ -1,7 +1,8 @@
 //! The commands: the stages wired into runs a researcher starts from the command line.
 //!
 //! In: a scenario (or a log) and options. Out: summaries (JSON-serialisable), logs, figures and
-//! recordings. Only [`learning`]'s commands are built without the `sim` feature.
+//! recordings. Only the learning commands ([`learn_from_log`], [`score_from_logs`]) are built
+//! without the `sim` feature.
 
 mod learning;
 
