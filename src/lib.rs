@@ -110,6 +110,14 @@ pub enum Error {
     /// Logs cannot be scored together.
     #[error(transparent)]
     Score(#[from] eval::ScoreError),
+    /// A truth log cannot be scored with its observation log.
+    #[error("{}: {error}", path.display())]
+    ScoreLogs {
+        /// The truth log.
+        path: std::path::PathBuf,
+        /// Why.
+        error: eval::ScoreError,
+    },
     /// An experiment's files cannot be used.
     #[cfg(feature = "sim")]
     #[error(transparent)]
@@ -150,6 +158,9 @@ pub enum Error {
         /// Why.
         error: csv::Error,
     },
+    /// A result could not be printed as JSON.
+    #[error("cannot print the result as JSON: {0}")]
+    Print(serde_json::Error),
     /// A result could not be written as JSON.
     #[error("{}: cannot write JSON: {error}", path.display())]
     Json {
@@ -176,11 +187,12 @@ impl Error {
             | Self::Learn { .. }
             | Self::Habit(_)
             | Self::Score(_)
+            | Self::ScoreLogs { .. }
             | Self::Option { .. }
             | Self::NoHousehold { .. }
             | Self::Unclassified { .. } => true,
             Self::Irl(error) => error.is_bad_input(),
-            Self::DemoArm { .. } | Self::Write { .. } | Self::Csv { .. } | Self::Json { .. } => false,
+            Self::DemoArm { .. } | Self::Write { .. } | Self::Csv { .. } | Self::Json { .. } | Self::Print(_) => false,
         }
     }
 }

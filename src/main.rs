@@ -328,25 +328,25 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         Command::Learn { log, out, method, config, days } => learn(&log, &out, method.into(), config, days),
         Command::Score { model, log, truth, habit, from_day } => {
             habitbot::check_days("from-day", from_day)?;
-            print_line(&to_json(&habitbot::run::score_from_logs(&model, &log, &truth, &habit, from_day)?));
+            print_line(&to_json(&habitbot::run::score_from_logs(&model, &log, &truth, &habit, from_day)?)?);
             Ok(())
         }
         Command::Irl { command: IrlCommand::Solve { diffs } } => {
             let diffs = habitbot::habits::read_diffs(&diffs)?;
-            print_line(&to_json(&habitbot::habits::max_margin(&diffs)?));
+            print_line(&to_json(&habitbot::habits::max_margin(&diffs)?)?);
             Ok(())
         }
         #[cfg(feature = "sim")]
         Command::Map { command: MapCommand::Info { map } } => {
             let map = Map::load(&map)?;
-            print_line(&to_json(&map.info()));
+            print_line(&to_json(&map.info())?);
             Ok(())
         }
         #[cfg(feature = "sim")]
         Command::Weather { command: WeatherCommand::Info { file, mapping, max_gap_hours } } => {
             let mapping = mapping.map(|m| habitbot::household::CsvMapping::from_toml_file(&m)).transpose()?;
             let trace = habitbot::household::read_weather(&file, mapping.as_ref(), max_gap_hours)?;
-            print_line(&to_json(trace.info()));
+            print_line(&to_json(trace.info())?);
             Ok(())
         }
         #[cfg(feature = "sim")]
@@ -374,7 +374,7 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         #[cfg(feature = "sim")]
         Command::EvaluatePerception { count, robustness, seed } => {
             let mut rng = habitbot::seed::rng_for(seed, habitbot::seed::Stream::Camera);
-            print_line(&to_json(&habitbot::eval::evaluate(count, robustness, &mut rng)));
+            print_line(&to_json(&habitbot::eval::evaluate(count, robustness, &mut rng))?);
             Ok(())
         }
         #[cfg(feature = "sim")]
@@ -415,7 +415,8 @@ fn learn(
 fn experiment(config: &std::path::Path, out: &std::path::Path, reuse_runs: bool) -> Result<(), Error> {
     let started = std::time::Instant::now();
     let experiment = habitbot::run::read_experiment(config)?;
-    let run = habitbot::run::run_experiment(&experiment, out, reuse_runs)?;
+    let runs = if reuse_runs { habitbot::run::Runs::Reuse } else { habitbot::run::Runs::Simulate };
+    let run = habitbot::run::run_experiment(&experiment, out, runs)?;
     for c in &run.claims {
         print_line(&format!(
             "{} / {} vs {}: r_A on seen cues {} ({:+.3} ± {:.3}); r_D on new cues {} ({:+.3} ± {:.3})",
@@ -495,12 +496,24 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
         act_with: None,
     };
     let summary = run_patrol(&scenario, &options, interrupt)?;
-    let json = to_json(&summary);
+    let json = to_json(&summary)?;
     if let Some(path) = &args.summary {
         habitbot::write_text(path, &json)?;
     }
     print_line(&json);
     Ok(())
+}
+
+/// Why one file could not be classified.
+#[cfg(feature = "sim")]
+#[derive(Debug, thiserror::Error)]
+enum ClassifyError {
+    /// Not an image the `image` crate reads.
+    #[error("cannot read the image: {0}")]
+    Image(image::ImageError),
+    /// An image, but not a camera patch.
+    #[error(transparent)]
+    Patch(habitbot::perception::PatchError),
 }
 
 /// Classifies each file, printing a JSON line for each that could be read and an error for
@@ -510,20 +523,18 @@ fn classify(kind: habitbot::vocab::ObjectKind, files: &[PathBuf]) -> Result<(), 
     let mut failed = 0;
     for file in files {
         let percept = image::open(file)
-            .map_err(|e| format!("cannot read the image: {e}"))
-            .and_then(|img| habitbot::perception::classify(kind, &img.to_rgb8()).map_err(|e| e.to_string()));
+            .map_err(ClassifyError::Image)
+            .and_then(|img| habitbot::perception::classify(kind, &img.to_rgb8()).map_err(ClassifyError::Patch));
         match percept {
             Ok(percept) => {
-                let mut line = serde_json::json!({ "file": file.display().to_string() });
-                if let (Some(map), Ok(serde_json::Value::Object(fields))) =
-                    (line.as_object_mut(), serde_json::to_value(percept))
-                {
-                    map.extend(fields);
+                let mut line = serde_json::to_value(percept).map_err(Error::Print)?;
+                if let Some(fields) = line.as_object_mut() {
+                    fields.insert("file".into(), file.display().to_string().into());
                 }
                 print_line(&line.to_string());
             }
-            Err(message) => {
-                eprintln!("habitbot: error: {}: {message}", file.display());
+            Err(error) => {
+                eprintln!("habitbot: error: {}: {error}", file.display());
                 failed += 1;
             }
         }
@@ -537,7 +548,6 @@ fn print_line(text: &str) {
     let _ = writeln!(std::io::stdout().lock(), "{text}");
 }
 
-fn to_json(value: &impl serde::Serialize) -> String {
-    // Serialising plain structs of numbers and strings cannot fail.
-    serde_json::to_string_pretty(value).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+fn to_json(value: &impl serde::Serialize) -> Result<String, Error> {
+    serde_json::to_string_pretty(value).map_err(Error::Print)
 }

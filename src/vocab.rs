@@ -179,11 +179,6 @@ impl Point {
     pub fn new(x: f32, y: f32) -> Self {
         Self { x, y }
     }
-
-    /// The distance to `other` \[m\].
-    pub fn distance_m(self, other: Self) -> f32 {
-        (self.x - other.x).hypot(self.y - other.y)
-    }
 }
 
 #[cfg(test)]
@@ -206,7 +201,5 @@ mod tests {
         assert_eq!(ObjectState::Switch { on: false }.text(), "off");
         assert_eq!(switch_from_text("on"), Some(true));
         assert_eq!(ObjectState::Thermometer { reading_c: 21.0 }.text(), "21.00");
-        // 3-4-5 triangle.
-        assert_eq!(Point::new(0.0, 0.0).distance_m(Point::new(3.0, 4.0)), 5.0);
     }
 }

@@ -40,7 +40,7 @@ pub struct Decision {
 pub fn object_state(kind: DimensionKind, level: usize) -> Option<ObjectState> {
     match kind {
         DimensionKind::Door => Some(ObjectState::Door(DoorState::from_level(level))),
-        DimensionKind::Switch => Some(ObjectState::Switch { on: level == 1 }),
+        DimensionKind::Switch => Some(ObjectState::Switch { on: level >= 1 }),
         DimensionKind::Weather | DimensionKind::Reading => None,
     }
 }
@@ -89,9 +89,8 @@ impl Servant {
         let values = belief.values_or(&self.model.abstraction().scale.median);
         self.summary.patrols_judged += 1;
         let dims = self.model.dims();
-        let changes = self.model.best_action(&values);
-        self.summary.decided += changes.len();
-        changes
+        self.model
+            .best_action(&values)
             .into_iter()
             .filter_map(|(d, level)| {
                 let object = names.iter().position(|n| *n == dims[d].name)?;
@@ -100,8 +99,9 @@ impl Servant {
             .collect()
     }
 
-    /// Counts how a decided change went.
+    /// Counts a decided change and how it went.
     pub fn count(&mut self, change: Change) {
+        self.summary.decided += 1;
         match change {
             Change::InUse => self.summary.left_to_occupant += 1,
             Change::Unreachable => self.summary.unreachable += 1,

@@ -19,7 +19,7 @@ pub mod summary;
 pub mod truth;
 
 pub use score::{HabitScore, Mistake, ScoreError, object_kinds, score_habit, score_robot_decisions};
-pub use statistics::{ClaimRow, ResultRow, SummaryRow, Variant, claims, mean_ci, summarise};
+pub use statistics::{ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, mean_ci, summarise};
 
 #[cfg(feature = "sim")]
 pub use perception::{KindReport, Score, evaluate};

@@ -6,7 +6,7 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
-use super::statistics::{SummaryRow, Variant};
+use super::statistics::{Split, SummaryRow, Variant};
 
 /// A figure that could not be drawn.
 #[derive(Debug, thiserror::Error)]
@@ -76,8 +76,8 @@ fn draw_comfort(
 /// Draws every figure of `summary` into `folder`; returns the files written.
 pub fn plot_curves(summary: &[SummaryRow], folder: &Path) -> Result<Vec<PathBuf>, PlotError> {
     register_font();
-    let mut keys: Vec<(String, String, String)> =
-        summary.iter().map(|r| (r.habit.clone(), r.objects.clone(), r.split.clone())).collect();
+    let mut keys: Vec<(String, String, Split)> =
+        summary.iter().map(|r| (r.habit.clone(), r.objects.clone(), r.split)).collect();
     keys.sort();
     keys.dedup();
     let mut written = Vec::new();

@@ -84,6 +84,45 @@ impl std::fmt::Display for Variant {
     }
 }
 
+// Variants sort by name, as the summary has always been sorted.
+impl Ord for Variant {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.name().cmp(other.name())
+    }
+}
+
+impl PartialOrd for Variant {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// The test days a model is scored on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Split {
+    /// A new-cue split: days of another weather, never seen (sorts first, as `new_cues`).
+    NewCues,
+    /// The days right after the observed ones, in the same weather.
+    SameWeather,
+}
+
+impl Split {
+    /// Its name in the results, figures and recording.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::NewCues => "new_cues",
+            Self::SameWeather => "same_weather",
+        }
+    }
+}
+
+impl std::fmt::Display for Split {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// One learned model scored on one split.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ResultRow {
@@ -91,8 +130,8 @@ pub struct ResultRow {
     pub habit: String,
     /// `all` or `without_<object>`.
     pub objects: String,
-    /// `same_weather` or `new_cues`.
-    pub split: String,
+    /// The test days.
+    pub split: Split,
     /// The method or ablation.
     pub method: Variant,
     /// Days observed.
@@ -119,7 +158,7 @@ pub struct SummaryRow {
     /// The object set.
     pub objects: String,
     /// The split.
-    pub split: String,
+    pub split: Split,
     /// The method.
     pub method: Variant,
     /// Days observed.
@@ -138,16 +177,15 @@ pub struct SummaryRow {
 
 /// Groups `rows` by habit, objects, split, method and days.
 pub fn summarise(rows: &[ResultRow]) -> Vec<SummaryRow> {
-    // Grouped in the order of the method's name, as the summary has always been sorted.
-    type Key<'a> = (String, String, String, &'a str, usize);
-    let mut groups: std::collections::BTreeMap<Key, (Variant, Vec<&ResultRow>)> = Default::default();
+    let mut groups: std::collections::BTreeMap<(String, String, Split, Variant, usize), Vec<&ResultRow>> =
+        Default::default();
     for row in rows {
-        let key = (row.habit.clone(), row.objects.clone(), row.split.clone(), row.method.name(), row.days);
-        groups.entry(key).or_insert_with(|| (row.method, Vec::new())).1.push(row);
+        let key = (row.habit.clone(), row.objects.clone(), row.split, row.method, row.days);
+        groups.entry(key).or_default().push(row);
     }
     groups
         .into_iter()
-        .map(|((habit, objects, split, _, days), (method, group))| {
+        .map(|((habit, objects, split, method, days), group)| {
             let r_a: Vec<f64> = group.iter().map(|r| r.r_a).collect();
             let r_d: Vec<f64> = group.iter().filter(|r| r.decision_points > 0).map(|r| r.r_d).collect();
             let (r_a, r_a_ci95) = mean_ci(&r_a);
@@ -218,7 +256,7 @@ pub fn claims(rows: &[ResultRow], days: usize) -> Vec<ClaimRow> {
     let mut keys: Vec<(String, String)> = rows.iter().map(|r| (r.habit.clone(), r.objects.clone())).collect();
     keys.sort();
     keys.dedup();
-    let value = |habit: &str, objects: &str, split: &str, method: Variant, seed: u64| {
+    let value = |habit: &str, objects: &str, split: Split, method: Variant, seed: u64| {
         rows.iter().find(|r| {
             r.habit == habit
                 && r.objects == objects
@@ -234,7 +272,7 @@ pub fn claims(rows: &[ResultRow], days: usize) -> Vec<ClaimRow> {
     let mut out = Vec::new();
     for (habit, objects) in keys {
         for baseline in Variant::BASELINES {
-            let paired = |split: &str, pick: fn(&ResultRow) -> Option<f64>| -> Vec<f64> {
+            let paired = |split: Split, pick: fn(&ResultRow) -> Option<f64>| -> Vec<f64> {
                 seeds
                     .iter()
                     .filter_map(|&s| {
@@ -244,8 +282,8 @@ pub fn claims(rows: &[ResultRow], days: usize) -> Vec<ClaimRow> {
                     })
                     .collect()
             };
-            let r_a = paired("same_weather", |r| Some(r.r_a));
-            let r_d = paired("new_cues", |r| (r.decision_points > 0).then_some(r.r_d));
+            let r_a = paired(Split::SameWeather, |r| Some(r.r_a));
+            let r_d = paired(Split::NewCues, |r| (r.decision_points > 0).then_some(r.r_d));
             let (a, a_ci) = mean_ci(&r_a);
             let (d, d_ci) = mean_ci(&r_d);
             let similar = (a - a_ci <= 0.0 && 0.0 <= a + a_ci) || a.abs() < 0.05;

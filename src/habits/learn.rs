@@ -247,8 +247,8 @@ impl Learner {
     /// Learns a model by `method` from every patrol observed.
     pub fn learn(&self, method: Method, config: &LearnConfig) -> Result<LearnReport, LearnError> {
         let prepared = self.prepare(config)?;
-        let Prepared { dims, views, kept, dropped, counts, behaviours, abstraction } = prepared;
-        let kept: Vec<&Sample> = kept.iter().collect();
+        let Prepared { dims, views, samples, kept, dropped, counts, behaviours, abstraction } = prepared;
+        let kept: Vec<&Sample> = kept.iter().map(|&i| &samples[i]).collect();
         let clusters = cluster_report(&abstraction);
         let kept_report =
             kept.iter().map(|s| KeptSample { row: s.row, time_secs: s.time_secs, behaviour: s.behaviour(&dims) });
@@ -304,9 +304,9 @@ impl Learner {
             return Err(LearnError::NoSamples { patrols: self.records.len() });
         }
         let filtered = filter(&dims, &all, &views, &config.regularity);
-        let keep = |i: usize| !config.filter || filtered.dropped[i].is_none();
-        let kept: Vec<Sample> = all.iter().enumerate().filter(|(i, _)| keep(*i)).map(|(_, s)| s.clone()).collect();
-        let footprint_cues: Vec<&[f64]> = kept.iter().filter(|s| !s.agreeable()).map(|s| s.cue.as_slice()).collect();
+        let kept: Vec<usize> = (0..all.len()).filter(|&i| !config.filter || filtered.dropped[i].is_none()).collect();
+        let footprint_cues: Vec<&[f64]> =
+            kept.iter().map(|&i| &all[i]).filter(|s| !s.agreeable()).map(|s| s.cue.as_slice()).collect();
         let abstraction = Abstraction::partition(&dims, &views, &footprint_cues, &config.clusters);
         let dropped: Vec<DroppedSample> = all
             .iter()
@@ -328,7 +328,7 @@ impl Learner {
             kept: kept.len(),
             dropped: dropped.len(),
         };
-        Ok(Prepared { dims, views, kept, dropped, counts, behaviours: filtered.behaviours, abstraction })
+        Ok(Prepared { dims, views, samples: all, kept, dropped, counts, behaviours: filtered.behaviours, abstraction })
     }
 }
 
@@ -336,7 +336,9 @@ impl Learner {
 struct Prepared {
     dims: Vec<Dimension>,
     views: Vec<View>,
-    kept: Vec<Sample>,
+    /// Every sample, and which of them are kept (indices).
+    samples: Vec<Sample>,
+    kept: Vec<usize>,
     dropped: Vec<DroppedSample>,
     counts: SampleCounts,
     behaviours: Vec<BehaviourRegularity>,

@@ -95,7 +95,7 @@ pub fn read_observations(path: &Path) -> Result<(Vec<String>, Vec<ObservationRec
         .map_err(|error| ObservationLogError::Read { path: file(), error })?;
     let header: Vec<String> = reader
         .headers()
-        .map_err(|error| ObservationLogError::Row { path: file(), line: 1, error })?
+        .map_err(|error| ObservationLogError::Header { path: file(), error })?
         .iter()
         .map(String::from)
         .collect();

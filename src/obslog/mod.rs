@@ -15,7 +15,7 @@ use serde::Serialize;
 
 pub use csv_file::{ObservationLog, read_observations};
 
-use crate::vocab::{DoorState, ObjectKind, ObjectState, OutdoorState, Point, switch_text};
+use crate::vocab::{DoorState, ObjectKind, ObjectState, OutdoorState, Point};
 
 /// What the robot made of a look at an object.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -84,11 +84,7 @@ impl Percept {
 
     /// The state as the log writes it (a thermometer's reading with two decimals).
     pub fn text(&self) -> String {
-        match *self {
-            Self::Door { state, .. } => state.text().to_string(),
-            Self::Switch { on, .. } => switch_text(on).to_string(),
-            Self::Thermometer { reading_c, .. } => format!("{reading_c:.2}"),
-        }
+        self.state().text()
     }
 }
 
@@ -116,6 +112,14 @@ pub enum ObservationLogError {
     /// The file could not be opened or read.
     #[error("{}: cannot read: {error}", path.display())]
     Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: csv::Error,
+    },
+    /// The header row is not CSV.
+    #[error("{}: header: {error}", path.display())]
+    Header {
         /// The file.
         path: PathBuf,
         /// Why.

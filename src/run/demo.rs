@@ -102,12 +102,13 @@ pub fn run_demo(
         return Err(Error::NoHousehold { path: scenario.source.clone() });
     };
     let days = 2 * OBSERVE_DAYS;
-    let arm = |method: Method, recorded: bool| {
+    // The IRL robot is recorded (with a progress bar); the baseline runs beside it unrecorded.
+    let arm = |method: Method, recording: Option<RecordingTarget>| {
         let name = if method == Method::Irl { "irl" } else { "baseline" };
         let options = PatrolOptions {
             days: days as f64,
-            recording: recorded.then(|| RecordingTarget::File(recording.to_path_buf())),
-            progress: recorded,
+            progress: recording.is_some(),
+            recording,
             observations: Some(out.join(format!("{name}_observations.csv"))),
             truth: Some(out.join(format!("{name}_truth.csv"))),
             learn: Some(LearnPlan {
@@ -121,8 +122,8 @@ pub fn run_demo(
         };
         (name, options)
     };
-    let (irl_name, irl_options) = arm(Method::Irl, true);
-    let (baseline_name, baseline_options) = arm(Method::BaselineExact, false);
+    let (irl_name, irl_options) = arm(Method::Irl, Some(RecordingTarget::File(recording.to_path_buf())));
+    let (baseline_name, baseline_options) = arm(Method::BaselineExact, None);
     // A habit file is written only if the first learning succeeds: none may be left from before.
     for name in [irl_name, baseline_name] {
         let path = habit_file(out, name);

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::patrol::{PatrolOptions, run_patrol};
 use crate::Error;
-use crate::eval::{ClaimRow, ResultRow, SummaryRow, Variant, claims, plot_curves, score_habit, summarise};
+use crate::eval::{ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, plot_curves, score_habit, summarise};
 use crate::habits::{LearnConfig, Learner};
 use crate::household::Habit;
 use crate::log::{Recorder, RecordingTarget};
@@ -136,7 +136,7 @@ fn absolute(path: &Path) -> PathBuf {
 }
 
 /// The scenario with another habit and seed, and for the new-cue split another weather.
-fn variant(config: &ExperimentConfig, habit: &Path, seed: u64, new_cues: bool) -> Result<Scenario, Error> {
+fn variant(config: &ExperimentConfig, habit: &Path, seed: u64, split: Split) -> Result<Scenario, Error> {
     let path = &config.scenario;
     let bad = |problem: String| ExperimentError::Invalid { path: path.clone(), problem };
     let text = std::fs::read_to_string(path).map_err(|error| ExperimentError::Read { path: path.clone(), error })?;
@@ -145,7 +145,7 @@ fn variant(config: &ExperimentConfig, habit: &Path, seed: u64, new_cues: bool) -
         .get_mut("household")
         .and_then(toml::Value::as_table_mut)
         .ok_or_else(|| bad("an experiment needs a scenario with a [household]".into()))?;
-    if new_cues {
+    if split == Split::NewCues {
         household.insert("weather".into(), config.new_cues.weather.display().to_string().into());
         household.insert("start".into(), config.new_cues.start.clone().into());
         household.remove("weather_mapping");
@@ -159,29 +159,45 @@ fn variant(config: &ExperimentConfig, habit: &Path, seed: u64, new_cues: bool) -
     Ok(Scenario::from_toml_str(&text, path)?.with_seed(seed))
 }
 
-/// One simulated run's logs: object names, what the robot perceived, the truth.
-type Logs = (Vec<String>, Vec<ObservationRecord>, Vec<ObservationRecord>);
+/// Whether an experiment simulates its runs or reads the logs an earlier one left.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Runs {
+    /// Simulate every run.
+    Simulate,
+    /// Read the runs' logs where both are already there (to learn and score anew; they must
+    /// come from the same scenario, habits, seeds and days), simulate the others.
+    Reuse,
+}
+
+/// One simulated run's logs.
+struct Logs {
+    /// The objects, in column order.
+    names: Vec<String>,
+    /// What the robot perceived.
+    observed: Vec<ObservationRecord>,
+    /// The truth at the same patrols.
+    truth: Vec<ObservationRecord>,
+    /// The truth log's file, to name in errors.
+    truth_path: PathBuf,
+}
 
 /// Runs the scenario for `days` observing only, with its logs under `folder/<name>_*.csv` —
-/// or, with `reuse`, reads those logs if an earlier run left both.
-fn simulate(scenario: &Scenario, days: f64, folder: &Path, name: &str, reuse: bool) -> Result<Logs, Error> {
+/// or, with [`Runs::Reuse`], reads those logs if an earlier run left both.
+fn simulate(scenario: &Scenario, days: f64, folder: &Path, name: &str, runs: Runs) -> Result<Logs, Error> {
     let observations = folder.join(format!("{name}_observations.csv"));
-    let truth = folder.join(format!("{name}_truth.csv"));
-    if reuse && observations.exists() && truth.exists() {
-        let (names, observed) = read_observations(&observations)?;
-        let (_, truth) = read_observations(&truth)?;
-        return Ok((names, observed, truth));
+    let truth_path = folder.join(format!("{name}_truth.csv"));
+    if !(runs == Runs::Reuse && observations.exists() && truth_path.exists()) {
+        let options = PatrolOptions {
+            days,
+            observations: Some(observations.clone()),
+            truth: Some(truth_path.clone()),
+            ..Default::default()
+        };
+        run_patrol(scenario, &options, &AtomicBool::new(false))?;
     }
-    let options = PatrolOptions {
-        days,
-        observations: Some(observations.clone()),
-        truth: Some(truth.clone()),
-        ..Default::default()
-    };
-    run_patrol(scenario, &options, &AtomicBool::new(false))?;
     let (names, observed) = read_observations(&observations)?;
-    let (_, truth) = read_observations(&truth)?;
-    Ok((names, observed, truth))
+    let (_, truth) = read_observations(&truth_path)?;
+    Ok(Logs { names, observed, truth, truth_path })
 }
 
 /// `records` without the object `without` (the names and each record's column).
@@ -241,11 +257,10 @@ pub struct NotLearned {
 /// Runs the experiment of `config` into `out`: the runs' logs under `out/runs/`, then
 /// results.csv (one row per model and split), summary.csv (means and 95 % intervals),
 /// report.json (the config, claims, summary and the models not learned), experiment.rrd and the
-/// figures. With `reuse_runs`, runs whose logs are already there are read, not simulated again
-/// (for learning and scoring anew; the logs must come from the same scenario, habits, seeds and
-/// days).
-pub fn run_experiment(config: &ExperimentConfig, out: &Path, reuse_runs: bool) -> Result<ExperimentRun, Error> {
-    let (rows, not_learned) = results(config, out, reuse_runs)?;
+/// figures. With [`Runs::Reuse`], runs whose logs are already there are read, not simulated
+/// again.
+pub fn run_experiment(config: &ExperimentConfig, out: &Path, runs: Runs) -> Result<ExperimentRun, Error> {
+    let (rows, not_learned) = results(config, out, runs)?;
     let summary = summarise(&rows);
     write_csv(&out.join("results.csv"), &rows)?;
     write_csv(&out.join("summary.csv"), &summary)?;
@@ -261,11 +276,7 @@ pub fn run_experiment(config: &ExperimentConfig, out: &Path, reuse_runs: bool) -
 }
 
 /// Every result row in a fixed order, and the models that could not be learned.
-fn results(
-    config: &ExperimentConfig,
-    out: &Path,
-    reuse_runs: bool,
-) -> Result<(Vec<ResultRow>, Vec<NotLearned>), Error> {
+fn results(config: &ExperimentConfig, out: &Path, runs: Runs) -> Result<(Vec<ResultRow>, Vec<NotLearned>), Error> {
     let runs_folder = out.join("runs");
     std::fs::create_dir_all(&runs_folder).map_err(|error| Error::Write { path: runs_folder.clone(), error })?;
     let jobs: Vec<(usize, u64)> = (0..config.habits.len())
@@ -275,7 +286,7 @@ fn results(
         .par_iter()
         .map(|&(h, seed)| {
             let habit_path = &config.habits[h];
-            let same = variant(config, habit_path, seed, false)?;
+            let same = variant(config, habit_path, seed, Split::SameWeather)?;
             // `variant` puts the habit into the scenario's occupant, so it is there.
             let habit: Habit = same.habit.clone().ok_or_else(|| ExperimentError::Invalid {
                 path: config.scenario.clone(),
@@ -283,9 +294,9 @@ fn results(
             })?;
             let name = format!("{}_seed{seed}", habit.name);
             let days = config.observe_days as f64 + config.test_days;
-            let seen = simulate(&same, days, &runs_folder, &format!("{name}_same"), reuse_runs)?;
-            let new = variant(config, habit_path, seed, true)?;
-            let unseen = simulate(&new, config.test_days, &runs_folder, &format!("{name}_new"), reuse_runs)?;
+            let seen = simulate(&same, days, &runs_folder, &format!("{name}_same"), runs)?;
+            let new = variant(config, habit_path, seed, Split::NewCues)?;
+            let unseen = simulate(&new, config.test_days, &runs_folder, &format!("{name}_new"), runs)?;
             evaluate(config, &habit, seed, &seen, &unseen)
         })
         .collect();
@@ -320,8 +331,8 @@ fn evaluate(
     let mut evaluated = Evaluated::default();
     for (objects, without) in &object_sets {
         let view = |logs: &Logs| match without {
-            Some(w) => drop_object(&logs.0, &logs.1, w),
-            None => (logs.0.clone(), logs.1.clone()),
+            Some(w) => drop_object(&logs.names, &logs.observed, w),
+            None => (logs.names.clone(), logs.observed.clone()),
         };
         let (names, seen_observed) = view(seen);
         let (unseen_names, unseen_observed) = view(unseen);
@@ -340,15 +351,16 @@ fn evaluate(
                     }
                 };
                 let splits = [
-                    ("same_weather", &names, &seen_observed, &seen.2, observe_secs),
-                    ("new_cues", &unseen_names, &unseen_observed, &unseen.2, 0.0),
+                    (Split::SameWeather, &names, &seen_observed, seen, observe_secs),
+                    (Split::NewCues, &unseen_names, &unseen_observed, unseen, 0.0),
                 ];
-                for (split, split_names, observed, truth, from_secs) in splits {
-                    let score = score_habit(&report.model, split_names, observed, truth, habit, from_secs)?;
+                for (split, split_names, observed, logs, from_secs) in splits {
+                    let score = score_habit(&report.model, split_names, observed, &logs.truth, habit, from_secs)
+                        .map_err(|error| Error::ScoreLogs { path: logs.truth_path.clone(), error })?;
                     evaluated.rows.push(ResultRow {
                         habit: habit.name.clone(),
                         objects: objects.clone(),
-                        split: split.to_string(),
+                        split,
                         method,
                         days,
                         seed,

@@ -45,5 +45,6 @@ pub fn score_from_logs(
     }
     let habit = Habit::load(habit, &object_kinds(&names, &true_records))?;
     let from_secs = observed.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
-    Ok(score_habit(&report.model, &names, &observed, &true_records, &habit, from_secs)?)
+    score_habit(&report.model, &names, &observed, &true_records, &habit, from_secs)
+        .map_err(|error| Error::ScoreLogs { path: truth.to_path_buf(), error })
 }

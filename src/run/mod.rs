@@ -23,8 +23,8 @@ pub use learning::{learn_from_log, score_from_logs};
 pub use demo::{DemoArm, DemoReport, OBSERVE_DAYS, run_demo};
 #[cfg(feature = "sim")]
 pub use experiment::{
-    ExperimentConfig, ExperimentError, ExperimentRun, read_experiment, read_summary, record_experiment, run_experiment,
-    write_csv,
+    ExperimentConfig, ExperimentError, ExperimentRun, NotLearned, Runs, read_experiment, read_summary,
+    record_experiment, run_experiment, write_csv,
 };
 #[cfg(feature = "sim")]
 pub use household::build_household;

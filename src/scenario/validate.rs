@@ -11,13 +11,25 @@ use crate::map::INSCRIBED;
 use super::{ObjectKind, PoseSpec, Scenario, ScenarioError};
 
 pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
-    let file = &scenario.file;
-    let bad = |field: &str, problem: String| ScenarioError::Field {
-        file: scenario.source.clone(),
-        field: field.to_string(),
-        problem,
-    };
+    validate_numbers(scenario)?;
+    validate_places(scenario)?;
+    if let Some(household) = &scenario.file.household
+        && let Some(occupant) = &household.occupant
+    {
+        validate_occupant(scenario, household.reach_m, occupant)?;
+    }
+    Ok(())
+}
 
+/// An error about `field` of the scenario.
+fn field_error(scenario: &Scenario, field: &str, problem: String) -> ScenarioError {
+    ScenarioError::Field { file: scenario.source.clone(), field: field.to_string(), problem }
+}
+
+/// The step, each stage's own section (checked by the stage), and the recording's cadence.
+fn validate_numbers(scenario: &Scenario) -> Result<(), ScenarioError> {
+    let file = &scenario.file;
+    let bad = |field: &str, problem: String| field_error(scenario, field, problem);
     if !(file.dt_secs > 0.0 && file.dt_secs <= 0.2) {
         return Err(bad("dt_secs", format!("must be in (0, 0.2] s, got {}", file.dt_secs)));
     }
@@ -35,7 +47,14 @@ pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
     if !(file.log.pose_every_secs > 0.0 && file.log.lidar_every_secs > 0.0) {
         return Err(bad("log", "pose_every_secs and lidar_every_secs must be > 0".into()));
     }
+    Ok(())
+}
 
+/// Where the robot starts, docks and looks, and the objects, doors and obstacles: on the map,
+/// free for the robot where it must stand, names unique.
+fn validate_places(scenario: &Scenario) -> Result<(), ScenarioError> {
+    let file = &scenario.file;
+    let bad = |field: &str, problem: String| field_error(scenario, field, problem);
     let spec = file.robot.model.spec();
     let costmap = scenario.map.costmap(spec.radius_m, &file.nav.inflation);
     let grid = &scenario.map.grid;
@@ -105,40 +124,13 @@ pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
             return Err(bad(&format!("obstacles[{i}].size_m"), format!("must be > 0, got {:?}", obstacle.size_m)));
         }
     }
-    if let Some(household) = &file.household
-        && let Some(occupant) = &household.occupant
-    {
-        validate_occupant(scenario, household.reach_m, occupant)?;
-    }
     Ok(())
 }
 
 /// The occupant's numbers make sense, and every place they go is somewhere a person can stand.
 fn validate_occupant(scenario: &Scenario, reach_m: f32, occupant: &OccupantConfig) -> Result<(), ScenarioError> {
-    let bad = |field: &str, problem: String| ScenarioError::Field {
-        file: scenario.source.clone(),
-        field: format!("household.occupant.{field}"),
-        problem,
-    };
-    if !(0.0..=0.9).contains(&occupant.irregular_share) {
-        return Err(bad("irregular_share", format!("must be in 0..0.9, got {}", occupant.irregular_share)));
-    }
-    for (field, value) in [
-        ("check_every_min", occupant.check_every_min),
-        ("wander_every_min", occupant.wander_every_min),
-        ("walk_speed_mps", f64::from(occupant.walk_speed_mps)),
-        ("radius_m", f64::from(occupant.radius_m)),
-    ] {
-        if value.is_nan() || value <= 0.0 {
-            return Err(bad(field, format!("must be > 0, got {value}")));
-        }
-    }
-    if occupant.act_secs.is_nan() || occupant.act_secs < 0.0 {
-        return Err(bad("act_secs", format!("must be >= 0, got {}", occupant.act_secs)));
-    }
-    if occupant.places.is_empty() {
-        return Err(bad("places", "must list at least one place".into()));
-    }
+    let bad = |field: &str, problem: String| field_error(scenario, &format!("household.occupant.{field}"), problem);
+    occupant.validate().map_err(|p| bad(&p.field, p.problem))?;
     let planner = scenario.person_planner(occupant);
     let check = |field: String, point: Vector| {
         if planner.can_stand(point) {

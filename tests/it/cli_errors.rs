@@ -177,9 +177,9 @@ fn patrol_days_that_are_not_a_number_of_days_are_refused() {
         assert_eq!(stderr.trim(), format!("habitbot: error: {expected}"), "{days}");
     }
     let (code, stderr) =
-        run(&["patrol", "--days", "1", "--act-after-days", "0.5", "--relearn-every-days", "0", "--rrd", "/dev/null"]);
+        run(&["patrol", "--days", "1", "--act-after-days", "0.5", "--relearn-every-days=-1", "--rrd", "/dev/null"]);
     assert_eq!(code, Some(2), "{stderr}");
-    assert_eq!(stderr.trim(), "habitbot: error: --relearn-every-days: 0 days; it must be above 0");
+    assert_eq!(stderr.trim(), "habitbot: error: --relearn-every-days: -1 days; it must be 0 or more");
 }
 
 /// Issue 12: an experiment whose seeds run past the largest seed is refused, naming the field.

@@ -31,6 +31,7 @@ pub use walk::{PersonPlanner, Walk};
 use super::habit::{Cues, Habit, HomeState};
 use super::objects::{Actor, Objects};
 use super::schedule::ScheduleConfig;
+use crate::checks::{FieldProblem, non_negative, positive, within};
 use crate::vocab::{DoorState, ObjectKind, ObjectState, Point};
 
 /// Where the occupant was, sampled along their walks and at their stops.
@@ -86,6 +87,23 @@ pub struct OccupantConfig {
     /// When they are home.
     #[serde(default)]
     pub schedule: ScheduleConfig,
+}
+
+impl OccupantConfig {
+    /// Checks the occupant's numbers, naming the field within `occupant` (where they can stand
+    /// is for the scenario to check, against its map).
+    pub fn validate(&self) -> Result<(), FieldProblem> {
+        within("irregular_share", self.irregular_share, 0.0, 0.9)?;
+        positive("check_every_min", self.check_every_min)?;
+        positive("wander_every_min", self.wander_every_min)?;
+        positive("walk_speed_mps", f64::from(self.walk_speed_mps))?;
+        positive("radius_m", f64::from(self.radius_m))?;
+        non_negative("act_secs", self.act_secs)?;
+        if self.places.is_empty() {
+            return Err(FieldProblem::new("places", "must list at least one place"));
+        }
+        Ok(())
+    }
 }
 
 /// Where a person stands to reach an object at `object` whose face looks along `facing_rad`:
@@ -472,7 +490,7 @@ impl Occupant {
 /// Every state an object of the kind of `state` can take (a thermometer: none to choose).
 fn alternatives(state: ObjectState) -> Vec<ObjectState> {
     match state.kind() {
-        ObjectKind::Door => [DoorState::Closed, DoorState::HalfOpen, DoorState::Open].map(ObjectState::Door).to_vec(),
+        ObjectKind::Door => DoorState::ALL.map(ObjectState::Door).to_vec(),
         ObjectKind::AcSwitch => vec![ObjectState::Switch { on: false }, ObjectState::Switch { on: true }],
         ObjectKind::Thermometer => Vec::new(),
     }

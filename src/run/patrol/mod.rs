@@ -71,11 +71,8 @@ impl PatrolOptions {
                 crate::check_days("act-after-days", days)?;
             }
             if let Some(days) = plan.relearn_every_days {
+                // 0 learns again at every patrol.
                 crate::check_days("relearn-every-days", days)?;
-                if days == 0.0 {
-                    let problem = "0 days; it must be above 0".to_string();
-                    return Err(Error::Option { option: "relearn-every-days", problem });
-                }
             }
         }
         Ok(())

@@ -24,6 +24,13 @@ impl PoseBuffer {
         self.truth.push(truth);
         self.odometry.push(odometry);
     }
+
+    /// Empties it, keeping its memory for the next leg.
+    pub fn clear(&mut self) {
+        self.times_secs.clear();
+        self.truth.clear();
+        self.odometry.clear();
+    }
 }
 
 /// Scans of a leg not yet logged: their times, every return of all of them, and how many
@@ -42,6 +49,13 @@ impl ScanBuffer {
         self.points.extend(points);
         self.lengths.push(self.points.len() - before);
         self.times_secs.push(time_secs);
+    }
+
+    /// Empties it, keeping its memory for the next leg.
+    pub fn clear(&mut self) {
+        self.times_secs.clear();
+        self.points.clear();
+        self.lengths.clear();
     }
 }
 
@@ -101,12 +115,12 @@ impl PatrolRun<'_> {
                 recorder.log_trail(&points)?;
             }
         }
-        *track = PoseBuffer::default();
+        track.clear();
         let scans = &mut self.scans;
         if let Some(recorder) = &self.recorder {
             recorder.log_scan_track(&scans.times_secs, &scans.points, &scans.lengths)?;
         }
-        *scans = ScanBuffer::default();
+        scans.clear();
         Ok(())
     }
 
