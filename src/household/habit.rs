@@ -25,12 +25,12 @@ use crate::vocab::{DoorState, ObjectKind, ObjectState, OutdoorState};
 #[derive(Debug, thiserror::Error)]
 pub enum HabitError {
     /// The file could not be read.
-    #[error("{}: cannot read: {message}", file.display())]
+    #[error("{}: cannot read: {error}", file.display())]
     Read {
         /// The habit file.
         file: PathBuf,
         /// Why.
-        message: String,
+        error: std::io::Error,
     },
     /// Not valid TOML for a habit.
     #[error("{}: {message}", file.display())]
@@ -211,8 +211,8 @@ pub struct Habit {
 impl Habit {
     /// Reads a habit file for a home with `objects` (name, kind).
     pub fn load(path: &Path, objects: &[(String, ObjectKind)]) -> Result<Self, HabitError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| HabitError::Read { file: path.to_path_buf(), message: e.to_string() })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|error| HabitError::Read { file: path.to_path_buf(), error })?;
         let file: HabitFile = toml::from_str(&text)
             .map_err(|e| HabitError::Parse { file: path.to_path_buf(), message: describe_toml_error(&e, &text) })?;
         Self::from_file(file, path, objects)

@@ -51,8 +51,8 @@ impl MapMetadata {
 
     /// Parses YAML text; `path` names the file in errors and anchors the relative image path.
     pub fn from_yaml_str(text: &str, path: &Path) -> Result<Self, MapError> {
-        let doc: Value = serde_yaml_ng::from_str(text)
-            .map_err(|e| MapError::Yaml { file: path.to_path_buf(), message: e.to_string() })?;
+        let doc: Value =
+            serde_yaml_ng::from_str(text).map_err(|error| MapError::Yaml { file: path.to_path_buf(), error })?;
         let keys = Keys { doc: &doc, file: path };
         if !doc.is_mapping() {
             return Err(keys.bad("(top level)", "must be a mapping of keys to values".into()));

@@ -34,12 +34,12 @@ pub enum MapError {
         error: std::io::Error,
     },
     /// The YAML file is not valid YAML.
-    #[error("{}: not valid YAML: {message}", file.display())]
+    #[error("{}: not valid YAML: {error}", file.display())]
     Yaml {
         /// The YAML file.
         file: PathBuf,
         /// The parser's message.
-        message: String,
+        error: serde_yaml_ng::Error,
     },
     /// A key is missing or has a bad value.
     #[error("{}: {field} {problem}", file.display())]

@@ -94,23 +94,35 @@ fn snake(name: &str) -> String {
 /// Why fixtures could not be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum FixtureError {
-    /// A file could not be written or read.
-    #[error("{}: {message}", path.display())]
-    File {
+    /// A file or folder could not be written.
+    #[error("{}: {error}", path.display())]
+    Io {
         /// The file.
         path: PathBuf,
-        /// What went wrong.
-        message: String,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A patch could not be saved as PNG.
+    #[error("{}: {error}", path.display())]
+    Image {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: image::ImageError,
+    },
+    /// `labels.csv` could not be written or read.
+    #[error("{}: {error}", path.display())]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: csv::Error,
     },
 }
 
 /// Renders `count` patches of each kind of object from `rng` into `dir`, with `labels.csv`.
 pub fn write_fixtures(dir: &Path, count: usize, rng: &mut ChaCha8Rng) -> Result<Vec<FixtureLabel>, FixtureError> {
-    let fail = |path: &Path, e: &dyn std::fmt::Display| FixtureError::File {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    std::fs::create_dir_all(dir).map_err(|e| fail(dir, &e))?;
+    std::fs::create_dir_all(dir).map_err(|error| FixtureError::Io { path: dir.to_path_buf(), error })?;
     let mut labels = Vec::with_capacity(3 * count);
     for kind in [ObjectKind::Door, ObjectKind::AcSwitch, ObjectKind::Thermometer] {
         for i in 0..count {
@@ -118,23 +130,24 @@ pub fn write_fixtures(dir: &Path, count: usize, rng: &mut ChaCha8Rng) -> Result<
             let image: RgbImage = render(&shot.shown, &shot.view, &shot.conditions, rng);
             let file = format!("{}_{i:04}.png", snake(&format!("{kind:?}")));
             let path = dir.join(&file);
-            image.save(&path).map_err(|e| fail(&path, &e))?;
+            image.save(&path).map_err(|error| FixtureError::Image { path: path.clone(), error })?;
             labels.push(FixtureLabel::of(file, &shot));
         }
     }
     let csv_path = dir.join("labels.csv");
-    let mut writer = csv::Writer::from_path(&csv_path).map_err(|e| fail(&csv_path, &e))?;
+    let fail = |error: csv::Error| FixtureError::Csv { path: csv_path.clone(), error };
+    let mut writer = csv::Writer::from_path(&csv_path).map_err(fail)?;
     for label in &labels {
-        writer.serialize(label).map_err(|e| fail(&csv_path, &e))?;
+        writer.serialize(label).map_err(fail)?;
     }
-    writer.flush().map_err(|e| fail(&csv_path, &e))?;
+    writer.flush().map_err(|e| fail(e.into()))?;
     Ok(labels)
 }
 
 /// Reads a fixture folder's `labels.csv`.
 pub fn read_labels(dir: &Path) -> Result<Vec<FixtureLabel>, FixtureError> {
     let path = dir.join("labels.csv");
-    let fail = |e: &dyn std::fmt::Display| FixtureError::File { path: path.clone(), message: e.to_string() };
-    let mut reader = csv::Reader::from_path(&path).map_err(|e| fail(&e))?;
-    reader.deserialize().map(|row| row.map_err(|e| fail(&e))).collect()
+    let fail = |error: csv::Error| FixtureError::Csv { path: path.clone(), error };
+    let mut reader = csv::Reader::from_path(&path).map_err(fail)?;
+    reader.deserialize().map(|row| row.map_err(fail)).collect()
 }

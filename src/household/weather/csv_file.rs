@@ -119,9 +119,9 @@ impl CsvMapping {
 /// Reads a CSV weather file by `mapping`.
 pub fn read_csv(path: &Path, mapping: &CsvMapping) -> Result<Vec<WeatherRecord>, WeatherError> {
     let file = path.to_path_buf();
-    let read_error = |e: &dyn std::fmt::Display| WeatherError::Read { file: file.clone(), message: e.to_string() };
-    let mut reader = csv::ReaderBuilder::new().flexible(true).from_path(path).map_err(|e| read_error(&e))?;
-    let headers = reader.headers().map_err(|e| read_error(&e))?.clone();
+    let read_error = |error: csv::Error| WeatherError::ReadCsv { file: file.clone(), error };
+    let mut reader = csv::ReaderBuilder::new().flexible(true).from_path(path).map_err(read_error)?;
+    let headers = reader.headers().map_err(read_error)?.clone();
     let index = |column: &str, field: &'static str| {
         headers.iter().position(|h| h.trim() == column).ok_or_else(|| WeatherError::MissingColumn {
             file: file.clone(),
@@ -148,7 +148,7 @@ pub fn read_csv(path: &Path, mapping: &CsvMapping) -> Result<Vec<WeatherRecord>,
 
     let mut records = Vec::new();
     for result in reader.records() {
-        let row = result.map_err(|e| read_error(&e))?;
+        let row = result.map_err(read_error)?;
         let line = row.position().map_or(0, |p| p.line() as usize);
         let cell = |i: usize| row.get(i).unwrap_or("").trim();
         if let Some((i, value)) = station

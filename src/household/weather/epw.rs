@@ -20,14 +20,10 @@ const NOMINAL_YEAR: i32 = 2001;
 /// Reads an EPW file's hourly rows.
 pub fn read_epw(path: &Path) -> Result<Vec<WeatherRecord>, WeatherError> {
     let file = path.to_path_buf();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| WeatherError::Read { file: file.clone(), message: e.to_string() })?;
+    let text = std::fs::read_to_string(path).map_err(|error| WeatherError::Read { file: file.clone(), error })?;
     let mut lines = text.lines();
     if !lines.next().is_some_and(|l| l.starts_with("LOCATION")) {
-        return Err(WeatherError::Read {
-            file,
-            message: "not an EPW file: the first line must start with LOCATION".into(),
-        });
+        return Err(WeatherError::NotEpw { file });
     }
     let mut records = Vec::new();
     let mut years = Vec::new();

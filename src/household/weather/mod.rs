@@ -26,12 +26,26 @@ pub use units::{DepthUnit, HumidityUnit, SpeedUnit, TemperatureUnit};
 #[derive(Debug, thiserror::Error)]
 pub enum WeatherError {
     /// The file could not be read.
-    #[error("{}: cannot read: {message}", file.display())]
+    #[error("{}: cannot read: {error}", file.display())]
     Read {
         /// The file.
         file: PathBuf,
         /// Why.
-        message: String,
+        error: std::io::Error,
+    },
+    /// A file given as EPW that is not one.
+    #[error("{}: cannot read: not an EPW file: the first line must start with LOCATION", file.display())]
+    NotEpw {
+        /// The file.
+        file: PathBuf,
+    },
+    /// A CSV file could not be read as CSV.
+    #[error("{}: cannot read: {error}", file.display())]
+    ReadCsv {
+        /// The file.
+        file: PathBuf,
+        /// Why.
+        error: csv::Error,
     },
     /// A column the mapping names is not in the header.
     #[error("{}: column \"{column}\" ({field}) is not in the header", file.display())]
