@@ -134,3 +134,106 @@ pub fn carry_out(body: &mut impl Body, target: &Target, state: ObjectState) -> R
     }
     Ok(Change::Made { confirmed })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nav::PlanError;
+    use crate::vocab::DoorState;
+
+    /// A body that drives where it is told (or fails to), sets what it is asked, and reads what
+    /// it was told to read; it keeps the event log.
+    struct Scripted {
+        occupant: Option<Vector>,
+        reach: bool,
+        reads: Percept,
+        log: Vec<String>,
+    }
+
+    impl Body for Scripted {
+        fn sighting(&self) -> Option<Vector> {
+            self.occupant
+        }
+        fn note(&mut self, text: &str) -> Result<(), Error> {
+            self.log.push(text.to_string());
+            Ok(())
+        }
+        fn warn(&mut self, text: &str) -> Result<(), Error> {
+            self.log.push(format!("warning: {text}"));
+            Ok(())
+        }
+        fn drive(&mut self, waypoint: &Waypoint) -> Result<Trip, Error> {
+            self.log.push(format!("drive to {}", waypoint.name));
+            Ok(if self.reach {
+                Trip::Arrived
+            } else {
+                Trip::Failed(NavFailure::Unreachable(PlanError::NoPath { expanded: 0 }))
+            })
+        }
+        fn set(&mut self, name: &str, state: ObjectState) -> Result<Result<(), ChangeError>, Error> {
+            self.log.push(format!("set {name} {}", state.text()));
+            Ok(Ok(()))
+        }
+        fn remember_change(&mut self, name: &str, state: &str) -> Result<(), Error> {
+            self.log.push(format!("remember {name}={state}"));
+            Ok(())
+        }
+        fn look_again(&mut self, _index: usize) -> Result<Percept, Error> {
+            Ok(self.reads)
+        }
+    }
+
+    fn door() -> Target<'static> {
+        Target {
+            index: 0,
+            name: "door",
+            position: Vector::new(0.0, 0.0),
+            view: Pose::new(1.0, 0.0, std::f32::consts::PI),
+        }
+    }
+
+    fn body(occupant: Option<Vector>, reach: bool, reads: DoorState) -> Scripted {
+        let reads = Percept::Door { state: reads, angle_deg: reads.nominal_angle_deg(), confidence: 0.9 };
+        Scripted { occupant, reach, reads, log: Vec::new() }
+    }
+
+    #[test]
+    fn a_change_is_driven_to_made_remembered_and_confirmed_in_that_order() {
+        let mut robot = body(None, true, DoorState::Open);
+        let change = carry_out(&mut robot, &door(), ObjectState::Door(DoorState::Open)).unwrap();
+        assert_eq!(change, Change::Made { confirmed: true });
+        assert_eq!(
+            robot.log,
+            [
+                "robot: to set door open",
+                "drive to door (to set)",
+                "set door open",
+                "robot: set door open",
+                "remember door=open",
+                "drive to door (to confirm)",
+                "robot: confirmed door is open",
+            ]
+        );
+        // It stands 0.45 m out towards the viewing pose (1, 0), facing the door: yaw π.
+        let stand = door().actuation_pose();
+        assert!((stand.x - 0.45).abs() < 1e-6 && stand.y.abs() < 1e-6);
+        assert!((stand.yaw_rad.abs() - std::f32::consts::PI).abs() < 1e-6);
+    }
+
+    #[test]
+    fn an_occupant_at_the_object_an_unreachable_object_and_a_misread_are_told_apart() {
+        let mut robot = body(Some(Vector::new(0.5, 0.5)), true, DoorState::Open);
+        assert_eq!(carry_out(&mut robot, &door(), ObjectState::Door(DoorState::Open)).unwrap(), Change::InUse);
+        assert!(robot.log.iter().all(|line| !line.starts_with("drive")), "{:?}", robot.log);
+        let mut robot = body(None, false, DoorState::Open);
+        assert_eq!(carry_out(&mut robot, &door(), ObjectState::Door(DoorState::Open)).unwrap(), Change::Unreachable);
+        assert!(robot.log.iter().all(|line| !line.starts_with("set")), "{:?}", robot.log);
+        let mut robot = body(None, true, DoorState::HalfOpen);
+        let change = carry_out(&mut robot, &door(), ObjectState::Door(DoorState::Open)).unwrap();
+        assert_eq!(change, Change::Made { confirmed: false });
+        assert_eq!(
+            robot.log.last().map(String::as_str),
+            Some("warning: robot: door reads half_open after setting it open")
+        );
+    }
+}

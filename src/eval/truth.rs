@@ -135,3 +135,38 @@ impl TruthKeeper {
         &self.summary
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vocab::DoorState;
+
+    #[test]
+    fn readings_agree_with_the_truth_by_state_and_thermometers_within_a_degree_and_a_half() {
+        let door = ObjectState::Door(DoorState::Open);
+        assert!(agrees(door, &Percept::certain(door)));
+        assert!(!agrees(door, &Percept::certain(ObjectState::Door(DoorState::HalfOpen))));
+        let truth = ObjectState::Thermometer { reading_c: 24.0 };
+        let read = |reading_c: f32| Percept::Thermometer { reading_c, confidence: 0.8 };
+        assert!(agrees(truth, &read(25.5)) && agrees(truth, &read(22.5)));
+        assert!(!agrees(truth, &read(25.6)));
+        // A reading of another kind never agrees.
+        assert!(!agrees(truth, &Percept::certain(ObjectState::Switch { on: true })));
+    }
+
+    #[test]
+    fn a_patrol_counts_its_kept_readings_and_a_sighting_in_an_empty_home_is_false() {
+        let mut truth = TruthKeeper::new(2, None);
+        truth.start_patrol();
+        let (door, switch) = (ObjectState::Door(DoorState::Closed), ObjectState::Switch { on: true });
+        truth.kept(0, door, &Percept::certain(door));
+        truth.kept(1, switch, &Percept::certain(ObjectState::Switch { on: false }));
+        // Nobody was home (no scan saw the occupant), yet the detector saw someone.
+        let record = ObservationRecord { occupant: Some(Point::new(1.0, 1.0)), ..Default::default() };
+        truth.end_patrol(&record).unwrap();
+        let summary = truth.summary();
+        assert_eq!((summary.observations, summary.agreeing), (2, 1));
+        assert_eq!((summary.patrols_home_empty, summary.false_detections), (1, 1));
+        assert_eq!((summary.patrols_occupant_in_view, summary.patrols_occupant_detected), (0, 0));
+    }
+}
