@@ -92,20 +92,24 @@ pub fn plot_curves(summary: &[SummaryRow], folder: &Path) -> Result<Vec<PathBuf>
     Ok(written)
 }
 
-/// One figure: r_A on the left, r_D on the right.
+/// The figures' panels: a title and the mean and interval each row gives.
+type Panel = (&'static str, fn(&SummaryRow) -> (f64, f64));
+
+const PANELS: [Panel; 3] = [
+    ("r_A: states judged as the occupant would", |r| (r.r_a, r.r_a_ci95)),
+    ("balanced accuracy of the judgement", |r| (r.balanced_a, r.balanced_a_ci95)),
+    ("r_D: decisions made otherwise (lower is better)", |r| (r.r_d, r.r_d_ci95)),
+];
+
+/// One figure: r_A, balanced accuracy and r_D side by side; the r_D legend counts each method's
+/// decisions at the last day observed.
 fn draw(rows: &[&SummaryRow], title: &str, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    let root = BitMapBackend::new(path, (1000, 420)).into_drawing_area();
+    let root = BitMapBackend::new(path, (1500, 420)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(title, ("sans-serif", 20))?;
     let days = rows.iter().map(|r| r.days).max().unwrap_or(1).max(2);
-    let panels = root.split_evenly((1, 2));
-    for (panel, (name, pick)) in panels.iter().zip([
-        (
-            "r_A: states judged as the occupant would",
-            (|r: &SummaryRow| (r.r_a, r.r_a_ci95)) as fn(&SummaryRow) -> (f64, f64),
-        ),
-        ("r_D: decisions made otherwise (lower is better)", |r: &SummaryRow| (r.r_d, r.r_d_ci95)),
-    ]) {
+    let panels = root.split_evenly((1, PANELS.len()));
+    for (k, (panel, (name, pick))) in panels.iter().zip(PANELS).enumerate() {
         let mut chart = ChartBuilder::on(panel)
             .caption(name, ("sans-serif", 15))
             .margin(10)
@@ -124,9 +128,16 @@ fn draw(rows: &[&SummaryRow], title: &str, path: &Path) -> Result<(), Box<dyn st
                     (r.days as f64, mean, ci)
                 })
                 .collect();
+            let last = rows.iter().filter(|r| r.method == method).max_by_key(|r| r.days);
+            let label = match last {
+                Some(r) if k == PANELS.len() - 1 => {
+                    format!("{method}: {} of {} decisions right (day {})", r.decisions_right, r.decision_points, r.days)
+                }
+                _ => method.name().to_string(),
+            };
             chart
                 .draw_series(LineSeries::new(points.iter().map(|&(x, y, _)| (x, y)), colour.stroke_width(2)))?
-                .label(method.name())
+                .label(label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
             chart.draw_series(points.iter().map(|&(x, y, ci)| {
                 ErrorBar::new_vertical(x, (y - ci).max(0.0), y, (y + ci).min(1.0), colour.filled(), 6)

@@ -56,10 +56,21 @@ pub struct HabitScore {
     pub truly_agreeable: usize,
     /// States the model judges agreeable.
     pub judged_agreeable: usize,
+    /// Of the truly agreeable states, those the model judges agreeable.
+    pub agreeable_recognised: usize,
+    /// Of the truly disagreeable states, those the model judges disagreeable.
+    pub disagreeable_recognised: usize,
+    /// The balanced accuracy of the judgement: the mean of the two recalls,
+    /// agreeable_recognised / truly_agreeable and disagreeable_recognised / truly disagreeable
+    /// (a class with no state left out; 0 with no state). Unlike r_A, "always agreeable" scores
+    /// 0.5 on it however rare the disagreeable states are.
+    pub balanced_a: f64,
     /// Decision points: held-out patrols with the occupant home and a change they would make.
     pub decision_points: usize,
     /// Of those, where the model's changes are not the occupant's.
     pub decisions_differing: usize,
+    /// Of those, where they are.
+    pub decisions_right: usize,
     /// r_D = decisions_differing / decision_points.
     pub r_d: f64,
     /// Each state judged wrongly: its row, what the model would change and what the occupant
@@ -163,6 +174,7 @@ impl HabitScore {
         if record.occupant.is_some() && !truly {
             self.decision_points += 1;
             self.decisions_differing += usize::from(decided != occupant);
+            self.decisions_right += usize::from(decided == occupant);
         }
         if truly != judged {
             self.mistakes.push(Mistake { row, model: decided.join(", "), occupant: occupant.join(", ") });
@@ -171,11 +183,21 @@ impl HabitScore {
         self.correct += usize::from(truly == judged);
         self.truly_agreeable += usize::from(truly);
         self.judged_agreeable += usize::from(judged);
+        self.agreeable_recognised += usize::from(truly && judged);
+        self.disagreeable_recognised += usize::from(!truly && !judged);
     }
 
     /// The shares from the counts.
     fn finish(mut self) -> Self {
         self.r_a = if self.states > 0 { self.correct as f64 / self.states as f64 } else { 0.0 };
+        let disagreeable = self.states - self.truly_agreeable;
+        let recalls: Vec<f64> =
+            [(self.agreeable_recognised, self.truly_agreeable), (self.disagreeable_recognised, disagreeable)]
+                .into_iter()
+                .filter(|&(_, of)| of > 0)
+                .map(|(recognised, of)| recognised as f64 / of as f64)
+                .collect();
+        self.balanced_a = if recalls.is_empty() { 0.0 } else { recalls.iter().sum::<f64>() / recalls.len() as f64 };
         self.r_d =
             if self.decision_points > 0 { self.decisions_differing as f64 / self.decision_points as f64 } else { 0.0 };
         self
@@ -253,6 +275,10 @@ mod tests {
         let score = score_robot_decisions(&truth, &habit, 10.0);
         assert_eq!((score.states, score.correct, score.decision_points, score.decisions_differing), (4, 2, 2, 1));
         assert_eq!((score.r_a, score.r_d), (0.5, 0.5));
+        // One agreeable state (row 3), judged wrongly: recall 0; three disagreeable (rows 1, 2,
+        // 4), two judged so: recall 2/3; balanced (0 + 2/3) / 2. One decision made right (row 1).
+        assert_eq!((score.agreeable_recognised, score.disagreeable_recognised, score.decisions_right), (0, 2, 1));
+        assert!((score.balanced_a - 1.0 / 3.0).abs() < 1e-12, "{}", score.balanced_a);
         let mistaken: Vec<usize> = score.mistakes.iter().map(|m| m.row).collect();
         assert_eq!(mistaken, vec![2, 3]);
     }

@@ -148,6 +148,13 @@ pub struct ResultRow {
     pub states: usize,
     /// Decision points scored.
     pub decision_points: usize,
+    /// The balanced accuracy of the judgement on the test days (the mean of the recalls of
+    /// agreeable and disagreeable states).
+    pub balanced_a: f64,
+    /// Decision points where the model decided as the occupant would.
+    pub decisions_right: usize,
+    /// Decision points where it did not (r_D's numerator).
+    pub decisions_wrong: usize,
 }
 
 /// Mean and 95 % confidence interval of one group of rows.
@@ -173,6 +180,21 @@ pub struct SummaryRow {
     pub r_d: f64,
     /// Half-width of its 95 % confidence interval.
     pub r_d_ci95: f64,
+    /// Mean balanced accuracy of the judgement (summaries written before it was scored read 0).
+    #[serde(default)]
+    pub balanced_a: f64,
+    /// Half-width of its 95 % confidence interval.
+    #[serde(default)]
+    pub balanced_a_ci95: f64,
+    /// Decision points over all the seeds.
+    #[serde(default)]
+    pub decision_points: usize,
+    /// Of those, decided as the occupant would.
+    #[serde(default)]
+    pub decisions_right: usize,
+    /// Of those, not.
+    #[serde(default)]
+    pub decisions_wrong: usize,
 }
 
 /// Groups `rows` by habit, objects, split, method and days.
@@ -188,9 +210,27 @@ pub fn summarise(rows: &[ResultRow]) -> Vec<SummaryRow> {
         .map(|((habit, objects, split, method, days), group)| {
             let r_a: Vec<f64> = group.iter().map(|r| r.r_a).collect();
             let r_d: Vec<f64> = group.iter().filter(|r| r.decision_points > 0).map(|r| r.r_d).collect();
+            let balanced: Vec<f64> = group.iter().map(|r| r.balanced_a).collect();
             let (r_a, r_a_ci95) = mean_ci(&r_a);
             let (r_d, r_d_ci95) = mean_ci(&r_d);
-            SummaryRow { habit, objects, split, method, days, seeds: group.len(), r_a, r_a_ci95, r_d, r_d_ci95 }
+            let (balanced_a, balanced_a_ci95) = mean_ci(&balanced);
+            SummaryRow {
+                habit,
+                objects,
+                split,
+                method,
+                days,
+                seeds: group.len(),
+                r_a,
+                r_a_ci95,
+                r_d,
+                r_d_ci95,
+                balanced_a,
+                balanced_a_ci95,
+                decision_points: group.iter().map(|r| r.decision_points).sum(),
+                decisions_right: group.iter().map(|r| r.decisions_right).sum(),
+                decisions_wrong: group.iter().map(|r| r.decisions_wrong).sum(),
+            }
         })
         .collect()
 }

@@ -1,5 +1,5 @@
 //! The experiment on a recording: its curves as time series over the `days_observed` timeline,
-//! one plot each — `experiment/<habit>/<objects>/<split>/<r_a|r_d>`, every method's mean over
+//! one plot each — `experiment/<habit>/<objects>/<split>/<r_a|r_d|balanced_a>`, every method's mean over
 //! the seeds a line in its colour (the intervals are in summary.csv and the figures) — and the
 //! claims as a table.
 
@@ -14,18 +14,18 @@ impl Recorder {
     /// The experiment's summary and claims.
     pub fn log_experiment(&self, summary: &[SummaryRow], claims: &[ClaimRow]) -> Result<(), LogError> {
         let base = paths::EXPERIMENT;
-        // Per plot and day, each method's mean r_A and r_D.
-        let mut plots: BTreeMap<(String, usize), Vec<[f64; 2]>> = BTreeMap::new();
+        // Per plot and day, each method's mean r_A, r_D and balanced accuracy.
+        let mut plots: BTreeMap<(String, usize), Vec<[f64; 3]>> = BTreeMap::new();
         for row in summary {
             let m = row.method.index();
             let group = format!("{base}/{}/{}/{}", row.habit, row.objects, row.split);
-            let slots = plots.entry((group, row.days)).or_insert_with(|| vec![[f64::NAN; 2]; Variant::ALL.len()]);
-            slots[m] = [row.r_a, row.r_d];
+            let slots = plots.entry((group, row.days)).or_insert_with(|| vec![[f64::NAN; 3]; Variant::ALL.len()]);
+            slots[m] = [row.r_a, row.r_d, row.balanced_a];
         }
         let mut styled = std::collections::BTreeSet::new();
         for ((group, days), slots) in &plots {
             self.stream.set_time_sequence("days_observed", *days as i64);
-            for (k, metric) in ["r_a", "r_d"].into_iter().enumerate() {
+            for (k, metric) in ["r_a", "r_d", "balanced_a"].into_iter().enumerate() {
                 let path = format!("{group}/{metric}");
                 if styled.insert(path.clone()) {
                     self.stream.log_static(path.as_str(), &series_style()).map_err(|e| self.fail(e))?;

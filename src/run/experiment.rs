@@ -369,6 +369,9 @@ fn evaluate(
                         r_d: score.r_d,
                         states: score.states,
                         decision_points: score.decision_points,
+                        balanced_a: score.balanced_a,
+                        decisions_right: score.decisions_right,
+                        decisions_wrong: score.decisions_differing,
                     });
                 }
             }

@@ -19,7 +19,13 @@ fn the_same_experiment_gives_the_same_csv() {
     let first = run(a.path());
     assert_eq!(first, run(b.path()), "same config and seeds, same results");
     let mut lines = first.lines();
-    assert_eq!(lines.next(), Some("habit,objects,split,method,days,seed,samples,r_a,r_d,states,decision_points"));
+    assert_eq!(
+        lines.next(),
+        Some(
+            "habit,objects,split,method,days,seed,samples,r_a,r_d,states,decision_points,balanced_a,decisions_right,\
+             decisions_wrong"
+        )
+    );
     // 1 habit × 2 seeds × 2 object sets × 1 day × 5 methods × 2 splits.
     assert_eq!(lines.count(), 40);
     let summary = std::fs::read_to_string(a.path().join("summary.csv")).unwrap();
@@ -30,12 +36,29 @@ fn the_same_experiment_gives_the_same_csv() {
             assert!(summary.contains(&needle), "{needle} in {summary}");
         }
     }
+    // The summary's decision counts are the rows' sums, right and wrong make up the points, and
+    // its balanced accuracy is the rows' mean (summed here from results.csv, not by the code).
+    let table = |path: std::path::PathBuf| -> Vec<std::collections::HashMap<String, String>> {
+        csv::Reader::from_path(path).unwrap().deserialize().map(Result::unwrap).collect()
+    };
+    let (results, groups) = (table(a.path().join("results.csv")), table(a.path().join("summary.csv")));
+    let key = |r: &std::collections::HashMap<String, String>| {
+        ["habit", "objects", "split", "method", "days"].map(|k| r[k].clone())
+    };
+    let number = |r: &std::collections::HashMap<String, String>, k: &str| r[k].parse::<f64>().unwrap();
+    for group in &groups {
+        let rows: Vec<_> = results.iter().filter(|r| key(r) == key(group)).collect();
+        let sum = |k: &str| rows.iter().map(|r| number(r, k)).sum::<f64>();
+        assert_eq!(number(group, "decision_points"), sum("decision_points"));
+        assert_eq!(number(group, "decisions_right") + number(group, "decisions_wrong"), sum("decision_points"));
+        assert!((number(group, "balanced_a") - sum("balanced_a") / rows.len() as f64).abs() < 1e-12);
+    }
     // A figure per habit, object set and split.
     for objects in ["all", "without_thermometer"] {
         for split in ["same_weather", "new_cues"] {
             let png = a.path().join(format!("curves_cool_and_airy_{objects}_{split}.png"));
             let image = image::open(&png).unwrap();
-            assert_eq!((image.width(), image.height()), (1000, 420), "{}", png.display());
+            assert_eq!((image.width(), image.height()), (1500, 420), "{}", png.display());
         }
     }
     // The runs' logs are kept.
@@ -54,8 +77,10 @@ fn the_same_experiment_gives_the_same_csv() {
         .collect();
     plots.sort();
     plots.dedup();
-    // One plot of r_A and one of r_D (every method a line) per object set and split.
-    assert_eq!(plots.len(), 2 * 2 * 2, "{plots:?}");
+    // One plot each of r_A, r_D and balanced accuracy (every method a line) per object set and
+    // split.
+    assert_eq!(plots.len(), 3 * 2 * 2, "{plots:?}");
+    assert!(plots.contains(&"/experiment/cool_and_airy/all/same_weather/balanced_a"), "{plots:?}");
     assert!(plots.contains(&"/experiment/cool_and_airy/without_thermometer/new_cues/r_d"), "{plots:?}");
     assert!(listing.lines().any(|l| l.contains(" - /experiment/claims - ") && l.contains("TextDocument:text")));
 }
