@@ -6,7 +6,6 @@
 //! door, the AC and the occupant, [`Objects`] and their change log, and the [`Occupant`]'s
 //! movements and actions. This stage is ground truth: the world and scoring use it; the robot
 //! knows it only through what it senses.
-
 //!
 //! Only the habit (the occupant's hidden rules, which scoring consults) builds without the
 //! `sim` feature; the rest is the simulated world.
