@@ -107,6 +107,9 @@ pub enum Error {
     /// An occupant's habit file cannot be used.
     #[error(transparent)]
     Habit(#[from] household::HabitError),
+    /// An occupant's log of changes (analysis only) cannot be read.
+    #[error(transparent)]
+    OccupantLog(#[from] eval::OccupantLogError),
     /// Logs cannot be scored together.
     #[error(transparent)]
     Score(#[from] eval::ScoreError),
@@ -187,6 +190,7 @@ impl Error {
             | Self::Learn { .. }
             | Self::Habit(_)
             | Self::Score(_)
+            | Self::OccupantLog(_)
             | Self::ScoreLogs { .. }
             | Self::Option { .. }
             | Self::NoHousehold { .. }

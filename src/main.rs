@@ -172,6 +172,8 @@ enum MethodArg {
     BaselineExact,
     /// The memorising baseline, nearest normalised cue.
     BaselineNearest,
+    /// The supervised peer: a decision tree per setting.
+    DecisionTree,
 }
 
 impl From<MethodArg> for Method {
@@ -180,6 +182,7 @@ impl From<MethodArg> for Method {
             MethodArg::Irl => Self::Irl,
             MethodArg::BaselineExact => Self::BaselineExact,
             MethodArg::BaselineNearest => Self::BaselineNearest,
+            MethodArg::DecisionTree => Self::DecisionTree,
         }
     }
 }
@@ -278,6 +281,10 @@ struct PatrolArgs {
     /// (for scoring only; the robot never reads it).
     #[arg(long)]
     truth: Option<PathBuf>,
+    /// Write the occupant's own changes (time, object, state, whether the habit asked for it;
+    /// CSV) to this file (for analysis only).
+    #[arg(long)]
+    occupant_log: Option<PathBuf>,
     /// Learn the habit from the run's observations at its end (summary and recording).
     #[arg(long)]
     learn: bool,
@@ -486,6 +493,7 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
         progress: true,
         observations: args.observations,
         truth: args.truth,
+        occupant_log: args.occupant_log,
         learn: (args.learn || args.act_after_days.is_some()).then(|| habitbot::run::LearnPlan {
             method: args.method.into(),
             config: habitbot::habits::LearnConfig::default(),

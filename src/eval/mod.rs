@@ -6,6 +6,8 @@
 //! claims ([`statistics`]); with the `sim` feature also the run summaries ([`summary`]), the
 //! perception scores ([`truth`], [`perception`]) and the figures ([`plots`]).
 
+pub mod causes;
+pub mod occupant_log;
 pub mod score;
 pub mod statistics;
 
@@ -18,7 +20,12 @@ pub mod summary;
 #[cfg(feature = "sim")]
 pub mod truth;
 
-pub use score::{HabitScore, Mistake, ScoreError, object_kinds, score_habit, score_robot_decisions};
+pub use causes::{Answered, Cause, CauseCounts, ErrorCauses, Evidence, decompose};
+pub use occupant_log::{OccupantChange, OccupantLogError, read_occupant_log};
+pub use score::{
+    HabitScore, Judged, Mistake, ScoreError, judge, object_kinds, perceived_states, score_habit, score_judged,
+    score_oracle_on_perception, score_robot_decisions,
+};
 pub use statistics::{ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, mean_ci, summarise};
 
 #[cfg(feature = "sim")]

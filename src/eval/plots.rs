@@ -23,8 +23,15 @@ pub struct PlotError {
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-/// The methods the figures draw (the paper's comparison; the recording has the ablations too).
-const FIGURE_METHODS: [Variant; 3] = [Variant::Irl, Variant::BaselineExact, Variant::BaselineNearest];
+/// The methods the figures draw — the paper's comparison, the supervised peer and, as the
+/// ceiling, the oracle on the perceived home (the recording has the ablations too).
+const FIGURE_METHODS: [Variant; 5] = [
+    Variant::Irl,
+    Variant::BaselineExact,
+    Variant::BaselineNearest,
+    Variant::DecisionTree,
+    Variant::AnalysisOraclePerceived,
+];
 
 /// Registers the shipped font once.
 fn register_font() {

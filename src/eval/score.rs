@@ -9,7 +9,7 @@
 
 use serde::Serialize;
 
-use crate::habits::{HabitModel, Learned, state::Belief};
+use crate::habits::{Dimension, HabitModel, Learned, state::Belief};
 use crate::household::{Cues, Habit, HomeState};
 use crate::obslog::{ObservationRecord, Percept};
 use crate::vocab::{ObjectKind, ObjectState};
@@ -101,6 +101,60 @@ pub fn object_kinds(names: &[String], truth: &[ObservationRecord]) -> Vec<(Strin
         .collect()
 }
 
+/// One held-out patrol as a model judged it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Judged {
+    /// The log row (the first patrol is row 0).
+    pub row: usize,
+    /// The home as the robot believed it, in the model's dimensions (a cue never seen: the
+    /// model's median of it).
+    pub values: Vec<f64>,
+    /// What the model would change, as `object=state`, sorted (empty: agreeable).
+    pub decided: Vec<String>,
+}
+
+/// Every patrol at or after `from_secs` that the model can judge — every setting seen and a
+/// full true state — as it judges it; `observed` and `truth` are the same run's logs, row for
+/// row.
+pub fn judge(
+    model: &Learned,
+    names: &[String],
+    observed: &[ObservationRecord],
+    truth: &[ObservationRecord],
+    from_secs: f64,
+) -> Result<Vec<Judged>, ScoreError> {
+    if observed.len() != truth.len() {
+        return Err(ScoreError::Lengths { observed: observed.len(), truth: truth.len() });
+    }
+    let mut judged = Vec::new();
+    let mut belief = Belief::default();
+    for (row, (seen, true_record)) in observed.iter().zip(truth).enumerate() {
+        if (seen.time_secs - true_record.time_secs).abs() > 1.0 {
+            return Err(ScoreError::Times { line: row + 2 });
+        }
+        belief.update(model.dims(), names, row, seen);
+        // Every setting must have been seen; a cue the feed does not give (no rain in the
+        // file) is taken as the model's typical value, as when acting.
+        let settings_known =
+            model.dims().iter().enumerate().all(|(d, dim)| !dim.kind.is_setting() || belief.is_known(d));
+        if seen.time_secs < from_secs || !settings_known || home_state(true_record).is_none() {
+            continue;
+        }
+        let values = belief.values_or(&model.abstraction().scale.median);
+        let decided = action_text(model.dims(), &model.best_action(&values));
+        judged.push(Judged { row, values, decided });
+    }
+    Ok(judged)
+}
+
+/// Changes (dimension, level) as sorted `object=state` texts.
+pub fn action_text(dims: &[Dimension], changes: &[(usize, usize)]) -> Vec<String> {
+    let mut text: Vec<String> =
+        changes.iter().map(|&(d, l)| format!("{}={}", dims[d].name, dims[d].kind.level_name(l))).collect();
+    text.sort();
+    text
+}
+
 /// Scores `model` on the patrols at or after `from_secs`; `observed` and `truth` are the same
 /// run's logs, row for row.
 pub fn score_habit(
@@ -111,34 +165,72 @@ pub fn score_habit(
     habit: &Habit,
     from_secs: f64,
 ) -> Result<HabitScore, ScoreError> {
+    Ok(score_judged(&judge(model, names, observed, truth, from_secs)?, truth, habit))
+}
+
+/// Scores patrols as [`judge`] judged them against `truth` (the log they were judged on).
+pub fn score_judged(judged: &[Judged], truth: &[ObservationRecord], habit: &Habit) -> HabitScore {
+    let mut score = HabitScore::default();
+    for judged in judged {
+        let record = &truth[judged.row];
+        if let Some(state) = home_state(record) {
+            score.tally(judged.row, record, &state, habit, judged.decided.clone());
+        }
+    }
+    score.finish()
+}
+
+/// An analysis reference, never the robot's input: the occupant's own rules applied to the home
+/// as the robot perceived it (each object as last seen, the weather feed), scored like a
+/// model — what perception and the patrols' timing allow at best. `observed` is the full
+/// observation log of every object.
+pub fn score_oracle_on_perception(
+    names: &[String],
+    observed: &[ObservationRecord],
+    truth: &[ObservationRecord],
+    habit: &Habit,
+    from_secs: f64,
+) -> Result<HabitScore, ScoreError> {
     if observed.len() != truth.len() {
         return Err(ScoreError::Lengths { observed: observed.len(), truth: truth.len() });
     }
     let mut score = HabitScore::default();
-    let mut belief = Belief::default();
-    for (row, (seen, true_record)) in observed.iter().zip(truth).enumerate() {
-        if (seen.time_secs - true_record.time_secs).abs() > 1.0 {
-            return Err(ScoreError::Times { line: row + 2 });
-        }
-        belief.update(model.dims(), names, row, seen);
-        let Some(state) = home_state(true_record) else { continue };
-        // Every setting must have been seen; a cue the feed does not give (no rain in the
-        // file) is taken as the model's typical value, as when acting.
-        let settings_known =
-            model.dims().iter().enumerate().all(|(d, dim)| !dim.kind.is_setting() || belief.is_known(d));
-        if seen.time_secs < from_secs || !settings_known {
+    for (row, (state, record)) in perceived_states(names, observed).into_iter().zip(truth).enumerate() {
+        let (Some(seen), Some(true_state)) = (state, home_state(record)) else { continue };
+        if record.time_secs < from_secs {
             continue;
         }
-        let values = belief.values_or(&model.abstraction().scale.median);
-        let dims = model.dims();
-        let action: Vec<String> = model
-            .best_action(&values)
-            .iter()
-            .map(|&(d, l)| format!("{}={}", dims[d].name, dims[d].kind.level_name(l)))
-            .collect();
-        score.tally(row, true_record, &state, habit, action);
+        score.tally(row, record, &true_state, habit, verdict_text(habit, &seen));
     }
     Ok(score.finish())
+}
+
+/// The occupant's verdict on `state` as sorted `object=state` texts.
+pub fn verdict_text(habit: &Habit, state: &HomeState) -> Vec<String> {
+    let mut text: Vec<String> = habit.verdict(state).changes.iter().map(|(o, s)| format!("{o}={}", s.text())).collect();
+    text.sort();
+    text
+}
+
+/// The home as perceived at each patrol: each object as last seen (its most recent reading)
+/// and the patrol's weather; `None` until every object has been seen once.
+pub fn perceived_states(names: &[String], observed: &[ObservationRecord]) -> Vec<Option<HomeState>> {
+    let mut last: Vec<Option<Percept>> = vec![None; names.len()];
+    observed
+        .iter()
+        .map(|record| {
+            for (slot, (_, percept)) in last.iter_mut().zip(&record.objects) {
+                if percept.is_some() {
+                    slot.clone_from(percept);
+                }
+            }
+            let believed = ObservationRecord {
+                objects: names.iter().cloned().zip(last.iter().cloned()).collect(),
+                ..record.clone()
+            };
+            home_state(&believed)
+        })
+        .collect()
 }
 
 /// The acting robot's own decisions in `truth` (a run's truth log, which lists what it set
@@ -165,13 +257,11 @@ impl HabitScore {
         habit: &Habit,
         mut decided: Vec<String>,
     ) {
-        let verdict = habit.verdict(state);
-        let truly = verdict.agreeable();
+        let occupant = verdict_text(habit, state);
+        let truly = occupant.is_empty();
         let judged = decided.is_empty();
-        let mut occupant: Vec<String> = verdict.changes.iter().map(|(o, s)| format!("{o}={}", s.text())).collect();
         decided.sort();
-        occupant.sort();
-        if record.occupant.is_some() && !truly {
+        if is_decision_point(record, truly) {
             self.decision_points += 1;
             self.decisions_differing += usize::from(decided != occupant);
             self.decisions_right += usize::from(decided == occupant);
@@ -204,7 +294,14 @@ impl HabitScore {
     }
 }
 
-fn home_state(record: &ObservationRecord) -> Option<HomeState> {
+/// Whether a patrol of the truth log is a decision point: the occupant at home and something
+/// in the home they would change (`agreeable` false).
+pub fn is_decision_point(record: &ObservationRecord, agreeable: bool) -> bool {
+    record.occupant.is_some() && !agreeable
+}
+
+/// The full home state a record shows, if it shows every object and the weather.
+pub fn home_state(record: &ObservationRecord) -> Option<HomeState> {
     let outdoor = record.outdoor?;
     let mut objects = std::collections::BTreeMap::new();
     let mut indoor_c = None;

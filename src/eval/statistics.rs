@@ -1,8 +1,10 @@
 //! The experiment's statistics: means over seeds with Student-t 95 % intervals, and the paper's
 //! two claims as paired differences.
 
+use serde::ser::SerializeStruct;
 use serde::{Deserialize, Serialize};
 
+use super::causes::{ErrorCauses, MISDECIDED_COLUMNS, MISJUDGED_COLUMNS};
 use crate::habits::{LearnConfig, Method};
 
 /// The methods and ablations an experiment compares.
@@ -19,12 +21,38 @@ pub enum Variant {
     IrlNoFilter,
     /// IRL without clustering the dimensions.
     IrlNoClusters,
+    /// The supervised peer: a decision tree per setting cluster.
+    DecisionTree,
+    /// Analysis, not a method: IRL learned from the truth log and judging the true states —
+    /// what perception costs.
+    AnalysisIrlTruthLog,
+    /// Analysis, not a method: the occupant's own rules on the home as the robot perceived it —
+    /// the best any model of the perceived home can score.
+    AnalysisOraclePerceived,
 }
 
 impl Variant {
     /// Every variant, in the order of the results, the figures' legend and the recording.
-    pub const ALL: [Self; 5] =
-        [Self::Irl, Self::BaselineExact, Self::BaselineNearest, Self::IrlNoFilter, Self::IrlNoClusters];
+    pub const ALL: [Self; 8] = [
+        Self::Irl,
+        Self::BaselineExact,
+        Self::BaselineNearest,
+        Self::IrlNoFilter,
+        Self::IrlNoClusters,
+        Self::DecisionTree,
+        Self::AnalysisIrlTruthLog,
+        Self::AnalysisOraclePerceived,
+    ];
+
+    /// The methods and ablations learned from the observation log, in [`Self::ALL`]'s order.
+    pub const LEARNED: [Self; 6] = [
+        Self::Irl,
+        Self::BaselineExact,
+        Self::BaselineNearest,
+        Self::IrlNoFilter,
+        Self::IrlNoClusters,
+        Self::DecisionTree,
+    ];
 
     /// The baselines the paper's claims compare IRL with.
     pub const BASELINES: [Self; 2] = [Self::BaselineExact, Self::BaselineNearest];
@@ -42,15 +70,21 @@ impl Variant {
             Self::BaselineNearest => "baseline-nearest",
             Self::IrlNoFilter => "irl-no-filter",
             Self::IrlNoClusters => "irl-no-clusters",
+            Self::DecisionTree => "decision-tree",
+            Self::AnalysisIrlTruthLog => "analysis-irl-truth-log",
+            Self::AnalysisOraclePerceived => "analysis-oracle-perceived",
         }
     }
 
     /// The learning method it runs.
     pub fn method(self) -> Method {
         match self {
-            Self::Irl | Self::IrlNoFilter | Self::IrlNoClusters => Method::Irl,
+            Self::Irl | Self::IrlNoFilter | Self::IrlNoClusters | Self::AnalysisIrlTruthLog => Method::Irl,
             Self::BaselineExact => Method::BaselineExact,
             Self::BaselineNearest => Method::BaselineNearest,
+            Self::DecisionTree => Method::DecisionTree,
+            // Learns nothing; the learner is never asked for it.
+            Self::AnalysisOraclePerceived => Method::Irl,
         }
     }
 
@@ -62,6 +96,9 @@ impl Variant {
             Self::BaselineNearest => [40, 150, 60],
             Self::IrlNoFilter => [150, 60, 170],
             Self::IrlNoClusters => [230, 140, 30],
+            Self::DecisionTree => [120, 120, 120],
+            Self::AnalysisIrlTruthLog => [240, 150, 150],
+            Self::AnalysisOraclePerceived => [0, 0, 0],
         }
     }
 
@@ -72,7 +109,12 @@ impl Variant {
             Self::IrlNoFilter => config.filter = false,
             // A relation above 1 joins no two dimensions.
             Self::IrlNoClusters => config.clusters.relation = 2.0,
-            Self::Irl | Self::BaselineExact | Self::BaselineNearest => {}
+            Self::Irl
+            | Self::BaselineExact
+            | Self::BaselineNearest
+            | Self::DecisionTree
+            | Self::AnalysisIrlTruthLog
+            | Self::AnalysisOraclePerceived => {}
         }
         config
     }
@@ -124,7 +166,7 @@ impl std::fmt::Display for Split {
 }
 
 /// One learned model scored on one split.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ResultRow {
     /// The habit's name.
     pub habit: String,
@@ -155,10 +197,46 @@ pub struct ResultRow {
     pub decisions_right: usize,
     /// Decision points where it did not (r_D's numerator).
     pub decisions_wrong: usize,
+    /// The causes of its wrong judgements and decisions (columns `misjudged_<cause>`,
+    /// `misdecided_<cause>`).
+    pub causes: ErrorCauses,
+}
+
+impl Serialize for ResultRow {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut row = serializer.serialize_struct("ResultRow", 14 + 18)?;
+        row.serialize_field("habit", &self.habit)?;
+        row.serialize_field("objects", &self.objects)?;
+        row.serialize_field("split", &self.split)?;
+        row.serialize_field("method", &self.method)?;
+        row.serialize_field("days", &self.days)?;
+        row.serialize_field("seed", &self.seed)?;
+        row.serialize_field("samples", &self.samples)?;
+        row.serialize_field("r_a", &self.r_a)?;
+        row.serialize_field("r_d", &self.r_d)?;
+        row.serialize_field("states", &self.states)?;
+        row.serialize_field("decision_points", &self.decision_points)?;
+        row.serialize_field("balanced_a", &self.balanced_a)?;
+        row.serialize_field("decisions_right", &self.decisions_right)?;
+        row.serialize_field("decisions_wrong", &self.decisions_wrong)?;
+        serialize_causes(&mut row, &self.causes)?;
+        row.end()
+    }
+}
+
+/// The cause columns of a results or summary row.
+fn serialize_causes<S: SerializeStruct>(row: &mut S, causes: &ErrorCauses) -> Result<(), S::Error> {
+    for (name, count) in MISJUDGED_COLUMNS.iter().zip(causes.misjudged.values()) {
+        row.serialize_field(name, &count)?;
+    }
+    for (name, count) in MISDECIDED_COLUMNS.iter().zip(causes.misdecided.values()) {
+        row.serialize_field(name, &count)?;
+    }
+    Ok(())
 }
 
 /// Mean and 95 % confidence interval of one group of rows.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct SummaryRow {
     /// The habit.
     pub habit: String,
@@ -195,6 +273,33 @@ pub struct SummaryRow {
     /// Of those, not.
     #[serde(default)]
     pub decisions_wrong: usize,
+    /// The causes of the wrong judgements and decisions, summed over the seeds (written as
+    /// `misjudged_<cause>`, `misdecided_<cause>`; not read back).
+    #[serde(skip)]
+    pub causes: ErrorCauses,
+}
+
+impl Serialize for SummaryRow {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut row = serializer.serialize_struct("SummaryRow", 15 + 18)?;
+        row.serialize_field("habit", &self.habit)?;
+        row.serialize_field("objects", &self.objects)?;
+        row.serialize_field("split", &self.split)?;
+        row.serialize_field("method", &self.method)?;
+        row.serialize_field("days", &self.days)?;
+        row.serialize_field("seeds", &self.seeds)?;
+        row.serialize_field("r_a", &self.r_a)?;
+        row.serialize_field("r_a_ci95", &self.r_a_ci95)?;
+        row.serialize_field("r_d", &self.r_d)?;
+        row.serialize_field("r_d_ci95", &self.r_d_ci95)?;
+        row.serialize_field("balanced_a", &self.balanced_a)?;
+        row.serialize_field("balanced_a_ci95", &self.balanced_a_ci95)?;
+        row.serialize_field("decision_points", &self.decision_points)?;
+        row.serialize_field("decisions_right", &self.decisions_right)?;
+        row.serialize_field("decisions_wrong", &self.decisions_wrong)?;
+        serialize_causes(&mut row, &self.causes)?;
+        row.end()
+    }
 }
 
 /// Groups `rows` by habit, objects, split, method and days.
@@ -230,6 +335,11 @@ pub fn summarise(rows: &[ResultRow]) -> Vec<SummaryRow> {
                 decision_points: group.iter().map(|r| r.decision_points).sum(),
                 decisions_right: group.iter().map(|r| r.decisions_right).sum(),
                 decisions_wrong: group.iter().map(|r| r.decisions_wrong).sum(),
+                causes: group.iter().fold(ErrorCauses::default(), |mut sum, r| {
+                    sum.misjudged.merge(&r.causes.misjudged);
+                    sum.misdecided.merge(&r.causes.misdecided);
+                    sum
+                }),
             }
         })
         .collect()

@@ -33,6 +33,19 @@ impl Default for Discount {
     }
 }
 
+/// How a cue cluster's bins enter the basis functions.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Coding {
+    /// One indicator per bin, [c = b].
+    #[default]
+    Bins,
+    /// Threshold features: [c > edge k] for each edge, and one constant — the same span as the
+    /// bins, but the norm bound ‖ω‖ ≤ 1 then favours rewards that change at few edges, and a
+    /// value beyond the outer edges is treated like the nearest ones seen.
+    Steps,
+}
+
 /// The basis: which index each (setting cluster, level, cue cluster, bin) has.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Basis {
@@ -40,12 +53,19 @@ pub struct Basis {
     pub levels: Vec<usize>,
     /// Bins of each cue cluster.
     pub bins: Vec<usize>,
+    /// How the bins are coded.
+    #[serde(default)]
+    pub coding: Coding,
 }
 
 impl Basis {
-    /// The basis of an abstraction.
-    pub fn of(abstraction: &Abstraction) -> Self {
-        Self { levels: abstraction.settings.iter().map(|s| s.levels).collect(), bins: abstraction.cue_bin_counts() }
+    /// The basis of an abstraction, its bins coded by `coding`.
+    pub fn of(abstraction: &Abstraction, coding: Coding) -> Self {
+        Self {
+            levels: abstraction.settings.iter().map(|s| s.levels).collect(),
+            bins: abstraction.cue_bin_counts(),
+            coding,
+        }
     }
 
     /// The number of basis functions.
@@ -96,6 +116,16 @@ impl Basis {
                     *o += weight * pb;
                 }
             }
+            if self.coding == Coding::Steps {
+                // Entry 0 of the cluster: the constant (all the occupancy); entry k: the
+                // occupancy above edge k − 1, a suffix sum.
+                let block = &mut occupancy[offset..offset + n];
+                let total: f64 = block.iter().sum();
+                for k in (1..n.saturating_sub(1)).rev() {
+                    block[k] += block[k + 1];
+                }
+                block[0] = total;
+            }
             offset += n;
         }
         for (s, &l) in levels.iter().enumerate() {
@@ -116,10 +146,15 @@ impl Basis {
                     names.push(setting.clone());
                 }
                 for cue in &abstraction.cues {
+                    let cue_name = abstraction.name(&cue.members);
                     for b in 0..=cue.edges.len() {
                         let low = if b == 0 { "−∞".to_string() } else { format!("{:.2}", cue.edges[b - 1]) };
                         let high = cue.edges.get(b).map_or("∞".to_string(), |e| format!("{e:.2}"));
-                        names.push(format!("{setting} & {} in ({low}, {high}]", abstraction.name(&cue.members)));
+                        names.push(match self.coding {
+                            Coding::Bins => format!("{setting} & {cue_name} in ({low}, {high}]"),
+                            Coding::Steps if b == 0 => format!("{setting} (for {cue_name})"),
+                            Coding::Steps => format!("{setting} & {cue_name} > {low}"),
+                        });
                     }
                 }
             }

@@ -14,6 +14,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::footprints::Sample;
 use super::state::{Dimension, Scale, View};
 
 /// A dimension is merged with another only once it has changed on this many patrols: a door
@@ -43,6 +44,10 @@ pub enum EdgesAt {
     /// The cues of the footprints kept: the resolution goes where the occupant acts (patrols
     /// again while there are fewer footprints than bins).
     Footprints,
+    /// Where the kept samples' answers change: for each setting, the cue values at which the
+    /// level the occupant left it at changes, found by recursive entropy splits with Fayyad and
+    /// Irani's MDL stopping rule (no bin count: as many edges as the samples support).
+    Actions,
 }
 
 impl Default for ClusterConfig {
@@ -87,9 +92,10 @@ pub struct Abstraction {
 }
 
 impl Abstraction {
-    /// Clusters and discretises `dims` as observed in `views`; `footprint_cues` are the cues of
-    /// the occupant's (kept) footprints, for [`EdgesAt::Footprints`].
-    pub fn partition(dims: &[Dimension], views: &[View], footprint_cues: &[&[f64]], config: &ClusterConfig) -> Self {
+    /// Clusters and discretises `dims` as observed in `views`; `kept` are the samples learned
+    /// from, for [`EdgesAt::Footprints`] and [`EdgesAt::Actions`].
+    pub fn partition(dims: &[Dimension], views: &[View], kept: &[&Sample], config: &ClusterConfig) -> Self {
+        let footprint_cues: Vec<&[f64]> = kept.iter().filter(|s| !s.agreeable()).map(|s| s.cue.as_slice()).collect();
         let n = dims.len();
         let scale = Scale::of(n, views);
         let z: Vec<Vec<f64>> = views.iter().map(|v| scale.normalise(&v.values)).collect();
@@ -125,6 +131,17 @@ impl Abstraction {
                 let levels = dims[rep].kind.levels();
                 let follow = members.iter().map(|&m| follow(views, rep, m, levels, dims[m].kind.levels())).collect();
                 settings.push(SettingCluster { members, levels, follow });
+            } else if config.edges_at == EdgesAt::Actions {
+                let mut edges: Vec<f64> = Vec::new();
+                for d in (0..n).filter(|&d| dims[d].kind.is_setting()) {
+                    let mut points: Vec<(f64, usize)> =
+                        kept.iter().map(|s| (s.cue[rep], s.chosen()[d].max(0.0) as usize)).collect();
+                    points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    mdl_splits(&points, &mut edges);
+                }
+                edges.sort_by(f64::total_cmp);
+                edges.dedup();
+                cues.push(CueCluster { members, edges });
             } else {
                 let mut values: Vec<f64> = match config.edges_at {
                     EdgesAt::Footprints if footprint_cues.len() >= config.bins => {
@@ -179,6 +196,54 @@ impl Abstraction {
     }
 }
 
+/// The cut points of `points` (value, class; sorted by value) by recursive minimum-entropy
+/// splits, each accepted only if its information gain passes Fayyad and Irani's (1993) MDL
+/// criterion: gain > (log2(n − 1) + log2(3^k − 2) − (k·E − k1·E1 − k2·E2)) / n. A cut lies midway
+/// between the two values it separates.
+fn mdl_splits(points: &[(f64, usize)], edges: &mut Vec<f64>) {
+    let n = points.len();
+    if n < 2 {
+        return;
+    }
+    let classes = points.iter().map(|p| p.1).max().unwrap_or(0) + 1;
+    let count = |part: &[(f64, usize)]| {
+        let mut c = vec![0usize; classes];
+        for p in part {
+            c[p.1] += 1;
+        }
+        c
+    };
+    let total = count(points);
+    let entropy = |c: &[usize], m: usize| -> f64 {
+        c.iter().filter(|&&x| x > 0).map(|&x| x as f64 / m as f64).map(|p| -p * p.log2()).sum()
+    };
+    let distinct = |c: &[usize]| c.iter().filter(|&&x| x > 0).count() as f64;
+    let whole = entropy(&total, n);
+    let mut left = vec![0usize; classes];
+    let mut best: Option<(f64, usize, Vec<usize>)> = None;
+    for i in 1..n {
+        left[points[i - 1].1] += 1;
+        if points[i - 1].0 == points[i].0 {
+            continue;
+        }
+        let right: Vec<usize> = total.iter().zip(&left).map(|(t, l)| t - l).collect();
+        let split = (i as f64 * entropy(&left, i) + (n - i) as f64 * entropy(&right, n - i)) / n as f64;
+        if best.as_ref().is_none_or(|b| split < b.0) {
+            best = Some((split, i, left.clone()));
+        }
+    }
+    let Some((split, i, left)) = best else { return };
+    let right: Vec<usize> = total.iter().zip(&left).map(|(t, l)| t - l).collect();
+    let (k, k1, k2) = (distinct(&total), distinct(&left), distinct(&right));
+    let delta = (3f64.powf(k) - 2.0).log2() - (k * whole - k1 * entropy(&left, i) - k2 * entropy(&right, n - i));
+    if whole - split <= ((n as f64 - 1.0).log2() + delta) / n as f64 {
+        return;
+    }
+    edges.push((points[i - 1].0 + points[i].0) / 2.0);
+    mdl_splits(&points[..i], edges);
+    mdl_splits(&points[i..], edges);
+}
+
 /// The root of `d` in the union-find forest, compressing the path.
 fn root(parent: &mut [usize], d: usize) -> usize {
     let mut r = d;
@@ -207,4 +272,45 @@ fn follow(views: &[View], rep: usize, member: usize, rep_levels: usize, member_l
             if counts[best] == 0 { l.min(member_levels - 1) } else { best }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::mdl_splits;
+
+    fn cuts(points: &[(f64, usize)]) -> Vec<f64> {
+        let mut edges = Vec::new();
+        mdl_splits(points, &mut edges);
+        edges.sort_by(f64::total_cmp);
+        edges
+    }
+
+    #[test]
+    fn entropy_splits_cut_where_the_answer_changes_and_nowhere_else() {
+        // Off below 25 °C, a band of either, on above 27 °C (22.0, 22.2, … 29.8).
+        let points: Vec<(f64, usize)> = (0..40)
+            .map(|i| {
+                let t = 22.0 + 0.2 * f64::from(i);
+                (
+                    t,
+                    if t < 25.0 {
+                        0
+                    } else if t > 27.0 {
+                        1
+                    } else {
+                        i as usize % 2
+                    },
+                )
+            })
+            .collect();
+        // The band's last value, 27.0 °C, happens to be "on" (label 1), and 26.8 "off": the cuts
+        // are midway, 24.9 and 26.9 (checked with a Python transcription of the rule).
+        let found = cuts(&points);
+        assert_eq!(found.len(), 2, "{found:?}");
+        assert!((found[0] - 24.9).abs() < 1e-9 && (found[1] - 26.9).abs() < 1e-9, "{found:?}");
+        // One answer everywhere: nothing to cut.
+        assert!(cuts(&points.iter().map(|&(t, _)| (t, 1)).collect::<Vec<_>>()).is_empty());
+        // Answers alternating with no order in the cue: no cut passes the MDL rule.
+        assert!(cuts(&points.iter().enumerate().map(|(i, &(t, _))| (t, i % 2)).collect::<Vec<_>>()).is_empty());
+    }
 }

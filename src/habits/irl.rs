@@ -118,6 +118,13 @@ impl IrlError {
 
 /// Solves the max-margin problem on `diffs` (one comparison each, all the same length).
 pub fn max_margin(diffs: &[Vec<f64>]) -> Result<MarginSolution, IrlError> {
+    max_margin_weighted(diffs, &vec![1.0; diffs.len()])
+}
+
+/// [`max_margin`] with a weight per comparison in the soft form's slack cost, Σ c_k ξ_k /
+/// (ν Σ c_k): a comparison posed by many samples costs as much to violate as that many
+/// comparisons would (the hard form does not depend on the weights).
+pub fn max_margin_weighted(diffs: &[Vec<f64>], weights: &[f64]) -> Result<MarginSolution, IrlError> {
     let Some(first) = diffs.first() else { return Err(IrlError::Empty) };
     let d = first.len();
     for (row, diff) in diffs.iter().enumerate() {
@@ -129,7 +136,7 @@ pub fn max_margin(diffs: &[Vec<f64>]) -> Result<MarginSolution, IrlError> {
         }
     }
     let started = Instant::now();
-    let (x, status) = solve(diffs, d, false)?;
+    let (x, status) = solve(diffs, weights, d, false)?;
     let margin = x[d];
     if margin > SEPARABLE_ABOVE && status == SolverStatus::Solved {
         return Ok(MarginSolution {
@@ -140,7 +147,7 @@ pub fn max_margin(diffs: &[Vec<f64>]) -> Result<MarginSolution, IrlError> {
             solve_secs: started.elapsed().as_secs_f64(),
         });
     }
-    let (x, status) = solve(diffs, d, true)?;
+    let (x, status) = solve(diffs, weights, d, true)?;
     Ok(MarginSolution {
         weights: x[..d].iter().map(|w| if w.is_finite() { *w } else { 0.0 }).collect(),
         margin: if x[d].is_finite() { x[d] } else { 0.0 },
@@ -151,7 +158,7 @@ pub fn max_margin(diffs: &[Vec<f64>]) -> Result<MarginSolution, IrlError> {
 }
 
 /// One cone program: hard margin, or soft with a slack per comparison.
-fn solve(diffs: &[Vec<f64>], d: usize, soft: bool) -> Result<(Vec<f64>, SolverStatus), IrlError> {
+fn solve(diffs: &[Vec<f64>], weights: &[f64], d: usize, soft: bool) -> Result<(Vec<f64>, SolverStatus), IrlError> {
     let k = diffs.len();
     let n = d + 1 + if soft { k } else { 0 };
     // Rows: k margin rows, then (soft) k rows ξ ≥ 0, then the cone's d + 1 rows.
@@ -180,7 +187,10 @@ fn solve(diffs: &[Vec<f64>], d: usize, soft: bool) -> Result<(Vec<f64>, SolverSt
     let mut q = vec![0.0; n];
     q[d] = -1.0;
     if soft {
-        q[d + 1..].iter_mut().for_each(|c| *c = 1.0 / (SOFT_NU * k as f64));
+        let total: f64 = weights.iter().sum();
+        for (c, w) in q[d + 1..].iter_mut().zip(weights) {
+            *c = w / (SOFT_NU * total);
+        }
     }
     let p = CscMatrix::zeros((n, n));
     let cones: Vec<SupportedConeT<f64>> = vec![NonnegativeConeT(k + slack_rows), SecondOrderConeT(d + 1)];

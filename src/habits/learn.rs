@@ -9,14 +9,15 @@
 use serde::{Deserialize, Serialize};
 
 use super::baseline::{Match, Memory};
-use super::basis::{Basis, Discount};
+use super::basis::{Basis, Coding, Discount};
 use super::clusters::{Abstraction, ClusterConfig};
 use super::footprints::{Sample, samples};
-use super::irl::{IrlError, MarginSolution, max_margin};
+use super::irl::{IrlError, MarginSolution, max_margin, max_margin_weighted};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
 use super::state::{Dimension, View, dimensions, views};
 use super::transitions::{TransitionConfig, Transitions};
+use super::tree::{TreeError, TreeHabit};
 use crate::obslog::ObservationRecord;
 
 /// Which habit model to learn.
@@ -29,6 +30,8 @@ pub enum Method {
     BaselineExact,
     /// The memorising baseline, nearest normalised cue.
     BaselineNearest,
+    /// The supervised peer: a decision tree per setting cluster.
+    DecisionTree,
 }
 
 impl Method {
@@ -38,6 +41,7 @@ impl Method {
             Self::Irl => "irl",
             Self::BaselineExact => "baseline-exact",
             Self::BaselineNearest => "baseline-nearest",
+            Self::DecisionTree => "decision-tree",
         }
     }
 }
@@ -60,6 +64,11 @@ pub struct LearnConfig {
     /// at least this share of the learned margin t: as clearly as the occupant's own choices
     /// were separated from their alternatives.
     pub decision: f64,
+    /// In the soft-margin form, weigh each comparison by the number of samples that posed it
+    /// (false: every distinct comparison weighs one).
+    pub count_repeats: bool,
+    /// How cue bins enter the basis functions: one indicator per bin, or threshold steps.
+    pub coding: Coding,
 }
 
 impl Default for LearnConfig {
@@ -71,6 +80,8 @@ impl Default for LearnConfig {
             transitions: TransitionConfig::default(),
             discount: Discount::default(),
             decision: 1.0,
+            count_repeats: false,
+            coding: Coding::Bins,
         }
     }
 }
@@ -101,6 +112,9 @@ pub enum LearnError {
     /// The max-margin problem failed.
     #[error(transparent)]
     Irl(#[from] IrlError),
+    /// The decision trees could not be grown.
+    #[error(transparent)]
+    Tree(TreeError),
 }
 
 /// A learned model of either method.
@@ -111,6 +125,8 @@ pub enum Learned {
     Irl(IrlHabit),
     /// The baseline's memory.
     Baseline(Memory),
+    /// The supervised peer's trees.
+    DecisionTree(TreeHabit),
 }
 
 impl HabitModel for Learned {
@@ -118,6 +134,7 @@ impl HabitModel for Learned {
         match self {
             Self::Irl(m) => m.best_action(values),
             Self::Baseline(m) => m.best_action(values),
+            Self::DecisionTree(m) => m.best_action(values),
         }
     }
 }
@@ -133,6 +150,7 @@ impl Learned {
         match self {
             Self::Irl(m) => &m.abstraction,
             Self::Baseline(m) => &m.abstraction,
+            Self::DecisionTree(m) => m.abstraction(),
         }
     }
 }
@@ -258,6 +276,10 @@ impl Learner {
                 let matching = if method == Method::BaselineExact { Match::Exact } else { Match::Nearest };
                 (Learned::Baseline(Memory::new(matching, abstraction, &kept)), IrlFit::default())
             }
+            Method::DecisionTree => {
+                let model = TreeHabit::fit(abstraction, &kept).map_err(LearnError::Tree)?;
+                (Learned::DecisionTree(model), IrlFit::default())
+            }
             Method::Irl => {
                 if kept.is_empty() {
                     return Err(LearnError::AllIrregular { footprints: counts.footprints });
@@ -305,9 +327,8 @@ impl Learner {
         }
         let filtered = filter(&dims, &all, &views, &config.regularity);
         let kept: Vec<usize> = (0..all.len()).filter(|&i| !config.filter || filtered.dropped[i].is_none()).collect();
-        let footprint_cues: Vec<&[f64]> =
-            kept.iter().map(|&i| &all[i]).filter(|s| !s.agreeable()).map(|s| s.cue.as_slice()).collect();
-        let abstraction = Abstraction::partition(&dims, &views, &footprint_cues, &config.clusters);
+        let kept_samples: Vec<&Sample> = kept.iter().map(|&i| &all[i]).collect();
+        let abstraction = Abstraction::partition(&dims, &views, &kept_samples, &config.clusters);
         let dropped: Vec<DroppedSample> = all
             .iter()
             .zip(&filtered.dropped)
@@ -362,12 +383,12 @@ fn fit_irl(
     kept: &[&Sample],
     config: &LearnConfig,
 ) -> Result<(IrlHabit, IrlFit), LearnError> {
-    let basis = Basis::of(&abstraction);
+    let basis = Basis::of(&abstraction, config.coding);
     let transitions = Transitions::fit(&abstraction, views, &config.transitions);
     let mut model =
         IrlHabit { abstraction, basis, transitions, discount: config.discount, weights: Vec::new(), better_by: 0.0 };
-    let diffs = comparisons(&model, kept);
-    let solution = max_margin(&diffs)?;
+    let (diffs, counts) = comparisons(&model, kept);
+    let solution = if config.count_repeats { max_margin_weighted(&diffs, &counts)? } else { max_margin(&diffs)? };
     model.weights.clone_from(&solution.weights);
     // Within rounding of t: the support vectors' own gains are t.
     model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);
@@ -378,10 +399,12 @@ fn fit_irl(
 /// The comparisons of the max-margin problem: at each kept sample's cue, the settings the
 /// occupant chose against each setting of one cluster changed to another level — the paper's
 /// α1 (agreeable with the habit) against α2 (the disagreeable alternatives). Identical
-/// comparisons constrain ω identically and are kept once.
-pub fn comparisons(model: &IrlHabit, kept: &[&Sample]) -> Vec<Vec<f64>> {
+/// comparisons constrain ω identically and are posed once, with the number of samples that
+/// posed them.
+pub fn comparisons(model: &IrlHabit, kept: &[&Sample]) -> (Vec<Vec<f64>>, Vec<f64>) {
     let mut diffs: Vec<Vec<f64>> = Vec::new();
-    let mut seen = std::collections::HashSet::new();
+    let mut counts: Vec<f64> = Vec::new();
+    let mut seen: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
     for sample in kept {
         let bins = model.abstraction.cue_bins(&sample.cue);
         let chosen = model.abstraction.setting_levels(&sample.chosen());
@@ -392,13 +415,18 @@ pub fn comparisons(model: &IrlHabit, kept: &[&Sample]) -> Vec<Vec<f64>> {
                 other[s] = l;
                 let alt = model.basis.expectations(&model.transitions, &model.discount, &bins, &other);
                 let diff: Vec<f64> = mu.iter().zip(&alt).map(|(a, b)| a - b).collect();
-                if seen.insert(diff.iter().map(|v| v.to_bits()).collect::<Vec<u64>>()) {
+                let key: Vec<u64> = diff.iter().map(|v| v.to_bits()).collect();
+                if let Some(&k) = seen.get(&key) {
+                    counts[k] += 1.0;
+                } else {
+                    seen.insert(key, diffs.len());
                     diffs.push(diff);
+                    counts.push(1.0);
                 }
             }
         }
     }
-    diffs
+    (diffs, counts)
 }
 
 /// The clusters in words.

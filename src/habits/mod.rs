@@ -24,9 +24,10 @@ pub mod model;
 pub mod regularity;
 pub mod state;
 pub mod transitions;
+pub mod tree;
 
 pub use files::LearnFileError;
-pub use irl::{IrlError, MarginSolution, max_margin, read_diffs};
+pub use irl::{IrlError, MarginSolution, max_margin, max_margin_weighted, read_diffs};
 pub use learn::{LearnConfig, LearnError, LearnReport, Learned, Learner, Method};
 pub use model::HabitModel;
 pub use state::{Dimension, DimensionKind, View};

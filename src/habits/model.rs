@@ -90,11 +90,13 @@ impl IrlHabit {
     }
 }
 
-impl HabitModel for IrlHabit {
-    fn best_action(&self, values: &[f64]) -> Vec<(usize, usize)> {
+impl IrlHabit {
+    /// The best action at `values` when a change must gain more than `better_by` in V (the
+    /// model's own threshold is [`Self::better_by`]; the error analysis asks with 0).
+    pub fn best_action_gaining(&self, values: &[f64], better_by: f64) -> Vec<(usize, usize)> {
         let now = self.abstraction.setting_levels(values);
         let (best, gain) = self.best_levels(values);
-        if gain <= self.better_by {
+        if gain <= better_by {
             return Vec::new();
         }
         let mut changes = Vec::new();
@@ -105,6 +107,12 @@ impl HabitModel for IrlHabit {
         }
         changes.sort_unstable();
         changes
+    }
+}
+
+impl HabitModel for IrlHabit {
+    fn best_action(&self, values: &[f64]) -> Vec<(usize, usize)> {
+        self.best_action_gaining(values, self.better_by)
     }
 }
 

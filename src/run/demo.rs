@@ -111,6 +111,7 @@ pub fn run_demo(
             recording,
             observations: Some(out.join(format!("{name}_observations.csv"))),
             truth: Some(out.join(format!("{name}_truth.csv"))),
+            occupant_log: None,
             learn: Some(LearnPlan {
                 method,
                 config: LearnConfig::default(),

@@ -6,6 +6,7 @@
 //! test days. The simulations (the expensive part) run once per habit, seed and split, in
 //! parallel; everything after them is read from their logs.
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
@@ -14,9 +15,14 @@ use serde::{Deserialize, Serialize};
 
 use super::patrol::{PatrolOptions, run_patrol};
 use crate::Error;
-use crate::eval::{ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, plot_curves, score_habit, summarise};
+use crate::eval::score::{home_state, is_decision_point};
+use crate::eval::{
+    Answered, Cause, ClaimRow, ErrorCauses, Evidence, HabitScore, OccupantChange, ResultRow, Split, SummaryRow,
+    Variant, claims, decompose, judge, perceived_states, plot_curves, read_occupant_log, score_judged,
+    score_oracle_on_perception, summarise,
+};
 use crate::habits::{LearnConfig, Learner};
-use crate::household::Habit;
+use crate::household::{Habit, HomeState};
 use crate::log::{Recorder, RecordingTarget};
 use crate::obslog::{ObservationRecord, read_observations};
 use crate::scenario::Scenario;
@@ -179,6 +185,8 @@ struct Logs {
     truth: Vec<ObservationRecord>,
     /// The truth log's file, to name in errors.
     truth_path: PathBuf,
+    /// The occupant's own changes (analysis only).
+    occupant: Vec<OccupantChange>,
 }
 
 /// Runs the scenario for `days` observing only, with its logs under `folder/<name>_*.csv` —
@@ -186,18 +194,22 @@ struct Logs {
 fn simulate(scenario: &Scenario, days: f64, folder: &Path, name: &str, runs: Runs) -> Result<Logs, Error> {
     let observations = folder.join(format!("{name}_observations.csv"));
     let truth_path = folder.join(format!("{name}_truth.csv"));
-    if !(runs == Runs::Reuse && observations.exists() && truth_path.exists()) {
+    let occupant_path = folder.join(format!("{name}_occupant.csv"));
+    let logged = [&observations, &truth_path, &occupant_path].iter().all(|p| p.exists());
+    if !(runs == Runs::Reuse && logged) {
         let options = PatrolOptions {
             days,
             observations: Some(observations.clone()),
             truth: Some(truth_path.clone()),
+            occupant_log: Some(occupant_path.clone()),
             ..Default::default()
         };
         run_patrol(scenario, &options, &AtomicBool::new(false))?;
     }
     let (names, observed) = read_observations(&observations)?;
     let (_, truth) = read_observations(&truth_path)?;
-    Ok(Logs { names, observed, truth, truth_path })
+    let occupant = read_occupant_log(&occupant_path)?;
+    Ok(Logs { names, observed, truth, truth_path, occupant })
 }
 
 /// `records` without the object `without` (the names and each record's column).
@@ -315,7 +327,7 @@ struct Evaluated {
     not_learned: Vec<NotLearned>,
 }
 
-/// Every model of one habit and seed, scored on both splits.
+/// Every model of one habit and seed, scored on both splits, with the two analysis rows.
 fn evaluate(
     config: &ExperimentConfig,
     habit: &Habit,
@@ -328,20 +340,53 @@ fn evaluate(
     if let Some(without) = &config.without {
         object_sets.push((format!("without_{without}"), Some(without.as_str())));
     }
+    // The oracle on the perceived home reads every object the robot saw, whatever the set.
+    let oracle = |logs: &Logs, from_secs: f64| {
+        score_oracle_on_perception(&logs.names, &logs.observed, &logs.truth, habit, from_secs)
+            .map_err(|error| Error::ScoreLogs { path: logs.truth_path.clone(), error })
+    };
+    let oracles = [oracle(seen, observe_secs)?, oracle(unseen, 0.0)?];
+    let perceived = [perceived_states(&seen.names, &seen.observed), perceived_states(&unseen.names, &unseen.observed)];
     let mut evaluated = Evaluated::default();
     for (objects, without) in &object_sets {
-        let view = |logs: &Logs| match without {
-            Some(w) => drop_object(&logs.names, &logs.observed, w),
-            None => (logs.names.clone(), logs.observed.clone()),
+        let view = |logs: &Logs, records: &[ObservationRecord]| match without {
+            Some(w) => drop_object(&logs.names, records, w),
+            None => (logs.names.clone(), records.to_vec()),
         };
-        let (names, seen_observed) = view(seen);
-        let (unseen_names, unseen_observed) = view(unseen);
+        let (names, seen_observed) = view(seen, &seen.observed);
+        let (_, seen_truth) = view(seen, &seen.truth);
+        let (unseen_names, unseen_observed) = view(unseen, &unseen.observed);
+        let (_, unseen_truth) = view(unseen, &unseen.truth);
         for days in 1..=config.observe_days {
-            let training: Vec<ObservationRecord> =
-                seen_observed.iter().filter(|r| r.time_secs < days as f64 * 86_400.0).cloned().collect();
-            let mut learner = Learner::new(&names);
-            learner.observe(&training);
-            for method in Variant::ALL {
+            let observed_days = seen_observed.iter().filter(|r| r.time_secs < days as f64 * 86_400.0).count();
+            let mut row = |method: Variant, samples: usize, score: HabitScore, causes: ErrorCauses, split: Split| {
+                evaluated.rows.push(ResultRow {
+                    habit: habit.name.clone(),
+                    objects: objects.clone(),
+                    split,
+                    method,
+                    days,
+                    seed,
+                    samples,
+                    r_a: score.r_a,
+                    r_d: score.r_d,
+                    states: score.states,
+                    decision_points: score.decision_points,
+                    balanced_a: score.balanced_a,
+                    decisions_right: score.decisions_right,
+                    decisions_wrong: score.decisions_differing,
+                    causes,
+                });
+            };
+            // Each method learns from what the robot perceived; the analysis row
+            // `analysis-irl-truth-log` learns from the truth log and judges true states.
+            let inputs = [(&seen_observed, &unseen_observed), (&seen_truth, &unseen_truth)];
+            let models = Variant::LEARNED.iter().map(|&m| (m, 0)).chain([(Variant::AnalysisIrlTruthLog, 1)]);
+            for (method, input) in models {
+                let (seen_input, unseen_input) = inputs[input];
+                let training = &seen_input[..observed_days];
+                let mut learner = Learner::new(&names);
+                learner.observe(training);
                 let report = match learner.learn(method.method(), &method.config(config.learn)) {
                     Ok(report) => report,
                     Err(error) => {
@@ -350,30 +395,42 @@ fn evaluate(
                         continue;
                     }
                 };
+                let kept_rows: BTreeSet<usize> = report.kept.iter().map(|k| k.row).collect();
+                let evidence =
+                    Evidence::gather(&report.model, &names, training, &seen.truth, &kept_rows, &seen.occupant, habit);
                 let splits = [
-                    (Split::SameWeather, &names, &seen_observed, seen, observe_secs),
-                    (Split::NewCues, &unseen_names, &unseen_observed, unseen, 0.0),
+                    (Split::SameWeather, &names, seen_input, seen, observe_secs, 0),
+                    (Split::NewCues, &unseen_names, unseen_input, unseen, 0.0, 1),
                 ];
-                for (split, split_names, observed, logs, from_secs) in splits {
-                    let score = score_habit(&report.model, split_names, observed, &logs.truth, habit, from_secs)
+                for (split, split_names, observed, logs, from_secs, k) in splits {
+                    let judged = judge(&report.model, split_names, observed, &logs.truth, from_secs)
                         .map_err(|error| Error::ScoreLogs { path: logs.truth_path.clone(), error })?;
-                    evaluated.rows.push(ResultRow {
-                        habit: habit.name.clone(),
-                        objects: objects.clone(),
-                        split,
-                        method,
-                        days,
-                        seed,
-                        samples: report.samples.kept,
-                        r_a: score.r_a,
-                        r_d: score.r_d,
-                        states: score.states,
-                        decision_points: score.decision_points,
-                        balanced_a: score.balanced_a,
-                        decisions_right: score.decisions_right,
-                        decisions_wrong: score.decisions_differing,
-                    });
+                    let score = score_judged(&judged, &logs.truth, habit);
+                    let truths: Vec<Option<HomeState>> =
+                        judged.iter().map(|j| home_state(&logs.truth[j.row])).collect();
+                    let answered: Vec<Answered> = judged
+                        .iter()
+                        .zip(&truths)
+                        .filter_map(|(j, truth)| {
+                            let truth = truth.as_ref()?;
+                            let record = &logs.truth[j.row];
+                            // The truth-log learner perceives the truth.
+                            let perceived = if input == 1 { Some(truth) } else { perceived[k][j.row].as_ref() };
+                            let decision_point = is_decision_point(record, habit.verdict(truth).agreeable());
+                            Some(Answered { judged: j, truth, perceived, decision_point })
+                        })
+                        .collect();
+                    let causes = decompose(&report.model, &evidence, habit, &answered);
+                    row(method, report.samples.kept, score, causes, split);
                 }
+            }
+            for (split, k) in [(Split::SameWeather, 0), (Split::NewCues, 1)] {
+                let score = oracles[k].clone();
+                // Every answer of the oracle unlike the occupant's is perception's.
+                let mut causes = ErrorCauses::default();
+                causes.misjudged.add_many(Cause::Perception, score.states - score.correct);
+                causes.misdecided.add_many(Cause::Perception, score.decisions_differing);
+                row(Variant::AnalysisOraclePerceived, 0, score, causes, split);
             }
         }
     }

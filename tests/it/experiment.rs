@@ -23,15 +23,29 @@ fn the_same_experiment_gives_the_same_csv() {
         lines.next(),
         Some(
             "habit,objects,split,method,days,seed,samples,r_a,r_d,states,decision_points,balanced_a,decisions_right,\
-             decisions_wrong"
+             decisions_wrong,misjudged_perception,misjudged_dont_care,misjudged_irregular,misjudged_unseen_change,\
+             misjudged_filter_dropped,misjudged_too_few_samples,misjudged_basis,misjudged_threshold,misjudged_reward,\
+             misdecided_perception,misdecided_dont_care,misdecided_irregular,misdecided_unseen_change,\
+             misdecided_filter_dropped,misdecided_too_few_samples,misdecided_basis,misdecided_threshold,\
+             misdecided_reward"
         )
     );
-    // 1 habit × 2 seeds × 2 object sets × 1 day × 5 methods × 2 splits.
-    assert_eq!(lines.count(), 40);
+    // 1 habit × 2 seeds × 2 object sets × 1 day × (6 methods + 2 analysis rows) × 2 splits.
+    assert_eq!(lines.count(), 64);
     let summary = std::fs::read_to_string(a.path().join("summary.csv")).unwrap();
-    assert_eq!(summary.lines().count(), 1 + 20);
+    assert_eq!(summary.lines().count(), 1 + 32);
+    let methods = [
+        "irl",
+        "baseline-exact",
+        "baseline-nearest",
+        "irl-no-filter",
+        "irl-no-clusters",
+        "decision-tree",
+        "analysis-irl-truth-log",
+        "analysis-oracle-perceived",
+    ];
     for split in ["same_weather", "new_cues"] {
-        for method in ["irl", "baseline-exact", "baseline-nearest", "irl-no-filter", "irl-no-clusters"] {
+        for method in methods {
             let needle = format!("cool_and_airy,without_thermometer,{split},{method},1,2,");
             assert!(summary.contains(&needle), "{needle} in {summary}");
         }
@@ -52,6 +66,22 @@ fn the_same_experiment_gives_the_same_csv() {
         assert_eq!(number(group, "decision_points"), sum("decision_points"));
         assert_eq!(number(group, "decisions_right") + number(group, "decisions_wrong"), sum("decision_points"));
         assert!((number(group, "balanced_a") - sum("balanced_a") / rows.len() as f64).abs() < 1e-12);
+        assert_eq!(number(group, "misjudged_basis"), sum("misjudged_basis"));
+        assert_eq!(number(group, "misdecided_reward"), sum("misdecided_reward"));
+    }
+    // Every wrong answer has exactly one cause: the causes of the wrong judgements add up to the
+    // states judged wrongly (states × (1 − r_A)), those of the decisions to the wrong decisions;
+    // the oracle on the perceived home errs only by perception.
+    for row in &results {
+        let causes = |prefix: &str| -> f64 {
+            row.iter().filter(|(k, _)| k.starts_with(prefix)).map(|(_, v)| v.parse::<f64>().unwrap()).sum()
+        };
+        let wrong = number(row, "states") * (1.0 - number(row, "r_a"));
+        assert!((causes("misjudged_") - wrong).abs() < 1e-6, "{row:?}");
+        assert_eq!(causes("misdecided_"), number(row, "decisions_wrong"), "{row:?}");
+        if row["method"] == "analysis-oracle-perceived" {
+            assert_eq!(causes("misjudged_"), number(row, "misjudged_perception"), "{row:?}");
+        }
     }
     // A figure per habit, object set and split.
     for objects in ["all", "without_thermometer"] {

@@ -2,7 +2,7 @@
 //! the regularity filter on injected irregular behaviour, clustering of duplicated dimensions,
 //! the baselines, and degenerate logs.
 
-use habitbot::habits::basis::{Basis, Discount};
+use habitbot::habits::basis::{Basis, Coding, Discount};
 use habitbot::habits::clusters::{Abstraction, ClusterConfig, CueCluster, EdgesAt};
 use habitbot::habits::footprints::Sample;
 use habitbot::habits::regularity::{RegularityConfig, filter};
@@ -167,7 +167,7 @@ fn a_planted_reward_is_recovered_well_enough_to_judge_and_act_on_new_states() {
 
 /// One cue cluster of two bins and one switch: a chain small enough to work out by hand.
 fn chain(matrices: Vec<Vec<Vec<f64>>>) -> (Basis, Transitions) {
-    let basis = Basis { levels: vec![2], bins: vec![2] };
+    let basis = Basis { levels: vec![2], bins: vec![2], coding: Coding::Bins };
     let conditioned = matrices.len() == 2;
     (basis, Transitions { setting_levels: vec![2], conditioned, matrices: vec![matrices] })
 }
@@ -191,6 +191,18 @@ fn feature_expectations_match_the_hand_computed_chain() {
     // γ = 0.9: 1 + 0.9·½ + 0.81·¼ = 1.6525 and 0.9·½ + 0.81·¾ = 1.0575.
     assert_close(&mu(0.9, &[1]), &[0.0, 0.0, 1.6525, 1.0575]);
     assert_close(&mu(1.0, &[0]), &[1.75, 1.25, 0.0, 0.0]);
+    // Coded as steps, a cluster's first entry is the constant (all its occupancy, 1 + 0.9 +
+    // 0.81 = 2.71) and the second the occupancy above the edge, the same 1.0575.
+    let steps = Basis { coding: Coding::Steps, ..basis.clone() };
+    let discount = Discount { gamma: 0.9, horizon: 3 };
+    assert_close(&steps.expectations(&transitions, &discount, &[0], &[1]), &[0.0, 0.0, 2.71, 1.0575]);
+    // Three bins, one step ahead: in bin b the steps read [1, b ≥ 1, b ≥ 2].
+    let three = Basis { levels: vec![1], bins: vec![3], coding: Coding::Steps };
+    let stay = Transitions { setting_levels: vec![1], conditioned: false, matrices: vec![vec![vec![vec![1.0; 3]; 3]]] };
+    let now = Discount { gamma: 0.9, horizon: 1 };
+    for (bin, want) in [(0, [1.0, 0.0, 0.0]), (1, [1.0, 1.0, 0.0]), (2, [1.0, 1.0, 1.0])] {
+        assert_close(&three.expectations(&stay, &now, &[bin], &[0]), &want);
+    }
 
     // Conditioned on the switch: off, the cue stays warm (bin 1); on, it cools half the time.
     let (basis, transitions) = chain(vec![vec![vec![0.5, 0.5], vec![0.0, 1.0]], vec![vec![1.0, 0.0], vec![0.5, 0.5]]]);
@@ -523,9 +535,12 @@ fn learned_cluster_edges_are_quantiles_of_the_observations() {
     // quantiles of those, 20, 30, 40 (none of them the home's maximum); with three footprints,
     // fewer than the bins, the patrols' edges again.
     let footprints = EdgesAt::Footprints;
-    let cues: Vec<Vec<f64>> = [40.0, 10.0, 30.0, 20.0].iter().map(|&c| vec![c]).collect();
-    let cues: Vec<&[f64]> = cues.iter().map(Vec::as_slice).collect();
-    let at = |cues: &[&[f64]]| {
+    let prints: Vec<Sample> = [40.0, 10.0, 30.0, 20.0]
+        .iter()
+        .map(|&c| Sample { row: 0, time_secs: 0.0, cue: vec![c], changes: vec![(0, 1)] })
+        .collect();
+    let cues: Vec<&Sample> = prints.iter().collect();
+    let at = |cues: &[&Sample]| {
         Abstraction::partition(&dims, &views, cues, &ClusterConfig { edges_at: footprints, ..Default::default() })
     };
     assert_eq!(at(&cues).cues[0].edges, vec![20.0, 30.0, 40.0]);

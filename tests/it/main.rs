@@ -2,6 +2,7 @@
 //! learner's (`habits`, `irl`, `learning_cli`, `layering`) are built.
 #![allow(clippy::unwrap_used, reason = "tests fail loudly on unexpected errors")]
 
+mod causes;
 mod habits;
 mod irl;
 mod layering;

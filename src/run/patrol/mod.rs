@@ -17,7 +17,9 @@ use self::body::{LookFor, PatrolRun};
 use self::serve::Learning;
 use crate::Error;
 use crate::act::{Servant, Trip};
-use crate::eval::{ComfortSummary, HabitSummary, MissedVisit, ObjectChanges, OccupantSummary, PatrolSummary};
+use crate::eval::{
+    ComfortSummary, HabitSummary, MissedVisit, ObjectChanges, OccupantChange, OccupantSummary, PatrolSummary,
+};
 use crate::habits::{LearnConfig, Learned, Method};
 use crate::household::Household;
 use crate::log::RecordingTarget;
@@ -38,6 +40,9 @@ pub struct PatrolOptions {
     /// Where to write the true states at each patrol's looks, in the observation log's format,
     /// for scoring what is learned; `None` writes none.
     pub truth: Option<std::path::PathBuf>,
+    /// Where to write the occupant's own log of changes (CSV, `eval::occupant_log`), for
+    /// analysis; `None` writes none.
+    pub occupant_log: Option<std::path::PathBuf>,
     /// Learn the habit from the run's observations (and act on it); `None`: do not learn.
     pub learn: Option<LearnPlan>,
     /// A habit learned elsewhere that the robot acts on from the start.
@@ -138,6 +143,9 @@ pub fn run_patrol(
         run.servant = Some(Servant::new(model.clone()));
     }
     let tally = patrol_all(&mut run, options, duration_secs, interrupt)?;
+    if let Some(path) = &options.occupant_log {
+        super::experiment::write_csv(path, &occupant_changes(run.household.as_ref()))?;
+    }
     Ok(summarise(&run, &tally, duration_secs, wall_start))
 }
 
@@ -219,6 +227,20 @@ fn patrol_all(
         recorder.flush()?;
     }
     Ok(tally)
+}
+
+/// The occupant's changes over the run, as the occupant log writes them.
+fn occupant_changes(household: Option<&Household>) -> Vec<OccupantChange> {
+    let actions = household.and_then(Household::occupant).map_or(&[][..], |o| o.actions());
+    actions
+        .iter()
+        .map(|a| OccupantChange {
+            time_secs: a.time_secs,
+            object: a.object.clone(),
+            state: a.new.text(),
+            regular: a.regular,
+        })
+        .collect()
 }
 
 /// The run's summary.
