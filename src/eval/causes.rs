@@ -14,9 +14,9 @@
 //!    (made and undone between two patrols, or hidden by a later change); none and never made —
 //!    `too_few_samples`; some, all dropped by the regularity filter — `filter_dropped`; fewer
 //!    than [`FEW_SAMPLES`] kept — `too_few_samples`.
-//! 5. `basis` — the observed patrols in the same cell of the model's abstraction (every cue
-//!    cluster's bin and every setting's level) show the occupant wanting different things for
-//!    the object at issue: no reward on that basis can answer all of them right.
+//! 5. `basis` — the observed patrols in the same cell of the model's abstraction for the object
+//!    at issue (the bins of the cue clusters its rules read, and its level) show the occupant
+//!    wanting different things for it: no model on those bins can answer all of them right.
 //! 6. `threshold` — IRL only: with no decision threshold its best action would be the
 //!    occupant's (the gain was there, but below the margin).
 //! 7. `reward` — none of these: the learned model itself ranks the actions wrongly.
@@ -27,9 +27,9 @@ use serde::{Deserialize, Serialize};
 
 use super::OccupantChange;
 use super::score::{Judged, action_text, home_state, verdict_text};
-use crate::habits::Learned;
 use crate::habits::footprints::samples;
 use crate::habits::state::views;
+use crate::habits::{DimensionKind, Learned};
 use crate::household::{Habit, HomeState};
 use crate::obslog::ObservationRecord;
 
@@ -132,9 +132,9 @@ pub struct Evidence {
     pub footprints: BTreeMap<String, Footprints>,
     /// Per `object=state`, the occupant's regular changes while the robot observed.
     pub occupant_changes: BTreeMap<String, usize>,
-    /// Per cell (cue bins, then setting levels) and object, the occupant's answers at the
-    /// observed patrols in it (`object=state`, or `` for "leave it").
-    pub answers: BTreeMap<Vec<usize>, BTreeMap<String, BTreeSet<String>>>,
+    /// Per object and its cell (see [`Evidence::cell_of`]), the occupant's answers for the
+    /// object at the observed patrols in that cell (`object=state`, or `` for "leave it").
+    pub answers: BTreeMap<(String, Vec<usize>), BTreeSet<String>>,
 }
 
 /// The footprints of one behaviour.
@@ -149,8 +149,8 @@ pub struct Footprints {
 }
 
 impl Evidence {
-    /// The evidence of the observed patrols `observed` (the model's object set) and `truth` (the
-    /// same rows), with `kept_rows` the rows of the samples the model learned from and
+    /// The evidence of the observed patrols `observed` (the model's object set) and the run's
+    /// `truth` log (row for row), with `kept_rows` the rows of the samples the model learned from and
     /// `occupant` the occupant's log (changes after the last observed patrol are ignored).
     pub fn gather(
         model: &Learned,
@@ -189,25 +189,39 @@ impl Evidence {
         }
         for view in &seen {
             let Some(state) = truth.get(view.row).and_then(home_state) else { continue };
-            let cell = Self::cell_of(model, &view.values);
-            let answers = evidence.answers.entry(cell).or_default();
             let verdict = verdict_text(habit, &state);
             for dim in dims.iter().filter(|d| d.kind.is_setting()) {
                 let answer = verdict.iter().find(|c| object_of(c) == dim.name).cloned().unwrap_or_default();
-                answers.entry(dim.name.clone()).or_default().insert(answer);
+                let cell = Self::cell_of(model, habit, &dim.name, &view.values);
+                evidence.answers.entry((dim.name.clone(), cell)).or_default().insert(answer);
             }
         }
         evidence
     }
-}
 
-impl Evidence {
-    /// The cell of `values` in the model's abstraction: every cue cluster's bin, then every
-    /// setting's level.
-    pub fn cell_of(model: &Learned, values: &[f64]) -> Vec<usize> {
+    /// The cell of `values` for `object` in the model's abstraction: the bin of each cue cluster
+    /// holding a cue the occupant's rules for the object read (a thermometer for `indoor_c`),
+    /// then the object's level. Where the model has no dimension for such a cue (the object set
+    /// without the thermometer), the cell is coarser: the basis cannot tell the states apart.
+    pub fn cell_of(model: &Learned, habit: &Habit, object: &str, values: &[f64]) -> Vec<usize> {
         let abstraction = model.abstraction();
-        let mut key = abstraction.cue_bins(values);
-        key.extend(abstraction.dims.iter().zip(values).filter(|(d, _)| d.kind.is_setting()).map(|(_, v)| *v as usize));
+        let dims = &abstraction.dims;
+        let cues = habit.cues_for(object);
+        let read = |d: usize| {
+            let dim = &dims[d];
+            cues.contains(&dim.name.as_str()) || (dim.kind == DimensionKind::Reading && cues.contains(&"indoor_c"))
+        };
+        let bins = abstraction.cue_bins(values);
+        let mut key: Vec<usize> = abstraction
+            .cues
+            .iter()
+            .zip(bins)
+            .filter(|(c, _)| c.members.iter().any(|&m| read(m)))
+            .map(|(_, b)| b)
+            .collect();
+        if let Some(d) = dims.iter().position(|d| d.name == object && d.kind.is_setting()) {
+            key.push(values[d] as usize);
+        }
         key
     }
 }
@@ -286,11 +300,8 @@ fn cause(
     }
     let at_issue = missed.first().or(spurious.first()).map(|c| object_of(c));
     let mixed = at_issue.is_some_and(|object| {
-        evidence
-            .answers
-            .get(&Evidence::cell_of(model, &a.judged.values))
-            .and_then(|a| a.get(object))
-            .is_some_and(|a| a.len() > 1)
+        let cell = Evidence::cell_of(model, habit, object, &a.judged.values);
+        evidence.answers.get(&(object.to_string(), cell)).is_some_and(|answers| answers.len() > 1)
     });
     if mixed {
         return Cause::Basis;

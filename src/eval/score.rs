@@ -379,4 +379,38 @@ mod tests {
         let mistaken: Vec<usize> = score.mistakes.iter().map(|m| m.row).collect();
         assert_eq!(mistaken, vec![2, 3]);
     }
+
+    #[test]
+    fn the_oracle_on_the_perceived_home_keeps_what_was_last_seen() {
+        // Door open when it is below 30 °C outside, closed above.
+        let file: HabitFile = toml::from_str(
+            "name = \"t\"\n[[rules]]\nobject = \"door\"\nset = \"closed\"\nwhen = { outdoor_c = { above = 30.0 } }\n\
+             [[rules]]\nobject = \"door\"\nset = \"open\"\n",
+        )
+        .unwrap();
+        let objects = [("door".to_string(), ObjectKind::Door), ("thermometer".to_string(), ObjectKind::Thermometer)];
+        let habit = Habit::from_file(file, std::path::Path::new("t.toml"), &objects).unwrap();
+        let names = ["door".to_string(), "thermometer".to_string()];
+        // The truth: open, then (hot) still open, then closed by the occupant.
+        let truth = [
+            patrol(0.0, 20.0, DoorState::Open, true, &[]),
+            patrol(10.0, 35.0, DoorState::Open, true, &[]),
+            patrol(20.0, 35.0, DoorState::Closed, true, &[]),
+        ];
+        // The robot saw the door open at the first patrol and not again: it believes it open.
+        let mut observed = truth.clone();
+        observed[1].objects[0].1 = None;
+        observed[2].objects[0].1 = None;
+        let perceived = perceived_states(&names, &observed);
+        assert!(
+            perceived
+                .iter()
+                .all(|p| p.as_ref().is_some_and(|p| p.objects["door"] == ObjectState::Door(DoorState::Open)))
+        );
+        let score = score_oracle_on_perception(&names, &observed, &truth, &habit, 10.0).unwrap();
+        // Row 1: hot and open, truly disagreeable, judged so — right (a decision point, the
+        // same change). Row 2: truly closed (agreeable), believed open: judged disagreeable — wrong.
+        assert_eq!((score.states, score.correct, score.decision_points, score.decisions_right), (2, 1, 1, 1));
+        assert_eq!(score.mistakes.iter().map(|m| m.row).collect::<Vec<_>>(), vec![2]);
+    }
 }

@@ -17,8 +17,8 @@ pub enum Variant {
     BaselineExact,
     /// The memorising baseline, nearest normalised cue.
     BaselineNearest,
-    /// IRL without the regularity filter.
-    IrlNoFilter,
+    /// IRL with the paper's regularity filter (off by default since issue 13: docs/METHOD.md).
+    IrlFilter,
     /// IRL without clustering the dimensions.
     IrlNoClusters,
     /// The supervised peer: a decision tree per setting cluster.
@@ -37,7 +37,7 @@ impl Variant {
         Self::Irl,
         Self::BaselineExact,
         Self::BaselineNearest,
-        Self::IrlNoFilter,
+        Self::IrlFilter,
         Self::IrlNoClusters,
         Self::DecisionTree,
         Self::AnalysisIrlTruthLog,
@@ -49,13 +49,13 @@ impl Variant {
         Self::Irl,
         Self::BaselineExact,
         Self::BaselineNearest,
-        Self::IrlNoFilter,
+        Self::IrlFilter,
         Self::IrlNoClusters,
         Self::DecisionTree,
     ];
 
-    /// The baselines the paper's claims compare IRL with.
-    pub const BASELINES: [Self; 2] = [Self::BaselineExact, Self::BaselineNearest];
+    /// The methods the claims compare IRL with: the paper's baselines and the supervised peer.
+    pub const COMPARED: [Self; 3] = [Self::BaselineExact, Self::BaselineNearest, Self::DecisionTree];
 
     /// Its place in [`Self::ALL`].
     pub fn index(self) -> usize {
@@ -68,7 +68,7 @@ impl Variant {
             Self::Irl => "irl",
             Self::BaselineExact => "baseline-exact",
             Self::BaselineNearest => "baseline-nearest",
-            Self::IrlNoFilter => "irl-no-filter",
+            Self::IrlFilter => "irl-filter",
             Self::IrlNoClusters => "irl-no-clusters",
             Self::DecisionTree => "decision-tree",
             Self::AnalysisIrlTruthLog => "analysis-irl-truth-log",
@@ -79,7 +79,7 @@ impl Variant {
     /// The learning method it runs.
     pub fn method(self) -> Method {
         match self {
-            Self::Irl | Self::IrlNoFilter | Self::IrlNoClusters | Self::AnalysisIrlTruthLog => Method::Irl,
+            Self::Irl | Self::IrlFilter | Self::IrlNoClusters | Self::AnalysisIrlTruthLog => Method::Irl,
             Self::BaselineExact => Method::BaselineExact,
             Self::BaselineNearest => Method::BaselineNearest,
             Self::DecisionTree => Method::DecisionTree,
@@ -94,7 +94,7 @@ impl Variant {
             Self::Irl => [200, 40, 40],
             Self::BaselineExact => [40, 90, 200],
             Self::BaselineNearest => [40, 150, 60],
-            Self::IrlNoFilter => [150, 60, 170],
+            Self::IrlFilter => [150, 60, 170],
             Self::IrlNoClusters => [230, 140, 30],
             Self::DecisionTree => [120, 120, 120],
             Self::AnalysisIrlTruthLog => [240, 150, 150],
@@ -106,7 +106,7 @@ impl Variant {
     pub fn config(self, default: LearnConfig) -> LearnConfig {
         let mut config = default;
         match self {
-            Self::IrlNoFilter => config.filter = false,
+            Self::IrlFilter => config.filter = true,
             // A relation above 1 joins no two dimensions.
             Self::IrlNoClusters => config.clusters.relation = 2.0,
             Self::Irl
@@ -383,7 +383,7 @@ pub struct ClaimRow {
     pub habit: String,
     /// The object set.
     pub objects: String,
-    /// The baseline compared with.
+    /// The method compared with (a baseline of the paper's, or the supervised peer).
     pub baseline: Variant,
     /// Days observed.
     pub days: usize,
@@ -421,7 +421,7 @@ pub fn claims(rows: &[ResultRow], days: usize) -> Vec<ClaimRow> {
     seeds.dedup();
     let mut out = Vec::new();
     for (habit, objects) in keys {
-        for baseline in Variant::BASELINES {
+        for baseline in Variant::COMPARED {
             let paired = |split: Split, pick: fn(&ResultRow) -> Option<f64>| -> Vec<f64> {
                 seeds
                     .iter()

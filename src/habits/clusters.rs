@@ -27,7 +27,7 @@ pub const MIN_CHANGES_TO_MERGE: usize = 3;
 pub struct ClusterConfig {
     /// RLT: dimensions correlated at least this strongly (|ρ|) are one cluster.
     pub relation: f64,
-    /// Quantile bins of a cue cluster.
+    /// Quantile bins of a cue cluster (with [`EdgesAt::Patrols`] and [`EdgesAt::Footprints`]).
     pub bins: usize,
     /// Which values the bins' quantiles are taken over.
     #[serde(default)]
@@ -39,14 +39,15 @@ pub struct ClusterConfig {
 #[serde(rename_all = "snake_case")]
 pub enum EdgesAt {
     /// Every observed patrol: equal shares of the home's time in each bin.
-    #[default]
     Patrols,
     /// The cues of the footprints kept: the resolution goes where the occupant acts (patrols
     /// again while there are fewer footprints than bins).
     Footprints,
     /// Where the kept samples' answers change: for each setting, the cue values at which the
     /// level the occupant left it at changes, found by recursive entropy splits with Fayyad and
-    /// Irani's MDL stopping rule (no bin count: as many edges as the samples support).
+    /// Irani's MDL stopping rule (no bin count: as many edges as the samples support). The
+    /// default since issue 13 (docs/METHOD.md).
+    #[default]
     Actions,
 }
 
@@ -54,7 +55,7 @@ impl Default for ClusterConfig {
     fn default() -> Self {
         // Outdoor and indoor temperature correlate at 0.77–0.90 over a week of a July heat wave;
         // only near-duplicates should merge (docs/METHOD.md).
-        Self { relation: 0.95, bins: 4, edges_at: EdgesAt::Patrols }
+        Self { relation: 0.95, bins: 4, edges_at: EdgesAt::Actions }
     }
 }
 

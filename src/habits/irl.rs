@@ -118,13 +118,36 @@ impl IrlError {
 
 /// Solves the max-margin problem on `diffs` (one comparison each, all the same length).
 pub fn max_margin(diffs: &[Vec<f64>]) -> Result<MarginSolution, IrlError> {
-    max_margin_weighted(diffs, &vec![1.0; diffs.len()])
+    max_margin_posed(diffs, &vec![Posed::default(); diffs.len()])
 }
 
-/// [`max_margin`] with a weight per comparison in the soft form's slack cost, Σ c_k ξ_k /
-/// (ν Σ c_k): a comparison posed by many samples costs as much to violate as that many
-/// comparisons would (the hard form does not depend on the weights).
-pub fn max_margin_weighted(diffs: &[Vec<f64>], weights: &[f64]) -> Result<MarginSolution, IrlError> {
+/// How one comparison enters the max-margin problem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Posed {
+    /// Its weight in the soft form's slack cost, Σ c_k ξ_k / (ν Σ c_k): a comparison posed by
+    /// many samples can cost as much to violate as that many (the hard form ignores it).
+    pub weight: f64,
+    /// Whether it must hold by the margin, w·d_k ≥ t; otherwise only weakly, w·d_k ≥ 0 (the
+    /// occupant accepted the choice, but may not mind the alternative either).
+    pub margin: bool,
+}
+
+impl Default for Posed {
+    fn default() -> Self {
+        Self { weight: 1.0, margin: true }
+    }
+}
+
+/// [`max_margin`] with each comparison posed as `posed` says (one per comparison). With no
+/// comparison held to the margin, every one is.
+pub fn max_margin_posed(diffs: &[Vec<f64>], posed: &[Posed]) -> Result<MarginSolution, IrlError> {
+    let all_strict;
+    let posed = if posed.iter().any(|p| p.margin) {
+        posed
+    } else {
+        all_strict = posed.iter().map(|p| Posed { margin: true, ..*p }).collect::<Vec<_>>();
+        &all_strict
+    };
     let Some(first) = diffs.first() else { return Err(IrlError::Empty) };
     let d = first.len();
     for (row, diff) in diffs.iter().enumerate() {
@@ -136,7 +159,7 @@ pub fn max_margin_weighted(diffs: &[Vec<f64>], weights: &[f64]) -> Result<Margin
         }
     }
     let started = Instant::now();
-    let (x, status) = solve(diffs, weights, d, false)?;
+    let (x, status) = solve(diffs, posed, d, false)?;
     let margin = x[d];
     if margin > SEPARABLE_ABOVE && status == SolverStatus::Solved {
         return Ok(MarginSolution {
@@ -147,7 +170,7 @@ pub fn max_margin_weighted(diffs: &[Vec<f64>], weights: &[f64]) -> Result<Margin
             solve_secs: started.elapsed().as_secs_f64(),
         });
     }
-    let (x, status) = solve(diffs, weights, d, true)?;
+    let (x, status) = solve(diffs, posed, d, true)?;
     Ok(MarginSolution {
         weights: x[..d].iter().map(|w| if w.is_finite() { *w } else { 0.0 }).collect(),
         margin: if x[d].is_finite() { x[d] } else { 0.0 },
@@ -158,7 +181,7 @@ pub fn max_margin_weighted(diffs: &[Vec<f64>], weights: &[f64]) -> Result<Margin
 }
 
 /// One cone program: hard margin, or soft with a slack per comparison.
-fn solve(diffs: &[Vec<f64>], weights: &[f64], d: usize, soft: bool) -> Result<(Vec<f64>, SolverStatus), IrlError> {
+fn solve(diffs: &[Vec<f64>], posed: &[Posed], d: usize, soft: bool) -> Result<(Vec<f64>, SolverStatus), IrlError> {
     let k = diffs.len();
     let n = d + 1 + if soft { k } else { 0 };
     // Rows: k margin rows, then (soft) k rows ξ ≥ 0, then the cone's d + 1 rows.
@@ -171,7 +194,9 @@ fn solve(diffs: &[Vec<f64>], weights: &[f64], d: usize, soft: bool) -> Result<(V
                 triplets.push((row, col, -v));
             }
         }
-        triplets.push((row, d, 1.0));
+        if posed.get(row).is_none_or(|p| p.margin) {
+            triplets.push((row, d, 1.0));
+        }
         if soft {
             triplets.push((row, d + 1 + row, -1.0));
             triplets.push((k + row, d + 1 + row, -1.0));
@@ -187,9 +212,9 @@ fn solve(diffs: &[Vec<f64>], weights: &[f64], d: usize, soft: bool) -> Result<(V
     let mut q = vec![0.0; n];
     q[d] = -1.0;
     if soft {
-        let total: f64 = weights.iter().sum();
-        for (c, w) in q[d + 1..].iter_mut().zip(weights) {
-            *c = w / (SOFT_NU * total);
+        let total: f64 = posed.iter().map(|p| p.weight).sum();
+        for (c, p) in q[d + 1..].iter_mut().zip(posed) {
+            *c = p.weight / (SOFT_NU * total);
         }
     }
     let p = CscMatrix::zeros((n, n));

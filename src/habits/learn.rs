@@ -12,7 +12,7 @@ use super::baseline::{Match, Memory};
 use super::basis::{Basis, Coding, Discount};
 use super::clusters::{Abstraction, ClusterConfig};
 use super::footprints::{Sample, samples};
-use super::irl::{IrlError, MarginSolution, max_margin, max_margin_weighted};
+use super::irl::{IrlError, MarginSolution, Posed, max_margin_posed};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
 use super::state::{Dimension, View, dimensions, views};
@@ -50,7 +50,9 @@ impl Method {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LearnConfig {
-    /// Drop irregular behaviour first (off only for ablations).
+    /// Drop irregular behaviour first, by the regularity filter (off by default: on the
+    /// development split it dropped more of the habit than of the irregular changes;
+    /// docs/METHOD.md).
     pub filter: bool,
     /// The regularity filter.
     pub regularity: RegularityConfig,
@@ -69,12 +71,15 @@ pub struct LearnConfig {
     pub count_repeats: bool,
     /// How cue bins enter the basis functions: one indicator per bin, or threshold steps.
     pub coding: Coding,
+    /// Hold only the settings the occupant changed to the margin, and those they left as they
+    /// were (every setting of an agreeable sample) weakly: not worse than the alternative.
+    pub weak_agreeable: bool,
 }
 
 impl Default for LearnConfig {
     fn default() -> Self {
         Self {
-            filter: true,
+            filter: false,
             regularity: RegularityConfig::default(),
             clusters: ClusterConfig::default(),
             transitions: TransitionConfig::default(),
@@ -82,6 +87,7 @@ impl Default for LearnConfig {
             decision: 1.0,
             count_repeats: false,
             coding: Coding::Bins,
+            weak_agreeable: false,
         }
     }
 }
@@ -387,8 +393,8 @@ fn fit_irl(
     let transitions = Transitions::fit(&abstraction, views, &config.transitions);
     let mut model =
         IrlHabit { abstraction, basis, transitions, discount: config.discount, weights: Vec::new(), better_by: 0.0 };
-    let (diffs, counts) = comparisons(&model, kept);
-    let solution = if config.count_repeats { max_margin_weighted(&diffs, &counts)? } else { max_margin(&diffs)? };
+    let (diffs, posed) = comparisons(&model, kept, config);
+    let solution = max_margin_posed(&diffs, &posed)?;
     model.weights.clone_from(&solution.weights);
     // Within rounding of t: the support vectors' own gains are t.
     model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);
@@ -399,15 +405,18 @@ fn fit_irl(
 /// The comparisons of the max-margin problem: at each kept sample's cue, the settings the
 /// occupant chose against each setting of one cluster changed to another level — the paper's
 /// α1 (agreeable with the habit) against α2 (the disagreeable alternatives). Identical
-/// comparisons constrain ω identically and are posed once, with the number of samples that
-/// posed them.
-pub fn comparisons(model: &IrlHabit, kept: &[&Sample]) -> (Vec<Vec<f64>>, Vec<f64>) {
+/// comparisons constrain ω identically and are posed once — weighing, with `count_repeats`, as
+/// many as the samples that posed them. With `weak_agreeable`, only a setting the occupant
+/// changed is held to the margin; the settings they left as they were are held weakly (not
+/// worse than the alternative).
+pub fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConfig) -> (Vec<Vec<f64>>, Vec<Posed>) {
     let mut diffs: Vec<Vec<f64>> = Vec::new();
-    let mut counts: Vec<f64> = Vec::new();
-    let mut seen: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
+    let mut posed: Vec<Posed> = Vec::new();
+    let mut seen: std::collections::HashMap<(Vec<u64>, bool), usize> = std::collections::HashMap::new();
     for sample in kept {
         let bins = model.abstraction.cue_bins(&sample.cue);
         let chosen = model.abstraction.setting_levels(&sample.chosen());
+        let met = model.abstraction.setting_levels(&sample.cue);
         let mu = model.basis.expectations(&model.transitions, &model.discount, &bins, &chosen);
         for s in 0..chosen.len() {
             for l in (0..model.basis.levels[s]).filter(|&l| l != chosen[s]) {
@@ -415,18 +424,21 @@ pub fn comparisons(model: &IrlHabit, kept: &[&Sample]) -> (Vec<Vec<f64>>, Vec<f6
                 other[s] = l;
                 let alt = model.basis.expectations(&model.transitions, &model.discount, &bins, &other);
                 let diff: Vec<f64> = mu.iter().zip(&alt).map(|(a, b)| a - b).collect();
-                let key: Vec<u64> = diff.iter().map(|v| v.to_bits()).collect();
+                let margin = !config.weak_agreeable || chosen[s] != met[s];
+                let key = (diff.iter().map(|v| v.to_bits()).collect::<Vec<u64>>(), margin);
                 if let Some(&k) = seen.get(&key) {
-                    counts[k] += 1.0;
+                    if config.count_repeats {
+                        posed[k].weight += 1.0;
+                    }
                 } else {
                     seen.insert(key, diffs.len());
                     diffs.push(diff);
-                    counts.push(1.0);
+                    posed.push(Posed { weight: 1.0, margin });
                 }
             }
         }
     }
-    (diffs, counts)
+    (diffs, posed)
 }
 
 /// The clusters in words.

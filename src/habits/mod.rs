@@ -27,7 +27,7 @@ pub mod transitions;
 pub mod tree;
 
 pub use files::LearnFileError;
-pub use irl::{IrlError, MarginSolution, max_margin, max_margin_weighted, read_diffs};
+pub use irl::{IrlError, MarginSolution, Posed, max_margin, max_margin_posed, read_diffs};
 pub use learn::{LearnConfig, LearnError, LearnReport, Learned, Learner, Method};
 pub use model::HabitModel;
 pub use state::{Dimension, DimensionKind, View};

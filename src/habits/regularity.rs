@@ -33,12 +33,17 @@ pub struct RegularityConfig {
     pub outlier_factor: f64,
     /// Behaviours seen fewer times than this are not habits.
     pub min_repeats: usize,
+    /// Drop every sample of a behaviour with no consistent cue (the paper's reading of r(A));
+    /// false keeps them: a behaviour with several reasons (a door shut for rain, for wind, for
+    /// heat) has no one consistent cue, yet is a habit, and the reward can learn it against the
+    /// agreeable samples.
+    pub drop_without_cue: bool,
 }
 
 impl Default for RegularityConfig {
     fn default() -> Self {
         // Chosen by experiment (docs/METHOD.md, "Regularity filter").
-        Self { threshold: 0.4, outlier_factor: 2.5, min_repeats: 2 }
+        Self { threshold: 0.4, outlier_factor: 2.5, min_repeats: 2, drop_without_cue: true }
     }
 }
 
@@ -148,7 +153,7 @@ pub fn filter(dims: &[Dimension], samples: &[Sample], home: &[View], config: &Re
             let verdict = if members.len() < config.min_repeats {
                 Some(format!("seen {} time(s), fewer than {}", members.len(), config.min_repeats))
             } else if consistent.is_empty() {
-                Some("no consistent cue".to_string())
+                config.drop_without_cue.then(|| "no consistent cue".to_string())
             } else {
                 consistent
                     .iter()

@@ -106,6 +106,19 @@ pub struct Condition {
 }
 
 impl Condition {
+    /// The cues the condition reads: `outdoor_c`, `humidity_pct`, `wind_mps`, `rain_mm`,
+    /// `indoor_c`.
+    pub fn cues(&self) -> Vec<&'static str> {
+        let ranges = [
+            ("outdoor_c", &self.outdoor_c),
+            ("humidity_pct", &self.humidity_pct),
+            ("wind_mps", &self.wind_mps),
+            ("rain_mm", &self.rain_mm),
+            ("indoor_c", &self.indoor_c),
+        ];
+        ranges.into_iter().filter(|(_, r)| r.is_some()).map(|(name, _)| name).collect()
+    }
+
     /// Whether every range of the condition holds for `cues`.
     pub fn holds(&self, cues: &Cues) -> bool {
         let outdoor = &cues.outdoor;
@@ -248,6 +261,15 @@ impl Habit {
             }
         }
         wanted
+    }
+
+    /// The cues any rule for `object` reads (see [`Condition::cues`]), each once.
+    pub fn cues_for(&self, object: &str) -> Vec<&'static str> {
+        let mut cues: Vec<&'static str> =
+            self.rules.iter().filter(|r| r.object == object).flat_map(|r| r.when.cues()).collect();
+        cues.sort_unstable();
+        cues.dedup();
+        cues
     }
 
     /// The oracle: what the occupant would change in `state` (nothing if it is agreeable).

@@ -193,13 +193,11 @@ fn a_cell_that_mixes_answers_is_the_basis() {
     let model = learn(Method::BaselineExact);
     let state = values(22.0, DoorState::Open, false, 28.0);
     let mut evidence = plenty();
-    let cell = Evidence::cell_of(&model, &state);
-    let answers = BTreeMap::from([("ac".to_string(), BTreeSet::from([String::new(), "ac=on".to_string()]))]);
-    evidence.answers.insert(cell.clone(), answers);
+    let key = ("ac".to_string(), Evidence::cell_of(&model, &habit(), "ac", &state));
+    evidence.answers.insert(key.clone(), BTreeSet::from([String::new(), "ac=on".to_string()]));
     only(Cause::Basis, &model, &evidence, state.clone(), &[], home(22.0, DoorState::Open, false, 28.0));
     // The same cell, pure: not the basis (the baseline has no threshold: its own fault).
-    let pure = BTreeMap::from([("ac".to_string(), BTreeSet::from(["ac=on".to_string()]))]);
-    evidence.answers.insert(cell, pure);
+    evidence.answers.insert(key, BTreeSet::from(["ac=on".to_string()]));
     only(Cause::Reward, &model, &evidence, state, &[], home(22.0, DoorState::Open, false, 28.0));
 }
 
@@ -217,12 +215,13 @@ fn irl_below_its_threshold_is_the_threshold_and_a_wrong_ranking_is_the_reward() 
     // A threshold above any gain: it does nothing, and the threshold is to blame.
     irl.better_by = 1e9;
     only(Cause::Threshold, &Learned::Irl(irl.clone()), &plenty(), state.clone(), &[], truth());
-    // The reward turned around: off ranks first, whatever the threshold — the reward's fault.
+    // A reward that ranks nothing above anything (all weights 0): no change gains, whatever the
+    // threshold — the reward's fault.
     irl.better_by = 0.0;
-    irl.weights.iter_mut().for_each(|w| *w = -*w);
-    let turned = Learned::Irl(irl);
-    assert!(habitbot::habits::HabitModel::best_action(&turned, &state).is_empty());
-    only(Cause::Reward, &turned, &plenty(), state, &[], truth());
+    irl.weights.iter_mut().for_each(|w| *w = 0.0);
+    let flat = Learned::Irl(irl);
+    assert!(habitbot::habits::HabitModel::best_action(&flat, &state).is_empty());
+    only(Cause::Reward, &flat, &plenty(), state, &[], truth());
 }
 
 #[test]
@@ -273,8 +272,13 @@ fn the_evidence_is_read_from_the_log_the_filter_and_the_occupants_own_log() {
     assert_eq!(evidence.occupant_changes.get("ac=off"), Some(&1));
     assert!(!evidence.occupant_changes.contains_key("door=half_open"), "irregular changes are not the habit's");
     // Row 1 (28.5 °C, AC off): they want it on; row 3 (26.5 °C, on): they leave it.
-    let cell =
-        |k: usize| Evidence::cell_of(&model, &values(22.0, DoorState::Open, k >= 2, [28.0, 28.5, 27.5, 26.5][k]));
-    assert!(evidence.answers[&cell(1)]["ac"].contains("ac=on"));
-    assert!(evidence.answers[&cell(3)]["ac"].contains(""));
+    let cell = |k: usize| {
+        let state = values(22.0, DoorState::Open, k >= 2, [28.0, 28.5, 27.5, 26.5][k]);
+        ("ac".to_string(), Evidence::cell_of(&model, &habit(), "ac", &state))
+    };
+    assert!(evidence.answers[&cell(1)].contains("ac=on"));
+    assert!(evidence.answers[&cell(3)].contains(""));
+    // The AC's cell is the thermometer's bin and the AC's level: the outdoor weather, which its
+    // rules do not read, is not in it.
+    assert_eq!(cell(1).1.len(), 2, "{:?}", cell(1));
 }

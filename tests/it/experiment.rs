@@ -38,7 +38,7 @@ fn the_same_experiment_gives_the_same_csv() {
         "irl",
         "baseline-exact",
         "baseline-nearest",
-        "irl-no-filter",
+        "irl-filter",
         "irl-no-clusters",
         "decision-tree",
         "analysis-irl-truth-log",
@@ -142,12 +142,12 @@ fn a_bad_experiment_file_is_named_with_its_field() {
 fn reused_runs_are_read_and_a_learn_table_applies_to_every_method() {
     let dir = crate::support::tempdir().unwrap();
     run(dir.path());
-    // The same experiment with the regularity filter off for every method, on the runs just
-    // simulated: `irl` is then `irl-no-filter`, row for row.
-    let config = dir.path().join("no_filter.toml");
+    // The same experiment with the regularity filter on for every method, on the runs just
+    // simulated: `irl` is then `irl-filter`, row for row.
+    let config = dir.path().join("with_filter.toml");
     let tiny = std::fs::read_to_string(repo("tests/fixtures/experiments/tiny.toml")).unwrap();
     let absolute = tiny.replace("../../../", &format!("{}/", repo("").display()));
-    std::fs::write(&config, format!("{absolute}\n[learn]\nfilter = false\n")).unwrap();
+    std::fs::write(&config, format!("{absolute}\n[learn]\nfilter = true\n")).unwrap();
     let again = |config: &std::path::Path| {
         habitbot()
             .args(["experiment", "--reuse-runs", "--config"])
@@ -165,7 +165,7 @@ fn reused_runs_are_read_and_a_learn_table_applies_to_every_method() {
         rows.iter().filter(|r| r[3] == method).map(|r| [&r[..3], &r[4..]].concat()).collect()
     };
     assert!(!pick("irl").is_empty());
-    assert_eq!(pick("irl"), pick("irl-no-filter"));
+    assert_eq!(pick("irl"), pick("irl-filter"));
     // The runs are read, not simulated again: a spoilt log is named.
     let spoilt = dir.path().join("runs/cool_and_airy_seed1_same_truth.csv");
     std::fs::write(&spoilt, "not,a,log\n").unwrap();
@@ -174,9 +174,9 @@ fn reused_runs_are_read_and_a_learn_table_applies_to_every_method() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("cool_and_airy_seed1_same_truth.csv"), "{stderr}");
     // An unknown learning parameter is named with the file.
-    std::fs::write(&config, format!("{absolute}\n[learn]\nfilters = false\n")).unwrap();
+    std::fs::write(&config, format!("{absolute}\n[learn]\nfilters = true\n")).unwrap();
     let out = again(&config);
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("no_filter.toml") && stderr.contains("filters"), "{stderr}");
+    assert!(stderr.contains("with_filter.toml") && stderr.contains("filters"), "{stderr}");
 }

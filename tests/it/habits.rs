@@ -232,8 +232,12 @@ fn the_transition_model_counts_what_it_saw() {
             robot_set: Vec::new(),
         })
         .collect();
-    let abstraction =
-        Abstraction::partition(&dims, &views, &[], &ClusterConfig { bins: 2, ..ClusterConfig::default() });
+    let abstraction = Abstraction::partition(
+        &dims,
+        &views,
+        &[],
+        &ClusterConfig { bins: 2, edges_at: EdgesAt::Patrols, ..ClusterConfig::default() },
+    );
     assert_eq!(abstraction.cues[0].edges, vec![20.0]);
     let fitted = Transitions::fit(&abstraction, &views, &TransitionConfig { smoothing: 0.0, prior: 0.0 });
     let (off, on) = (&fitted.matrices[0][0], &fitted.matrices[0][1]);
@@ -448,7 +452,8 @@ fn the_baselines_replay_what_they_saw_and_do_nothing_on_a_cue_they_did_not() {
 
 #[test]
 fn degenerate_logs_give_a_clear_result_or_error() {
-    let config = LearnConfig::default();
+    // The paper's regularity filter on (the default is off), for the "all irregular" case.
+    let config = LearnConfig { filter: true, ..LearnConfig::default() };
     let objects = names(&["door", "ac"]);
     let learn_from = |records: &[ObservationRecord]| {
         let mut learner = Learner::new(&objects);
@@ -526,7 +531,8 @@ fn learned_cluster_edges_are_quantiles_of_the_observations() {
     let views: Vec<View> = (0..100)
         .map(|k| View { row: k, time_secs: 0.0, values: vec![k as f64], occupant_seen: false, robot_set: Vec::new() })
         .collect();
-    let a = Abstraction::partition(&dims, &views, &[], &ClusterConfig::default());
+    let quartiles = ClusterConfig { edges_at: EdgesAt::Patrols, ..ClusterConfig::default() };
+    let a = Abstraction::partition(&dims, &views, &[], &quartiles);
     assert_eq!(a.cues, vec![CueCluster { members: vec![0], edges: vec![25.0, 50.0, 75.0] }]);
     assert_eq!(a.cue_bins(&[25.0]), vec![0]);
     assert_eq!(a.cue_bins(&[25.5]), vec![1]);

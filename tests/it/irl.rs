@@ -1,7 +1,7 @@
 //! The max-margin solver: clarabel's ω and t against the hard-margin SVM direction computed here
 //! by a second, independent method, and degenerate inputs.
 
-use habitbot::habits::{IrlError, max_margin};
+use habitbot::habits::{IrlError, Posed, max_margin, max_margin_posed};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -77,6 +77,22 @@ fn contradictory_comparisons_fall_back_to_a_soft_margin_with_finite_weights() {
     assert!(solution.soft_margin, "{solution:?}");
     assert!(solution.weights.iter().all(|w| w.is_finite()) && solution.margin.is_finite());
     assert!(solution.weights.iter().map(|w| w * w).sum::<f64>() <= 1.0 + 1e-6);
+}
+
+#[test]
+fn a_weakly_held_comparison_needs_no_margin() {
+    // w·(1, 0) ≥ t and w·(−1, 1) ≥ t: with ‖w‖ = 1 the best is w = (1, 2)/√5, t = 1/√5. Held
+    // weakly, the second is w₂ ≥ w₁ only: w = (1, 1)/√2, t = 1/√2 (both by hand).
+    let diffs = vec![vec![1.0, 0.0], vec![-1.0, 1.0]];
+    let strict = max_margin(&diffs).unwrap();
+    assert!((strict.margin - 1.0 / 5f64.sqrt()).abs() < 1e-6, "{strict:?}");
+    let weak = [Posed::default(), Posed { weight: 1.0, margin: false }];
+    let solution = max_margin_posed(&diffs, &weak).unwrap();
+    assert!((solution.margin - 1.0 / 2f64.sqrt()).abs() < 1e-6, "{solution:?}");
+    assert!((solution.weights[0] - solution.weights[1]).abs() < 1e-6, "{solution:?}");
+    // With none held to the margin, all are.
+    let none = [Posed { weight: 1.0, margin: false }; 2];
+    assert!((max_margin_posed(&diffs, &none).unwrap().margin - strict.margin).abs() < 1e-9);
 }
 
 #[test]

@@ -6,23 +6,22 @@
 //! test days. The simulations (the expensive part) run once per habit, seed and split, in
 //! parallel; everything after them is read from their logs.
 
-use std::collections::BTreeSet;
+mod evaluate;
+
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use self::evaluate::{Evaluated, evaluate};
 use super::patrol::{PatrolOptions, run_patrol};
 use crate::Error;
-use crate::eval::score::{home_state, is_decision_point};
 use crate::eval::{
-    Answered, Cause, ClaimRow, ErrorCauses, Evidence, HabitScore, OccupantChange, ResultRow, Split, SummaryRow,
-    Variant, claims, decompose, judge, perceived_states, plot_curves, read_occupant_log, score_judged,
-    score_oracle_on_perception, summarise,
+    ClaimRow, OccupantChange, ResultRow, Split, SummaryRow, Variant, claims, plot_curves, read_occupant_log, summarise,
 };
-use crate::habits::{LearnConfig, Learner};
-use crate::household::{Habit, HomeState};
+use crate::habits::LearnConfig;
+use crate::household::Habit;
 use crate::log::{Recorder, RecordingTarget};
 use crate::obslog::{ObservationRecord, read_observations};
 use crate::scenario::Scenario;
@@ -212,26 +211,6 @@ fn simulate(scenario: &Scenario, days: f64, folder: &Path, name: &str, runs: Run
     Ok(Logs { names, observed, truth, truth_path, occupant })
 }
 
-/// `records` without the object `without` (the names and each record's column).
-fn drop_object(
-    names: &[String],
-    records: &[ObservationRecord],
-    without: &str,
-) -> (Vec<String>, Vec<ObservationRecord>) {
-    let keep: Vec<bool> = names.iter().map(|n| n != without).collect();
-    let names = names.iter().zip(&keep).filter(|(_, k)| **k).map(|(n, _)| n.clone()).collect();
-    let records = records
-        .iter()
-        .map(|r| {
-            let mut r = r.clone();
-            let mut flags = keep.iter();
-            r.objects.retain(|_| *flags.next().unwrap_or(&true));
-            r
-        })
-        .collect();
-    (names, records)
-}
-
 /// What an experiment came to: every result row, the claims, the figures drawn, and the models
 /// that could not be learned.
 #[derive(Debug, Clone, PartialEq)]
@@ -318,123 +297,6 @@ fn results(config: &ExperimentConfig, out: &Path, runs: Runs) -> Result<(Vec<Res
         not_learned.extend(evaluated.not_learned);
     }
     Ok((rows, not_learned))
-}
-
-/// The rows of one habit and seed, and its models that could not be learned.
-#[derive(Default)]
-struct Evaluated {
-    rows: Vec<ResultRow>,
-    not_learned: Vec<NotLearned>,
-}
-
-/// Every model of one habit and seed, scored on both splits, with the two analysis rows.
-fn evaluate(
-    config: &ExperimentConfig,
-    habit: &Habit,
-    seed: u64,
-    seen: &Logs,
-    unseen: &Logs,
-) -> Result<Evaluated, Error> {
-    let observe_secs = config.observe_days as f64 * 86_400.0;
-    let mut object_sets = vec![("all".to_string(), None)];
-    if let Some(without) = &config.without {
-        object_sets.push((format!("without_{without}"), Some(without.as_str())));
-    }
-    // The oracle on the perceived home reads every object the robot saw, whatever the set.
-    let oracle = |logs: &Logs, from_secs: f64| {
-        score_oracle_on_perception(&logs.names, &logs.observed, &logs.truth, habit, from_secs)
-            .map_err(|error| Error::ScoreLogs { path: logs.truth_path.clone(), error })
-    };
-    let oracles = [oracle(seen, observe_secs)?, oracle(unseen, 0.0)?];
-    let perceived = [perceived_states(&seen.names, &seen.observed), perceived_states(&unseen.names, &unseen.observed)];
-    let mut evaluated = Evaluated::default();
-    for (objects, without) in &object_sets {
-        let view = |logs: &Logs, records: &[ObservationRecord]| match without {
-            Some(w) => drop_object(&logs.names, records, w),
-            None => (logs.names.clone(), records.to_vec()),
-        };
-        let (names, seen_observed) = view(seen, &seen.observed);
-        let (_, seen_truth) = view(seen, &seen.truth);
-        let (unseen_names, unseen_observed) = view(unseen, &unseen.observed);
-        let (_, unseen_truth) = view(unseen, &unseen.truth);
-        for days in 1..=config.observe_days {
-            let observed_days = seen_observed.iter().filter(|r| r.time_secs < days as f64 * 86_400.0).count();
-            let mut row = |method: Variant, samples: usize, score: HabitScore, causes: ErrorCauses, split: Split| {
-                evaluated.rows.push(ResultRow {
-                    habit: habit.name.clone(),
-                    objects: objects.clone(),
-                    split,
-                    method,
-                    days,
-                    seed,
-                    samples,
-                    r_a: score.r_a,
-                    r_d: score.r_d,
-                    states: score.states,
-                    decision_points: score.decision_points,
-                    balanced_a: score.balanced_a,
-                    decisions_right: score.decisions_right,
-                    decisions_wrong: score.decisions_differing,
-                    causes,
-                });
-            };
-            // Each method learns from what the robot perceived; the analysis row
-            // `analysis-irl-truth-log` learns from the truth log and judges true states.
-            let inputs = [(&seen_observed, &unseen_observed), (&seen_truth, &unseen_truth)];
-            let models = Variant::LEARNED.iter().map(|&m| (m, 0)).chain([(Variant::AnalysisIrlTruthLog, 1)]);
-            for (method, input) in models {
-                let (seen_input, unseen_input) = inputs[input];
-                let training = &seen_input[..observed_days];
-                let mut learner = Learner::new(&names);
-                learner.observe(training);
-                let report = match learner.learn(method.method(), &method.config(config.learn)) {
-                    Ok(report) => report,
-                    Err(error) => {
-                        let (habit, objects, reason) = (habit.name.clone(), objects.clone(), error.to_string());
-                        evaluated.not_learned.push(NotLearned { habit, objects, method, days, seed, reason });
-                        continue;
-                    }
-                };
-                let kept_rows: BTreeSet<usize> = report.kept.iter().map(|k| k.row).collect();
-                let evidence =
-                    Evidence::gather(&report.model, &names, training, &seen.truth, &kept_rows, &seen.occupant, habit);
-                let splits = [
-                    (Split::SameWeather, &names, seen_input, seen, observe_secs, 0),
-                    (Split::NewCues, &unseen_names, unseen_input, unseen, 0.0, 1),
-                ];
-                for (split, split_names, observed, logs, from_secs, k) in splits {
-                    let judged = judge(&report.model, split_names, observed, &logs.truth, from_secs)
-                        .map_err(|error| Error::ScoreLogs { path: logs.truth_path.clone(), error })?;
-                    let score = score_judged(&judged, &logs.truth, habit);
-                    let truths: Vec<Option<HomeState>> =
-                        judged.iter().map(|j| home_state(&logs.truth[j.row])).collect();
-                    let answered: Vec<Answered> = judged
-                        .iter()
-                        .zip(&truths)
-                        .filter_map(|(j, truth)| {
-                            let truth = truth.as_ref()?;
-                            let record = &logs.truth[j.row];
-                            // The truth-log learner perceives the truth.
-                            let perceived = if input == 1 { Some(truth) } else { perceived[k][j.row].as_ref() };
-                            let decision_point = is_decision_point(record, habit.verdict(truth).agreeable());
-                            Some(Answered { judged: j, truth, perceived, decision_point })
-                        })
-                        .collect();
-                    let causes = decompose(&report.model, &evidence, habit, &answered);
-                    row(method, report.samples.kept, score, causes, split);
-                }
-            }
-            for (split, k) in [(Split::SameWeather, 0), (Split::NewCues, 1)] {
-                let score = oracles[k].clone();
-                // Every answer of the oracle unlike the occupant's is perception's.
-                let mut causes = ErrorCauses::default();
-                causes.misjudged.add_many(Cause::Perception, score.states - score.correct);
-                causes.misdecided.add_many(Cause::Perception, score.decisions_differing);
-                row(Variant::AnalysisOraclePerceived, 0, score, causes, split);
-            }
-        }
-    }
-    Ok(evaluated)
 }
 
 /// Writes the experiment's curves and claims as a rerun recording at `path`.
