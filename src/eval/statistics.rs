@@ -394,9 +394,9 @@ pub struct ClaimRow {
     /// On new cues: mean r_D(IRL) − r_D(baseline), and the 95 % half-width.
     pub new_cues_r_d_diff: (f64, f64),
     /// "similar" when the r_A interval holds 0 or the difference is under 5 points, else which
-    /// is higher.
+    /// is higher ("IRL higher", "baseline-exact higher", …).
     pub r_a_on_seen_cues: String,
-    /// "IRL lower" when the whole r_D interval is below 0, "baseline lower" when above, else
+    /// "IRL lower" when the whole r_D interval is below 0, "<method> lower" when above, else
     /// "no clear difference".
     pub r_d_on_new_cues: String,
 }
@@ -450,14 +450,14 @@ pub fn claims(rows: &[ResultRow], days: usize) -> Vec<ClaimRow> {
                 } else if a > 0.0 {
                     "IRL higher".into()
                 } else {
-                    "baseline higher".into()
+                    format!("{baseline} higher")
                 },
                 r_d_on_new_cues: if r_d.is_empty() {
                     "no decision points".into()
                 } else if d + d_ci < 0.0 {
                     "IRL lower".into()
                 } else if d - d_ci > 0.0 {
-                    "baseline lower".into()
+                    format!("{baseline} lower")
                 } else {
                     "no clear difference".into()
                 },
