@@ -396,7 +396,7 @@ pub struct ClaimRow {
     /// "similar" when the r_A interval holds 0 or the difference is under 5 points, else which
     /// is higher ("IRL higher", "baseline-exact higher", …).
     pub r_a_on_seen_cues: String,
-    /// "IRL lower" when the whole r_D interval is below 0, "<method> lower" when above, else
+    /// "IRL lower" when the whole r_D interval is below 0, "`<method>` lower" when above, else
     /// "no clear difference".
     pub r_d_on_new_cues: String,
 }
