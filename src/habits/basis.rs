@@ -37,10 +37,10 @@ impl Default for Discount {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Coding {
-    /// One indicator per bin, [c = b].
+    /// One indicator per bin, \[c = b\].
     #[default]
     Bins,
-    /// Threshold features: [c > edge k] for each edge, and one constant — the same span as the
+    /// Threshold features: \[c > edge k\] for each edge, and one constant — the same span as the
     /// bins, but the norm bound ‖ω‖ ≤ 1 then favours rewards that change at few edges, and a
     /// value beyond the outer edges is treated like the nearest ones seen.
     Steps,
