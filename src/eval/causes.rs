@@ -163,22 +163,27 @@ impl Evidence {
     ) -> Self {
         let dims = model.dims();
         let seen = views(dims, names, observed);
-        let end_secs = observed.last().map_or(0.0, |r| r.time_secs);
+        // A patrol's time is its start, and the robot looks during it: a change seen at patrol k
+        // was made after patrol k − 1 started and before patrol k + 1 did. The observed days end
+        // where the next patrol would start (one interval after the last).
+        let starts: Vec<f64> = observed.iter().map(|r| r.time_secs).collect();
+        let interval = starts.windows(2).map(|w| w[1] - w[0]).last().unwrap_or(0.0);
+        let next_start = |row: usize| starts.get(row + 1).copied().unwrap_or(starts[row] + interval);
+        let end_secs = starts.last().map_or(0.0, |last| last + interval);
         let mut evidence = Self::default();
-        for change in occupant.iter().filter(|c| c.regular && c.time_secs <= end_secs) {
+        for change in occupant.iter().filter(|c| c.regular && c.time_secs < end_secs) {
             *evidence.occupant_changes.entry(format!("{}={}", change.object, change.state)).or_default() += 1;
         }
-        let time_of: BTreeMap<usize, f64> = seen.iter().map(|v| (v.row, v.time_secs)).collect();
         let previous: BTreeMap<usize, f64> = seen.windows(2).map(|w| (w[1].row, w[0].time_secs)).collect();
         for sample in samples(dims, &seen) {
             let kept = kept_rows.contains(&sample.row);
             let since = previous.get(&sample.row).copied().unwrap_or(f64::NEG_INFINITY);
-            let until = time_of.get(&sample.row).copied().unwrap_or(sample.time_secs);
+            let until = next_start(sample.row);
             for behaviour in action_text(dims, &sample.changes) {
                 let irregular = occupant.iter().any(|c| {
                     !c.regular
                         && c.time_secs > since
-                        && c.time_secs <= until
+                        && c.time_secs < until
                         && behaviour == format!("{}={}", c.object, c.state)
                 });
                 let entry = evidence.footprints.entry(behaviour).or_default();
@@ -255,7 +260,18 @@ pub fn decompose(model: &Learned, evidence: &Evidence, habit: &Habit, answered: 
             causes.misjudged.add(cause(model, evidence, habit, a, &occupant, misread));
         }
         if a.decision_point && *model_says != occupant {
-            let misread = perceived.as_ref() != Some(&occupant);
+            // Perception explains a wrong decision when, on the objects the model and the
+            // occupant disagree about, the occupant's rules on the perceived home disagree too.
+            let at_issue: BTreeSet<&str> = model_says
+                .iter()
+                .filter(|c| !occupant.contains(c))
+                .chain(occupant.iter().filter(|c| !model_says.contains(c)))
+                .map(|c| object_of(c))
+                .collect();
+            let on = |changes: &[String]| -> Vec<String> {
+                changes.iter().filter(|c| at_issue.contains(object_of(c))).cloned().collect()
+            };
+            let misread = perceived.as_ref().is_none_or(|p| on(p) != on(&occupant));
             causes.misdecided.add(cause(model, evidence, habit, a, &occupant, misread));
         }
     }

@@ -23,8 +23,8 @@ pub struct PlotError {
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-/// The methods the figures draw — the paper's comparison, the supervised peer and, as the
-/// ceiling, the oracle on the perceived home (the recording has the ablations too).
+/// The methods the figures draw — the paper's comparison, the supervised peer and, as a
+/// reference, the oracle on the perceived home (the recording has the ablations too).
 const FIGURE_METHODS: [Variant; 5] = [
     Variant::Irl,
     Variant::BaselineExact,

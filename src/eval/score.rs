@@ -182,7 +182,8 @@ pub fn score_judged(judged: &[Judged], truth: &[ObservationRecord], habit: &Habi
 
 /// An analysis reference, never the robot's input: the occupant's own rules applied to the home
 /// as the robot perceived it (each object as last seen, the weather feed), scored like a
-/// model — what perception and the patrols' timing allow at best. `observed` is the full
+/// model — a reference for what perception and the patrols' timing allow (a model could still
+/// guess a change made since an object was last seen). `observed` is the full
 /// observation log of every object.
 pub fn score_oracle_on_perception(
     names: &[String],

@@ -27,7 +27,8 @@ pub enum Variant {
     /// what perception costs.
     AnalysisIrlTruthLog,
     /// Analysis, not a method: the occupant's own rules on the home as the robot perceived it —
-    /// the best any model of the perceived home can score.
+    /// a reference for what the perceived home allows (not a strict bound: a model could guess
+    /// a change made since an object was last seen).
     AnalysisOraclePerceived,
 }
 

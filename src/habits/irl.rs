@@ -74,6 +74,14 @@ pub enum IrlError {
         /// Which comparison (from 0).
         row: usize,
     },
+    /// Not one `Posed` per comparison.
+    #[error("{posed} ways of posing for {comparisons} comparisons")]
+    Posed {
+        /// How many were given.
+        posed: usize,
+        /// How many comparisons there are.
+        comparisons: usize,
+    },
     /// The solver refused the problem or failed.
     #[error("the cone solver failed: {0}")]
     Solver(String),
@@ -141,6 +149,9 @@ impl Default for Posed {
 /// [`max_margin`] with each comparison posed as `posed` says (one per comparison). With no
 /// comparison held to the margin, every one is.
 pub fn max_margin_posed(diffs: &[Vec<f64>], posed: &[Posed]) -> Result<MarginSolution, IrlError> {
+    if posed.len() != diffs.len() {
+        return Err(IrlError::Posed { posed: posed.len(), comparisons: diffs.len() });
+    }
     let all_strict;
     let posed = if posed.iter().any(|p| p.margin) {
         posed

@@ -66,8 +66,8 @@ pub struct LearnConfig {
     /// at least this share of the learned margin t: as clearly as the occupant's own choices
     /// were separated from their alternatives.
     pub decision: f64,
-    /// In the soft-margin form, weigh each comparison by the number of samples that posed it
-    /// (false: every distinct comparison weighs one).
+    /// In the soft-margin form, weigh each distinct comparison by the number of times the kept
+    /// samples posed it (false: every distinct comparison weighs one).
     pub count_repeats: bool,
     /// How cue bins enter the basis functions: one indicator per bin, or threshold steps.
     pub coding: Coding,
@@ -283,6 +283,9 @@ impl Learner {
                 (Learned::Baseline(Memory::new(matching, abstraction, &kept)), IrlFit::default())
             }
             Method::DecisionTree => {
+                if kept.is_empty() {
+                    return Err(LearnError::AllIrregular { footprints: counts.footprints });
+                }
                 let model = TreeHabit::fit(abstraction, &kept).map_err(LearnError::Tree)?;
                 (Learned::DecisionTree(model), IrlFit::default())
             }

@@ -61,6 +61,19 @@ impl TryFrom<TreeData> for TreeHabit {
     type Error = TreeError;
 
     fn try_from(data: TreeData) -> Result<Self, TreeError> {
+        // A habit file may have been edited: every shape must fit the abstraction.
+        let (dims, settings) = (data.abstraction.dims.len(), &data.abstraction.settings);
+        if data.labels.len() != settings.len() {
+            return Err(TreeError(format!("{} label lists for {} settings", data.labels.len(), settings.len())));
+        }
+        if let Some(row) = data.records.iter().position(|r| r.len() != dims) {
+            return Err(TreeError(format!("record {row} has not the {dims} dimensions")));
+        }
+        for (labels, setting) in data.labels.iter().zip(settings) {
+            if labels.len() != data.records.len() || labels.iter().any(|&l| l as usize >= setting.levels) {
+                return Err(TreeError("a label list does not fit its records or its setting's levels".into()));
+            }
+        }
         let fit = |labels: &Vec<u32>| -> Result<Option<Tree>, TreeError> {
             if labels.iter().all(|l| Some(l) == labels.first()) {
                 return Ok(None);
@@ -100,12 +113,14 @@ impl TreeHabit {
         self.trees
             .iter()
             .zip(&self.data.labels)
-            .map(|(tree, labels)| {
+            .zip(self.abstraction().setting_levels(values))
+            .map(|((tree, labels), now)| {
                 let predicted = match (tree, &x) {
                     (Some(tree), Ok(x)) => tree.predict(x).ok().and_then(|p| p.first().copied()),
-                    _ => None,
+                    _ => labels.first().copied(),
                 };
-                predicted.or(labels.first().copied()).unwrap_or(0) as usize
+                // Nothing to predict from (a shape smartcore refuses): leave the setting as it is.
+                predicted.map_or(now, |level| level as usize)
             })
             .collect()
     }
@@ -181,5 +196,10 @@ mod tests {
                 assert_eq!(again.best_action(&[t, ac]), model.best_action(&[t, ac]));
             }
         }
+        // A file whose labels do not fit its setting (a switch has levels 0 and 1) is an error.
+        let mut data: TreeData = serde_json::from_str(&json).unwrap();
+        data.labels[0][0] = 7;
+        let error = TreeHabit::try_from(data).unwrap_err().to_string();
+        assert!(error.contains("levels"), "{error}");
     }
 }

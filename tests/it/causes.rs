@@ -145,6 +145,31 @@ fn a_misread_home_is_perceptions_fault() {
 }
 
 #[test]
+fn a_misread_elsewhere_does_not_explain_a_wrong_decision() {
+    // 28 °C indoors, AC off, mild outside, door closed: they want the AC on and the door open.
+    // The robot misread the door as open, so on the perceived home only "AC on" is wanted.
+    let model = learn(Method::BaselineExact);
+    let truth = home(22.0, DoorState::Closed, false, 28.0);
+    let seen = home(22.0, DoorState::Open, false, 28.0);
+    let state = values(22.0, DoorState::Open, false, 28.0);
+    let judged = Judged { row: 0, values: state, decided: vec!["door=closed".into()] };
+    let answered = Answered { judged: &judged, truth: &truth, perceived: Some(&seen), decision_point: true };
+    let causes = decompose(&model, &plenty(), &habit(), &[answered]);
+    // The model would close the door and leave the AC: wrong on both, and on the door the
+    // misread explains it — perception.
+    assert_eq!(causes.misdecided.total(), 1);
+    assert_eq!(causes.misdecided.get(Cause::Perception), 1, "{causes:?}");
+    // The model would open the door and leave the AC: wrong only on the AC, which the robot saw
+    // right — not perception (plenty of footprints, no mixed cell: the model's own fault).
+    let judged =
+        Judged { row: 0, values: values(22.0, DoorState::Open, false, 28.0), decided: vec!["door=open".into()] };
+    let answered = Answered { judged: &judged, truth: &truth, perceived: Some(&seen), decision_point: true };
+    let causes = decompose(&model, &plenty(), &habit(), &[answered]);
+    assert_eq!(causes.misdecided.total(), 1);
+    assert_eq!(causes.misdecided.get(Cause::Reward), 1, "{causes:?}");
+}
+
+#[test]
 fn a_change_to_an_object_they_do_not_care_about_is_dont_care() {
     // 30 °C outside: no rule for the door; the model closes it.
     let model = learn(Method::BaselineExact);
