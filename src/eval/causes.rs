@@ -167,7 +167,7 @@ impl Evidence {
         // was made after patrol k − 1 started and before patrol k + 1 did. The observed days end
         // where the next patrol would start (one interval after the last).
         let starts: Vec<f64> = observed.iter().map(|r| r.time_secs).collect();
-        let interval = starts.windows(2).map(|w| w[1] - w[0]).last().unwrap_or(0.0);
+        let interval = starts.windows(2).map(|w| w[1] - w[0]).next_back().unwrap_or(0.0);
         let next_start = |row: usize| starts.get(row + 1).copied().unwrap_or(starts[row] + interval);
         let end_secs = starts.last().map_or(0.0, |last| last + interval);
         let mut evidence = Self::default();
