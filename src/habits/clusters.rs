@@ -45,17 +45,20 @@ pub enum EdgesAt {
     Footprints,
     /// Where the kept samples' answers change: for each setting, the cue values at which the
     /// level the occupant left it at changes, found by recursive entropy splits with Fayyad and
-    /// Irani's MDL stopping rule (no bin count: as many edges as the samples support). The
-    /// default since issue 13 (docs/METHOD.md).
-    #[default]
+    /// Irani's MDL stopping rule (no bin count: as many edges as the samples support).
     Actions,
+    /// The cuts of [`EdgesAt::Actions`], and also where the occupant's changes are: the same
+    /// splits on each setting labelled "left as it was" or "changed to level l". The default
+    /// since issue 13 (docs/METHOD.md).
+    #[default]
+    ActionsAndChanges,
 }
 
 impl Default for ClusterConfig {
     fn default() -> Self {
         // Outdoor and indoor temperature correlate at 0.77–0.90 over a week of a July heat wave;
         // only near-duplicates should merge (docs/METHOD.md).
-        Self { relation: 0.95, bins: 4, edges_at: EdgesAt::Actions }
+        Self { relation: 0.95, bins: 4, edges_at: EdgesAt::ActionsAndChanges }
     }
 }
 
@@ -132,13 +135,18 @@ impl Abstraction {
                 let levels = dims[rep].kind.levels();
                 let follow = members.iter().map(|&m| follow(views, rep, m, levels, dims[m].kind.levels())).collect();
                 settings.push(SettingCluster { members, levels, follow });
-            } else if config.edges_at == EdgesAt::Actions {
+            } else if matches!(config.edges_at, EdgesAt::Actions | EdgesAt::ActionsAndChanges) {
                 let mut edges: Vec<f64> = Vec::new();
                 for d in (0..n).filter(|&d| dims[d].kind.is_setting()) {
-                    let mut points: Vec<(f64, usize)> =
-                        kept.iter().map(|s| (s.cue[rep], s.chosen()[d].max(0.0) as usize)).collect();
-                    points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                    mdl_splits(&points, &mut edges);
+                    let left_at = |s: &Sample| s.chosen()[d].max(0.0) as usize;
+                    let changed = |s: &Sample| s.changes.iter().find(|c| c.0 == d).map_or(0, |c| 1 + c.1);
+                    let labels: &[&dyn Fn(&Sample) -> usize] =
+                        if config.edges_at == EdgesAt::Actions { &[&left_at] } else { &[&left_at, &changed] };
+                    for label in labels {
+                        let mut points: Vec<(f64, usize)> = kept.iter().map(|s| (s.cue[rep], label(s))).collect();
+                        points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                        mdl_splits(&points, &mut edges);
+                    }
                 }
                 edges.sort_by(f64::total_cmp);
                 edges.dedup();

@@ -398,10 +398,12 @@ fn a_duplicated_dimension_leaves_the_basis_unchanged_and_an_independent_one_adds
     let with_copies = basis_of(&["door", "ac", "thermometer", "thermometer_2", "ac_2"], &copies);
     assert_eq!(with_copies.len(), base.len(), "{with_copies:?}");
     assert!(with_copies.iter().any(|b| b.contains("ac+ac_2=on") && b.contains("thermometer+thermometer_2")));
-    // A thermometer somewhere else (its own readings) is a new cue: more basis functions.
+    // A thermometer somewhere else (its own readings) is a new cue cluster of its own (how many
+    // bins it gets depends on whether the occupant's answers change along it).
     let independent = home_log(|_, _, _, rng| vec![("attic_thermometer", thermometer(rng.random_range(15.0..40.0)))]);
     let with_attic = basis_of(&["door", "ac", "thermometer", "attic_thermometer"], &independent);
-    assert!(with_attic.len() > base.len(), "{} vs {}", with_attic.len(), base.len());
+    assert!(with_attic.iter().any(|b| b.contains("& attic_thermometer")), "{with_attic:?}");
+    assert!(!with_attic.iter().any(|b| b.contains("thermometer+attic_thermometer")), "{with_attic:?}");
     // Removing an object needs nothing but a log without it.
     let without_ac: Vec<ObservationRecord> = home_log(|_, _, _, _| vec![])
         .into_iter()
