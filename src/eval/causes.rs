@@ -356,10 +356,3 @@ pub const MISDECIDED_COLUMNS: [&str; 9] = [
     "misdecided_threshold",
     "misdecided_reward",
 ];
-
-impl Cause {
-    /// Its name in the results.
-    pub fn name(self) -> &'static str {
-        &MISJUDGED_COLUMNS[self as usize]["misjudged_".len()..]
-    }
-}

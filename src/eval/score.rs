@@ -348,16 +348,20 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_robots_own_decisions_are_scored_against_the_habit() {
-        // Door open when it is below 30 °C outside, closed above.
+    /// Door open when it is below 30 °C outside, closed above; a thermometer.
+    fn door_habit() -> Habit {
         let file: HabitFile = toml::from_str(
             "name = \"t\"\n[[rules]]\nobject = \"door\"\nset = \"closed\"\nwhen = { outdoor_c = { above = 30.0 } }\n\
              [[rules]]\nobject = \"door\"\nset = \"open\"\n",
         )
         .unwrap();
         let objects = [("door".to_string(), ObjectKind::Door), ("thermometer".to_string(), ObjectKind::Thermometer)];
-        let habit = Habit::from_file(file, std::path::Path::new("t.toml"), &objects).unwrap();
+        Habit::from_file(file, std::path::Path::new("t.toml"), &objects).unwrap()
+    }
+
+    #[test]
+    fn the_robots_own_decisions_are_scored_against_the_habit() {
+        let habit = door_habit();
         let truth = [
             // Before `from_secs`: not scored.
             patrol(0.0, 35.0, DoorState::Open, true, &[]),
@@ -383,14 +387,7 @@ mod tests {
 
     #[test]
     fn the_oracle_on_the_perceived_home_keeps_what_was_last_seen() {
-        // Door open when it is below 30 °C outside, closed above.
-        let file: HabitFile = toml::from_str(
-            "name = \"t\"\n[[rules]]\nobject = \"door\"\nset = \"closed\"\nwhen = { outdoor_c = { above = 30.0 } }\n\
-             [[rules]]\nobject = \"door\"\nset = \"open\"\n",
-        )
-        .unwrap();
-        let objects = [("door".to_string(), ObjectKind::Door), ("thermometer".to_string(), ObjectKind::Thermometer)];
-        let habit = Habit::from_file(file, std::path::Path::new("t.toml"), &objects).unwrap();
+        let habit = door_habit();
         let names = ["door".to_string(), "thermometer".to_string()];
         // The truth: open, then (hot) still open, then closed by the occupant.
         let truth = [
