@@ -179,12 +179,13 @@ fn irl(c: &mut Criterion) {
             let record = ObservationRecord {
                 time_secs: k as f64 * 1800.0,
                 local_time: None,
-                outdoor: Some(OutdoorState {
+                weather: OutdoorState {
                     temperature_c: weather[0],
                     humidity_pct: weather[1],
                     wind_mps: weather[2],
                     rain_mm: Some(0.0),
-                }),
+                }.into(),
+                cues: Vec::new(),
                 objects: vec![
                     ("ac".into(), Some(Percept::Switch { on: ac, confidence: 1.0 })),
                     ("fan".into(), Some(Percept::Switch { on: fan, confidence: 1.0 })),

@@ -97,8 +97,10 @@ enum Command {
         #[arg(long)]
         days: Option<f64>,
     },
-    /// Score a learned habit: r_A, the share of held-out patrols whose state it judges agreeable
-    /// or not as the occupant's habit does on the true state; JSON.
+    /// Score a learned habit; JSON. With --truth and --habit (a simulated run): r_A, the share of
+    /// held-out patrols whose state it judges agreeable or not as the occupant's habit does on the
+    /// true state, and r_D. Without (any home's log): `judge`, `act` and `reference`, against what
+    /// the occupant did next at each pair of rows.
     Score {
         /// The learned habit, as `learn` wrote it.
         #[arg(long)]
@@ -107,12 +109,25 @@ enum Command {
         #[arg(long)]
         log: PathBuf,
         /// The same run's truth log (`patrol --truth`).
-        #[arg(long)]
-        truth: PathBuf,
+        #[arg(long, requires = "habit")]
+        truth: Option<PathBuf>,
         /// The occupant's habit file.
-        #[arg(long)]
-        habit: PathBuf,
+        #[arg(long, requires = "truth")]
+        habit: Option<PathBuf>,
         /// Score the patrols from this day on (counted from the log's first patrol).
+        #[arg(long, default_value_t = 0.0)]
+        from_day: f64,
+    },
+    /// What a learned habit would do at each row of a log: one JSON line per row with
+    /// `time_secs`, `agreeable`, `gain` and `changes` (object and state).
+    Decide {
+        /// The learned habit, as `learn` wrote it.
+        #[arg(long)]
+        model: PathBuf,
+        /// The log.
+        #[arg(long)]
+        log: PathBuf,
+        /// From this day on (counted from the log's first row).
         #[arg(long, default_value_t = 0.0)]
         from_day: f64,
     },
@@ -335,7 +350,19 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         Command::Learn { log, out, method, config, days } => learn(&log, &out, method.into(), config, days),
         Command::Score { model, log, truth, habit, from_day } => {
             habitbot::check_days("from-day", from_day)?;
-            print_line(&to_json(&habitbot::run::score_from_logs(&model, &log, &truth, &habit, from_day)?)?);
+            match truth.zip(habit) {
+                Some((truth, habit)) => {
+                    print_line(&to_json(&habitbot::run::score_from_logs(&model, &log, &truth, &habit, from_day)?)?);
+                }
+                None => print_line(&to_json(&habitbot::run::score_on_log(&model, &log, from_day)?)?),
+            }
+            Ok(())
+        }
+        Command::Decide { model, log, from_day } => {
+            habitbot::check_days("from-day", from_day)?;
+            for decision in habitbot::run::decide_from_log(&model, &log, from_day)? {
+                print_line(&serde_json::to_string(&decision).map_err(Error::Print)?);
+            }
             Ok(())
         }
         Command::Irl { command: IrlCommand::Solve { diffs } } => {
@@ -402,6 +429,10 @@ fn learn(
     let config = config.map(|c| habitbot::habits::LearnConfig::from_toml_file(&c)).transpose()?.unwrap_or_default();
     let report = habitbot::run::learn_from_log(log, method, &config, days)?;
     habitbot::write_json(out, &report)?;
+    for warning in &report.warnings {
+        eprintln!("habitbot: warning: {}: {warning}", log.display());
+    }
+    eprintln!("habitbot: cues: {}", report.cues.join(", "));
     let s = &report.samples;
     eprintln!(
         "habitbot: {} footprints and {} agreeable samples, {} kept, {} dropped; {} basis functions, margin {:.4}{} ({}) -> {}",

@@ -41,7 +41,7 @@ pub fn object_state(kind: DimensionKind, level: usize) -> Option<ObjectState> {
     match kind {
         DimensionKind::Door => Some(ObjectState::Door(DoorState::from_level(level))),
         DimensionKind::Switch => Some(ObjectState::Switch { on: level >= 1 }),
-        DimensionKind::Weather | DimensionKind::Reading => None,
+        DimensionKind::Weather | DimensionKind::Cue | DimensionKind::Derived | DimensionKind::Reading => None,
     }
 }
 

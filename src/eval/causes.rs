@@ -212,9 +212,17 @@ impl Evidence {
         let abstraction = model.abstraction();
         let dims = &abstraction.dims;
         let cues = habit.cues_for(object);
+        // The rules' cue names, as the model's dimensions: a thermometer is `indoor_c`, the
+        // clock's cues are `hour`, presence is `home`.
         let read = |d: usize| {
             let dim = &dims[d];
-            cues.contains(&dim.name.as_str()) || (dim.kind == DimensionKind::Reading && cues.contains(&"indoor_c"))
+            let rule_cue = match (dim.kind, dim.name.as_str()) {
+                (DimensionKind::Reading, _) => "indoor_c",
+                (DimensionKind::Derived, "time_of_day_sin" | "time_of_day_cos") => "hour",
+                (DimensionKind::Derived, "occupant_seen") => "home",
+                (_, name) => name,
+            };
+            cues.contains(&rule_cue)
         };
         let bins = abstraction.cue_bins(values);
         let mut key: Vec<usize> = abstraction

@@ -31,6 +31,19 @@ pub enum ScoreError {
         /// The line of the files, 1 = the header.
         line: usize,
     },
+    /// No pair of rows to score on.
+    #[error(
+        "{}: no two consecutive rows from day {from_day} on give every dimension the model reads ({reads})",
+        path.display()
+    )]
+    NoPairs {
+        /// The log.
+        path: std::path::PathBuf,
+        /// The first day scored.
+        from_day: f64,
+        /// The model's dimensions.
+        reads: String,
+    },
     /// The truth log is of other objects than the observation log.
     #[error("{}: its objects ({}) are not the log's ({})", path.display(), truth.join(", "), observed.join(", "))]
     Objects {
@@ -303,7 +316,7 @@ pub fn is_decision_point(record: &ObservationRecord, agreeable: bool) -> bool {
 
 /// The full home state a record shows, if it shows every object and the weather.
 pub fn home_state(record: &ObservationRecord) -> Option<HomeState> {
-    let outdoor = record.outdoor?;
+    let outdoor = record.weather.outdoor()?;
     let mut objects = std::collections::BTreeMap::new();
     let mut indoor_c = None;
     for (name, percept) in &record.objects {
@@ -313,7 +326,9 @@ pub fn home_state(record: &ObservationRecord) -> Option<HomeState> {
         }
         objects.insert(name.clone(), state);
     }
-    Some(HomeState { cues: Cues { outdoor, indoor_c: indoor_c? }, objects })
+    let hour = record.local_time.map(|t| f64::from(chrono::Timelike::num_seconds_from_midnight(&t.time())) / 3600.0);
+    let cues = Cues { outdoor, indoor_c: indoor_c?, hour, home: Some(record.occupant.is_some()) };
+    Some(HomeState { cues, objects })
 }
 
 #[cfg(test)]
@@ -333,12 +348,13 @@ mod tests {
         ObservationRecord {
             time_secs,
             local_time: None,
-            outdoor: Some(OutdoorState {
+            weather: OutdoorState {
                 temperature_c: outdoor_c,
                 humidity_pct: 50.0,
                 wind_mps: 2.0,
                 rain_mm: Some(0.0),
-            }),
+            }.into(),
+            cues: Vec::new(),
             objects: vec![
                 ("door".into(), Some(Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })),
                 ("thermometer".into(), Some(Percept::Thermometer { reading_c: 25.0, confidence: 1.0 })),

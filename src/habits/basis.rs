@@ -17,20 +17,48 @@ use serde::{Deserialize, Serialize};
 use super::clusters::Abstraction;
 use super::transitions::Transitions;
 
-/// How far ahead feature expectations look.
+/// How far ahead feature expectations look, in time: a log's rows may be 30-minute patrols,
+/// hourly meter readings or irregular, and the occupant's foresight does not depend on that.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct Discount {
-    /// γ, the discount per patrol interval.
-    pub gamma: f64,
-    /// H, the number of patrol intervals summed (t = 0 … H − 1).
-    pub horizon: usize,
+pub struct DiscountConfig {
+    /// The discount over one hour.
+    pub gamma_per_hour: f64,
+    /// How far ahead \[h\].
+    pub horizon_hours: f64,
 }
 
-impl Default for Discount {
+impl Default for DiscountConfig {
     fn default() -> Self {
-        Self { gamma: 0.9, horizon: 4 }
+        // γ = 0.9 per 30-minute patrol and 4 patrols, as before rows could be any spacing.
+        Self { gamma_per_hour: 0.81, horizon_hours: 2.0 }
     }
+}
+
+impl DiscountConfig {
+    /// The discount per step of a log whose rows are `step_hours` apart: γ = γ_h^step and
+    /// H = horizon / step rounded, at least 1.
+    pub fn per_step(&self, step_hours: f64) -> Discount {
+        let step = if step_hours.is_finite() && step_hours > 0.0 { step_hours } else { 0.5 };
+        let horizon = (self.horizon_hours / step).round().max(1.0) as usize;
+        Discount { gamma: self.gamma_per_hour.powf(step), horizon, step_hours: step }
+    }
+}
+
+/// The discount per step of the log's rows, as feature expectations use it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Discount {
+    /// γ, the discount per step.
+    pub gamma: f64,
+    /// H, the number of steps summed (t = 0 … H − 1).
+    pub horizon: usize,
+    /// The step: the median spacing of the rows learned from \[h\].
+    #[serde(default = "half_an_hour")]
+    pub step_hours: f64,
+}
+
+fn half_an_hour() -> f64 {
+    0.5
 }
 
 /// How a cue cluster's bins enter the basis functions.

@@ -9,13 +9,14 @@
 use serde::{Deserialize, Serialize};
 
 use super::baseline::{Match, Memory};
-use super::basis::{Basis, Coding, Discount};
+use super::basis::{Basis, Coding, DiscountConfig};
+use super::behaviour::score_on_behaviour;
 use super::clusters::{Abstraction, ClusterConfig};
 use super::footprints::{Sample, samples};
 use super::irl::{IrlError, MarginSolution, Posed, max_margin_posed};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
-use super::state::{Dimension, View, dimensions, views};
+use super::state::{DerivedCues, Dimension, View, dimensions, missing, views};
 use super::transitions::{TransitionConfig, Transitions};
 use super::tree::{TreeError, TreeHabit};
 use crate::obslog::ObservationRecord;
@@ -60,8 +61,10 @@ pub struct LearnConfig {
     pub clusters: ClusterConfig,
     /// The cue transition model.
     pub transitions: TransitionConfig,
-    /// γ and the horizon.
-    pub discount: Discount,
+    /// The discount and the horizon, in time.
+    pub discount: DiscountConfig,
+    /// The cues derived from each row.
+    pub cues: DerivedCues,
     /// The IRL model judges a state disagreeable, and changes it, only when a change raises V by
     /// at least this share of the learned margin t: as clearly as the occupant's own choices
     /// were separated from their alternatives.
@@ -83,7 +86,8 @@ impl Default for LearnConfig {
             regularity: RegularityConfig::default(),
             clusters: ClusterConfig::default(),
             transitions: TransitionConfig::default(),
-            discount: Discount::default(),
+            discount: DiscountConfig::default(),
+            cues: DerivedCues::default(),
             decision: 1.0,
             count_repeats: false,
             coding: Coding::Bins,
@@ -161,6 +165,20 @@ impl Learned {
     }
 }
 
+/// Fewer changes than this in the held-out quarter, and derived cues are not chosen.
+pub const MIN_HELD_OUT_CHANGES: usize = 3;
+
+/// One choice of derived cues tried, and how it predicted the log's held-out quarter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CueChoice {
+    /// The cues of the model learned with it.
+    pub cues: Vec<String>,
+    /// The pairs of rows scored.
+    pub held_out_pairs: usize,
+    /// The balanced accuracy of its judgements there.
+    pub balanced_accuracy: f64,
+}
+
 /// A sample the model learned from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct KeptSample {
@@ -220,6 +238,16 @@ pub struct LearnReport {
     pub method: Method,
     /// The parameters.
     pub config: LearnConfig,
+    /// The cues learned from: every dimension that is not a setting, by name.
+    #[serde(default)]
+    pub cues: Vec<String>,
+    /// What the log lacks (columns empty throughout, derived cues it cannot give), in words;
+    /// `learn` prints each on stderr too.
+    #[serde(default)]
+    pub warnings: Vec<String>,
+    /// The choices of derived cues tried ([`DerivedCues::select`]; empty when none were).
+    #[serde(default)]
+    pub cue_choices: Vec<CueChoice>,
     /// The samples.
     pub samples: SampleCounts,
     /// The samples the filter dropped, and why.
@@ -268,8 +296,69 @@ impl Learner {
         self.records.extend_from_slice(records);
     }
 
-    /// Learns a model by `method` from every patrol observed.
+    /// Learns a model by `method` from every patrol observed, with the derived cues chosen as
+    /// [`DerivedCues::select`] says.
     pub fn learn(&self, method: Method, config: &LearnConfig) -> Result<LearnReport, LearnError> {
+        let (chosen, choices) = self.choose_cues(method, config);
+        let mut report = self.learn_configured(method, &chosen)?;
+        report.config.cues.select = config.cues.select;
+        report.cue_choices = choices;
+        Ok(report)
+    }
+
+    /// The derived cues to learn with. Each choice — the clock's cues (time of day and weekday)
+    /// on or off, presence on or off, of those the config asks for — is learned from the rows
+    /// of the log's first three quarters (by time) and scored on the pairs of rows of the last
+    /// against what the occupant did next (balanced accuracy of the judgement,
+    /// [`score_on_behaviour`]); the best is taken, the one with fewer cues among equals. A cue
+    /// that only fits the days it was learned from loses there. When the last quarter has fewer
+    /// than [`MIN_HELD_OUT_CHANGES`] changes, nothing can be told apart and no derived cue is
+    /// taken.
+    fn choose_cues(&self, method: Method, config: &LearnConfig) -> (LearnConfig, Vec<CueChoice>) {
+        let asked = config.cues;
+        let clock = asked.time_of_day || asked.weekday;
+        if !asked.select || !(clock || asked.presence) {
+            return (*config, Vec::new());
+        }
+        let with = |clock_on: bool, presence_on: bool| LearnConfig {
+            cues: DerivedCues {
+                time_of_day: asked.time_of_day && clock_on,
+                weekday: asked.weekday && clock_on,
+                presence: asked.presence && presence_on,
+                select: false,
+            },
+            ..*config
+        };
+        let none = with(false, false);
+        let (Some(first), Some(last)) = (self.records.first(), self.records.last()) else { return (none, Vec::new()) };
+        let split = first.time_secs + 0.75 * (last.time_secs - first.time_secs);
+        let mut fit = Learner::new(&self.names);
+        fit.observe(&self.records.iter().filter(|r| r.time_secs < split).cloned().collect::<Vec<_>>());
+        let mut candidates = vec![none];
+        for (clock_on, presence_on) in [(false, true), (true, false), (true, true)] {
+            if (!clock_on || clock) && (!presence_on || asked.presence) {
+                candidates.push(with(clock_on, presence_on));
+            }
+        }
+        let mut choices = Vec::new();
+        let mut best: Option<(f64, LearnConfig)> = None;
+        for candidate in candidates {
+            let Ok(report) = fit.learn_configured(method, &candidate) else { continue };
+            let score = score_on_behaviour(&report.model, &self.names, &self.records, split).judge;
+            if score.changes < MIN_HELD_OUT_CHANGES {
+                return (none, Vec::new());
+            }
+            choices.push(CueChoice { cues: report.cues.clone(), held_out_pairs: score.pairs, balanced_accuracy: score.balanced_accuracy });
+            if best.as_ref().is_none_or(|b| score.balanced_accuracy > b.0) {
+                best = Some((score.balanced_accuracy, candidate));
+            }
+        }
+        (best.map_or(none, |b| b.1), choices)
+    }
+
+    /// Learns a model by `method` from every patrol observed, with the derived cues `config`
+    /// names (no choosing).
+    fn learn_configured(&self, method: Method, config: &LearnConfig) -> Result<LearnReport, LearnError> {
         let prepared = self.prepare(config)?;
         let Prepared { dims, views, samples, kept, dropped, counts, behaviours, abstraction } = prepared;
         let kept: Vec<&Sample> = kept.iter().map(|&i| &samples[i]).collect();
@@ -293,7 +382,8 @@ impl Learner {
                 if kept.is_empty() {
                     return Err(LearnError::AllIrregular { footprints: counts.footprints });
                 }
-                let (model, fit) = fit_irl(abstraction, &views, &kept, config)?;
+                let step_hours = row_spacing_hours(&self.records);
+                let (model, fit) = fit_irl(abstraction, &views, &kept, config, step_hours)?;
                 (Learned::Irl(model), fit)
             }
         };
@@ -302,6 +392,9 @@ impl Learner {
         Ok(LearnReport {
             method,
             config: *config,
+            cues: dims.iter().filter(|d| !d.kind.is_setting()).map(|d| d.name.clone()).collect(),
+            warnings: missing(&self.names, &self.records, &config.cues),
+            cue_choices: Vec::new(),
             samples: counts,
             dropped,
             kept: kept_report,
@@ -322,7 +415,7 @@ impl Learner {
     /// The steps before fitting a model: the log's dimensions and views, the samples, the
     /// regularity filter (if on) and the clusters of the kept samples.
     fn prepare(&self, config: &LearnConfig) -> Result<Prepared, LearnError> {
-        let dims = dimensions(&self.names, &self.records);
+        let dims = dimensions(&self.names, &self.records, &config.cues);
         let views = views(&dims, &self.names, &self.records);
         if views.is_empty() {
             return Err(LearnError::NoViews);
@@ -391,11 +484,12 @@ fn fit_irl(
     views: &[View],
     kept: &[&Sample],
     config: &LearnConfig,
+    step_hours: f64,
 ) -> Result<(IrlHabit, IrlFit), LearnError> {
     let basis = Basis::of(&abstraction, config.coding);
     let transitions = Transitions::fit(&abstraction, views, &config.transitions);
-    let mut model =
-        IrlHabit { abstraction, basis, transitions, discount: config.discount, weights: Vec::new(), better_by: 0.0 };
+    let discount = config.discount.per_step(step_hours);
+    let mut model = IrlHabit { abstraction, basis, transitions, discount, weights: Vec::new(), better_by: 0.0 };
     let (diffs, posed) = comparisons(&model, kept, config);
     let solution = max_margin_posed(&diffs, &posed)?;
     model.weights.clone_from(&solution.weights);
@@ -442,6 +536,15 @@ pub fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConfig) -> 
         }
     }
     (diffs, posed)
+}
+
+/// The log's step: the median spacing of its consecutive rows \[h\] (0 for fewer than two).
+/// The cue transitions are fitted from row to row, so the discount is counted in these steps.
+pub fn row_spacing_hours(records: &[ObservationRecord]) -> f64 {
+    let mut gaps: Vec<f64> =
+        records.windows(2).map(|w| (w[1].time_secs - w[0].time_secs) / 3600.0).filter(|g| *g > 0.0).collect();
+    gaps.sort_by(f64::total_cmp);
+    gaps.get(gaps.len() / 2).copied().unwrap_or(0.0)
 }
 
 /// The clusters in words.

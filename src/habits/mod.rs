@@ -14,8 +14,10 @@
 //! home's log without the simulator.
 
 pub mod baseline;
+pub mod behaviour;
 pub mod basis;
 pub mod clusters;
+pub mod decide;
 mod files;
 pub mod footprints;
 pub mod irl;
@@ -26,6 +28,8 @@ pub mod state;
 pub mod transitions;
 pub mod tree;
 
+pub use behaviour::{ActScore, BehaviourScore, JudgeScore, Reference, References, score_on_behaviour};
+pub use decide::{RowDecision, StateChange, decide_on_log};
 pub use files::LearnFileError;
 pub use irl::{IrlError, MarginSolution, Posed, max_margin, max_margin_posed, read_diffs};
 pub use learn::{LearnConfig, LearnError, LearnReport, Learned, Learner, Method};

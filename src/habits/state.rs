@@ -1,15 +1,48 @@
 //! The home as the robot believes it to be at each patrol: one number per state dimension.
 //!
-//! The dimensions are those the observation log has: the four weather cues of the feed (outdoor
-//! temperature, humidity, wind, rain) and one per object — a door's or a switch's setting as a
+//! The dimensions are those the observation log has: each weather cue it gives (outdoor
+//! temperature, humidity, wind, rain — each on its own), each of a home's own `cue:` columns,
+//! the cues derived from the row itself (the time of day, weekday or weekend, whether the
+//! occupant was seen: [`DerivedCues`]) and one per object — a door's or a switch's setting as a
 //! level (door closed 0, half open 1, open 2; switch off 0, on 1) and a thermometer's reading in
-//! °C. An object not seen on a patrol keeps the value it was last seen with: that is what the
-//! robot believes. Patrols before every dimension has been seen once have no view.
+//! °C. A dimension not given on a row keeps the value it last had: that is what the robot
+//! believes. Rows before every dimension has been given once have no view.
 
+use std::f64::consts::TAU;
+
+use chrono::{Datelike, NaiveDateTime, Timelike, Weekday};
 use serde::{Deserialize, Serialize};
 
-use crate::obslog::{ObservationRecord, Percept};
+use crate::obslog::{ObservationRecord, Percept, Weather};
 use crate::vocab::{DoorState, switch_text};
+
+/// Which cues are derived from each row besides those it logs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DerivedCues {
+    /// The local time of day, as the two cues `time_of_day_sin` and `time_of_day_cos` (the
+    /// hour on the unit circle, so 23:30 is next to 00:30).
+    pub time_of_day: bool,
+    /// `weekend`: 1 on Saturday and Sunday, 0 on weekdays.
+    pub weekday: bool,
+    /// `occupant_seen`: 1 when the row saw the occupant, else 0 (for a log that shows both).
+    pub presence: bool,
+    /// Keep only those of the derived cues above that predict the occupant's behaviour: each
+    /// choice is learned from the log's first three quarters and scored on the last
+    /// ([`super::learn`]).
+    pub select: bool,
+}
+
+impl Default for DerivedCues {
+    fn default() -> Self {
+        Self { time_of_day: true, weekday: true, presence: true, select: true }
+    }
+}
+
+/// The derived cues' names.
+const TIME_OF_DAY: [&str; 2] = ["time_of_day_sin", "time_of_day_cos"];
+const WEEKEND: &str = "weekend";
+const PRESENCE: &str = "occupant_seen";
 
 /// What a dimension holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -17,6 +50,10 @@ use crate::vocab::{DoorState, switch_text};
 pub enum DimensionKind {
     /// A weather cue from the feed.
     Weather,
+    /// A cue of the home's own, a `cue:<name>` column.
+    Cue,
+    /// A cue derived from the row: the time of day, the weekend, presence.
+    Derived,
     /// An instrument's reading (a thermometer's °C).
     Reading,
     /// A door's setting: closed 0, half open 1, open 2.
@@ -36,7 +73,7 @@ impl DimensionKind {
         match self {
             Self::Door => 3,
             Self::Switch => 2,
-            Self::Weather | Self::Reading => 0,
+            Self::Weather | Self::Cue | Self::Derived | Self::Reading => 0,
         }
     }
 
@@ -45,7 +82,7 @@ impl DimensionKind {
         match self {
             Self::Door => DoorState::from_level(level).text(),
             Self::Switch => switch_text(level >= 1),
-            Self::Weather | Self::Reading => "",
+            Self::Weather | Self::Cue | Self::Derived | Self::Reading => "",
         }
     }
 }
@@ -60,7 +97,7 @@ pub struct Dimension {
 }
 
 /// The weather columns, in the log's order.
-const WEATHER: [&str; 4] = ["outdoor_c", "humidity_pct", "wind_mps", "rain_mm"];
+const WEATHER: [&str; 4] = Weather::COLUMNS;
 
 /// The robot's belief at one patrol.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,14 +125,32 @@ impl View {
     }
 }
 
-/// The dimensions a log has: each weather cue the feed gave at least once, each object whose
-/// kind a percept showed.
-pub fn dimensions(names: &[String], records: &[ObservationRecord]) -> Vec<Dimension> {
+/// The dimensions a log has: each weather cue and `cue:` column given at least once, the
+/// derived cues `derived` asks for that the log can give (the clock's need `local_time`), each
+/// object whose kind a percept showed.
+pub fn dimensions(names: &[String], records: &[ObservationRecord], derived: &DerivedCues) -> Vec<Dimension> {
     let mut dims = Vec::new();
+    let mut cue = |name: &str, kind: DimensionKind| dims.push(Dimension { name: name.to_string(), kind });
     for (i, name) in WEATHER.iter().enumerate() {
-        if records.iter().any(|r| weather_value(r, i).is_some()) {
-            dims.push(Dimension { name: (*name).to_string(), kind: DimensionKind::Weather });
+        if records.iter().any(|r| r.weather.value(i).is_some()) {
+            cue(name, DimensionKind::Weather);
         }
+    }
+    for name in cue_columns(records) {
+        if records.iter().any(|r| own_cue(r, &name).is_some()) {
+            cue(&name, DimensionKind::Cue);
+        }
+    }
+    let clock = records.iter().any(|r| r.local_time.is_some());
+    if derived.time_of_day && clock {
+        TIME_OF_DAY.iter().for_each(|name| cue(name, DimensionKind::Derived));
+    }
+    if derived.weekday && clock {
+        cue(WEEKEND, DimensionKind::Derived);
+    }
+    if derived.presence && records.iter().any(|r| r.occupant.is_some()) && records.iter().any(|r| r.occupant.is_none())
+    {
+        cue(PRESENCE, DimensionKind::Derived);
     }
     for (k, name) in names.iter().enumerate() {
         let kind = records.iter().find_map(|r| r.objects.get(k).and_then(|(_, p)| p.as_ref())).map(|p| match p {
@@ -108,6 +163,37 @@ pub fn dimensions(names: &[String], records: &[ObservationRecord]) -> Vec<Dimens
         }
     }
     dims
+}
+
+/// What a log lacks for learning, in words: each weather, `cue:` or object column that has no
+/// value in any row, and each derived cue asked for that it cannot give.
+pub fn missing(names: &[String], records: &[ObservationRecord], derived: &DerivedCues) -> Vec<String> {
+    let mut missing = Vec::new();
+    for (i, name) in WEATHER.iter().enumerate() {
+        if !records.iter().any(|r| r.weather.value(i).is_some()) {
+            missing.push(format!("{name}: no value in any row; learned without it"));
+        }
+    }
+    for name in cue_columns(records) {
+        if !records.iter().any(|r| own_cue(r, &name).is_some()) {
+            missing.push(format!("cue:{name}: no value in any row; learned without it"));
+        }
+    }
+    for (k, name) in names.iter().enumerate() {
+        if !records.iter().any(|r| r.objects.get(k).is_some_and(|(_, p)| p.is_some())) {
+            missing.push(format!("{name}: never seen; learned without it"));
+        }
+    }
+    let clock = records.iter().any(|r| r.local_time.is_some());
+    if (derived.time_of_day || derived.weekday) && !clock {
+        missing.push("local_time: no value in any row; no time of day or weekend cue".to_string());
+    }
+    if derived.presence && !records.iter().any(|r| r.occupant.is_some()) {
+        missing.push("occupant_seen: the occupant is never seen; no presence cue".to_string());
+    } else if derived.presence && records.iter().all(|r| r.occupant.is_some()) {
+        missing.push("occupant_seen: the occupant is seen in every row; no presence cue".to_string());
+    }
+    missing
 }
 
 /// Tracks the belief over the patrols of a log (or of several logs of one home, in order).
@@ -129,8 +215,10 @@ impl Belief {
         for (slot, dim) in self.current.iter_mut().zip(dims) {
             let seen = match dim.kind {
                 DimensionKind::Weather => {
-                    WEATHER.iter().position(|w| *w == dim.name).and_then(|i| weather_value(record, i))
+                    WEATHER.iter().position(|w| *w == dim.name).and_then(|i| record.weather.value(i)).map(f64::from)
                 }
+                DimensionKind::Cue => own_cue(record, &dim.name),
+                DimensionKind::Derived => derived_value(record, &dim.name),
                 _ => names
                     .iter()
                     .position(|n| *n == dim.name)
@@ -194,16 +282,26 @@ fn percept_value(kind: DimensionKind, percept: &Percept) -> Option<f64> {
     }
 }
 
-/// The `i`-th weather cue of a record, if the feed gave it.
-fn weather_value(record: &ObservationRecord, i: usize) -> Option<f64> {
-    let outdoor = record.outdoor.as_ref()?;
-    let value = match i {
-        0 => Some(outdoor.temperature_c),
-        1 => Some(outdoor.humidity_pct),
-        2 => Some(outdoor.wind_mps),
-        _ => outdoor.rain_mm,
-    };
-    value.map(f64::from)
+/// The names of the `cue:` columns of a log, in column order.
+pub fn cue_columns(records: &[ObservationRecord]) -> Vec<String> {
+    records.first().map(|r| r.cues.iter().map(|(name, _)| name.clone()).collect()).unwrap_or_default()
+}
+
+/// A record's value of its `cue:<name>` column.
+fn own_cue(record: &ObservationRecord, name: &str) -> Option<f64> {
+    record.cues.iter().find(|(n, _)| n == name).and_then(|(_, v)| *v)
+}
+
+/// A derived cue of a record (none for the clock's without a local time).
+fn derived_value(record: &ObservationRecord, name: &str) -> Option<f64> {
+    let hour = |t: NaiveDateTime| f64::from(t.num_seconds_from_midnight()) / 3600.0;
+    match name {
+        PRESENCE => Some(f64::from(u8::from(record.occupant.is_some()))),
+        WEEKEND => record.local_time.map(|t| f64::from(u8::from(matches!(t.weekday(), Weekday::Sat | Weekday::Sun)))),
+        _ if name == TIME_OF_DAY[0] => record.local_time.map(|t| (TAU * hour(t) / 24.0).sin()),
+        _ if name == TIME_OF_DAY[1] => record.local_time.map(|t| (TAU * hour(t) / 24.0).cos()),
+        _ => None,
+    }
 }
 
 /// Per-dimension mean and spread over a set of views, to compare cues across dimensions.

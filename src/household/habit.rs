@@ -59,6 +59,10 @@ pub struct Cues {
     pub outdoor: OutdoorState,
     /// The indoor temperature, as a thermometer shows it \[°C\].
     pub indoor_c: f64,
+    /// The local hour of the day, 0 … 24 (none without a clock).
+    pub hour: Option<f64>,
+    /// Whether the occupant is at home (none: not known).
+    pub home: Option<bool>,
 }
 
 /// A full home state: the cues and every object's state.
@@ -86,6 +90,14 @@ impl Range {
     fn holds(&self, value: f64) -> bool {
         self.above.is_none_or(|a| value > a) && self.below.is_none_or(|b| value < b)
     }
+
+    /// As [`Self::holds`], but on a 24-hour clock: `above` past `below` wraps around midnight.
+    fn holds_on_clock(&self, hour: f64) -> bool {
+        match (self.above, self.below) {
+            (Some(a), Some(b)) if a > b => hour > a || hour < b,
+            _ => self.holds(hour),
+        }
+    }
 }
 
 /// A conjunction of ranges over the cues; an empty condition always holds.
@@ -103,6 +115,12 @@ pub struct Condition {
     pub rain_mm: Option<Range>,
     /// Indoor temperature \[°C\].
     pub indoor_c: Option<Range>,
+    /// The local hour of the day, 0 … 24; a range whose `above` is past its `below` runs across
+    /// midnight (`{ above = 22, below = 7 }`: from 22:00 to 07:00).
+    pub hour: Option<Range>,
+    /// Whether the occupant is at home (they act only then; for the oracle, a rule with
+    /// `home = true` does not hold while they are away, so what it sets is not wanted then).
+    pub home: Option<bool>,
 }
 
 impl Condition {
@@ -115,8 +133,13 @@ impl Condition {
             ("wind_mps", &self.wind_mps),
             ("rain_mm", &self.rain_mm),
             ("indoor_c", &self.indoor_c),
+            ("hour", &self.hour),
         ];
-        ranges.into_iter().filter(|(_, r)| r.is_some()).map(|(name, _)| name).collect()
+        let mut read: Vec<&'static str> = ranges.into_iter().filter(|(_, r)| r.is_some()).map(|(name, _)| name).collect();
+        if self.home.is_some() {
+            read.push("home");
+        }
+        read
     }
 
     /// Whether every range of the condition holds for `cues`.
@@ -132,6 +155,8 @@ impl Condition {
             && check(&self.wind_mps, Some(f64::from(outdoor.wind_mps)))
             && check(&self.rain_mm, outdoor.rain_mm.map(f64::from))
             && check(&self.indoor_c, Some(cues.indoor_c))
+            && self.hour.is_none_or(|range| cues.hour.is_some_and(|h| range.holds_on_clock(h)))
+            && self.home.is_none_or(|home| cues.home == Some(home))
     }
 }
 
@@ -323,7 +348,7 @@ mod tests {
             ("door".into(), ObjectState::Door(door)),
             ("ac".into(), ObjectState::Switch { on: ac_on }),
         ]);
-        HomeState { cues: Cues { outdoor, indoor_c }, objects }
+        HomeState { cues: Cues { outdoor, indoor_c, hour: None, home: None }, objects }
     }
 
     #[test]

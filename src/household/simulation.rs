@@ -76,9 +76,10 @@ impl Household {
         self.occupant.as_mut()
     }
 
-    /// What the occupant would feel now: the weather and the indoor temperature.
+    /// What the occupant would feel now: the weather, the indoor temperature, the hour, and
+    /// whether they are home.
     pub fn cues(&self, sim_secs: f64) -> Cues {
-        Cues { outdoor: self.home.outdoor(sim_secs), indoor_c: self.home.indoor().temperature_c }
+        cues_at(&self.home, self.occupant.as_ref().is_some_and(Occupant::is_present), sim_secs)
     }
 
     /// Where the occupant is at `sim_secs`, if home.
@@ -107,7 +108,7 @@ impl Household {
                 }
                 sample_comfort(comfort, home, objects, occupant, event_secs);
                 advance_climate(home, objects, occupant.is_present(), event_secs);
-                let cues = Cues { outdoor: home.outdoor(event_secs), indoor_c: home.indoor().temperature_c };
+                let cues = cues_at(home, occupant.is_present(), event_secs);
                 let (was_present, changes) = (occupant.is_present(), objects.events().len());
                 occupant.handle(event_secs, &cues, objects);
                 for event in &objects.events()[changes..] {
@@ -158,6 +159,13 @@ impl Household {
     }
 }
 
+/// The cues of the home at `sim_secs`, the occupant `present` or not.
+fn cues_at(home: &Home, present: bool, sim_secs: f64) -> Cues {
+    let time = home.local_time(sim_secs).time();
+    let hour = f64::from(chrono::Timelike::num_seconds_from_midnight(&time)) / 3600.0;
+    Cues { outdoor: home.outdoor(sim_secs), indoor_c: home.indoor().temperature_c, hour: Some(hour), home: Some(present) }
+}
+
 /// Samples the occupant's comfort at every due time up to `until_secs` (the occupant's presence
 /// and the objects hold until then; the climate is brought to each sample's time).
 fn sample_comfort(comfort: &mut Comfort, home: &mut Home, objects: &mut Objects, occupant: &Occupant, until_secs: f64) {
@@ -168,7 +176,7 @@ fn sample_comfort(comfort: &mut Comfort, home: &mut Home, objects: &mut Objects,
             continue;
         }
         advance_climate(home, objects, true, t);
-        let cues = Cues { outdoor: home.outdoor(t), indoor_c: home.indoor().temperature_c };
+        let cues = cues_at(home, true, t);
         let agreeable = occupant.habit().verdict(&HomeState { cues, objects: objects.snapshot() }).agreeable();
         let day = (t / 86_400.0) as usize;
         if comfort.by_day.len() <= day {

@@ -3,21 +3,25 @@
 //! occupant_x_m, occupant_y_m, robot_changes`, then for each object `<name>` (door `closed` /
 //! `half_open` / `open`, switch `on` / `off`, thermometer °C; empty if it was not seen) and
 //! `<name>_confidence`. Each row is flushed as it is written, so an interrupted run keeps every
-//! finished patrol.
+//! finished patrol. A real home's log may lack any fixed column but `time_secs` and add
+//! `cue:<name>` columns of its own.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use chrono::NaiveDateTime;
 
-use super::{ObservationLogError, ObservationRecord, Percept};
-use crate::vocab::{DoorState, OutdoorState, Point, switch_from_text};
+use super::{ObservationLogError, ObservationRecord, Percept, Weather};
+use crate::vocab::{DoorState, Point, switch_from_text};
 
 /// The column after the fixed ones, before the objects': the robot's own changes. Logs written
 /// before the robot could act lack it.
 const ROBOT_COLUMN: &str = "robot_changes";
 
-/// The fixed columns before the objects' (and the robot's).
+/// The header prefix of a further numeric cue column: `cue:co2_ppm`.
+pub const CUE_PREFIX: &str = "cue:";
+
+/// The fixed columns, in the order the simulator writes them. Only `time_secs` is required, first.
 const FIXED_COLUMNS: [&str; 9] = [
     "time_secs",
     "local_time",
@@ -62,14 +66,14 @@ impl ObservationLog {
     pub fn append(&mut self, record: &ObservationRecord) -> Result<(), ObservationLogError> {
         let fail = |error: csv::Error| ObservationLogError::Write { path: self.path.clone(), error };
         let number = |v: Option<f32>| v.map_or(String::new(), |v| format!("{v:.3}"));
-        let outdoor = record.outdoor.as_ref();
+        let weather = &record.weather;
         let mut row = vec![
             format!("{:.1}", record.time_secs),
             record.local_time.map_or(String::new(), |t| t.format(LOCAL_TIME_FORMAT).to_string()),
-            number(outdoor.map(|o| o.temperature_c)),
-            number(outdoor.map(|o| o.humidity_pct)),
-            number(outdoor.map(|o| o.wind_mps)),
-            number(outdoor.and_then(|o| o.rain_mm)),
+            number(weather.outdoor_c),
+            number(weather.humidity_pct),
+            number(weather.wind_mps),
+            number(weather.rain_mm),
             u8::from(record.occupant.is_some()).to_string(),
             number(record.occupant.map(|p| p.x)),
             number(record.occupant.map(|p| p.y)),
@@ -85,8 +89,10 @@ impl ObservationLog {
 }
 
 /// Reads an observation log written by [`ObservationLog`] (or by anyone following the format,
-/// from a real home): the objects' names in column order, and the rows. A door's reading comes
-/// back with the nominal angle of its state (the log keeps the state, not the estimated angle).
+/// from a real home): the objects' names in column order, and the rows. `time_secs` comes first;
+/// every other fixed column may be missing (a home without an anemometer has no `wind_mps`), and
+/// `cue:<name>` columns may stand anywhere after it. A door's reading comes back with the
+/// nominal angle of its state (the log keeps the state, not the estimated angle).
 pub fn read_observations(path: &Path) -> Result<(Vec<String>, Vec<ObservationRecord>), ObservationLogError> {
     let file = || path.to_path_buf();
     let mut reader = csv::ReaderBuilder::new()
@@ -99,36 +105,67 @@ pub fn read_observations(path: &Path) -> Result<(Vec<String>, Vec<ObservationRec
         .iter()
         .map(String::from)
         .collect();
-    for (index, expected) in FIXED_COLUMNS.iter().enumerate() {
-        if header.get(index).map(String::as_str) != Some(*expected) {
-            return Err(ObservationLogError::Column {
-                path: file(),
-                index,
-                expected,
-                found: header.get(index).cloned(),
-            });
-        }
-    }
-    let has_robot = header.get(FIXED_COLUMNS.len()).is_some_and(|h| h == ROBOT_COLUMN);
-    let first_object = FIXED_COLUMNS.len() + usize::from(has_robot);
-    let object_columns = &header[first_object..];
-    if !object_columns.len().is_multiple_of(2) {
-        return Err(ObservationLogError::Unpaired { path: file() });
-    }
-    let names: Vec<String> = object_columns.chunks(2).map(|pair| pair[0].clone()).collect();
-    for pair in object_columns.chunks(2) {
-        if pair[1] != format!("{}_confidence", pair[0]) {
-            return Err(ObservationLogError::NoConfidence { path: file(), object: pair[0].clone() });
-        }
-    }
+    let layout = Layout::of(path, &header)?;
     let mut records = Vec::new();
     for (i, row) in reader.records().enumerate() {
         let line = i + 2;
         let row = row.map_err(|error| ObservationLogError::Row { path: file(), line, error })?;
         let columns = Columns { path, header: &header, row: &row, line };
-        records.push(columns.record(&names, first_object, has_robot)?);
+        records.push(columns.record(&layout)?);
     }
-    Ok((names, records))
+    Ok((layout.objects.iter().map(|(name, _)| name.clone()).collect(), records))
+}
+
+/// Where each column of a log is.
+struct Layout {
+    /// Each fixed column's index, in [`FIXED_COLUMNS`]'s order (none: not in the log).
+    fixed: [Option<usize>; 9],
+    /// The robot's changes.
+    robot: Option<usize>,
+    /// Each object's name and the index of its reading (its confidence follows).
+    objects: Vec<(String, usize)>,
+    /// Each extra cue's name (without the prefix) and index.
+    cues: Vec<(String, usize)>,
+}
+
+impl Layout {
+    fn of(path: &Path, header: &[String]) -> Result<Self, ObservationLogError> {
+        let file = || path.to_path_buf();
+        if header.first().map(String::as_str) != Some(FIXED_COLUMNS[0]) {
+            return Err(ObservationLogError::Column {
+                path: file(),
+                index: 0,
+                expected: FIXED_COLUMNS[0],
+                found: header.first().cloned(),
+            });
+        }
+        let mut layout = Self { fixed: [None; 9], robot: None, objects: Vec::new(), cues: Vec::new() };
+        let mut c = 0;
+        while c < header.len() {
+            let name = header[c].as_str();
+            if header[..c].iter().any(|h| h == name) {
+                return Err(ObservationLogError::Duplicate { path: file(), column: name.to_string() });
+            }
+            if let Some(k) = FIXED_COLUMNS.iter().position(|f| *f == name) {
+                layout.fixed[k] = Some(c);
+            } else if name == ROBOT_COLUMN {
+                layout.robot = Some(c);
+            } else if let Some(cue) = name.strip_prefix(CUE_PREFIX) {
+                if cue.is_empty() {
+                    return Err(ObservationLogError::CueName { path: file(), index: c });
+                }
+                layout.cues.push((cue.to_string(), c));
+            } else {
+                if header.get(c + 1) != Some(&format!("{name}_confidence")) {
+                    return Err(ObservationLogError::NoConfidence { path: file(), object: name.to_string() });
+                }
+                layout.objects.push((name.to_string(), c));
+                c += 1;
+            }
+            c += 1;
+        }
+        Ok(layout)
+    }
 }
 
 /// One row being read, with what it takes to name a bad value.
@@ -154,57 +191,68 @@ impl Columns<'_> {
         }
     }
 
-    fn number(&self, c: usize) -> Result<Option<f32>, ObservationLogError> {
+    /// A finite number, or none for an empty (or absent) cell.
+    fn number(&self, c: Option<usize>) -> Result<Option<f32>, ObservationLogError> {
+        let Some(c) = c else { return Ok(None) };
         let cell = self.cell(c);
-        if cell.is_empty() { Ok(None) } else { cell.parse().map(Some).map_err(|_| self.bad(c, "a number")) }
+        if cell.is_empty() {
+            return Ok(None);
+        }
+        match cell.parse::<f32>() {
+            Ok(v) if v.is_finite() => Ok(Some(v)),
+            _ => Err(self.bad(c, "a number")),
+        }
     }
 
-    fn record(
-        &self,
-        names: &[String],
-        first_object: usize,
-        has_robot: bool,
-    ) -> Result<ObservationRecord, ObservationLogError> {
-        let time_secs: f64 = self.cell(0).parse().map_err(|_| self.bad(0, "a number"))?;
-        let local_time = if self.cell(1).is_empty() {
-            None
-        } else {
-            let parsed = NaiveDateTime::parse_from_str(self.cell(1), LOCAL_TIME_FORMAT);
-            Some(parsed.map_err(|_| self.bad(1, "a local time"))?)
+    fn record(&self, layout: &Layout) -> Result<ObservationRecord, ObservationLogError> {
+        let at = |k: usize| layout.fixed[k];
+        let time_secs: f64 = match self.cell(0).parse::<f64>() {
+            Ok(t) if t.is_finite() => t,
+            _ => return Err(self.bad(0, "a number")),
         };
-        let outdoor = match (self.number(2)?, self.number(3)?, self.number(4)?) {
-            (Some(temperature_c), Some(humidity_pct), Some(wind_mps)) => {
-                Some(OutdoorState { temperature_c, humidity_pct, wind_mps, rain_mm: self.number(5)? })
+        let local_time = match at(1).map(|c| (c, self.cell(c))) {
+            None | Some((_, "")) => None,
+            Some((c, text)) => {
+                Some(NaiveDateTime::parse_from_str(text, LOCAL_TIME_FORMAT).map_err(|_| self.bad(c, "a local time"))?)
             }
-            _ => None,
         };
-        let occupant = match (self.cell(6), self.number(7)?, self.number(8)?) {
+        let weather = Weather {
+            outdoor_c: self.number(at(2))?,
+            humidity_pct: self.number(at(3))?,
+            wind_mps: self.number(at(4))?,
+            rain_mm: self.number(at(5))?,
+        };
+        let seen = at(6).map_or("", |c| self.cell(c));
+        let occupant = match (seen, self.number(at(7))?, self.number(at(8))?) {
             ("1", Some(x), Some(y)) => Some(Point::new(x, y)),
-            ("1", _, _) => return Err(self.bad(7, "a position for a seen occupant")),
+            // Seen, but where is not logged (a presence sensor): the place is unknown.
+            ("1", None, None) if at(7).is_none() && at(8).is_none() => Some(Point::new(f32::NAN, f32::NAN)),
+            ("1", _, _) => return Err(self.bad(at(7).or(at(6)).unwrap_or(0), "a position for a seen occupant")),
             ("0" | "", _, _) => None,
-            _ => return Err(self.bad(6, "0 or 1")),
+            _ => return Err(self.bad(at(6).unwrap_or(0), "0 or 1")),
         };
-        let mut objects = Vec::with_capacity(names.len());
-        for (k, name) in names.iter().enumerate() {
-            let (c, cc) = (first_object + 2 * k, first_object + 2 * k + 1);
-            let confidence = self.number(cc)?.unwrap_or(0.0);
-            objects.push((name.clone(), self.percept(c, confidence)?));
+        let mut objects = Vec::with_capacity(layout.objects.len());
+        for (name, c) in &layout.objects {
+            let confidence = self.number(Some(c + 1))?.unwrap_or(0.0);
+            objects.push((name.clone(), self.percept(*c, confidence)?));
+        }
+        let mut cues = Vec::with_capacity(layout.cues.len());
+        for (name, c) in &layout.cues {
+            cues.push((name.clone(), self.number(Some(*c))?.map(f64::from)));
         }
         let mut robot_changes = Vec::new();
-        if has_robot {
-            let c = FIXED_COLUMNS.len();
+        if let Some(c) = layout.robot {
             for change in self.cell(c).split(';').filter(|c| !c.is_empty()) {
                 match change.split_once('=') {
-                    Some((object, state)) if names.iter().any(|n| n == object) => {
+                    Some((object, state)) if layout.objects.iter().any(|(n, _)| n == object) => {
                         robot_changes.push((object.to_string(), state.to_string()));
                     }
                     _ => return Err(self.bad(c, "a list of object=state")),
                 }
             }
         }
-        Ok(ObservationRecord { time_secs, local_time, outdoor, objects, occupant, robot_changes })
+        Ok(ObservationRecord { time_secs, local_time, weather, cues, objects, occupant, robot_changes })
     }
-
     /// The reading in column `c` (none: not seen).
     fn percept(&self, c: usize, confidence: f32) -> Result<Option<Percept>, ObservationLogError> {
         let text = self.cell(c);

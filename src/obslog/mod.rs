@@ -13,9 +13,55 @@ use std::path::PathBuf;
 use chrono::NaiveDateTime;
 use serde::Serialize;
 
-pub use csv_file::{ObservationLog, read_observations};
+pub use csv_file::{CUE_PREFIX, ObservationLog, read_observations};
 
 use crate::vocab::{DoorState, ObjectKind, ObjectState, OutdoorState, Point};
+
+/// The weather a row gives, each cue on its own: a home's station may lack an anemometer or a
+/// rain gauge, and a feed may miss a reading now and then.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Weather {
+    /// Outdoor air temperature \[°C\].
+    pub outdoor_c: Option<f32>,
+    /// Outdoor relative humidity \[%\].
+    pub humidity_pct: Option<f32>,
+    /// Wind speed \[m/s\].
+    pub wind_mps: Option<f32>,
+    /// Precipitation of the weather record's interval \[mm\].
+    pub rain_mm: Option<f32>,
+}
+
+impl Weather {
+    /// The columns, in the log's order.
+    pub const COLUMNS: [&'static str; 4] = ["outdoor_c", "humidity_pct", "wind_mps", "rain_mm"];
+
+    /// The value of column `i` of [`Self::COLUMNS`], if the row gives it.
+    pub fn value(&self, i: usize) -> Option<f32> {
+        [self.outdoor_c, self.humidity_pct, self.wind_mps, self.rain_mm].get(i).copied().flatten()
+    }
+
+    /// The whole outdoor state, when temperature, humidity and wind are all given (a truth log's
+    /// rows always are).
+    pub fn outdoor(&self) -> Option<OutdoorState> {
+        Some(OutdoorState {
+            temperature_c: self.outdoor_c?,
+            humidity_pct: self.humidity_pct?,
+            wind_mps: self.wind_mps?,
+            rain_mm: self.rain_mm,
+        })
+    }
+}
+
+impl From<OutdoorState> for Weather {
+    fn from(o: OutdoorState) -> Self {
+        Self {
+            outdoor_c: Some(o.temperature_c),
+            humidity_pct: Some(o.humidity_pct),
+            wind_mps: Some(o.wind_mps),
+            rain_mm: o.rain_mm,
+        }
+    }
+}
 
 /// What the robot made of a look at an object.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -95,8 +141,11 @@ pub struct ObservationRecord {
     pub time_secs: f64,
     /// The same as local time.
     pub local_time: Option<NaiveDateTime>,
-    /// The weather feed at the patrol's start (none without a household).
-    pub outdoor: Option<OutdoorState>,
+    /// The weather feed at the patrol's start (nothing without a household).
+    pub weather: Weather,
+    /// A real home's further cues, `cue:<name>` columns (an irradiance, a CO₂ level), by name
+    /// in column order (none: empty in this row). The simulator writes none.
+    pub cues: Vec<(String, Option<f64>)>,
     /// Each object by name and what was made of it (none: not seen on this patrol).
     pub objects: Vec<(String, Option<Percept>)>,
     /// Where the occupant was seen last on this patrol, in the map frame (none: not seen).
@@ -137,14 +186,28 @@ pub enum ObservationLogError {
         /// What the header has there.
         found: Option<String>,
     },
-    /// The object columns are not pairs of a name and its confidence.
-    #[error("{}: the object columns must come in pairs: <name>, <name>_confidence", path.display())]
-    Unpaired {
+    /// A column named twice.
+    #[error("{}: column \"{column}\" appears twice in the header", path.display())]
+    Duplicate {
         /// The file.
         path: PathBuf,
+        /// The column.
+        column: String,
     },
-    /// An object column without its confidence column after it.
-    #[error("{}: column \"{object}\" must be followed by \"{object}_confidence\"", path.display())]
+    /// A `cue:` column without a name.
+    #[error("{}: column {} is \"cue:\" without a name (write cue:<name>)", path.display(), index + 1)]
+    CueName {
+        /// The file.
+        path: PathBuf,
+        /// The column, from 0.
+        index: usize,
+    },
+    /// An object column without its confidence column after it (or a column the format does
+    /// not know).
+    #[error(
+        "{}: column \"{object}\" is not a column of the format, so it must be an object followed by \"{object}_confidence\" (a cue of your own: name it \"cue:{object}\")",
+        path.display()
+    )]
     NoConfidence {
         /// The file.
         path: PathBuf,

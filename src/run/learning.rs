@@ -1,11 +1,15 @@
-//! The learning commands, which need no simulator: learn from an observation log file, and
-//! score a learned model on a run's logs against the occupant's habit file.
+//! The learning commands, which need no simulator: learn from an observation log file, score a
+//! learned model on a run's logs against the occupant's habit file or on any log against what
+//! the occupant did next, and say what a model would do at each row of a log.
 
 use std::path::Path;
 
 use crate::Error;
 use crate::eval::{HabitScore, ScoreError, object_kinds, score_habit};
-use crate::habits::{LearnConfig, LearnError, LearnReport, Learner, Method};
+use crate::habits::{
+    BehaviourScore, LearnConfig, LearnError, LearnReport, Learner, Method, RowDecision, decide_on_log,
+    score_on_behaviour,
+};
 use crate::household::Habit;
 use crate::obslog::read_observations;
 
@@ -47,4 +51,27 @@ pub fn score_from_logs(
     let from_secs = observed.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
     score_habit(&report.model, &names, &observed, &true_records, &habit, from_secs)
         .map_err(|error| Error::ScoreLogs { path: truth.to_path_buf(), error })
+}
+
+/// Scores the model in the report file `model` on the log at `log` against what the occupant
+/// did next, over the pairs of rows from day `from_day` on (no truth needed: a real home's log).
+pub fn score_on_log(model: &Path, log: &Path, from_day: f64) -> Result<BehaviourScore, Error> {
+    let report = LearnReport::from_json_file(model)?;
+    let (names, records) = read_observations(log)?;
+    let from_secs = records.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
+    let score = score_on_behaviour(&report.model, &names, &records, from_secs);
+    if score.judge.pairs == 0 {
+        let reads: Vec<&str> = report.model.dims().iter().map(|d| d.name.as_str()).collect();
+        return Err(ScoreError::NoPairs { path: log.to_path_buf(), from_day, reads: reads.join(", ") }.into());
+    }
+    Ok(score)
+}
+
+/// What the model in the report file `model` would do at each row of the log at `log` from day
+/// `from_day` on.
+pub fn decide_from_log(model: &Path, log: &Path, from_day: f64) -> Result<Vec<RowDecision>, Error> {
+    let report = LearnReport::from_json_file(model)?;
+    let (names, records) = read_observations(log)?;
+    let from_secs = records.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
+    Ok(decide_on_log(&report.model, &names, &records, from_secs))
 }

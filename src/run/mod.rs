@@ -17,7 +17,7 @@ mod observe;
 #[cfg(feature = "sim")]
 mod patrol;
 
-pub use learning::{learn_from_log, score_from_logs};
+pub use learning::{decide_from_log, learn_from_log, score_from_logs, score_on_log};
 
 #[cfg(feature = "sim")]
 pub use demo::{DemoArm, DemoReport, OBSERVE_DAYS, run_demo};

@@ -128,7 +128,8 @@ impl Eyes {
             time_secs: start_secs,
             local_time: household.map(|h| h.home().local_time(start_secs)),
             // The robot reads a weather feed, as in the paper.
-            outdoor: household.map(|h| h.home().outdoor(start_secs)),
+            weather: household.map(|h| h.home().outdoor(start_secs).into()).unwrap_or_default(),
+            cues: Vec::new(),
             objects: objects.iter().zip(&self.current).map(|(o, p)| (o.name.clone(), *p)).collect(),
             occupant: self.sighting.map(|p| Point::new(p.x, p.y)),
             robot_changes: self.robot_changes.clone(),

@@ -47,7 +47,8 @@ fn record(k: usize, outdoor_c: f32, door: DoorState, ac: bool, indoor_c: f32) ->
     ObservationRecord {
         time_secs: k as f64 * 1800.0,
         local_time: None,
-        outdoor: Some(OutdoorState { temperature_c: outdoor_c, humidity_pct: 60.0, wind_mps: 2.0, rain_mm: Some(0.0) }),
+        weather: OutdoorState { temperature_c: outdoor_c, humidity_pct: 60.0, wind_mps: 2.0, rain_mm: Some(0.0) }.into(),
+        cues: Vec::new(),
         objects: vec![
             ("door".into(), Some(Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })),
             ("ac".into(), Some(Percept::Switch { on: ac, confidence: 1.0 })),
@@ -95,7 +96,7 @@ fn home(outdoor_c: f32, door: DoorState, ac: bool, indoor_c: f64) -> HomeState {
         ("ac".to_string(), ObjectState::Switch { on: ac }),
         ("thermometer".to_string(), ObjectState::Thermometer { reading_c: indoor_c }),
     ]);
-    HomeState { cues: Cues { outdoor, indoor_c }, objects }
+    HomeState { cues: Cues { outdoor, indoor_c, hour: None, home: Some(true) }, objects }
 }
 
 /// Evidence of plenty of kept, regular footprints of both AC changes, and pure cells.

@@ -79,7 +79,8 @@ fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
     let record = |door: DoorState| ObservationRecord {
         time_secs: 0.0,
         local_time: None,
-        outdoor: Some(OutdoorState { temperature_c: 25.0, humidity_pct: 60.0, wind_mps: 3.0, rain_mm: Some(0.0) }),
+        weather: OutdoorState { temperature_c: 25.0, humidity_pct: 60.0, wind_mps: 3.0, rain_mm: Some(0.0) }.into(),
+        cues: Vec::new(),
         objects: vec![
             ("door".into(), Some(Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })),
             ("east_thermometer".into(), Some(Percept::Thermometer { reading_c: 25.0, confidence: 1.0 })),

@@ -2,7 +2,7 @@
 //! the regularity filter on injected irregular behaviour, clustering of duplicated dimensions,
 //! the baselines, and degenerate logs.
 
-use habitbot::habits::basis::{Basis, Coding, Discount};
+use habitbot::habits::basis::{Basis, Coding, Discount, DiscountConfig};
 use habitbot::habits::clusters::{Abstraction, ClusterConfig, CueCluster, EdgesAt};
 use habitbot::habits::footprints::Sample;
 use habitbot::habits::regularity::{RegularityConfig, filter};
@@ -20,12 +20,13 @@ fn record(time_secs: f64, weather: [f32; 4], objects: Vec<(&str, Percept)>, seen
     ObservationRecord {
         time_secs,
         local_time: None,
-        outdoor: Some(OutdoorState {
+        weather: OutdoorState {
             temperature_c: weather[0],
             humidity_pct: weather[1],
             wind_mps: weather[2],
             rain_mm: Some(weather[3]),
-        }),
+        }.into(),
+        cues: Vec::new(),
         objects: objects.into_iter().map(|(n, p)| (n.to_string(), Some(p))).collect(),
         occupant: seen.then_some(habitbot::vocab::Point::new(0.0, 0.0)),
         robot_changes: Vec::new(),
@@ -129,7 +130,7 @@ fn a_planted_reward_is_recovered_well_enough_to_judge_and_act_on_new_states() {
     let occupant = Planted::new(&mut rng);
     let log = occupant.log(3000, &mut rng);
     // The planted occupant looks one patrol ahead and has no consistent cues to filter by.
-    let config = LearnConfig { filter: false, discount: Discount { gamma: 0.9, horizon: 1 }, ..LearnConfig::default() };
+    let config = LearnConfig { filter: false, discount: DiscountConfig { gamma_per_hour: 0.81, horizon_hours: 0.5 }, ..LearnConfig::default() };
     let mut learner = Learner::new(&names(&["door", "ac", "thermometer"]));
     learner.observe(&log);
     let report = learner.learn(Method::Irl, &config).unwrap();
@@ -144,7 +145,8 @@ fn a_planted_reward_is_recovered_well_enough_to_judge_and_act_on_new_states() {
         let settings = [rng.random_range(0..3), rng.random_range(0..2)];
         let r = Planted::record(k as f64, &cue, settings);
         let values: Vec<f64> = r
-            .outdoor
+            .weather
+            .outdoor()
             .map(|o| vec![o.temperature_c, o.humidity_pct, o.wind_mps, o.rain_mm.unwrap()])
             .unwrap()
             .into_iter()
@@ -184,7 +186,7 @@ fn feature_expectations_match_the_hand_computed_chain() {
     // The cue leaves bin 0 with probability ½ each step and never leaves bin 1.
     let (basis, transitions) = chain(vec![vec![vec![0.5, 0.5], vec![0.0, 1.0]]]);
     let mu =
-        |gamma: f64, levels: &[usize]| basis.expectations(&transitions, &Discount { gamma, horizon: 3 }, &[0], levels);
+        |gamma: f64, levels: &[usize]| basis.expectations(&transitions, &Discount { gamma, horizon: 3, step_hours: 0.5 }, &[0], levels);
     // Bin occupancy from bin 0: t0 (1, 0), t1 (½, ½), t2 (¼, ¾). Basis order: (off, bin 0),
     // (off, bin 1), (on, bin 0), (on, bin 1).
     assert_close(&mu(0.0, &[1]), &[0.0, 0.0, 1.0, 0.0]);
@@ -194,19 +196,19 @@ fn feature_expectations_match_the_hand_computed_chain() {
     // Coded as steps, a cluster's first entry is the constant (all its occupancy, 1 + 0.9 +
     // 0.81 = 2.71) and the second the occupancy above the edge, the same 1.0575.
     let steps = Basis { coding: Coding::Steps, ..basis.clone() };
-    let discount = Discount { gamma: 0.9, horizon: 3 };
+    let discount = Discount { gamma: 0.9, horizon: 3, step_hours: 0.5 };
     assert_close(&steps.expectations(&transitions, &discount, &[0], &[1]), &[0.0, 0.0, 2.71, 1.0575]);
     // Three bins, one step ahead: in bin b the steps read [1, b ≥ 1, b ≥ 2].
     let three = Basis { levels: vec![1], bins: vec![3], coding: Coding::Steps };
     let stay = Transitions { setting_levels: vec![1], conditioned: false, matrices: vec![vec![vec![vec![1.0; 3]; 3]]] };
-    let now = Discount { gamma: 0.9, horizon: 1 };
+    let now = Discount { gamma: 0.9, horizon: 1, step_hours: 0.5 };
     for (bin, want) in [(0, [1.0, 0.0, 0.0]), (1, [1.0, 1.0, 0.0]), (2, [1.0, 1.0, 1.0])] {
         assert_close(&three.expectations(&stay, &now, &[bin], &[0]), &want);
     }
 
     // Conditioned on the switch: off, the cue stays warm (bin 1); on, it cools half the time.
     let (basis, transitions) = chain(vec![vec![vec![0.5, 0.5], vec![0.0, 1.0]], vec![vec![1.0, 0.0], vec![0.5, 0.5]]]);
-    let discount = Discount { gamma: 0.9, horizon: 3 };
+    let discount = Discount { gamma: 0.9, horizon: 3, step_hours: 0.5 };
     assert_close(&basis.expectations(&transitions, &discount, &[1], &[0]), &[0.0, 2.71, 0.0, 0.0]);
     // On: t0 (0, 1), t1 (½, ½), t2 (¾, ¼): 0.45 + 0.6075 and 1 + 0.45 + 0.2025.
     assert_close(&basis.expectations(&transitions, &discount, &[1], &[1]), &[0.0, 0.0, 1.0575, 1.6525]);

@@ -101,7 +101,7 @@ fn a_patrol_logs_what_it_perceived_one_row_per_patrol() {
     assert_eq!(records.len(), rows.len());
     for (record, row) in records.iter().zip(&rows) {
         assert_eq!(format!("{:.1}", record.time_secs), row["time_secs"]);
-        assert_eq!(format!("{:.3}", record.outdoor.unwrap().temperature_c), row["outdoor_c"]);
+        assert_eq!(format!("{:.3}", record.weather.outdoor_c.unwrap()), row["outdoor_c"]);
         assert_eq!(record.occupant.is_some(), row["occupant_seen"] == "1");
         for (name, percept) in &record.objects {
             assert_eq!(percept.unwrap().text(), row[name.as_str()], "{name}");

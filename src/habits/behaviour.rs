@@ -1,0 +1,187 @@
+//! Scoring on the occupant's own behaviour, for a real home's log: no truth log, no habit file
+//! (`habitbot score` without them, and the choice of derived cues in [`super::learn`]).
+//! Every consecutive pair of rows (h, h + 1) from the first scored day on is a test: the home
+//! at h — believed forward, as the robot left it (its own changes made, so they are never taken
+//! for the occupant's) — against what the occupant did by h + 1, the settings that differ then.
+//!
+//! Changes are rare in a real log, so every score stands beside two trivial ones computed by the
+//! same code on the same pairs: the majority (the commonest outcome of the pairs, every time —
+//! "nothing changes" wherever changes are rare) and persistence (the settings stay as they are).
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use super::learn::Learned;
+use super::model::HabitModel;
+use super::state::{Belief, View};
+use crate::obslog::ObservationRecord;
+
+/// How well the model judges the home disagreeable when the occupant changes something next.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct JudgeScore {
+    /// Pairs of rows scored.
+    pub pairs: usize,
+    /// Pairs across which the occupant changed a setting.
+    pub changes: usize,
+    /// Of those, judged disagreeable.
+    pub caught: usize,
+    /// Pairs with nothing changed, judged disagreeable.
+    pub false_alarms: usize,
+    /// Share of pairs judged as they turned out.
+    pub accuracy: f64,
+    /// The mean of the recalls of changed and kept pairs.
+    pub balanced_accuracy: f64,
+}
+
+/// How well the model predicts the settings at the next row.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct ActScore {
+    /// Pairs of rows scored.
+    pub pairs: usize,
+    /// Pairs across which the occupant changed a setting.
+    pub changes: usize,
+    /// Of those, the exact change predicted.
+    pub changes_right: usize,
+    /// Pairs where a change was predicted and the occupant did something else or nothing.
+    pub wrong_changes: usize,
+    /// Share of pairs whose next settings were predicted exactly.
+    pub accuracy: f64,
+    /// The mean of the recalls of changed pairs (the change right) and kept pairs (no change
+    /// predicted).
+    pub balanced_accuracy: f64,
+}
+
+/// A trivial predictor's scores.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Reference {
+    /// Its judgements.
+    pub judge: JudgeScore,
+    /// Its predicted settings.
+    pub act: ActScore,
+}
+
+/// The trivial predictors.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct References {
+    /// The commonest outcome of the pairs, every time.
+    pub majority: Reference,
+    /// The next settings equal the current ones.
+    pub persistence: Reference,
+}
+
+/// The model on the occupant's own behaviour, beside the trivial predictors.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct BehaviourScore {
+    /// The model's judgements.
+    pub judge: JudgeScore,
+    /// The model's predicted settings.
+    pub act: ActScore,
+    /// The same for the trivial predictors.
+    pub reference: References,
+}
+
+/// One pair: the home at h as the robot left it, and the occupant's changes by h + 1
+/// (dimension, level; sorted).
+struct Pair {
+    values: Vec<f64>,
+    changed: Vec<(usize, usize)>,
+}
+
+/// Scores `model` on the pairs of rows of `records` (objects `names`) whose first row is at or
+/// after `from_secs`.
+pub fn score_on_behaviour(
+    model: &Learned,
+    names: &[String],
+    records: &[ObservationRecord],
+    from_secs: f64,
+) -> BehaviourScore {
+    let dims = model.dims();
+    let mut belief = Belief::default();
+    let views: Vec<Option<View>> =
+        records.iter().enumerate().map(|(row, record)| belief.update(dims, names, row, record)).collect();
+    let pairs: Vec<Pair> = views
+        .windows(2)
+        .zip(records)
+        .filter(|(_, record)| record.time_secs >= from_secs)
+        .filter_map(|(pair, _)| {
+            let (before, after) = (pair[0].as_ref()?, pair[1].as_ref()?);
+            let values = before.left_as();
+            let changed = (0..dims.len())
+                .filter(|&d| dims[d].kind.is_setting() && values[d] != after.values[d])
+                .map(|d| (d, after.values[d] as usize))
+                .collect();
+            Some(Pair { values, changed })
+        })
+        .collect();
+    let mut outcomes: BTreeMap<&[(usize, usize)], usize> = BTreeMap::new();
+    for pair in &pairs {
+        *outcomes.entry(pair.changed.as_slice()).or_default() += 1;
+    }
+    // The commonest outcome; among equals, nothing changed (the empty list sorts first).
+    let commonest: Vec<(usize, usize)> =
+        outcomes.iter().max_by_key(|(outcome, n)| (**n, std::cmp::Reverse(**outcome))).map_or(Vec::new(), |(o, _)| o.to_vec());
+    let majority = |values: &[f64]| -> Vec<(usize, usize)> {
+        commonest.iter().copied().filter(|&(d, level)| values[d] != level as f64).collect()
+    };
+    let mut model_changes = |values: &[f64]| {
+        let mut changes = model.best_action(values);
+        changes.sort_unstable();
+        changes
+    };
+    BehaviourScore {
+        judge: judge(&pairs, &mut model_changes),
+        act: act(&pairs, &mut model_changes),
+        reference: References {
+            majority: Reference { judge: judge(&pairs, &mut |v| majority(v)), act: act(&pairs, &mut |v| majority(v)) },
+            persistence: Reference { judge: judge(&pairs, &mut |_| Vec::new()), act: act(&pairs, &mut |_| Vec::new()) },
+        },
+    }
+}
+
+/// The mean of the recalls of the classes that occur.
+fn balanced(recalls: [(usize, usize); 2]) -> f64 {
+    let shares: Vec<f64> = recalls.iter().filter(|(_, of)| *of > 0).map(|&(hit, of)| hit as f64 / of as f64).collect();
+    if shares.is_empty() { 0.0 } else { shares.iter().sum::<f64>() / shares.len() as f64 }
+}
+
+fn share(hit: usize, of: usize) -> f64 {
+    if of == 0 { 0.0 } else { hit as f64 / of as f64 }
+}
+
+fn judge(pairs: &[Pair], predict: &mut dyn FnMut(&[f64]) -> Vec<(usize, usize)>) -> JudgeScore {
+    let mut s = JudgeScore { pairs: pairs.len(), ..JudgeScore::default() };
+    let mut kept_right = 0;
+    for pair in pairs {
+        let disagreeable = !predict(&pair.values).is_empty();
+        match (pair.changed.is_empty(), disagreeable) {
+            (false, true) => s.caught += 1,
+            (true, true) => s.false_alarms += 1,
+            (true, false) => kept_right += 1,
+            (false, false) => {}
+        }
+        s.changes += usize::from(!pair.changed.is_empty());
+    }
+    s.accuracy = share(s.caught + kept_right, s.pairs);
+    s.balanced_accuracy = balanced([(s.caught, s.changes), (kept_right, s.pairs - s.changes)]);
+    s
+}
+
+fn act(pairs: &[Pair], predict: &mut dyn FnMut(&[f64]) -> Vec<(usize, usize)>) -> ActScore {
+    let mut s = ActScore { pairs: pairs.len(), ..ActScore::default() };
+    let mut kept_right = 0;
+    for pair in pairs {
+        let predicted = predict(&pair.values);
+        let right = predicted == pair.changed;
+        if pair.changed.is_empty() {
+            kept_right += usize::from(right);
+        } else {
+            s.changes += 1;
+            s.changes_right += usize::from(right);
+        }
+        s.wrong_changes += usize::from(!predicted.is_empty() && !right);
+    }
+    s.accuracy = share(s.changes_right + kept_right, s.pairs);
+    s.balanced_accuracy = balanced([(s.changes_right, s.changes), (kept_right, s.pairs - s.changes)]);
+    s
+}
