@@ -348,12 +348,8 @@ mod tests {
         ObservationRecord {
             time_secs,
             local_time: None,
-            weather: OutdoorState {
-                temperature_c: outdoor_c,
-                humidity_pct: 50.0,
-                wind_mps: 2.0,
-                rain_mm: Some(0.0),
-            }.into(),
+            weather: OutdoorState { temperature_c: outdoor_c, humidity_pct: 50.0, wind_mps: 2.0, rain_mm: Some(0.0) }
+                .into(),
             cues: Vec::new(),
             objects: vec![
                 ("door".into(), Some(Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })),

@@ -85,16 +85,28 @@ pub struct BehaviourScore {
 /// (dimension, level; sorted).
 struct Pair {
     values: Vec<f64>,
-    changed: Vec<(usize, usize)>,
+    changed: Changes,
+}
+
+/// Which pairs of rows are scored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pairs {
+    /// Every pair.
+    All,
+    /// Only pairs whose first row saw the occupant — the pairs where they were there to act or
+    /// not, as the learner's samples are. A model cannot score there by knowing that nothing
+    /// changes while nobody is home.
+    OccupantSeen,
 }
 
 /// Scores `model` on the pairs of rows of `records` (objects `names`) whose first row is at or
-/// after `from_secs`.
+/// after `from_secs`, of those `which` says.
 pub fn score_on_behaviour(
     model: &Learned,
     names: &[String],
     records: &[ObservationRecord],
     from_secs: f64,
+    which: Pairs,
 ) -> BehaviourScore {
     let dims = model.dims();
     let mut belief = Belief::default();
@@ -103,7 +115,7 @@ pub fn score_on_behaviour(
     let pairs: Vec<Pair> = views
         .windows(2)
         .zip(records)
-        .filter(|(_, record)| record.time_secs >= from_secs)
+        .filter(|(_, record)| record.time_secs >= from_secs && (which == Pairs::All || record.occupant.is_some()))
         .filter_map(|(pair, _)| {
             let (before, after) = (pair[0].as_ref()?, pair[1].as_ref()?);
             let values = before.left_as();
@@ -119,25 +131,33 @@ pub fn score_on_behaviour(
         *outcomes.entry(pair.changed.as_slice()).or_default() += 1;
     }
     // The commonest outcome; among equals, nothing changed (the empty list sorts first).
-    let commonest: Vec<(usize, usize)> =
-        outcomes.iter().max_by_key(|(outcome, n)| (**n, std::cmp::Reverse(**outcome))).map_or(Vec::new(), |(o, _)| o.to_vec());
-    let majority = |values: &[f64]| -> Vec<(usize, usize)> {
-        commonest.iter().copied().filter(|&(d, level)| values[d] != level as f64).collect()
-    };
-    let mut model_changes = |values: &[f64]| {
-        let mut changes = model.best_action(values);
-        changes.sort_unstable();
-        changes
-    };
+    let commonest: Changes = outcomes
+        .iter()
+        .max_by_key(|(outcome, n)| (**n, std::cmp::Reverse(**outcome)))
+        .map_or(Vec::new(), |(o, _)| o.to_vec());
+    let model_says: Vec<Changes> = pairs
+        .iter()
+        .map(|pair| {
+            let mut changes = model.best_action(&pair.values);
+            changes.sort_unstable();
+            changes
+        })
+        .collect();
+    let majority: Vec<Changes> = pairs
+        .iter()
+        .map(|pair| commonest.iter().copied().filter(|&(d, level)| pair.values[d] != level as f64).collect())
+        .collect();
+    let persistence: Vec<Changes> = vec![Vec::new(); pairs.len()];
+    let both = |predicted: &[Changes]| Reference { judge: judge(&pairs, predicted), act: act(&pairs, predicted) };
     BehaviourScore {
-        judge: judge(&pairs, &mut model_changes),
-        act: act(&pairs, &mut model_changes),
-        reference: References {
-            majority: Reference { judge: judge(&pairs, &mut |v| majority(v)), act: act(&pairs, &mut |v| majority(v)) },
-            persistence: Reference { judge: judge(&pairs, &mut |_| Vec::new()), act: act(&pairs, &mut |_| Vec::new()) },
-        },
+        judge: judge(&pairs, &model_says),
+        act: act(&pairs, &model_says),
+        reference: References { majority: both(&majority), persistence: both(&persistence) },
     }
 }
+
+/// Changes (dimension, level), sorted.
+type Changes = Vec<(usize, usize)>;
 
 /// The mean of the recalls of the classes that occur.
 fn balanced(recalls: [(usize, usize); 2]) -> f64 {
@@ -149,11 +169,12 @@ fn share(hit: usize, of: usize) -> f64 {
     if of == 0 { 0.0 } else { hit as f64 / of as f64 }
 }
 
-fn judge(pairs: &[Pair], predict: &mut dyn FnMut(&[f64]) -> Vec<(usize, usize)>) -> JudgeScore {
+/// The judgements of `predicted` (one set of changes per pair; none: agreeable).
+fn judge(pairs: &[Pair], predicted: &[Changes]) -> JudgeScore {
     let mut s = JudgeScore { pairs: pairs.len(), ..JudgeScore::default() };
     let mut kept_right = 0;
-    for pair in pairs {
-        let disagreeable = !predict(&pair.values).is_empty();
+    for (pair, predicted) in pairs.iter().zip(predicted) {
+        let disagreeable = !predicted.is_empty();
         match (pair.changed.is_empty(), disagreeable) {
             (false, true) => s.caught += 1,
             (true, true) => s.false_alarms += 1,
@@ -167,12 +188,12 @@ fn judge(pairs: &[Pair], predict: &mut dyn FnMut(&[f64]) -> Vec<(usize, usize)>)
     s
 }
 
-fn act(pairs: &[Pair], predict: &mut dyn FnMut(&[f64]) -> Vec<(usize, usize)>) -> ActScore {
+/// The next settings `predicted` gives (one set of changes per pair).
+fn act(pairs: &[Pair], predicted: &[Changes]) -> ActScore {
     let mut s = ActScore { pairs: pairs.len(), ..ActScore::default() };
     let mut kept_right = 0;
-    for pair in pairs {
-        let predicted = predict(&pair.values);
-        let right = predicted == pair.changed;
+    for (pair, predicted) in pairs.iter().zip(predicted) {
+        let right = *predicted == pair.changed;
         if pair.changed.is_empty() {
             kept_right += usize::from(right);
         } else {

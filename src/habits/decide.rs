@@ -33,7 +33,12 @@ pub struct RowDecision {
 }
 
 /// The model's answer at each row of `records` (objects `names`) from `from_secs` on.
-pub fn decide_on_log(model: &Learned, names: &[String], records: &[ObservationRecord], from_secs: f64) -> Vec<RowDecision> {
+pub fn decide_on_log(
+    model: &Learned,
+    names: &[String],
+    records: &[ObservationRecord],
+    from_secs: f64,
+) -> Vec<RowDecision> {
     let dims = model.dims();
     let mut belief = Belief::default();
     let mut decisions = Vec::new();

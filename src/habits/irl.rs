@@ -170,16 +170,18 @@ pub fn max_margin_posed(diffs: &[Vec<f64>], posed: &[Posed]) -> Result<MarginSol
         }
     }
     let started = Instant::now();
-    let (x, status) = solve(diffs, posed, d, false)?;
-    let margin = x[d];
-    if margin > SEPARABLE_ABOVE && status == SolverStatus::Solved {
-        return Ok(MarginSolution {
-            weights: x[..d].to_vec(),
-            margin,
-            soft_margin: false,
-            status: format!("{status:?}"),
-            solve_secs: started.elapsed().as_secs_f64(),
-        });
+    if !contradicted(diffs, posed) {
+        let (x, status) = solve(diffs, posed, d, false)?;
+        let margin = x[d];
+        if margin > SEPARABLE_ABOVE && status == SolverStatus::Solved {
+            return Ok(MarginSolution {
+                weights: x[..d].to_vec(),
+                margin,
+                soft_margin: false,
+                status: format!("{status:?}"),
+                solve_secs: started.elapsed().as_secs_f64(),
+            });
+        }
     }
     let (x, status) = solve(diffs, posed, d, true)?;
     Ok(MarginSolution {
@@ -189,6 +191,17 @@ pub fn max_margin_posed(diffs: &[Vec<f64>], posed: &[Posed]) -> Result<MarginSol
         status: format!("{status:?}"),
         solve_secs: started.elapsed().as_secs_f64(),
     })
+}
+
+/// Whether some comparison held to the margin is posed negated too: then w·d ≥ t and
+/// w·(−d) ≥ t (or ≥ 0) force t ≤ 0, the comparisons cannot be separated, and the hard form
+/// need not be solved to find out. (The occupant's "don't care" states pose exactly this: the
+/// door left open at a cue on one day and left closed at the same cue on another.)
+fn contradicted(diffs: &[Vec<f64>], posed: &[Posed]) -> bool {
+    // Bits of each value, with −0 as +0 so that a zero's negation is itself.
+    let bits = |row: &[f64], sign: f64| -> Vec<u64> { row.iter().map(|v| (sign * v + 0.0).to_bits()).collect() };
+    let rows: std::collections::HashSet<Vec<u64>> = diffs.iter().map(|row| bits(row, 1.0)).collect();
+    diffs.iter().zip(posed).any(|(row, p)| p.margin && rows.contains(&bits(row, -1.0)))
 }
 
 /// One cone program: hard margin, or soft with a slack per comparison.
@@ -277,4 +290,27 @@ pub fn read_diffs(path: &Path) -> Result<Vec<Vec<f64>>, IrlError> {
         }
     }
     Ok(diffs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_comparison_posed_both_ways_is_a_contradiction() {
+        let strict = vec![Posed::default(); 2];
+        // (1, 0) and (−1, −0): w·d ≥ t both ways; the zero's sign does not matter.
+        assert!(contradicted(&[vec![1.0, 0.0], vec![-1.0, -0.0]], &strict));
+        // (1, 0) and (2, 0) point the same way: separable.
+        assert!(!contradicted(&[vec![1.0, 0.0], vec![2.0, 0.0]], &strict));
+        // A weak row's negation held to the margin: w·d ≥ 0 and w·(−d) ≥ t > 0 cannot both hold…
+        let weak_first = [Posed { weight: 1.0, margin: false }, Posed::default()];
+        assert!(contradicted(&[vec![1.0, 0.0], vec![-1.0, 0.0]], &weak_first));
+        // …but two weak rows can (w·d = 0).
+        let weak = [Posed { weight: 1.0, margin: false }; 2];
+        assert!(!contradicted(&[vec![1.0, 0.0], vec![-1.0, 0.0]], &weak));
+        // The solver's answer is the soft form's, as when the hard form finds t ≈ 0.
+        let solution = max_margin(&[vec![1.0, 0.0], vec![-1.0, 0.0], vec![0.0, 1.0]]).unwrap();
+        assert!(solution.soft_margin && solution.weights.iter().all(|w| w.is_finite()), "{solution:?}");
+    }
 }

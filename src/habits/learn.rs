@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::baseline::{Match, Memory};
 use super::basis::{Basis, Coding, DiscountConfig};
-use super::behaviour::score_on_behaviour;
+use super::behaviour::{Pairs, score_on_behaviour};
 use super::clusters::{Abstraction, ClusterConfig};
 use super::footprints::{Sample, samples};
 use super::irl::{IrlError, MarginSolution, Posed, max_margin_posed};
@@ -309,8 +309,10 @@ impl Learner {
     /// The derived cues to learn with. Each choice — the clock's cues (time of day and weekday)
     /// on or off, presence on or off, of those the config asks for — is learned from the rows
     /// of the log's first three quarters (by time) and scored on the pairs of rows of the last
-    /// against what the occupant did next (balanced accuracy of the judgement,
-    /// [`score_on_behaviour`]); the best is taken, the one with fewer cues among equals. A cue
+    /// that saw the occupant, against what they did next (balanced accuracy of the judgement,
+    /// [`score_on_behaviour`]); the best is taken, the one with fewer cues among equals. Only
+    /// pairs with the occupant there: on the others nothing changes because nobody is home, and
+    /// a model that knew only that would win. A cue
     /// that only fits the days it was learned from loses there. When the last quarter has fewer
     /// than [`MIN_HELD_OUT_CHANGES`] changes, nothing can be told apart and no derived cue is
     /// taken.
@@ -344,11 +346,15 @@ impl Learner {
         let mut best: Option<(f64, LearnConfig)> = None;
         for candidate in candidates {
             let Ok(report) = fit.learn_configured(method, &candidate) else { continue };
-            let score = score_on_behaviour(&report.model, &self.names, &self.records, split).judge;
+            let score = score_on_behaviour(&report.model, &self.names, &self.records, split, Pairs::OccupantSeen).judge;
             if score.changes < MIN_HELD_OUT_CHANGES {
                 return (none, Vec::new());
             }
-            choices.push(CueChoice { cues: report.cues.clone(), held_out_pairs: score.pairs, balanced_accuracy: score.balanced_accuracy });
+            choices.push(CueChoice {
+                cues: report.cues.clone(),
+                held_out_pairs: score.pairs,
+                balanced_accuracy: score.balanced_accuracy,
+            });
             if best.as_ref().is_none_or(|b| score.balanced_accuracy > b.0) {
                 best = Some((score.balanced_accuracy, candidate));
             }

@@ -14,8 +14,8 @@
 //! home's log without the simulator.
 
 pub mod baseline;
-pub mod behaviour;
 pub mod basis;
+pub mod behaviour;
 pub mod clusters;
 pub mod decide;
 mod files;
@@ -28,7 +28,7 @@ pub mod state;
 pub mod transitions;
 pub mod tree;
 
-pub use behaviour::{ActScore, BehaviourScore, JudgeScore, Reference, References, score_on_behaviour};
+pub use behaviour::{ActScore, BehaviourScore, JudgeScore, Pairs, Reference, References, score_on_behaviour};
 pub use decide::{RowDecision, StateChange, decide_on_log};
 pub use files::LearnFileError;
 pub use irl::{IrlError, MarginSolution, Posed, max_margin, max_margin_posed, read_diffs};

@@ -135,7 +135,8 @@ impl Condition {
             ("indoor_c", &self.indoor_c),
             ("hour", &self.hour),
         ];
-        let mut read: Vec<&'static str> = ranges.into_iter().filter(|(_, r)| r.is_some()).map(|(name, _)| name).collect();
+        let mut read: Vec<&'static str> =
+            ranges.into_iter().filter(|(_, r)| r.is_some()).map(|(name, _)| name).collect();
         if self.home.is_some() {
             read.push("home");
         }
@@ -370,6 +371,31 @@ mod tests {
         // Cool inside with the AC on: off.
         let verdict = habit.verdict(&state(30.0, 0.0, 24.0, DoorState::Open, true));
         assert_eq!(verdict.changes, vec![("ac".into(), ObjectState::Switch { on: false })]);
+    }
+
+    #[test]
+    fn the_clock_wraps_at_midnight_and_a_home_rule_waits_for_them() {
+        let file: HabitFile = toml::from_str(
+            "name = \"t\"\n[[rules]]\nobject = \"door\"\nset = \"closed\"\nwhen = { hour = { above = 22.0, below = 7.0 } }\n\
+             [[rules]]\nobject = \"door\"\nset = \"open\"\nwhen = { home = true }\n",
+        )
+        .unwrap();
+        let habit = Habit::from_file(file, Path::new("t.toml"), &objects()).unwrap();
+        let wanted = |hour: f64, home: bool| {
+            let mut cues = state(20.0, 0.0, 24.0, DoorState::Open, false).cues;
+            cues.hour = Some(hour);
+            cues.home = Some(home);
+            habit.wanted(&cues).get("door").copied()
+        };
+        let (closed, open) = (Some(ObjectState::Door(DoorState::Closed)), Some(ObjectState::Door(DoorState::Open)));
+        // 23:30 and 03:00 are inside 22:00–07:00; 07:00 itself and noon are not.
+        assert_eq!(
+            [wanted(23.5, true), wanted(3.0, true), wanted(7.0, true), wanted(12.0, true)],
+            [closed, closed, open, open]
+        );
+        // Away at noon: no rule holds, so the door is left as it is.
+        assert_eq!(wanted(12.0, false), None);
+        assert_eq!(habit.cues_for("door"), vec!["home", "hour"]);
     }
 
     #[test]

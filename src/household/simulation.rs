@@ -163,7 +163,12 @@ impl Household {
 fn cues_at(home: &Home, present: bool, sim_secs: f64) -> Cues {
     let time = home.local_time(sim_secs).time();
     let hour = f64::from(chrono::Timelike::num_seconds_from_midnight(&time)) / 3600.0;
-    Cues { outdoor: home.outdoor(sim_secs), indoor_c: home.indoor().temperature_c, hour: Some(hour), home: Some(present) }
+    Cues {
+        outdoor: home.outdoor(sim_secs),
+        indoor_c: home.indoor().temperature_c,
+        hour: Some(hour),
+        home: Some(present),
+    }
 }
 
 /// Samples the occupant's comfort at every due time up to `until_secs` (the occupant's presence

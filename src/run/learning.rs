@@ -7,7 +7,7 @@ use std::path::Path;
 use crate::Error;
 use crate::eval::{HabitScore, ScoreError, object_kinds, score_habit};
 use crate::habits::{
-    BehaviourScore, LearnConfig, LearnError, LearnReport, Learner, Method, RowDecision, decide_on_log,
+    BehaviourScore, LearnConfig, LearnError, LearnReport, Learner, Method, Pairs, RowDecision, decide_on_log,
     score_on_behaviour,
 };
 use crate::household::Habit;
@@ -59,7 +59,7 @@ pub fn score_on_log(model: &Path, log: &Path, from_day: f64) -> Result<Behaviour
     let report = LearnReport::from_json_file(model)?;
     let (names, records) = read_observations(log)?;
     let from_secs = records.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
-    let score = score_on_behaviour(&report.model, &names, &records, from_secs);
+    let score = score_on_behaviour(&report.model, &names, &records, from_secs, Pairs::All);
     if score.judge.pairs == 0 {
         let reads: Vec<&str> = report.model.dims().iter().map(|d| d.name.as_str()).collect();
         return Err(ScoreError::NoPairs { path: log.to_path_buf(), from_day, reads: reads.join(", ") }.into());

@@ -47,7 +47,8 @@ fn record(k: usize, outdoor_c: f32, door: DoorState, ac: bool, indoor_c: f32) ->
     ObservationRecord {
         time_secs: k as f64 * 1800.0,
         local_time: None,
-        weather: OutdoorState { temperature_c: outdoor_c, humidity_pct: 60.0, wind_mps: 2.0, rain_mm: Some(0.0) }.into(),
+        weather: OutdoorState { temperature_c: outdoor_c, humidity_pct: 60.0, wind_mps: 2.0, rain_mm: Some(0.0) }
+            .into(),
         cues: Vec::new(),
         objects: vec![
             ("door".into(), Some(Percept::Door { state: door, angle_deg: 0.0, confidence: 1.0 })),

@@ -25,7 +25,8 @@ fn record(time_secs: f64, weather: [f32; 4], objects: Vec<(&str, Percept)>, seen
             humidity_pct: weather[1],
             wind_mps: weather[2],
             rain_mm: Some(weather[3]),
-        }.into(),
+        }
+        .into(),
         cues: Vec::new(),
         objects: objects.into_iter().map(|(n, p)| (n.to_string(), Some(p))).collect(),
         occupant: seen.then_some(habitbot::vocab::Point::new(0.0, 0.0)),
@@ -130,7 +131,11 @@ fn a_planted_reward_is_recovered_well_enough_to_judge_and_act_on_new_states() {
     let occupant = Planted::new(&mut rng);
     let log = occupant.log(3000, &mut rng);
     // The planted occupant looks one patrol ahead and has no consistent cues to filter by.
-    let config = LearnConfig { filter: false, discount: DiscountConfig { gamma_per_hour: 0.81, horizon_hours: 0.5 }, ..LearnConfig::default() };
+    let config = LearnConfig {
+        filter: false,
+        discount: DiscountConfig { gamma_per_hour: 0.81, horizon_hours: 0.5 },
+        ..LearnConfig::default()
+    };
     let mut learner = Learner::new(&names(&["door", "ac", "thermometer"]));
     learner.observe(&log);
     let report = learner.learn(Method::Irl, &config).unwrap();
@@ -185,8 +190,9 @@ fn assert_close(got: &[f64], want: &[f64]) {
 fn feature_expectations_match_the_hand_computed_chain() {
     // The cue leaves bin 0 with probability ½ each step and never leaves bin 1.
     let (basis, transitions) = chain(vec![vec![vec![0.5, 0.5], vec![0.0, 1.0]]]);
-    let mu =
-        |gamma: f64, levels: &[usize]| basis.expectations(&transitions, &Discount { gamma, horizon: 3, step_hours: 0.5 }, &[0], levels);
+    let mu = |gamma: f64, levels: &[usize]| {
+        basis.expectations(&transitions, &Discount { gamma, horizon: 3, step_hours: 0.5 }, &[0], levels)
+    };
     // Bin occupancy from bin 0: t0 (1, 0), t1 (½, ½), t2 (¼, ¾). Basis order: (off, bin 0),
     // (off, bin 1), (on, bin 0), (on, bin 1).
     assert_close(&mu(0.0, &[1]), &[0.0, 0.0, 1.0, 0.0]);
@@ -568,7 +574,7 @@ fn the_robot_believes_what_it_set_until_it_looks_again() {
     unseen.objects.insert(0, ("door".into(), None));
     let closed = record(3600.0, weather, vec![("door", door(0)), ("ac", switch(false))], false);
     let records = [set_it, unseen, closed];
-    let dims = habitbot::habits::state::dimensions(&names, &records);
+    let dims = habitbot::habits::state::dimensions(&names, &records, &Default::default());
     let d = dims.iter().position(|dim| dim.name == "door").unwrap();
     let views = habitbot::habits::state::views(&dims, &names, &records);
     // The first view is what it saw (closed), with what it set (open = level 2) beside it.

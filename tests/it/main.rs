@@ -1,5 +1,5 @@
 //! Integration tests: one binary, one module per concern. Without the `sim` feature only the
-//! learner's (`habits`, `irl`, `learning_cli`, `layering`) are built.
+//! learner's (`habits`, `irl`, `learning_cli`, `layering`, `real_homes`) are built.
 #![allow(clippy::unwrap_used, reason = "tests fail loudly on unexpected errors")]
 
 mod causes;
@@ -7,6 +7,7 @@ mod habits;
 mod irl;
 mod layering;
 mod learning_cli;
+mod real_homes;
 mod support;
 
 #[cfg(feature = "sim")]
