@@ -70,6 +70,15 @@ impl DoorState {
     }
 }
 
+/// The names of the cues the learner derives from each row of a log (the time of day, the
+/// weekend, presence): a log's own cue or object may not take one.
+pub const DERIVED_CUES: [&str; 4] = ["time_of_day_sin", "time_of_day_cos", "weekend", "occupant_seen"];
+
+/// The local hour of the day of `time`, 0 … 24 (fractional).
+pub fn hour_of_day(time: chrono::NaiveDateTime) -> f64 {
+    f64::from(chrono::Timelike::num_seconds_from_midnight(&time)) / 3600.0
+}
+
 /// A switch's setting as text: `on` or `off`.
 pub fn switch_text(on: bool) -> &'static str {
     if on { "on" } else { "off" }

@@ -326,7 +326,7 @@ pub fn home_state(record: &ObservationRecord) -> Option<HomeState> {
         }
         objects.insert(name.clone(), state);
     }
-    let hour = record.local_time.map(|t| f64::from(chrono::Timelike::num_seconds_from_midnight(&t.time())) / 3600.0);
+    let hour = record.local_time.map(crate::vocab::hour_of_day);
     let cues = Cues { outdoor, indoor_c: indoor_c?, hour, home: Some(record.occupant.is_some()) };
     Some(HomeState { cues, objects })
 }

@@ -40,10 +40,15 @@ impl DiscountConfig {
     /// H = horizon / step rounded, at least 1.
     pub fn per_step(&self, step_hours: f64) -> Discount {
         let step = if step_hours.is_finite() && step_hours > 0.0 { step_hours } else { 0.5 };
-        let horizon = (self.horizon_hours / step).round().max(1.0) as usize;
+        // Rows seconds apart would make the horizon thousands of steps; beyond MAX_HORIZON the
+        // cue model is stepped no further (the discount still follows the step).
+        let horizon = (self.horizon_hours / step).round().clamp(1.0, MAX_HORIZON as f64) as usize;
         Discount { gamma: self.gamma_per_hour.powf(step), horizon, step_hours: step }
     }
 }
+
+/// The most steps a feature expectation sums.
+pub const MAX_HORIZON: usize = 96;
 
 /// The discount per step of the log's rows, as feature expectations use it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -53,12 +58,7 @@ pub struct Discount {
     /// H, the number of steps summed (t = 0 … H − 1).
     pub horizon: usize,
     /// The step: the median spacing of the rows learned from \[h\].
-    #[serde(default = "half_an_hour")]
     pub step_hours: f64,
-}
-
-fn half_an_hour() -> f64 {
-    0.5
 }
 
 /// How a cue cluster's bins enter the basis functions.

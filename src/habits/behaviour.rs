@@ -93,9 +93,9 @@ struct Pair {
 pub enum Pairs {
     /// Every pair.
     All,
-    /// Only pairs whose first row saw the occupant — the pairs where they were there to act or
-    /// not, as the learner's samples are. A model cannot score there by knowing that nothing
-    /// changes while nobody is home.
+    /// Only pairs whose first row saw the occupant — where they were there to act or not. A
+    /// model cannot score there by knowing that nothing changes while nobody is home. (Changes
+    /// made on coming home, after a row that did not see them, are left out with the rest.)
     OccupantSeen,
 }
 

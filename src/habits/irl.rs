@@ -309,8 +309,13 @@ mod tests {
         // …but two weak rows can (w·d = 0).
         let weak = [Posed { weight: 1.0, margin: false }; 2];
         assert!(!contradicted(&[vec![1.0, 0.0], vec![-1.0, 0.0]], &weak));
-        // The solver's answer is the soft form's, as when the hard form finds t ≈ 0.
-        let solution = max_margin(&[vec![1.0, 0.0], vec![-1.0, 0.0], vec![0.0, 1.0]]).unwrap();
-        assert!(solution.soft_margin && solution.weights.iter().all(|w| w.is_finite()), "{solution:?}");
+        // The shortcut's answer is the soft form's, solved here directly, weight for weight.
+        let diffs = [vec![1.0, 0.0], vec![-1.0, 0.0], vec![0.0, 1.0]];
+        let solution = max_margin(&diffs).unwrap();
+        let (soft, _) = solve(&diffs, &[Posed::default(); 3], 2, true).unwrap();
+        assert!(solution.soft_margin, "{solution:?}");
+        assert_eq!(solution.weights, soft[..2].to_vec());
+        // The origin is the midpoint of the first two: no margin above 0 exists.
+        assert!(solution.margin.abs() < 1e-6, "{solution:?}");
     }
 }

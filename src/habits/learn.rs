@@ -344,7 +344,14 @@ impl Learner {
         }
         let mut choices = Vec::new();
         let mut best: Option<(f64, LearnConfig)> = None;
+        let mut tried: Vec<Vec<Dimension>> = Vec::new();
         for candidate in candidates {
+            // A choice the log cannot tell from one tried (no local time, say) is not learned again.
+            let dims = dimensions(&fit.names, &fit.records, &candidate.cues);
+            if tried.contains(&dims) {
+                continue;
+            }
+            tried.push(dims);
             let Ok(report) = fit.learn_configured(method, &candidate) else { continue };
             let score = score_on_behaviour(&report.model, &self.names, &self.records, split, Pairs::OccupantSeen).judge;
             if score.changes < MIN_HELD_OUT_CHANGES {

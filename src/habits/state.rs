@@ -10,11 +10,11 @@
 
 use std::f64::consts::TAU;
 
-use chrono::{Datelike, NaiveDateTime, Timelike, Weekday};
+use chrono::{Datelike, Weekday};
 use serde::{Deserialize, Serialize};
 
 use crate::obslog::{ObservationRecord, Percept, Weather};
-use crate::vocab::{DoorState, switch_text};
+use crate::vocab::{DERIVED_CUES, DoorState, hour_of_day, switch_text};
 
 /// Which cues are derived from each row besides those it logs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -39,10 +39,10 @@ impl Default for DerivedCues {
     }
 }
 
-/// The derived cues' names.
-const TIME_OF_DAY: [&str; 2] = ["time_of_day_sin", "time_of_day_cos"];
-const WEEKEND: &str = "weekend";
-const PRESENCE: &str = "occupant_seen";
+/// The derived cues' names ([`DERIVED_CUES`]).
+const TIME_OF_DAY: [&str; 2] = [DERIVED_CUES[0], DERIVED_CUES[1]];
+const WEEKEND: &str = DERIVED_CUES[2];
+const PRESENCE: &str = DERIVED_CUES[3];
 
 /// What a dimension holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -294,12 +294,11 @@ fn own_cue(record: &ObservationRecord, name: &str) -> Option<f64> {
 
 /// A derived cue of a record (none for the clock's without a local time).
 fn derived_value(record: &ObservationRecord, name: &str) -> Option<f64> {
-    let hour = |t: NaiveDateTime| f64::from(t.num_seconds_from_midnight()) / 3600.0;
     match name {
         PRESENCE => Some(f64::from(u8::from(record.occupant.is_some()))),
         WEEKEND => record.local_time.map(|t| f64::from(u8::from(matches!(t.weekday(), Weekday::Sat | Weekday::Sun)))),
-        _ if name == TIME_OF_DAY[0] => record.local_time.map(|t| (TAU * hour(t) / 24.0).sin()),
-        _ if name == TIME_OF_DAY[1] => record.local_time.map(|t| (TAU * hour(t) / 24.0).cos()),
+        _ if name == TIME_OF_DAY[0] => record.local_time.map(|t| (TAU * hour_of_day(t) / 24.0).sin()),
+        _ if name == TIME_OF_DAY[1] => record.local_time.map(|t| (TAU * hour_of_day(t) / 24.0).cos()),
         _ => None,
     }
 }

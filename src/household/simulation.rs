@@ -161,8 +161,7 @@ impl Household {
 
 /// The cues of the home at `sim_secs`, the occupant `present` or not.
 fn cues_at(home: &Home, present: bool, sim_secs: f64) -> Cues {
-    let time = home.local_time(sim_secs).time();
-    let hour = f64::from(chrono::Timelike::num_seconds_from_midnight(&time)) / 3600.0;
+    let hour = crate::vocab::hour_of_day(home.local_time(sim_secs));
     Cues {
         outdoor: home.outdoor(sim_secs),
         indoor_c: home.indoor().temperature_c,

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use chrono::NaiveDateTime;
 
 use super::{ObservationLogError, ObservationRecord, Percept, Weather};
-use crate::vocab::{DoorState, Point, switch_from_text};
+use crate::vocab::{DERIVED_CUES, DoorState, Point, switch_from_text};
 
 /// The column after the fixed ones, before the objects': the robot's own changes. Logs written
 /// before the robot could act lack it.
@@ -65,7 +65,8 @@ impl ObservationLog {
     /// Appends a patrol's row and flushes it.
     pub fn append(&mut self, record: &ObservationRecord) -> Result<(), ObservationLogError> {
         let fail = |error: csv::Error| ObservationLogError::Write { path: self.path.clone(), error };
-        let number = |v: Option<f32>| v.map_or(String::new(), |v| format!("{v:.3}"));
+        // A value not given, or not known (a presence sensor's occupant has no place), is empty.
+        let number = |v: Option<f32>| v.filter(|v| v.is_finite()).map_or(String::new(), |v| format!("{v:.3}"));
         let weather = &record.weather;
         let mut row = vec![
             format!("{:.1}", record.time_secs),
@@ -111,7 +112,13 @@ pub fn read_observations(path: &Path) -> Result<(Vec<String>, Vec<ObservationRec
         let line = i + 2;
         let row = row.map_err(|error| ObservationLogError::Row { path: file(), line, error })?;
         let columns = Columns { path, header: &header, row: &row, line };
-        records.push(columns.record(&layout)?);
+        let record = columns.record(&layout)?;
+        if let Some(previous) = records.last().map(|r: &ObservationRecord| r.time_secs)
+            && record.time_secs <= previous
+        {
+            return Err(ObservationLogError::Order { path: file(), line, time_secs: record.time_secs, previous });
+        }
+        records.push(record);
     }
     Ok((layout.objects.iter().map(|(name, _)| name.clone()).collect(), records))
 }
@@ -163,6 +170,15 @@ impl Layout {
                 c += 1;
             }
             c += 1;
+        }
+        // A cue or an object named like a column of the format or a derived cue would be two
+        // dimensions of one name.
+        let taken = |name: &str| FIXED_COLUMNS.contains(&name) || name == ROBOT_COLUMN || DERIVED_CUES.contains(&name);
+        let names: Vec<&str> = layout.cues.iter().chain(&layout.objects).map(|(n, _)| n.as_str()).collect();
+        for (k, name) in names.iter().enumerate() {
+            if taken(name) || names[..k].contains(name) {
+                return Err(ObservationLogError::Duplicate { path: file(), column: (*name).to_string() });
+            }
         }
         Ok(layout)
     }
@@ -222,14 +238,19 @@ impl Columns<'_> {
             wind_mps: self.number(at(4))?,
             rain_mm: self.number(at(5))?,
         };
-        let seen = at(6).map_or("", |c| self.cell(c));
-        let occupant = match (seen, self.number(at(7))?, self.number(at(8))?) {
-            ("1", Some(x), Some(y)) => Some(Point::new(x, y)),
-            // Seen, but where is not logged (a presence sensor): the place is unknown.
-            ("1", None, None) if at(7).is_none() && at(8).is_none() => Some(Point::new(f32::NAN, f32::NAN)),
-            ("1", _, _) => return Err(self.bad(at(7).or(at(6)).unwrap_or(0), "a position for a seen occupant")),
-            ("0" | "", _, _) => None,
-            _ => return Err(self.bad(at(6).unwrap_or(0), "0 or 1")),
+        let place = (self.number(at(7))?, self.number(at(8))?);
+        let seen = match at(6).map(|c| self.cell(c)) {
+            Some("1") => true,
+            Some("0" | "") => false,
+            Some(_) => return Err(self.bad(at(6).unwrap_or(0), "0 or 1")),
+            // No `occupant_seen` column: seen where a place is given.
+            None => place.0.is_some() && place.1.is_some(),
+        };
+        let occupant = match place {
+            _ if !seen => None,
+            (Some(x), Some(y)) => Some(Point::new(x, y)),
+            // Seen, but where is not logged (a presence sensor): the place is unknown, NaN.
+            _ => Some(Point::new(f32::NAN, f32::NAN)),
         };
         let mut objects = Vec::with_capacity(layout.objects.len());
         for (name, c) in &layout.objects {

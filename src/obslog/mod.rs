@@ -148,7 +148,8 @@ pub struct ObservationRecord {
     pub cues: Vec<(String, Option<f64>)>,
     /// Each object by name and what was made of it (none: not seen on this patrol).
     pub objects: Vec<(String, Option<Percept>)>,
-    /// Where the occupant was seen last on this patrol, in the map frame (none: not seen).
+    /// Where the occupant was seen last on this patrol, in the map frame (none: not seen; NaN
+    /// coordinates: seen, place unknown, as a presence sensor logs it).
     pub occupant: Option<Point>,
     /// What the robot itself set after this patrol's looks (object, state as the log writes
     /// it), so that learning does not take its changes for the occupant's.
@@ -186,13 +187,29 @@ pub enum ObservationLogError {
         /// What the header has there.
         found: Option<String>,
     },
-    /// A column named twice.
-    #[error("{}: column \"{column}\" appears twice in the header", path.display())]
+    /// A column named twice, or a cue or object named like a column of the format or a
+    /// derived cue.
+    #[error(
+        "{}: column \"{column}\" appears twice in the header, or is a name the format or the learner's derived cues use",
+        path.display()
+    )]
     Duplicate {
         /// The file.
         path: PathBuf,
         /// The column.
         column: String,
+    },
+    /// A row that does not come after the one before it.
+    #[error("{}: row {line}: time_secs {time_secs} does not come after the row before's {previous}", path.display())]
+    Order {
+        /// The file.
+        path: PathBuf,
+        /// The line of the file, 1 = the header.
+        line: usize,
+        /// Its time.
+        time_secs: f64,
+        /// The row before's.
+        previous: f64,
     },
     /// A `cue:` column without a name.
     #[error("{}: column {} is \"cue:\" without a name (write cue:<name>)", path.display(), index + 1)]

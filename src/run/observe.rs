@@ -167,11 +167,7 @@ impl Eyes {
 /// The light, sensor and occlusion of a shot at `now_secs`.
 fn scene(kind: ObjectKind, camera: Pose, object: Vector, household: Option<&Household>, now_secs: f64) -> Conditions {
     let (hour, raining) = match household {
-        Some(h) => {
-            let local = h.home().local_time(now_secs);
-            let hour = f64::from(chrono::Timelike::num_seconds_from_midnight(&local)) / 3600.0;
-            (hour, h.home().outdoor(now_secs).is_raining())
-        }
+        Some(h) => (crate::vocab::hour_of_day(h.home().local_time(now_secs)), h.home().outdoor(now_secs).is_raining()),
         None => ((now_secs / 3600.0).rem_euclid(24.0), false),
     };
     let daylight = daylight_at(hour, raining);

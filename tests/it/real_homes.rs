@@ -118,7 +118,7 @@ fn cluster_names(report: &LearnReport) -> Vec<String> {
 fn every_weather_column_is_optional_and_each_missing_one_is_said() {
     let dir = tempdir().unwrap();
     let rows = home_log(6, 30, 1, by_the_weather);
-    let no_clock =
+    let always_all =
         LearnConfig { cues: DerivedCues { select: false, ..DerivedCues::default() }, ..LearnConfig::default() };
     for (name, dropped) in [
         ("no_wind.csv", vec!["wind_mps"]),
@@ -127,7 +127,7 @@ fn every_weather_column_is_optional_and_each_missing_one_is_said() {
     ] {
         let header: Vec<&str> = ALL.iter().copied().filter(|c| !dropped.contains(c)).collect();
         let path = write_log(dir.path(), name, &header, &rows);
-        let report = learn(&path, Method::Irl, &no_clock);
+        let report = learn(&path, Method::Irl, &always_all);
         let clusters = cluster_names(&report);
         let cues = ["outdoor_c", "humidity_pct", "wind_mps", "rain_mm", "cue:co2_ppm"];
         for cue in header.iter().filter(|c| cues.contains(c)) {
@@ -200,8 +200,11 @@ fn a_habit_of_the_clock_is_caught_with_the_derived_cues_and_missed_without() {
     assert!(chosen.cues.iter().any(|c| c == "time_of_day_cos"), "{:?} from {:?}", chosen.cues, chosen.cue_choices);
     let with = score_on_behaviour(&chosen.model, &names, &records, split, Pairs::All).judge;
     let without = score_on_behaviour(&weather_only.model, &names, &records, split, Pairs::All).judge;
-    // Four held-out days, two switches a day.
-    assert_eq!((with.changes, without.changes), (8, 8));
+    // Four held-out days, two switches a day; the pairs from row 480 (day 10) to row 670: 191,
+    // and 96 of them begin on a row that saw the occupant (every other row, the even ones).
+    assert_eq!((with.changes, without.changes, with.pairs), (8, 8, 191));
+    let seen = score_on_behaviour(&chosen.model, &names, &records, split, Pairs::OccupantSeen).judge;
+    assert_eq!(seen.pairs, 96);
     assert!(with.caught >= 6, "{with:?}");
     assert!(with.balanced_accuracy >= 0.8, "{with:?}");
     assert!(
@@ -346,9 +349,33 @@ fn a_real_homes_header_is_checked_column_by_column() {
         assert_eq!(output.status.code(), Some(2), "{stderr}");
         assert!(stderr.contains("bad.csv") && stderr.contains(message), "{message} in {stderr}");
     }
-    // A presence sensor says who is in, not where: seen without a position is read as seen.
-    let path = dir.path().join("presence.csv");
-    std::fs::write(&path, "time_secs,occupant_seen,ac,ac_confidence\n0,1,on,1\n1800,0,on,1\n").unwrap();
+    for (header, rows, message) in [
+        // Rows out of time order.
+        ("time_secs,ac,ac_confidence", "0,on,1\n1800,on,1\n900,off,1", "row 4: time_secs 900 does not come after"),
+        // A cue named like a derived cue, or like a fixed column: two dimensions of one name.
+        ("time_secs,cue:weekend,ac,ac_confidence", "0,1,on,1", "column \"weekend\" appears twice"),
+        ("time_secs,outdoor_c,cue:outdoor_c,ac,ac_confidence", "0,20,20,on,1", "column \"outdoor_c\" appears twice"),
+    ] {
+        let path = dir.path().join("bad.csv");
+        std::fs::write(&path, format!("{header}\n{rows}\n")).unwrap();
+        let err = read_observations(&path).unwrap_err().to_string();
+        assert!(err.contains("bad.csv") && err.contains(message), "{message} in {err}");
+    }
+    // A presence sensor says who is in, not where: seen without a place is seen, and a log of
+    // it is learned from (the agreeable samples need the occupant seen).
+    let rows: Vec<Row> = home_log(6, 30, 5, by_the_weather)
+        .into_iter()
+        .map(|row| row.into_iter().filter(|(c, _)| !c.starts_with("occupant_") || *c == "occupant_seen").collect())
+        .collect();
+    let header: Vec<&str> = ALL.iter().copied().filter(|c| *c != "occupant_x_m" && *c != "occupant_y_m").collect();
+    let path = write_log(dir.path(), "presence.csv", &header, &rows);
+    let (_, records) = read_observations(&path).unwrap();
+    assert!(records[0].occupant.is_some() && records[1].occupant.is_none());
+    let report = learn(&path, Method::Irl, &LearnConfig::default());
+    assert!(report.samples.agreeable > 100, "{:?}", report.samples);
+    // Places without an `occupant_seen` column: seen where a place is given.
+    let header: Vec<&str> = ALL.iter().copied().filter(|c| *c != "occupant_seen").collect();
+    let path = write_log(dir.path(), "places.csv", &header, &home_log(1, 30, 6, by_the_weather));
     let (_, records) = read_observations(&path).unwrap();
     assert!(records[0].occupant.is_some() && records[1].occupant.is_none());
 }
