@@ -48,18 +48,20 @@ pub fn decide_on_log(
             continue;
         }
         let values = belief.values_or(&model.abstraction().scale.median);
-        let changes: Vec<StateChange> = model
-            .best_action(&values)
+        let (action, gain) = match model {
+            Learned::Irl(irl) => {
+                let (action, gain) = irl.best_action_and_gain(&values, irl.better_by);
+                (action, Some(gain))
+            }
+            _ => (model.best_action(&values), None),
+        };
+        let changes: Vec<StateChange> = action
             .into_iter()
             .map(|(d, level)| StateChange {
                 object: dims[d].name.clone(),
                 state: dims[d].kind.level_name(level).to_string(),
             })
             .collect();
-        let gain = match model {
-            Learned::Irl(irl) => Some(irl.best_levels(&values).1),
-            _ => None,
-        };
         decisions.push(RowDecision { time_secs: record.time_secs, agreeable: changes.is_empty(), gain, changes });
     }
     decisions

@@ -312,10 +312,9 @@ impl Learner {
     /// that saw the occupant, against what they did next (balanced accuracy of the judgement,
     /// [`score_on_behaviour`]); the best is taken, the one with fewer cues among equals. Only
     /// pairs with the occupant there: on the others nothing changes because nobody is home, and
-    /// a model that knew only that would win. A cue
-    /// that only fits the days it was learned from loses there. When the last quarter has fewer
-    /// than [`MIN_HELD_OUT_CHANGES`] changes, nothing can be told apart and no derived cue is
-    /// taken.
+    /// a model that knew only that would win. A cue that only fits the days it was learned from
+    /// loses there. When those pairs hold fewer than [`MIN_HELD_OUT_CHANGES`] changes, nothing
+    /// can be told apart and no derived cue is taken.
     fn choose_cues(&self, method: Method, config: &LearnConfig) -> (LearnConfig, Vec<CueChoice>) {
         let asked = config.cues;
         let clock = asked.time_of_day || asked.weekday;
@@ -406,7 +405,7 @@ impl Learner {
             method,
             config: *config,
             cues: dims.iter().filter(|d| !d.kind.is_setting()).map(|d| d.name.clone()).collect(),
-            warnings: missing(&self.names, &self.records, &config.cues),
+            warnings: missing(&self.names, &self.records, &config.cues, &dims),
             cue_choices: Vec::new(),
             samples: counts,
             dropped,

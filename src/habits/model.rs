@@ -94,10 +94,16 @@ impl IrlHabit {
     /// The best action at `values` when a change must gain more than `better_by` in V (the
     /// model's own threshold is [`Self::better_by`]; the error analysis asks with 0).
     pub fn best_action_gaining(&self, values: &[f64], better_by: f64) -> Vec<(usize, usize)> {
+        self.best_action_and_gain(values, better_by).0
+    }
+
+    /// [`Self::best_action_gaining`], and the gain in V of the best settings over the settings
+    /// as they are (whether or not it is enough to act on).
+    pub fn best_action_and_gain(&self, values: &[f64], better_by: f64) -> (Vec<(usize, usize)>, f64) {
         let now = self.abstraction.setting_levels(values);
         let (best, gain) = self.best_levels(values);
         if gain <= better_by {
-            return Vec::new();
+            return (Vec::new(), gain);
         }
         let mut changes = Vec::new();
         for (s, (&b, &n)) in best.iter().zip(&now).enumerate() {
@@ -106,7 +112,7 @@ impl IrlHabit {
             }
         }
         changes.sort_unstable();
-        changes
+        (changes, gain)
     }
 }
 

@@ -165,24 +165,25 @@ pub fn dimensions(names: &[String], records: &[ObservationRecord], derived: &Der
     dims
 }
 
-/// What a log lacks for learning, in words: each weather, `cue:` or object column that has no
-/// value in any row, and each derived cue asked for that it cannot give.
-pub fn missing(names: &[String], records: &[ObservationRecord], derived: &DerivedCues) -> Vec<String> {
+/// What a log lacks for learning, in words: each weather, `cue:` or object column that gave
+/// none of the log's dimensions `dims` ([`dimensions`]), and each derived cue asked for that it
+/// cannot give.
+pub fn missing(
+    names: &[String],
+    records: &[ObservationRecord],
+    derived: &DerivedCues,
+    dims: &[Dimension],
+) -> Vec<String> {
+    let absent = |name: &str| !dims.iter().any(|d| d.name == name);
     let mut missing = Vec::new();
-    for (i, name) in WEATHER.iter().enumerate() {
-        if !records.iter().any(|r| r.weather.value(i).is_some()) {
-            missing.push(format!("{name}: no value in any row; learned without it"));
-        }
+    for name in WEATHER.iter().filter(|n| absent(n)) {
+        missing.push(format!("{name}: no value in any row; learned without it"));
     }
-    for name in cue_columns(records) {
-        if !records.iter().any(|r| own_cue(r, &name).is_some()) {
-            missing.push(format!("cue:{name}: no value in any row; learned without it"));
-        }
+    for name in cue_columns(records).into_iter().filter(|n| absent(n)) {
+        missing.push(format!("cue:{name}: no value in any row; learned without it"));
     }
-    for (k, name) in names.iter().enumerate() {
-        if !records.iter().any(|r| r.objects.get(k).is_some_and(|(_, p)| p.is_some())) {
-            missing.push(format!("{name}: never seen; learned without it"));
-        }
+    for name in names.iter().filter(|n| absent(n)) {
+        missing.push(format!("{name}: never seen; learned without it"));
     }
     let clock = records.iter().any(|r| r.local_time.is_some());
     if (derived.time_of_day || derived.weekday) && !clock {
