@@ -63,6 +63,26 @@ impl Pose {
     }
 }
 
+/// A pose as written in a scenario: metres and degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// x \[m\] in the map frame.
+    pub x: f32,
+    /// y \[m\] in the map frame.
+    pub y: f32,
+    /// Heading \[deg\], counter-clockwise from +x.
+    #[serde(default)]
+    pub yaw_deg: f32,
+}
+
+impl PoseSpec {
+    /// The pose in metres and radians.
+    pub fn pose(&self) -> Pose {
+        Pose::new(self.x, self.y, self.yaw_deg.to_radians())
+    }
+}
+
 /// An angle wrapped into (−π, π] \[rad\].
 ///
 /// ```

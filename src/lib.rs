@@ -27,6 +27,8 @@ pub mod checks;
 #[cfg(feature = "sim")]
 pub mod geometry;
 #[cfg(feature = "sim")]
+pub mod localisation;
+#[cfg(feature = "sim")]
 pub mod log;
 #[cfg(feature = "sim")]
 pub mod map;

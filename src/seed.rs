@@ -12,12 +12,16 @@ use rand_chacha::ChaCha8Rng;
 pub enum Stream {
     /// Lidar range noise.
     Lidar = 1,
-    /// Wheel odometry slip.
+    /// Wheel odometry's error.
     Odometry = 2,
     /// The occupant's schedule, wandering and irregular changes.
     Occupant = 3,
     /// The camera's sensor noise (and, for fixtures, the shots' conditions).
     Camera = 4,
+    /// The particle filter's samples.
+    Localisation = 5,
+    /// Where kidnapped-robot trials put the robot.
+    Kidnap = 6,
 }
 
 /// The generator of `stream` under `seed`.

@@ -12,6 +12,8 @@ pub mod score;
 pub mod statistics;
 
 #[cfg(feature = "sim")]
+pub mod localisation;
+#[cfg(feature = "sim")]
 pub mod perception;
 #[cfg(feature = "sim")]
 pub mod plots;
@@ -28,6 +30,8 @@ pub use score::{
 };
 pub use statistics::{ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, mean_ci, summarise};
 
+#[cfg(feature = "sim")]
+pub use localisation::{LOST_ABOVE_M, LocalisationScore, LocalisationSummary};
 #[cfg(feature = "sim")]
 pub use perception::{KindReport, Score, evaluate};
 #[cfg(feature = "sim")]

@@ -42,7 +42,8 @@ pub struct PatrolSummary {
     pub sim_seconds: f64,
     /// Simulated time in which physics ran (the rest was skipped while parked) \[s\].
     pub moving_sim_seconds: f64,
-    /// Wall-clock time of the run \[s\] (the only field that differs between identical runs).
+    /// Wall-clock time of the run \[s\] (with `localisation.mean_update_ms`, the only field that
+    /// differs between identical runs).
     pub wall_seconds: f64,
     /// Patrols started.
     pub patrols: usize,
@@ -70,6 +71,10 @@ pub struct PatrolSummary {
     pub recoveries: u64,
     /// Distance between odometry's estimate and the true pose at the end \[m\].
     pub odometry_error_m: f32,
+    /// How well the robot knew where it was.
+    pub localisation: super::LocalisationSummary,
+    /// Where the robot truly was at the end (ground truth): x, y \[m\], heading \[°\].
+    pub end_pose: [f32; 3],
     /// Object changes by actor and kind (ground truth, for scoring).
     pub object_changes: Vec<ObjectChanges>,
     /// Times the robot and the occupant touched.

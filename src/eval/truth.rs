@@ -6,8 +6,9 @@
 use rapier2d::math::Vector;
 use serde::Serialize;
 
+use crate::geometry::Pose;
 use crate::obslog::{ObservationLog, ObservationLogError, ObservationRecord, Percept};
-use crate::sim::{LidarSpec, Scan, WallCaster};
+use crate::sim::{LidarSpec, WallCaster};
 use crate::vocab::{ObjectState, Point};
 
 /// A thermometer's reading within this of the truth agrees with it \[°C\].
@@ -81,15 +82,15 @@ impl TruthKeeper {
     }
 
     /// Notes where the occupant truly is at a scan, and whether the lidar could see them: in
-    /// range, and no wall closer along the line to them.
-    pub fn on_scan(&mut self, scan: &Scan, lidar: &LidarSpec, caster: &WallCaster, occupant: Option<Vector>) {
+    /// range of the lidar truly at `lidar_at`, and no wall closer along the line to them.
+    pub fn on_scan(&mut self, lidar_at: Pose, lidar: &LidarSpec, caster: &WallCaster, occupant: Option<Vector>) {
         let Some(person) = occupant else { return };
         self.occupant_home = true;
         self.occupant = Some(Point::new(person.x, person.y));
-        let to_person = person - scan.pose.position();
+        let to_person = person - lidar_at.position();
         let distance = to_person.length();
         let direction = to_person / distance.max(1e-6);
-        let walls = caster.cast(scan.pose.position(), direction, distance).unwrap_or(f32::INFINITY);
+        let walls = caster.cast(lidar_at.position(), direction, distance).unwrap_or(f32::INFINITY);
         if distance <= lidar.max_range_m && walls >= distance - 0.2 {
             self.in_view_scans += 1;
         }

@@ -8,6 +8,7 @@ use rerun::components::{Colormap, ImageFormat};
 use rerun::{ChannelDatatype, ColorModel, RecordingStream, RecordingStreamBuilder};
 
 use crate::geometry::Pose;
+use crate::localisation::{Estimate, Particle};
 use crate::map::Map;
 use crate::scenario::ObjectSpec;
 use crate::sim::Scan;
@@ -28,14 +29,23 @@ pub mod paths {
     pub const ROBOT: &str = "world/robot";
     /// The robot's body (static, robot frame).
     pub const ROBOT_BODY: &str = "world/robot/body";
-    /// Lidar returns (robot frame).
-    pub const LIDAR: &str = "world/robot/lidar";
+    /// Lidar returns, drawn in the estimate's frame: a bad estimate shows as scans that miss
+    /// the walls.
+    pub const LIDAR: &str = "world/estimate/lidar";
     /// Where the robot has been on the current leg.
     pub const TRAIL: &str = "world/trail";
     /// Where wheel odometry thinks the robot is (a transform, like the robot's).
     pub const ODOMETRY: &str = "world/odometry";
     /// The odometry estimate's heading arrow (static, odometry frame).
     pub const ODOMETRY_ARROW: &str = "world/odometry/heading";
+    /// Where the robot believes it is: the localiser's estimate (a transform, like the robot's).
+    pub const ESTIMATE: &str = "world/estimate";
+    /// The estimate's heading arrow (static, estimate frame).
+    pub const ESTIMATE_ARROW: &str = "world/estimate/heading";
+    /// The estimate's 2σ position ellipse at each filter update (map frame).
+    pub const COVARIANCE: &str = "world/localisation/covariance";
+    /// A subsample of the particles at each filter update (map frame).
+    pub const PARTICLES: &str = "world/localisation/particles";
     /// The planned path.
     pub const PATH: &str = "world/nav/path";
     /// Household objects, one child per object (static).
@@ -91,6 +101,9 @@ impl std::fmt::Display for RecordingTarget {
 
 /// Height of the lidar plane above the floor in the 3-D view \[m\].
 const LIDAR_HEIGHT_M: f32 = 0.17;
+
+/// The most particles a filter update puts on the recording.
+const PARTICLES_LOGGED: usize = 100;
 
 /// The open recording.
 pub struct Recorder {
@@ -243,6 +256,42 @@ impl Recorder {
             &rerun::Arrows3D::from_vectors([[0.2, 0.0, 0.0]])
                 .with_origins([[0.0, 0.0, 0.05]])
                 .with_colors([rerun::Color::from_rgb(200, 80, 200)]),
+        )?;
+        self.log_static(
+            paths::ESTIMATE_ARROW,
+            &rerun::Arrows3D::from_vectors([[0.25, 0.0, 0.0]])
+                .with_origins([[0.0, 0.0, 0.1]])
+                .with_colors([rerun::Color::from_rgb(40, 170, 230)]),
+        )
+    }
+
+    /// The localiser's state at a filter update: the estimate's 2σ position ellipse and up to
+    /// `PARTICLES_LOGGED` of its particles (every k-th), in the map frame.
+    pub fn log_localisation(&self, estimate: &Estimate, particles: &[Particle]) -> Result<(), LogError> {
+        let c = &estimate.covariance;
+        // The ellipse's axes: the eigen-decomposition of the 2 × 2 position covariance.
+        let (a, b, d) = (c[0][0], c[0][1], c[1][1]);
+        let mean = (a + d) / 2.0;
+        let spread = (((a - d) / 2.0).powi(2) + b * b).sqrt();
+        let (major, minor) = ((mean + spread).max(0.0).sqrt() * 2.0, (mean - spread).max(0.0).sqrt() * 2.0);
+        let angle = 0.5 * (2.0 * b).atan2(a - d);
+        let (sa, ca) = angle.sin_cos();
+        let ellipse: Vec<[f32; 3]> = (0..=36)
+            .map(|k| {
+                let t = k as f32 * std::f32::consts::TAU / 36.0;
+                let (u, v) = (major * t.cos(), minor * t.sin());
+                [estimate.pose.x + ca * u - sa * v, estimate.pose.y + sa * u + ca * v, 0.04]
+            })
+            .collect();
+        self.log(
+            paths::COVARIANCE,
+            &rerun::LineStrips3D::new([ellipse]).with_colors([rerun::Color::from_rgb(40, 170, 230)]).with_radii([0.01]),
+        )?;
+        let every = particles.len().div_ceil(PARTICLES_LOGGED).max(1);
+        let points: Vec<[f32; 3]> = particles.iter().step_by(every).map(|p| [p.pose.x, p.pose.y, 0.03]).collect();
+        self.log(
+            paths::PARTICLES,
+            &rerun::Points3D::new(points).with_radii([0.012]).with_colors([rerun::Color::from_rgb(250, 170, 30)]),
         )
     }
 

@@ -40,13 +40,29 @@ pub struct Viewpoint {
 
 impl Viewpoint {
     /// The viewpoint of a camera at `camera` on an object at `object` whose face looks along
-    /// `object.yaw_rad`. The patch is cropped from the camera's wider image around where the
-    /// robot's pose estimate puts the object, so its offset is the estimate's error projected:
-    /// zero while the navigator works from the true pose (docs/METHOD.md).
+    /// `object.yaw_rad`, the patch centred on the object.
     pub fn from_poses(camera: Pose, object: Pose) -> Self {
         let to_camera: Vector = camera.position() - object.position();
         let bearing_rad = wrap_angle(to_camera.y.atan2(to_camera.x) - object.yaw_rad);
         Self { distance_m: to_camera.length(), bearing_rad, offset_px: [0.0, 0.0] }
+    }
+
+    /// The same view with the patch cropped from the camera's wider image where the robot,
+    /// believing its camera is at `believed` while it truly is at `camera`, expects the object:
+    /// the object then sits off the patch centre by the estimate's error projected,
+    /// f·(tan φ_believed − tan φ_true) to the right, φ the object's bearing from the camera's
+    /// axis (counter-clockwise). An exact estimate leaves the patch as it was.
+    pub fn cropped_at(self, camera: Pose, believed: Pose, object: Pose, focal_px: f32) -> Self {
+        let bearing = |from: Pose| {
+            let to_object = object.position() - from.position();
+            wrap_angle(to_object.y.atan2(to_object.x) - from.yaw_rad)
+        };
+        let (believed_bearing, true_bearing) = (bearing(believed), bearing(camera));
+        // Beyond ±80° the object is out of any camera's view; the offset is then clamped
+        // rather than sent to infinity.
+        let limit = 80f32.to_radians();
+        let shift = focal_px * (believed_bearing.clamp(-limit, limit).tan() - true_bearing.clamp(-limit, limit).tan());
+        Self { offset_px: [self.offset_px[0] + shift, self.offset_px[1]], ..self }
     }
 }
 

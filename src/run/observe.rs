@@ -76,12 +76,14 @@ impl Eyes {
         self.truth.start_patrol();
     }
 
-    /// Feeds every other scan to the detector (2.5 Hz is enough to confirm someone within its
-    /// 1.5 s); the truth notes whether the occupant was in view.
+    /// Feeds every other scan (placed at the robot's estimate) to the detector (2.5 Hz is
+    /// enough to confirm someone within its 1.5 s); the truth notes whether the occupant was in
+    /// view of the lidar at its true pose `truth`.
     pub fn on_scan(
         &mut self,
         map: &Map,
         scan: &Scan,
+        truth: Pose,
         lidar: &LidarSpec,
         caster: &WallCaster,
         occupant: Option<Vector>,
@@ -92,12 +94,20 @@ impl Eyes {
         {
             self.sighting = Some(sighting.position);
         }
-        self.truth.on_scan(scan, lidar, caster, occupant);
+        self.truth.on_scan(truth, lidar, caster, occupant);
     }
 
-    /// Looks at `spec` from the camera at `camera`, the world as `household` has it at
-    /// `now_secs`.
-    pub fn look(&mut self, spec: &ObjectSpec, camera: Pose, household: Option<&Household>, now_secs: f64) -> Look {
+    /// Looks at `spec` from the camera truly at `camera`, the robot believing it is at
+    /// `believed` (the patch is cropped where that puts the object), the world as `household`
+    /// has it at `now_secs`.
+    pub fn look(
+        &mut self,
+        spec: &ObjectSpec,
+        camera: Pose,
+        believed: Pose,
+        household: Option<&Household>,
+        now_secs: f64,
+    ) -> Look {
         let object = spec.pose.pose();
         let truth = household.and_then(|h| h.objects().state(&spec.name)).unwrap_or(ObjectState::initial(spec.kind));
         let shown = match truth {
@@ -105,7 +115,7 @@ impl Eyes {
             ObjectState::Switch { on } => Shown::Switch { on },
             ObjectState::Thermometer { reading_c } => Shown::Thermometer { reading_c: reading_c as f32 },
         };
-        let view = Viewpoint::from_poses(camera, object);
+        let view = Viewpoint::from_poses(camera, object).cropped_at(camera, believed, object, focal_px(spec.kind));
         let conditions = scene(spec.kind, camera, object.position(), household, now_secs);
         let patch = render(&shown, &view, &conditions, &mut self.rng);
         let percept = classify(spec.kind, &patch).expect("a rendered patch has the camera's size");

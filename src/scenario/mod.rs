@@ -11,11 +11,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::Pose;
+pub use crate::geometry::PoseSpec;
 use crate::household::{
     CsvMapping, Habit, HabitError, HouseholdConfig, OccupantConfig, PersonPlanner, WeatherError, WeatherTrace,
     read_weather,
 };
+use crate::localisation::LocalisationConfig;
 use crate::map::{Map, MapError};
 use crate::nav::{NavConfig, PatrolConfig};
 use crate::sim::{DoorGeometry, LidarSpec, OdometryConfig, RobotModel};
@@ -60,26 +61,6 @@ pub enum ScenarioError {
     /// The occupant's habit file is bad.
     #[error(transparent)]
     Habit(#[from] HabitError),
-}
-
-/// A pose as written in a scenario: metres and degrees.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PoseSpec {
-    /// x \[m\] in the map frame.
-    pub x: f32,
-    /// y \[m\] in the map frame.
-    pub y: f32,
-    /// Heading \[deg\], counter-clockwise from +x.
-    #[serde(default)]
-    pub yaw_deg: f32,
-}
-
-impl PoseSpec {
-    /// The pose in metres and radians.
-    pub fn pose(&self) -> Pose {
-        Pose::new(self.x, self.y, self.yaw_deg.to_radians())
-    }
 }
 
 /// A household object and where the robot stands to look at it.
@@ -130,11 +111,14 @@ pub struct LogConfig {
     /// Interval between logged lidar scans \[s\] (every scan is used by navigation; logging all
     /// of a day's scans would make a recording of hundreds of MB).
     pub lidar_every_secs: f64,
+    /// Least interval between logged particle sets and covariance ellipses \[s\] (the filter
+    /// updates about once a second while the robot drives).
+    pub particles_every_secs: f64,
 }
 
 impl Default for LogConfig {
     fn default() -> Self {
-        Self { pose_every_secs: 0.2, lidar_every_secs: 1.0 }
+        Self { pose_every_secs: 0.2, lidar_every_secs: 1.0, particles_every_secs: 10.0 }
     }
 }
 
@@ -159,6 +143,9 @@ pub struct ScenarioFile {
     /// The lidar.
     #[serde(default)]
     pub lidar: LidarSpec,
+    /// How the robot localises itself.
+    #[serde(default)]
+    pub localisation: LocalisationConfig,
     /// Navigation.
     #[serde(default)]
     pub nav: NavConfig,

@@ -39,13 +39,14 @@ fn validate_numbers(scenario: &Scenario) -> Result<(), ScenarioError> {
     };
     section(file.lidar.validate(), "lidar")?;
     section(file.robot.odometry.validate(), "robot.odometry")?;
+    section(file.localisation.validate(), "localisation")?;
     section(file.patrol.validate(), "patrol")?;
     section(file.nav.validate(), "nav")?;
     if let Some(household) = &file.household {
         section(household.climate.validate(), "household.climate")?;
     }
-    if !(file.log.pose_every_secs > 0.0 && file.log.lidar_every_secs > 0.0) {
-        return Err(bad("log", "pose_every_secs and lidar_every_secs must be > 0".into()));
+    if !(file.log.pose_every_secs > 0.0 && file.log.lidar_every_secs > 0.0 && file.log.particles_every_secs > 0.0) {
+        return Err(bad("log", "pose_every_secs, lidar_every_secs and particles_every_secs must be > 0".into()));
     }
     Ok(())
 }

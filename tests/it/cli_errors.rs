@@ -207,5 +207,5 @@ fn an_experiment_seed_range_that_overflows_is_refused() {
 #[test]
 fn sections_nobody_checked_are_checked_by_their_stage() {
     assert_scenario_error("controller_lookahead.toml", &["nav.controller.min_lookahead_m must be > 0, got -1"]);
-    assert_scenario_error("odometry_slip.toml", &["robot.odometry.wheel_slip_stddev must be in 0..1, got 3"]);
+    assert_scenario_error("odometry_slip.toml", &["robot.odometry.alpha3 must be in 0..1, got 3"]);
 }

@@ -11,11 +11,12 @@ use crate::support::repo;
 
 /// The stages in data-flow order; a file of one may name only those before it (and itself).
 /// `checks`, `geometry`, `seed` and `toml_error` are helpers that every stage may use.
-const STAGES: [&str; 13] = [
+const STAGES: [&str; 14] = [
     "vocab",
     "obslog",
     "map",
     "sim",
+    "localisation",
     "nav",
     "household",
     "perception",

@@ -17,6 +17,8 @@ mod door;
 #[cfg(feature = "sim")]
 mod experiment;
 #[cfg(feature = "sim")]
+mod localisation;
+#[cfg(feature = "sim")]
 mod maps;
 #[cfg(feature = "sim")]
 mod observations;

@@ -61,7 +61,12 @@ fn an_unmapped_box_is_seen_by_the_lidar_and_driven_around() {
 fn the_same_seed_gives_the_same_summary_and_another_seed_does_not() {
     let first = patrol("tests/fixtures/scenarios/tiny_rooms.toml", 0.01);
     let second = patrol("tests/fixtures/scenarios/tiny_rooms.toml", 0.01);
-    let without_wall_time = |s: &PatrolSummary| PatrolSummary { wall_seconds: 0.0, ..s.clone() };
+    let without_wall_time = |s: &PatrolSummary| {
+        let mut s = s.clone();
+        s.wall_seconds = 0.0;
+        s.localisation.mean_update_ms = 0.0;
+        s
+    };
     assert_eq!(without_wall_time(&first), without_wall_time(&second));
 
     let scenario = Scenario::load(&repo("tests/fixtures/scenarios/tiny_rooms.toml")).unwrap().with_seed(8);

@@ -11,8 +11,10 @@ use super::PatrolOptions;
 use super::recording::{PoseBuffer, ScanBuffer};
 use crate::Error;
 use crate::act::{Servant, Trip};
+use crate::eval::LocalisationScore;
 use crate::geometry::Pose;
 use crate::household::{Household, Occupant};
+use crate::localisation::Localiser;
 use crate::log::Recorder;
 use crate::nav::{NavStatus, Navigator, Waypoint};
 use crate::obslog::{ObservationLog, Percept};
@@ -20,7 +22,7 @@ use crate::run::household::build_household;
 use crate::run::observe::Eyes;
 use crate::scenario::Scenario;
 use crate::seed::{Stream, rng_for};
-use crate::sim::{BoxObstacle, Lidar, Odometry, Twist, WallCaster, World};
+use crate::sim::{BoxObstacle, Lidar, Odometry, Scan, Twist, WallCaster, World};
 
 /// What a look is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,12 +44,17 @@ pub(super) struct PatrolRun<'a> {
     caster: WallCaster,
     pub lidar: Lidar,
     pub odometry: Odometry,
+    /// Where the robot believes it is: everything it does runs from this.
+    pub localiser: Localiser,
+    /// The estimate against the true pose (scoring only).
+    pub localisation_score: LocalisationScore,
     pub nav: Navigator,
     pub recorder: Option<Recorder>,
     pub now_secs: f64,
     next_scan_secs: f64,
     next_pose_log_secs: f64,
     next_scan_log_secs: f64,
+    next_particles_log_secs: f64,
     /// Plans already on the recording.
     pub logged_plans: u64,
     /// Object changes already on the recording, and of them the occupant's.
@@ -113,6 +120,21 @@ impl<'a> PatrolRun<'a> {
         let door_bodies: BTreeMap<String, usize> =
             file.objects.iter().filter_map(|o| o.door.map(|door| (o.name.clone(), world.add_door(door)))).collect();
         let household = build_household(scenario, &mut world, door_bodies, duration_secs);
+        let odometry = Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start);
+        let localiser = Localiser::new(
+            file.localisation,
+            &scenario.map,
+            spec.radius_m,
+            file.lidar.max_range_m,
+            file.localisation.initial_pose.map_or(start, |p| p.pose()),
+            odometry.pose(),
+            rng_for(file.seed, Stream::Localisation),
+        )
+        .map_err(|e| crate::ScenarioError::Field {
+            file: scenario.source.clone(),
+            field: "localisation.global".into(),
+            problem: e.to_string(),
+        })?;
         if let Some(recorder) = &recorder {
             recorder.set_time(0.0);
             recorder.log_map(&scenario.map)?;
@@ -131,13 +153,16 @@ impl<'a> PatrolRun<'a> {
             eyes: Eyes::new(rng_for(file.seed, Stream::Camera), &file.objects, log, truth),
             caster: WallCaster::new(&scenario.map),
             lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
-            odometry: Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start),
+            odometry,
+            localiser,
+            localisation_score: LocalisationScore::default(),
             nav: Navigator::new(&scenario.map, spec, file.nav),
             recorder,
             now_secs: 0.0,
             next_scan_secs: 0.0,
             next_pose_log_secs: 0.0,
             next_scan_log_secs: 0.0,
+            next_particles_log_secs: 0.0,
             logged_plans: 0,
             logged_changes: super::recording::LoggedChanges::default(),
             track: PoseBuffer::default(),
@@ -176,7 +201,8 @@ impl<'a> PatrolRun<'a> {
     /// patch, kept for the observation log on a patrol's look, and returned.
     pub fn look(&mut self, index: usize, purpose: LookFor) -> Result<Percept, Error> {
         let spec = &self.scenario.file.objects[index];
-        let look = self.eyes.look(spec, self.world.robot_pose(), self.household.as_ref(), self.now_secs);
+        let (camera, believed) = (self.world.robot_pose(), self.estimate());
+        let look = self.eyes.look(spec, camera, believed, self.household.as_ref(), self.now_secs);
         if purpose == LookFor::Patrol {
             self.eyes.keep(index, &look);
         }
@@ -198,11 +224,15 @@ impl<'a> PatrolRun<'a> {
     }
 
     /// Looks at object `index` again from a pose 40 % closer along the line from the object to
-    /// its viewing pose. Returns false if the run was interrupted on the way.
+    /// its viewing pose, but no closer to the object than the robot's radius and 0.1 m (objects
+    /// hang on walls; the margin is for the error of the robot's estimate). Returns false if the
+    /// run was interrupted on the way.
     pub fn look_closer(&mut self, index: usize, interrupt: &AtomicBool) -> Result<bool, Error> {
         let spec = &self.scenario.file.objects[index];
         let (object, view) = (spec.pose.pose().position(), spec.view.pose());
-        let closer = object + (view.position() - object) * 0.6;
+        let away = view.position() - object;
+        let nearest = self.world.spec().radius_m + 0.1;
+        let closer = object + away * (0.6f32).max(nearest / away.length().max(1e-6)).min(1.0);
         let waypoint = Waypoint {
             name: format!("{} (closer)", spec.name),
             pose: Pose::new(closer.x, closer.y, view.yaw_rad),
@@ -230,8 +260,7 @@ impl<'a> PatrolRun<'a> {
 
     fn drive_to(&mut self, waypoint: &Waypoint, interrupt: &AtomicBool) -> Result<Trip, Error> {
         let map = &self.scenario.map;
-        let pose = self.world.robot_pose();
-        if let Err(failure) = self.nav.start(map, waypoint.pose, pose, self.now_secs) {
+        if let Err(failure) = self.nav.start(map, waypoint.pose, self.estimate(), self.now_secs) {
             return Ok(Trip::Failed(failure));
         }
         loop {
@@ -239,7 +268,8 @@ impl<'a> PatrolRun<'a> {
                 return Ok(Trip::Interrupted);
             }
             self.sense()?;
-            let status = self.nav.update(map, self.world.robot_pose(), self.world.robot_twist(), self.now_secs);
+            let (pose, twist) = (self.estimate(), self.odometry.twist());
+            let status = self.nav.update(&self.scenario.map, pose, twist, self.now_secs);
             self.log_path_if_new()?;
             match status {
                 NavStatus::Driving(command) => self.step(command),
@@ -259,15 +289,34 @@ impl<'a> PatrolRun<'a> {
         self.log_track(super::recording::Trail::None)
     }
 
-    /// Scans when a scan is due and feeds it to the navigator and the eyes.
+    /// Where the robot believes it is.
+    pub fn estimate(&self) -> Pose {
+        self.localiser.pose(self.odometry.pose())
+    }
+
+    /// Scans when a scan is due: the localiser takes it, then the navigator and the eyes, which
+    /// place it where the robot believes it is.
     fn sense(&mut self) -> Result<(), Error> {
         if self.now_secs + 1e-9 < self.next_scan_secs {
             return Ok(());
         }
         let map = &self.scenario.map;
-        let scan = self.lidar.scan(&self.caster, &self.world, self.world.robot_pose(), self.now_secs);
+        let truth = self.world.robot_pose();
+        let scan = self.lidar.scan(&self.caster, &self.world, truth, self.now_secs);
+        let updated = self.localiser.on_scan(&scan, self.odometry.pose());
+        if updated
+            && let Some(recorder) = &self.recorder
+            && self.now_secs + 1e-9 >= self.next_particles_log_secs
+        {
+            recorder.set_time(self.now_secs);
+            recorder.log_localisation(&self.localiser.last_estimate(), self.localiser.particles())?;
+            self.next_particles_log_secs = self.now_secs + self.scenario.file.log.particles_every_secs;
+        }
+        let believed = self.estimate();
+        self.localisation_score.observe(truth, believed, 1.0 / f64::from(self.lidar.spec().rate_hz));
+        let scan = Scan { pose: believed, ..scan };
         self.nav.observe(map, &scan, self.lidar.spec());
-        self.eyes.on_scan(map, &scan, self.lidar.spec(), &self.caster, self.world.occupant_position());
+        self.eyes.on_scan(map, &scan, truth, self.lidar.spec(), &self.caster, self.world.occupant_position());
         self.next_scan_secs = self.now_secs + 1.0 / f64::from(self.lidar.spec().rate_hz);
         if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_scan_log_secs {
             self.scans.push(self.now_secs, Recorder::scan_points(&scan));
@@ -292,10 +341,10 @@ impl<'a> PatrolRun<'a> {
             }
         }
         self.world.step(command);
-        self.odometry.update(self.world.robot_twist(), dt, self.world.spec());
+        self.odometry.update(self.world.robot_twist(), dt);
         self.now_secs += f64::from(dt);
         if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_pose_log_secs {
-            self.track.push(self.now_secs, self.world.robot_pose(), self.odometry.pose());
+            self.track.push(self.now_secs, self.world.robot_pose(), self.odometry.pose(), self.estimate());
             self.next_pose_log_secs = self.now_secs + self.scenario.file.log.pose_every_secs;
         }
     }

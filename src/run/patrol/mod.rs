@@ -269,6 +269,11 @@ fn summarise(run: &PatrolRun, tally: &Tally, duration_secs: f64, wall_start: Ins
         replans: nav.replans,
         recoveries: nav.recoveries,
         odometry_error_m: (run.odometry.pose().position() - truth).length(),
+        localisation: run.localisation_score.summary(&run.localiser.stats()),
+        end_pose: {
+            let pose = run.world.robot_pose();
+            [pose.x, pose.y, pose.yaw_rad.to_degrees()]
+        },
         object_changes: household.map_or_else(Vec::new, |household| {
             let counts = household.objects().change_counts().into_iter();
             counts.map(|((actor, kind), count)| ObjectChanges { actor, kind, count }).collect()

@@ -15,14 +15,16 @@ pub(super) struct PoseBuffer {
     times_secs: Vec<f64>,
     truth: Vec<Pose>,
     odometry: Vec<Pose>,
+    estimate: Vec<Pose>,
 }
 
 impl PoseBuffer {
-    /// Adds the true and the odometry pose at `time_secs`.
-    pub fn push(&mut self, time_secs: f64, truth: Pose, odometry: Pose) {
+    /// Adds the true, the odometry and the estimated pose at `time_secs`.
+    pub fn push(&mut self, time_secs: f64, truth: Pose, odometry: Pose, estimate: Pose) {
         self.times_secs.push(time_secs);
         self.truth.push(truth);
         self.odometry.push(odometry);
+        self.estimate.push(estimate);
     }
 
     /// Empties it, keeping its memory for the next leg.
@@ -30,6 +32,7 @@ impl PoseBuffer {
         self.times_secs.clear();
         self.truth.clear();
         self.odometry.clear();
+        self.estimate.clear();
     }
 }
 
@@ -102,6 +105,7 @@ impl PatrolRun<'_> {
         if let Some(recorder) = &self.recorder {
             recorder.log_pose_track(crate::log::paths::ROBOT, &track.times_secs, &track.truth)?;
             recorder.log_pose_track(crate::log::paths::ODOMETRY, &track.times_secs, &track.odometry)?;
+            recorder.log_pose_track(crate::log::paths::ESTIMATE, &track.times_secs, &track.estimate)?;
             if trail == Trail::Drawn
                 && let Some(&end) = track.times_secs.last()
             {

@@ -1,0 +1,147 @@
+//! The localiser's parameters, as the scenario's `[localisation]` section gives them.
+//!
+//! Defaults are Nav2 AMCL's (nav2_params.yaml of nav2_bringup) where the issue does not set
+//! them, except σ_hit (0.05 m, from the lidar's accuracy) and the motion model's α, which are a
+//! few times the simulated odometry's own (Nav2's 0.2 suit a real robot whose odometry error
+//! nobody measured; here it is known).
+
+use serde::{Deserialize, Serialize};
+
+use crate::checks::{FieldProblem, positive, within};
+use crate::geometry::PoseSpec;
+
+/// Where the pose comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LocaliserKind {
+    /// Monte Carlo localisation on the lidar and the map (AMCL).
+    #[default]
+    Amcl,
+    /// Wheel odometry alone, from the start pose: dead reckoning, for comparison.
+    Odometry,
+}
+
+/// `[localisation]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LocalisationConfig {
+    /// Which localiser.
+    pub kind: LocaliserKind,
+    /// Start with particles over all free space instead of around the start pose.
+    pub global: bool,
+    /// Where the robot is told it starts; none: where it truly starts (`robot.start`, as a
+    /// robot is put on its dock).
+    pub initial_pose: Option<PoseSpec>,
+    /// The start pose's uncertainty, σ of x and of y \[m\].
+    pub initial_stddev_m: f32,
+    /// … and of the heading \[°\].
+    pub initial_stddev_deg: f32,
+    /// Fewest particles.
+    pub min_particles: usize,
+    /// Most particles.
+    pub max_particles: usize,
+    /// Beams used of each scan.
+    pub beams: usize,
+    /// Weight of the Gaussian hit term of the likelihood field.
+    pub z_hit: f32,
+    /// Weight of the uniform random term.
+    pub z_rand: f32,
+    /// σ of the hit term \[m\].
+    pub sigma_hit_m: f32,
+    /// Distance to the nearest wall beyond which an end point counts as this far \[m\].
+    pub likelihood_max_dist_m: f32,
+    /// KLD-sampling's bound on the error between the sample and the true posterior.
+    pub kld_err: f32,
+    /// KLD-sampling's confidence (the upper standard normal quantile is taken of it).
+    pub kld_z: f32,
+    /// Update after this much travel \[m\] …
+    pub update_min_d_m: f32,
+    /// … or this much turning \[rad\].
+    pub update_min_a_rad: f32,
+    /// Rate of the long-term average of the measurement likelihood (augmented MCL).
+    pub alpha_slow: f32,
+    /// Rate of the short-term average.
+    pub alpha_fast: f32,
+    /// The motion model's α1 … α4 (see `sim::OdometryConfig`).
+    pub alpha1: f32,
+    /// α2.
+    pub alpha2: f32,
+    /// α3.
+    pub alpha3: f32,
+    /// α4.
+    pub alpha4: f32,
+}
+
+impl Default for LocalisationConfig {
+    fn default() -> Self {
+        Self {
+            kind: LocaliserKind::Amcl,
+            global: false,
+            initial_pose: None,
+            initial_stddev_m: 0.1,
+            initial_stddev_deg: 5.0,
+            min_particles: 500,
+            max_particles: 2000,
+            beams: 60,
+            z_hit: 0.5,
+            z_rand: 0.5,
+            // Nav2's 0.2 m is 8 times the LDS-01's own σ at 1 m (2.5 %); with it the estimate
+            // wanders by 2 cm, which in a 0.5 m doorway is a wall contact (METHOD.md).
+            sigma_hit_m: 0.05,
+            likelihood_max_dist_m: 2.0,
+            kld_err: 0.05,
+            kld_z: 0.99,
+            update_min_d_m: 0.25,
+            update_min_a_rad: 0.2,
+            alpha_slow: 0.001,
+            alpha_fast: 0.1,
+            alpha1: 0.002,
+            alpha2: 0.001,
+            alpha3: 0.0005,
+            alpha4: 0.0005,
+        }
+    }
+}
+
+impl LocalisationConfig {
+    /// Checks the numbers, naming the field within `localisation`.
+    pub fn validate(&self) -> Result<(), FieldProblem> {
+        if let Some(pose) = self.initial_pose
+            && !(pose.x.is_finite() && pose.y.is_finite() && pose.yaw_deg.is_finite())
+        {
+            return Err(FieldProblem::new("initial_pose", format!("must be finite numbers, got {pose:?}")));
+        }
+        positive("initial_stddev_m", f64::from(self.initial_stddev_m))?;
+        positive("initial_stddev_deg", f64::from(self.initial_stddev_deg))?;
+        if self.min_particles == 0 || self.min_particles > self.max_particles {
+            return Err(FieldProblem::new(
+                "min_particles",
+                format!(
+                    "must be at least 1 and at most max_particles {}, got {}",
+                    self.max_particles, self.min_particles
+                ),
+            ));
+        }
+        within("max_particles", self.max_particles as f64, 1.0, 1e6)?;
+        within("beams", self.beams as f64, 1.0, 1e5)?;
+        within("z_hit", f64::from(self.z_hit), 0.0, 1.0)?;
+        within("z_rand", f64::from(self.z_rand), 0.0, 1.0)?;
+        if self.z_hit + self.z_rand <= 0.0 {
+            return Err(FieldProblem::new("z_rand", "z_hit + z_rand must be above 0"));
+        }
+        positive("sigma_hit_m", f64::from(self.sigma_hit_m))?;
+        positive("likelihood_max_dist_m", f64::from(self.likelihood_max_dist_m))?;
+        within("kld_err", f64::from(self.kld_err), 1e-4, 1.0)?;
+        within("kld_z", f64::from(self.kld_z), 0.5, 0.999_999)?;
+        positive("update_min_d_m", f64::from(self.update_min_d_m))?;
+        positive("update_min_a_rad", f64::from(self.update_min_a_rad))?;
+        within("alpha_slow", f64::from(self.alpha_slow), 0.0, 1.0)?;
+        within("alpha_fast", f64::from(self.alpha_fast), 0.0, 1.0)?;
+        for (name, value) in
+            [("alpha1", self.alpha1), ("alpha2", self.alpha2), ("alpha3", self.alpha3), ("alpha4", self.alpha4)]
+        {
+            within(name, f64::from(value), 0.0, 10.0)?;
+        }
+        Ok(())
+    }
+}

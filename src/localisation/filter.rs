@@ -1,0 +1,256 @@
+//! The particle filter: sample the motion model, weigh by the likelihood field, resample by
+//! KLD-sampling with a low-variance draw, and inject random particles when the measurements
+//! turn worse than they have been (augmented MCL, *Probabilistic Robotics* table 8.3).
+
+use rand::Rng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+
+use super::config::LocalisationConfig;
+use super::field::LikelihoodField;
+use super::kld::{KldBins, kld_bound};
+use crate::geometry::{Pose, wrap_angle};
+use crate::sim::{MotionSplit, OdometryConfig, Scan};
+
+/// A hypothesis of the robot's pose and its weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Particle {
+    /// The pose.
+    pub pose: Pose,
+    /// Its normalised weight (the weights sum to 1).
+    pub weight: f32,
+}
+
+/// The filter's estimate: the weighted mean and covariance of its particles.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Estimate {
+    /// The mean pose (the heading's circular mean).
+    pub pose: Pose,
+    /// Covariance of x, y and heading \[m², m·rad, rad²\], row-major.
+    pub covariance: [[f32; 3]; 3],
+}
+
+impl Estimate {
+    /// Whether the filter is sure of itself: σ below 0.2 m in x and y and below 10° in heading
+    /// (what the trials' `false_converged` tests the error against).
+    pub fn converged(&self) -> bool {
+        let c = &self.covariance;
+        c[0][0].sqrt() < 0.2 && c[1][1].sqrt() < 0.2 && c[2][2].sqrt() < 10f32.to_radians()
+    }
+}
+
+/// The particle filter.
+pub struct ParticleFilter {
+    config: LocalisationConfig,
+    particles: Vec<Particle>,
+    rng: ChaCha8Rng,
+    w_slow: f64,
+    w_fast: f64,
+    /// Scratch: end points of the used beams in the robot frame.
+    beams: Vec<(f32, f32)>,
+    log_weights: Vec<f32>,
+}
+
+impl ParticleFilter {
+    /// Particles drawn around `pose` with the config's initial σ.
+    pub fn around(config: LocalisationConfig, pose: Pose, mut rng: ChaCha8Rng) -> Self {
+        let n = config.max_particles;
+        let (sd, sd_yaw) = (config.initial_stddev_m, config.initial_stddev_deg.to_radians());
+        let particles = (0..n)
+            .map(|_| {
+                let mut normal = || rng.sample::<f32, _>(StandardNormal);
+                let p = Pose::new(
+                    pose.x + sd * normal(),
+                    pose.y + sd * normal(),
+                    wrap_angle(pose.yaw_rad + sd_yaw * normal()),
+                );
+                Particle { pose: p, weight: 1.0 / n as f32 }
+            })
+            .collect();
+        Self::with(config, particles, rng)
+    }
+
+    /// Particles over all the free space of `field` (global localisation).
+    /// `None` if no cell is free for the robot.
+    pub fn global(config: LocalisationConfig, field: &LikelihoodField, mut rng: ChaCha8Rng) -> Option<Self> {
+        if field.free_cells().is_empty() {
+            return None;
+        }
+        let n = config.max_particles;
+        let particles =
+            (0..n).map(|_| Particle { pose: random_pose(field, &mut rng), weight: 1.0 / n as f32 }).collect();
+        Some(Self::with(config, particles, rng))
+    }
+
+    fn with(config: LocalisationConfig, particles: Vec<Particle>, rng: ChaCha8Rng) -> Self {
+        Self { config, particles, rng, w_slow: 0.0, w_fast: 0.0, beams: Vec::new(), log_weights: Vec::new() }
+    }
+
+    /// The particles.
+    pub fn particles(&self) -> &[Particle] {
+        &self.particles
+    }
+
+    /// Moves every particle by the odometry's motion `split`, each with its own draw of the
+    /// motion model's error.
+    pub fn predict(&mut self, split: MotionSplit) {
+        let model = OdometryConfig {
+            alpha1: self.config.alpha1,
+            alpha2: self.config.alpha2,
+            alpha3: self.config.alpha3,
+            alpha4: self.config.alpha4,
+            ..OdometryConfig::default()
+        };
+        for particle in &mut self.particles {
+            particle.pose = split.noisy(&model, &mut self.rng).apply(particle.pose);
+        }
+    }
+
+    /// Weighs the particles by how well `scan` fits the map from each, updates the averages of
+    /// the likelihood, and returns how many beams were used.
+    pub fn correct(&mut self, scan: &Scan, field: &LikelihoodField) -> usize {
+        self.select_beams(scan);
+        if self.beams.is_empty() {
+            return 0;
+        }
+        self.log_weights.clear();
+        for particle in &self.particles {
+            let (s, c) = particle.pose.yaw_rad.sin_cos();
+            let (x0, y0) = (particle.pose.x, particle.pose.y);
+            let mut log_weight = 0.0;
+            for &(bx, by) in &self.beams {
+                log_weight += field.at(x0 + c * bx - s * by, y0 + s * bx + c * by);
+            }
+            self.log_weights.push(log_weight);
+        }
+        let best = self.log_weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let mut total = 0.0f64;
+        for (particle, &lw) in self.particles.iter_mut().zip(&self.log_weights) {
+            let w = f64::from(particle.weight) * f64::from(lw - best).exp();
+            particle.weight = w as f32;
+            total += w;
+        }
+        for particle in &mut self.particles {
+            particle.weight = (f64::from(particle.weight) / total) as f32;
+        }
+        // The mean likelihood per beam: ln(mean of the particles' likelihoods) / beams keeps
+        // the number in range (a product of 60 densities under- or overflows).
+        let n = self.particles.len() as f64;
+        let log_mean = f64::from(best) + total.ln() - n.ln();
+        let w_avg = (log_mean / self.beams.len() as f64).exp();
+        if self.w_slow == 0.0 {
+            self.w_slow = w_avg;
+            self.w_fast = w_avg;
+        } else {
+            self.w_slow += f64::from(self.config.alpha_slow) * (w_avg - self.w_slow);
+            self.w_fast += f64::from(self.config.alpha_fast) * (w_avg - self.w_fast);
+        }
+        self.beams.len()
+    }
+
+    /// The used beams' end points in the robot frame: `beams` of the scan, evenly spaced,
+    /// skipping those with no reading (nothing in range, or closer than the minimum).
+    fn select_beams(&mut self, scan: &Scan) {
+        self.beams.clear();
+        let count = scan.ranges_m.len();
+        let wanted = self.config.beams.min(count).max(1);
+        for k in 0..wanted {
+            let i = k * count / wanted;
+            let range = scan.ranges_m[i];
+            if range.is_finite() {
+                let angle = i as f32 * scan.angle_increment_rad;
+                self.beams.push((range * angle.cos(), range * angle.sin()));
+            }
+        }
+    }
+
+    /// Draws the next generation: its size by KLD-sampling (between min and max particles), each
+    /// slot a random free pose with the probability max(0, 1 − w_fast/w_slow), else drawn by the
+    /// low-variance sampler. Returns how many were injected.
+    pub fn resample(&mut self, field: &LikelihoodField) -> usize {
+        let max = self.config.max_particles;
+        // The low-variance draw of `max` candidates, in a random order so that any prefix of them
+        // is a fair sample.
+        let mut drawn = Vec::with_capacity(max);
+        let step = 1.0 / max as f64;
+        let mut target = self.rng.random::<f64>() * step;
+        let mut cumulative = 0.0f64;
+        let mut i = 0;
+        for particle in &self.particles {
+            cumulative += f64::from(particle.weight);
+            while drawn.len() < max && target < cumulative {
+                drawn.push(particle.pose);
+                target += step;
+            }
+            i += 1;
+        }
+        while drawn.len() < max {
+            // Rounding left the last slots: they go to the last particle.
+            drawn.push(self.particles[i - 1].pose);
+        }
+        drawn.shuffle(&mut self.rng);
+        let inject = if self.w_slow > 0.0 && !field.free_cells().is_empty() {
+            (1.0 - self.w_fast / self.w_slow).max(0.0)
+        } else {
+            0.0
+        };
+        let mut bins = KldBins::default();
+        let mut next = Vec::with_capacity(max);
+        let mut injected = 0;
+        for pose in drawn {
+            let pose = if inject > 0.0 && self.rng.random::<f64>() < inject {
+                injected += 1;
+                random_pose(field, &mut self.rng)
+            } else {
+                pose
+            };
+            bins.add(pose);
+            next.push(pose);
+            let enough = kld_bound(bins.count(), self.config.kld_err, self.config.kld_z);
+            if next.len() >= self.config.min_particles && next.len() >= enough {
+                break;
+            }
+        }
+        let weight = 1.0 / next.len() as f32;
+        self.particles = next.into_iter().map(|pose| Particle { pose, weight }).collect();
+        injected
+    }
+
+    /// The weighted mean and covariance of the particles.
+    pub fn estimate(&self) -> Estimate {
+        let (mut x, mut y, mut s, mut c) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for p in &self.particles {
+            let w = f64::from(p.weight);
+            x += w * f64::from(p.pose.x);
+            y += w * f64::from(p.pose.y);
+            s += w * f64::from(p.pose.yaw_rad.sin());
+            c += w * f64::from(p.pose.yaw_rad.cos());
+        }
+        let yaw = s.atan2(c);
+        let mut cov = [[0.0f64; 3]; 3];
+        for p in &self.particles {
+            let w = f64::from(p.weight);
+            let d =
+                [f64::from(p.pose.x) - x, f64::from(p.pose.y) - y, f64::from(wrap_angle(p.pose.yaw_rad - yaw as f32))];
+            for (r, row) in cov.iter_mut().enumerate() {
+                for (k, cell) in row.iter_mut().enumerate() {
+                    *cell += w * d[r] * d[k];
+                }
+            }
+        }
+        Estimate { pose: Pose::new(x as f32, y as f32, yaw as f32), covariance: cov.map(|row| row.map(|v| v as f32)) }
+    }
+}
+
+/// A pose on a random free cell (anywhere within it), facing anywhere; there must be one.
+fn random_pose(field: &LikelihoodField, rng: &mut ChaCha8Rng) -> Pose {
+    let free = field.free_cells();
+    let half = field.cell_m() / 2.0;
+    let centre = free[rng.random_range(0..free.len())];
+    Pose::new(
+        centre.x + rng.random_range(-half..half),
+        centre.y + rng.random_range(-half..half),
+        rng.random_range(-std::f32::consts::PI..std::f32::consts::PI),
+    )
+}

@@ -1,0 +1,78 @@
+//! Issue 15: the robot runs from its own estimate of where it is.
+//!
+//! The leak test: a robot told the wrong start pose, with exact odometry and no filter, must end
+//! its patrol where it *believes* the dock is — off the true dock by the error it was given. If
+//! the true pose reached navigation anywhere, it would end on the true dock instead.
+
+use std::sync::atomic::AtomicBool;
+
+use habitbot::eval::PatrolSummary;
+use habitbot::localisation::LocaliserKind;
+use habitbot::scenario::PoseSpec;
+use habitbot::sim::OdometryConfig;
+use habitbot::{PatrolOptions, Scenario, run_patrol};
+
+use crate::support::repo;
+
+fn run(scenario: &Scenario, days: f64) -> PatrolSummary {
+    let options = PatrolOptions { days, recording: None, progress: false, observations: None, ..Default::default() };
+    run_patrol(scenario, &options, &AtomicBool::new(false)).unwrap()
+}
+
+/// tiny_rooms with exact odometry and dead reckoning, told it starts `told_dx_m` east of where
+/// it does (west if negative).
+fn dead_reckoning(told_dx_m: f32) -> Scenario {
+    let mut scenario = Scenario::load(&repo("tests/fixtures/scenarios/tiny_rooms.toml")).unwrap();
+    scenario.file.robot.odometry = OdometryConfig::exact();
+    scenario.file.localisation.kind = LocaliserKind::Odometry;
+    let start = scenario.file.robot.start;
+    scenario.file.localisation.initial_pose = Some(PoseSpec { x: start.x + told_dx_m, ..start });
+    scenario
+}
+
+#[test]
+fn a_robot_told_the_wrong_start_ends_where_it_believes_the_dock_is() {
+    let dock = dead_reckoning(0.0).file.dock;
+    // Told the truth: it ends on the dock (within the goal tolerance, 0.08 m).
+    let right = run(&dead_reckoning(0.0), 0.01);
+    assert!(right.visits_reached >= 1);
+    assert!((right.end_pose[0] - dock.x).hypot(right.end_pose[1] - dock.y) < 0.08, "{:?}", right.end_pose);
+    // Exact odometry still integrates the body's twist, not its pose: a few millimetres.
+    assert!(right.localisation.ate_rmse_m < 5e-3, "{:?}", right.localisation);
+    // Told it starts 0.25 m west of the truth: it believes itself 0.25 m west all along, so it
+    // parks 0.25 m east of the dock (the goal tolerance, 0.08 m, and a graze of a wall on the way
+    // allow a few centimetres more).
+    let wrong = run(&dead_reckoning(-0.25), 0.01);
+    assert!(wrong.visits_reached >= 1);
+    let off = |x: f32, y: f32| (wrong.end_pose[0] - x).hypot(wrong.end_pose[1] - y);
+    assert!(off(dock.x + 0.25, dock.y) < 0.1, "ended at {:?}, dock at {dock:?}", wrong.end_pose);
+    assert!(off(dock.x, dock.y) > 0.15, "ended on the true dock: the true pose leaked");
+    assert!((wrong.localisation.ate_rmse_m - 0.25).abs() < 0.01, "{:?}", wrong.localisation);
+}
+
+#[test]
+fn the_filter_corrects_a_wrong_start_that_dead_reckoning_keeps() {
+    // The same 0.15 m error, now with the particle filter (σ 0.1 m around the wrong pose) and
+    // noisy odometry: within the first metres it finds the truth, so the robot parks on the dock.
+    let mut scenario = Scenario::load(&repo("tests/fixtures/scenarios/tiny_rooms.toml")).unwrap();
+    let start = scenario.file.robot.start;
+    scenario.file.localisation.initial_pose = Some(PoseSpec { x: start.x + 0.15, ..start });
+    let dock = scenario.file.dock;
+    let summary = run(&scenario, 0.01);
+    assert!((summary.end_pose[0] - dock.x).hypot(summary.end_pose[1] - dock.y) < 0.08, "{:?}", summary.end_pose);
+    assert!(summary.localisation.updates > 10, "{:?}", summary.localisation);
+    assert!(summary.localisation.p95_error_m < 0.1, "{:?}", summary.localisation);
+}
+
+#[test]
+fn a_day_in_the_small_house_runs_from_the_estimate_within_3_cm() {
+    let scenario = Scenario::load(&repo("assets/scenarios/small_house.toml")).unwrap();
+    let summary = run(&scenario, 0.25);
+    let l = &summary.localisation;
+    assert_eq!(summary.visits_reached, summary.visits_planned, "{:?}", summary.unreachable);
+    assert_eq!(summary.wall_contacts, 0);
+    assert!(l.ate_rmse_m <= 0.03 && l.heading_rmse_deg <= 1.0 && l.lost_secs == 0.0, "{l:?}");
+    // KLD-sampling shrinks a converged filter from 2,000 towards its minimum of 500.
+    assert!(l.mean_particles >= 500.0 && l.mean_particles < 1500.0, "{l:?}");
+    assert!(summary.perception.agreeing == summary.perception.observations, "{:?}", summary.perception);
+}
