@@ -92,6 +92,16 @@ impl PoseSpec {
 /// ```
 pub fn wrap_angle(angle_rad: f32) -> f32 {
     use std::f32::consts::{PI, TAU};
+    // The common case, an angle a turn or less out, without the division's library call.
+    if angle_rad > -PI && angle_rad <= PI {
+        return angle_rad;
+    }
+    if angle_rad > PI && angle_rad - TAU > -PI && angle_rad - TAU <= PI {
+        return angle_rad - TAU;
+    }
+    if angle_rad <= -PI && angle_rad + TAU > -PI && angle_rad + TAU <= PI {
+        return angle_rad + TAU;
+    }
     let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
     if wrapped <= -PI { wrapped + TAU } else { wrapped }
 }

@@ -176,6 +176,27 @@ enum Command {
         #[arg(long)]
         seed: Option<u64>,
     },
+    #[cfg(feature = "sim")]
+    /// Kidnapped-robot trials: drive, put the robot elsewhere without telling its localiser,
+    /// drive on, and time how long the estimate takes to find it (JSON).
+    LocalisationTrial {
+        /// The scenario TOML file.
+        #[arg(long, default_value = "assets/scenarios/small_house.toml")]
+        scenario: PathBuf,
+        /// How many trials.
+        #[arg(long, default_value_t = 10)]
+        trials: usize,
+        /// The first trial's seed (trial k uses seed + k) \[default: the scenario's\].
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Global localisation: the robot starts somewhere at random and the filter is given no
+        /// pose at all.
+        #[arg(long)]
+        global: bool,
+        /// Also write the JSON to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 /// A learning method on the command line.
@@ -413,6 +434,10 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         }
         #[cfg(feature = "sim")]
         Command::Demo { scenario, seed } => demo(&scenario, seed, interrupt),
+        #[cfg(feature = "sim")]
+        Command::LocalisationTrial { scenario, trials, seed, global, out } => {
+            localisation_trial(&scenario, habitbot::run::TrialOptions { trials, seed, global }, out, interrupt)
+        }
     }
 }
 
@@ -502,6 +527,23 @@ fn demo(scenario: &std::path::Path, seed: Option<u64>, interrupt: &AtomicBool) -
          report and logs in out/demo/",
         started.elapsed().as_secs_f64()
     );
+    Ok(())
+}
+
+#[cfg(feature = "sim")]
+fn localisation_trial(
+    scenario: &std::path::Path,
+    options: habitbot::run::TrialOptions,
+    out: Option<PathBuf>,
+    interrupt: &AtomicBool,
+) -> Result<(), Error> {
+    let scenario = Scenario::load(scenario)?;
+    let summary = habitbot::run::run_localisation_trials(&scenario, &options, interrupt)?;
+    let json = to_json(&summary)?;
+    if let Some(path) = &out {
+        habitbot::write_text(path, &json)?;
+    }
+    print_line(&json);
     Ok(())
 }
 

@@ -31,7 +31,7 @@ pub use score::{
 pub use statistics::{ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, mean_ci, summarise};
 
 #[cfg(feature = "sim")]
-pub use localisation::{LOST_ABOVE_M, LocalisationScore, LocalisationSummary};
+pub use localisation::{ErrorSample, LOST_ABOVE_M, LocalisationScore, LocalisationSummary};
 #[cfg(feature = "sim")]
 pub use perception::{KindReport, Score, evaluate};
 #[cfg(feature = "sim")]

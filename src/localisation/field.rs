@@ -17,14 +17,14 @@ use crate::map::{DistanceField, Map, OccupancyGrid};
 pub struct LikelihoodField {
     width: i32,
     height: i32,
-    /// The table's cell size \[m\]: the map's, divided by `REFINE`.
-    table_m: f32,
+    /// Table cells per metre: `REFINE` over the map's cell size.
+    per_m: f32,
     /// The map's cell size \[m\].
     cell_m: f32,
     origin_m: Vector,
+    /// Row-major, with a border of one cell all round holding ln p(z) of an end point off the
+    /// map.
     log_likelihood: Vec<f32>,
-    /// ln p(z) of an end point off the map.
-    off_map: f32,
     /// Centres of the cells a robot of the given radius fits on.
     free: Vec<Vector>,
 }
@@ -45,7 +45,16 @@ impl LikelihoodField {
         };
         let surface_m = |cells: f32| (cells * resolution - resolution / 2.0).max(0.0);
         let fine_surface_m = |cells: f32| (cells * fine_resolution - fine_resolution / 2.0).max(0.0);
-        let log_likelihood = fine_distance.values().iter().map(|&cells| at(fine_surface_m(cells))).collect();
+        // The table has a border of one cell all round that holds the off-map value.
+        let off_map = at(config.likelihood_max_dist_m);
+        let (w, h) = (fine.width() as usize, fine.height() as usize);
+        let mut log_likelihood = vec![off_map; (w + 2) * (h + 2)];
+        for (row, line) in fine_distance.values().chunks(w).enumerate() {
+            let start = (row + 1) * (w + 2) + 1;
+            for (cell, &cells) in log_likelihood[start..start + w].iter_mut().zip(line) {
+                *cell = at(fine_surface_m(cells));
+            }
+        }
         let free = (0..grid.len())
             .filter(|&i| grid.values()[i] == 0 && surface_m(map.distance.at_index(i)) > radius_m)
             .map(|i| grid.center_of(grid.cell_of_index(i)))
@@ -53,11 +62,10 @@ impl LikelihoodField {
         Self {
             width: fine.width() as i32,
             height: fine.height() as i32,
-            table_m: fine_resolution,
+            per_m: 1.0 / fine_resolution,
             cell_m: resolution,
             origin_m: grid.origin_m(),
             log_likelihood,
-            off_map: at(config.likelihood_max_dist_m),
             free,
         }
     }
@@ -65,13 +73,16 @@ impl LikelihoodField {
     /// ln p(z) of an end point at (x, y) in the map frame.
     #[inline]
     pub fn at(&self, x: f32, y: f32) -> f32 {
-        let col = ((x - self.origin_m.x) / self.table_m).floor() as i32;
-        let row = ((y - self.origin_m.y) / self.table_m).floor() as i32;
-        if col < 0 || row < 0 || col >= self.width || row >= self.height {
-            return self.off_map;
-        }
+        // Table coordinates shifted by the border: a point within the map's first column has
+        // u + 1 in [1, 2), and truncation is the floor for everything that is not clamped onto
+        // the border anyway (`as` saturates, and sends NaN to 0: the border too). No branch, no
+        // `floor` (a library call on baseline x86-64).
+        let u = (x - self.origin_m.x) * self.per_m + 1.0;
+        let v = (y - self.origin_m.y) * self.per_m + 1.0;
+        let col = (u as i32).clamp(0, self.width + 1);
+        let row = (v as i32).clamp(0, self.height + 1);
         // Rows of the grid run from the map's bottom edge up (the origin is its lower left).
-        self.log_likelihood[(row * self.width + col) as usize]
+        self.log_likelihood[(row * (self.width + 2) + col) as usize]
     }
 
     /// The centres of the cells a robot fits on.

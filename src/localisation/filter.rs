@@ -3,13 +3,12 @@
 //! turn worse than they have been (augmented MCL, *Probabilistic Robotics* table 8.3).
 
 use rand::Rng;
-use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use super::config::LocalisationConfig;
 use super::field::LikelihoodField;
-use super::kld::{KldBins, kld_bound};
+use super::kld::{KldBins, KldBound};
 use crate::geometry::{Pose, wrap_angle};
 use crate::sim::{MotionSplit, OdometryConfig, Scan};
 
@@ -49,6 +48,8 @@ pub struct ParticleFilter {
     w_fast: f64,
     /// Scratch: end points of the used beams in the robot frame.
     beams: Vec<(f32, f32)>,
+    /// Scratch: each particle's x, y, cos and sin of its heading.
+    frames: Vec<[f32; 4]>,
     log_weights: Vec<f32>,
 }
 
@@ -84,7 +85,16 @@ impl ParticleFilter {
     }
 
     fn with(config: LocalisationConfig, particles: Vec<Particle>, rng: ChaCha8Rng) -> Self {
-        Self { config, particles, rng, w_slow: 0.0, w_fast: 0.0, beams: Vec::new(), log_weights: Vec::new() }
+        Self {
+            config,
+            particles,
+            rng,
+            w_slow: 0.0,
+            w_fast: 0.0,
+            beams: Vec::new(),
+            frames: Vec::new(),
+            log_weights: Vec::new(),
+        }
     }
 
     /// The particles.
@@ -102,8 +112,9 @@ impl ParticleFilter {
             alpha4: self.config.alpha4,
             ..OdometryConfig::default()
         };
+        let spread = split.spread(&model);
         for particle in &mut self.particles {
-            particle.pose = split.noisy(&model, &mut self.rng).apply(particle.pose);
+            particle.pose = spread.draw(&split, &mut self.rng).apply(particle.pose);
         }
     }
 
@@ -114,15 +125,20 @@ impl ParticleFilter {
         if self.beams.is_empty() {
             return 0;
         }
+        // Beam by beam over all particles: the particles of a converged filter put one beam's end
+        // points within centimetres of each other, so the table's cells they read stay cached.
+        let n = self.particles.len();
+        self.frames.clear();
+        self.frames.extend(self.particles.iter().map(|p| {
+            let (s, c) = p.pose.yaw_rad.sin_cos();
+            [p.pose.x, p.pose.y, c, s]
+        }));
         self.log_weights.clear();
-        for particle in &self.particles {
-            let (s, c) = particle.pose.yaw_rad.sin_cos();
-            let (x0, y0) = (particle.pose.x, particle.pose.y);
-            let mut log_weight = 0.0;
-            for &(bx, by) in &self.beams {
-                log_weight += field.at(x0 + c * bx - s * by, y0 + s * bx + c * by);
+        self.log_weights.resize(n, 0.0);
+        for &(bx, by) in &self.beams {
+            for (lw, &[x0, y0, c, s]) in self.log_weights.iter_mut().zip(&self.frames) {
+                *lw += field.at(x0 + c * bx - s * by, y0 + s * bx + c * by);
             }
-            self.log_weights.push(log_weight);
         }
         let best = self.log_weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let mut total = 0.0f64;
@@ -170,8 +186,8 @@ impl ParticleFilter {
     /// low-variance sampler. Returns how many were injected.
     pub fn resample(&mut self, field: &LikelihoodField) -> usize {
         let max = self.config.max_particles;
-        // The low-variance draw of `max` candidates, in a random order so that any prefix of them
-        // is a fair sample.
+        // The low-variance draw of `max` candidates, taken in a random order so that any prefix
+        // of them is a fair sample.
         let mut drawn = Vec::with_capacity(max);
         let step = 1.0 / max as f64;
         let mut target = self.rng.random::<f64>() * step;
@@ -189,16 +205,20 @@ impl ParticleFilter {
             // Rounding left the last slots: they go to the last particle.
             drawn.push(self.particles[i - 1].pose);
         }
-        drawn.shuffle(&mut self.rng);
         let inject = if self.w_slow > 0.0 && !field.free_cells().is_empty() {
             (1.0 - self.w_fast / self.w_slow).max(0.0)
         } else {
             0.0
         };
         let mut bins = KldBins::default();
+        let bound = KldBound::new(self.config.kld_err, self.config.kld_z);
         let mut next = Vec::with_capacity(max);
         let mut injected = 0;
-        for pose in drawn {
+        for k in 0..max {
+            // A Fisher–Yates shuffle drawn only as far as it is taken.
+            let j = self.rng.random_range(k..max);
+            drawn.swap(k, j);
+            let pose = drawn[k];
             let pose = if inject > 0.0 && self.rng.random::<f64>() < inject {
                 injected += 1;
                 random_pose(field, &mut self.rng)
@@ -207,7 +227,7 @@ impl ParticleFilter {
             };
             bins.add(pose);
             next.push(pose);
-            let enough = kld_bound(bins.count(), self.config.kld_err, self.config.kld_z);
+            let enough = bound.particles(bins.count());
             if next.len() >= self.config.min_particles && next.len() >= enough {
                 break;
             }

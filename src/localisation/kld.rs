@@ -4,24 +4,25 @@
 //! of the pose space the sample occupies. Bins are 0.5 m × 0.5 m × 10°, as in Nav2 AMCL.
 
 use std::collections::HashSet;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::geometry::Pose;
 
 /// The bins a sample has occupied so far.
 #[derive(Debug, Default)]
 pub struct KldBins {
-    occupied: HashSet<(i32, i32, i32)>,
+    occupied: HashSet<u64, BuildHasherDefault<BinHasher>>,
 }
 
 impl KldBins {
     /// Adds a particle's pose.
     pub fn add(&mut self, pose: Pose) {
-        let bin = (
-            (pose.x / 0.5).floor() as i32,
-            (pose.y / 0.5).floor() as i32,
-            (pose.yaw_rad.to_degrees() / 10.0).floor() as i32,
-        );
-        self.occupied.insert(bin);
+        // Offsets keep the bin numbers positive on any map within ±500 km, so that truncation
+        // is the floor; 21 bits each pack them into one key.
+        let x = ((pose.x * 2.0 + 1_000_000.0) as u64) & 0x1f_ffff;
+        let y = ((pose.y * 2.0 + 1_000_000.0) as u64) & 0x1f_ffff;
+        let yaw = ((pose.yaw_rad.to_degrees() / 10.0 + 100.0) as u64) & 0xff;
+        self.occupied.insert((x << 29) | (y << 8) | yaw);
     }
 
     /// How many bins are occupied.
@@ -30,18 +31,57 @@ impl KldBins {
     }
 }
 
-/// The number of particles KLD-sampling asks for with `bins` occupied: the Wilson–Hilferty
-/// approximation of the χ² quantile, n = (k − 1)/(2ε) · (1 − 2/(9(k − 1)) + √(2/(9(k − 1)))·z)³,
-/// with z the upper `z_confidence` quantile of the standard normal. One bin asks for none.
-pub fn kld_bound(bins: usize, err: f32, z_confidence: f32) -> usize {
-    if bins <= 1 {
-        return 0;
+/// A multiplicative hash for the packed bin keys: SipHash, the standard one, costs more than the
+/// rest of a particle's resampling.
+#[derive(Debug, Default)]
+pub struct BinHasher(u64);
+
+impl Hasher for BinHasher {
+    fn finish(&self) -> u64 {
+        self.0
     }
-    let k = (bins - 1) as f64;
-    let z = standard_normal_quantile(f64::from(z_confidence));
-    let a = 2.0 / (9.0 * k);
-    let n = k / (2.0 * f64::from(err)) * (1.0 - a + a.sqrt() * z).powi(3);
-    n.ceil() as usize
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ u64::from(b)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        }
+    }
+
+    fn write_u64(&mut self, value: u64) {
+        self.0 = (value ^ (value >> 29)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+}
+
+/// KLD-sampling's bound for given ε and confidence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KldBound {
+    err: f64,
+    z: f64,
+}
+
+impl KldBound {
+    /// The bound for error `err` with confidence `z_confidence`.
+    pub fn new(err: f32, z_confidence: f32) -> Self {
+        Self { err: f64::from(err), z: standard_normal_quantile(f64::from(z_confidence)) }
+    }
+
+    /// The number of particles KLD-sampling asks for with `bins` occupied: the Wilson–Hilferty
+    /// approximation of the χ² quantile, n = (k − 1)/(2ε) · (1 − 2/(9(k − 1)) + √(2/(9(k − 1)))·z)³,
+    /// with z the upper quantile of the standard normal. One bin asks for none.
+    pub fn particles(&self, bins: usize) -> usize {
+        if bins <= 1 {
+            return 0;
+        }
+        let k = (bins - 1) as f64;
+        let a = 2.0 / (9.0 * k);
+        let n = k / (2.0 * self.err) * (1.0 - a + a.sqrt() * self.z).powi(3);
+        n.ceil() as usize
+    }
+}
+
+/// [`KldBound::particles`] in one call.
+pub fn kld_bound(bins: usize, err: f32, z_confidence: f32) -> usize {
+    KldBound::new(err, z_confidence).particles(bins)
 }
 
 /// The standard normal quantile (Acklam's rational approximation, relative error below 1.2e-9).

@@ -29,4 +29,6 @@ pub use experiment::{
 #[cfg(feature = "sim")]
 pub use household::build_household;
 #[cfg(feature = "sim")]
-pub use patrol::{LearnPlan, PatrolOptions, run_patrol};
+pub use patrol::{
+    LearnPlan, PatrolOptions, TrialOptions, TrialResult, TrialSummary, run_localisation_trials, run_patrol,
+};

@@ -14,7 +14,7 @@ mod world;
 
 pub use door::DoorGeometry;
 pub use lidar::{Lidar, LidarSpec, Scan};
-pub use odometry::{MotionSplit, Odometry, OdometryConfig, compose, relative};
+pub use odometry::{MotionSplit, MotionSpread, Odometry, OdometryConfig, compose, relative};
 pub use raycast::WallCaster;
 pub use robot::{RobotModel, RobotSpec, Twist};
 pub use world::{BoxObstacle, World, WorldStats};

@@ -95,25 +95,47 @@ impl MotionSplit {
 
     /// `pose` moved by this split.
     pub fn apply(&self, pose: Pose) -> Pose {
-        let heading = pose.yaw_rad + self.rot1;
-        Pose::new(
-            pose.x + self.trans * heading.cos(),
-            pose.y + self.trans * heading.sin(),
-            wrap_angle(pose.yaw_rad + self.rot1 + self.rot2),
-        )
+        let (s, c) = (pose.yaw_rad + self.rot1).sin_cos();
+        Pose::new(pose.x + self.trans * c, pose.y + self.trans * s, wrap_angle(pose.yaw_rad + self.rot1 + self.rot2))
     }
 
     /// The split read with the model's error, drawn from `rng`.
     pub fn noisy(&self, a: &OdometryConfig, rng: &mut impl Rng) -> Self {
+        self.spread(a).draw(self, rng)
+    }
+
+    /// The σ of each part's error under the model `a` (the same for every particle a filter
+    /// moves by this split).
+    pub fn spread(&self, a: &OdometryConfig) -> MotionSpread {
         // Driving backwards, δ_rot1 is near ±π; its error is that of the small turn it stands for.
         let rot1 = wrap_angle(self.rot1).abs().min(wrap_angle(self.rot1 - std::f32::consts::PI).abs());
         let rot2 = wrap_angle(self.rot2).abs().min(wrap_angle(self.rot2 - std::f32::consts::PI).abs());
         let trans = self.trans;
-        let mut normal = |variance: f32| variance.max(0.0).sqrt() * rng.sample::<f32, _>(StandardNormal);
-        Self {
-            rot1: self.rot1 - normal(a.alpha1 * rot1 * rot1 + a.alpha2 * trans * trans),
-            trans: self.trans - normal(a.alpha3 * trans * trans + a.alpha4 * (rot1 * rot1 + rot2 * rot2)),
-            rot2: self.rot2 - normal(a.alpha1 * rot2 * rot2 + a.alpha2 * trans * trans),
+        let sd = |variance: f32| variance.max(0.0).sqrt();
+        MotionSpread {
+            rot1: sd(a.alpha1 * rot1 * rot1 + a.alpha2 * trans * trans),
+            trans: sd(a.alpha3 * trans * trans + a.alpha4 * (rot1 * rot1 + rot2 * rot2)),
+            rot2: sd(a.alpha1 * rot2 * rot2 + a.alpha2 * trans * trans),
+        }
+    }
+}
+
+/// The σ of a motion's parts' errors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionSpread {
+    rot1: f32,
+    trans: f32,
+    rot2: f32,
+}
+
+impl MotionSpread {
+    /// `split` with one draw of the errors.
+    pub fn draw(&self, split: &MotionSplit, rng: &mut impl Rng) -> MotionSplit {
+        let mut normal = || rng.sample::<f32, _>(StandardNormal);
+        MotionSplit {
+            rot1: split.rot1 - self.rot1 * normal(),
+            trans: split.trans - self.trans * normal(),
+            rot2: split.rot2 - self.rot2 * normal(),
         }
     }
 }

@@ -234,6 +234,15 @@ impl World {
         self.command = Twist::default();
     }
 
+    /// Puts the robot at `pose`, standing still, without telling it (the kidnapped robot).
+    pub fn teleport_robot(&mut self, pose: Pose) {
+        let body = &mut self.physics.bodies[self.robot_body];
+        body.set_position(rapier2d::math::Pose::new(Vector::new(pose.x, pose.y), pose.yaw_rad), true);
+        body.set_linvel(Vector::ZERO, true);
+        body.set_angvel(0.0, true);
+        self.command = Twist::default();
+    }
+
     /// The robot's true pose (ground truth: the world and scoring only).
     pub fn robot_pose(&self) -> Pose {
         let body = &self.physics.bodies[self.robot_body];

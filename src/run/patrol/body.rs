@@ -253,19 +253,37 @@ impl<'a> PatrolRun<'a> {
     /// Drives to a waypoint until the navigator arrives or gives up; the leg's poses and trail
     /// are logged when it ends.
     pub fn go_to(&mut self, waypoint: &Waypoint, interrupt: &AtomicBool) -> Result<Trip, Error> {
-        let trip = self.drive_to(waypoint, interrupt)?;
+        Ok(self.go_until(waypoint, f64::INFINITY, interrupt)?.unwrap_or(Trip::Interrupted))
+    }
+
+    /// [`Self::go_to`], stopping at sim time `deadline_secs`: `None` if it got there first.
+    pub fn go_until(
+        &mut self,
+        waypoint: &Waypoint,
+        deadline_secs: f64,
+        interrupt: &AtomicBool,
+    ) -> Result<Option<Trip>, Error> {
+        let trip = self.drive_to(waypoint, deadline_secs, interrupt)?;
         self.log_track(super::recording::Trail::Drawn)?;
         Ok(trip)
     }
 
-    fn drive_to(&mut self, waypoint: &Waypoint, interrupt: &AtomicBool) -> Result<Trip, Error> {
+    fn drive_to(
+        &mut self,
+        waypoint: &Waypoint,
+        deadline_secs: f64,
+        interrupt: &AtomicBool,
+    ) -> Result<Option<Trip>, Error> {
         let map = &self.scenario.map;
         if let Err(failure) = self.nav.start(map, waypoint.pose, self.estimate(), self.now_secs) {
-            return Ok(Trip::Failed(failure));
+            return Ok(Some(Trip::Failed(failure)));
         }
         loop {
             if interrupt.load(Ordering::Relaxed) {
-                return Ok(Trip::Interrupted);
+                return Ok(Some(Trip::Interrupted));
+            }
+            if self.now_secs >= deadline_secs {
+                return Ok(None);
             }
             self.sense()?;
             let (pose, twist) = (self.estimate(), self.odometry.twist());
@@ -273,8 +291,8 @@ impl<'a> PatrolRun<'a> {
             self.log_path_if_new()?;
             match status {
                 NavStatus::Driving(command) => self.step(command),
-                NavStatus::Arrived => return Ok(Trip::Arrived),
-                NavStatus::Failed(failure) => return Ok(Trip::Failed(failure)),
+                NavStatus::Arrived => return Ok(Some(Trip::Arrived)),
+                NavStatus::Failed(failure) => return Ok(Some(Trip::Failed(failure))),
             }
         }
     }
@@ -296,7 +314,7 @@ impl<'a> PatrolRun<'a> {
 
     /// Scans when a scan is due: the localiser takes it, then the navigator and the eyes, which
     /// place it where the robot believes it is.
-    fn sense(&mut self) -> Result<(), Error> {
+    pub(super) fn sense(&mut self) -> Result<(), Error> {
         if self.now_secs + 1e-9 < self.next_scan_secs {
             return Ok(());
         }
@@ -313,7 +331,9 @@ impl<'a> PatrolRun<'a> {
             self.next_particles_log_secs = self.now_secs + self.scenario.file.log.particles_every_secs;
         }
         let believed = self.estimate();
-        self.localisation_score.observe(truth, believed, 1.0 / f64::from(self.lidar.spec().rate_hz));
+        let converged = self.localiser.last_estimate().converged();
+        let period = 1.0 / f64::from(self.lidar.spec().rate_hz);
+        self.localisation_score.observe(self.now_secs, truth, believed, converged, period);
         let scan = Scan { pose: believed, ..scan };
         self.nav.observe(map, &scan, self.lidar.spec());
         self.eyes.on_scan(map, &scan, truth, self.lidar.spec(), &self.caster, self.world.occupant_position());
@@ -327,7 +347,7 @@ impl<'a> PatrolRun<'a> {
 
     /// One physics step with `command`: the occupant gives way and moves, the world steps, the
     /// odometry integrates.
-    fn step(&mut self, command: Twist) {
+    pub(super) fn step(&mut self, command: Twist) {
         let dt = self.world.dt_secs();
         if let Some(household) = &mut self.household {
             // The occupant lets the robot by, then everything moves on by one step together.

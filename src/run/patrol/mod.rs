@@ -7,11 +7,14 @@
 mod body;
 mod recording;
 mod serve;
+mod trial;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
+
+pub use self::trial::{TrialOptions, TrialResult, TrialSummary, run_localisation_trials};
 
 use self::body::{LookFor, PatrolRun};
 use self::serve::Learning;
