@@ -24,6 +24,7 @@ fn update(c: &mut Criterion) {
         // The particle count held fixed (min = max), so every update weighs the same number.
         let config = LocalisationConfig { min_particles: particles, max_particles: particles, ..Default::default() };
         let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
+        let broad = LikelihoodField::broad(&map, &config, 0.105, 3.5);
         let mut filter = ParticleFilter::around(config, pose, rng_for(1, Stream::Localisation));
         // A 0.25 m step forward, then back: the cloud stays where the scan was taken.
         let steps =
@@ -34,12 +35,12 @@ fn update(c: &mut Criterion) {
             b.iter(|| {
                 filter.predict(steps[k % 2]);
                 k += 1;
-                black_box(filter.correct(&scan, &field));
-                black_box(filter.resample(&field));
+                black_box(filter.correct(&scan, &field, &broad));
+                black_box(filter.resample(&field, &broad));
             });
         });
         group.bench_function(format!("weigh_{particles}_particles_60_beams"), |b| {
-            b.iter(|| black_box(filter.correct(&scan, &field)));
+            b.iter(|| black_box(filter.correct(&scan, &field, &broad)));
         });
     }
     group.finish();

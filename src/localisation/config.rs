@@ -48,6 +48,9 @@ pub struct LocalisationConfig {
     pub z_rand: f32,
     /// σ of the hit term \[m\].
     pub sigma_hit_m: f32,
+    /// σ of the hit term while the filter is lost (asks for more than 20 % new particles, or
+    /// searches after a global start) \[m\].
+    pub sigma_lost_m: f32,
     /// Distance to the nearest wall beyond which an end point counts as this far \[m\].
     pub likelihood_max_dist_m: f32,
     /// KLD-sampling's bound on the error between the sample and the true posterior.
@@ -88,6 +91,8 @@ impl Default for LocalisationConfig {
             // Nav2's 0.2 m is 8 times the LDS-01's own σ at 1 m (2.5 %); with it the estimate
             // wanders by 2 cm, which in a 0.5 m doorway is a wall contact (METHOD.md).
             sigma_hit_m: 0.05,
+            // Nav2's σ_hit: wide enough for particles decimetres from the truth to stand out.
+            sigma_lost_m: 0.2,
             likelihood_max_dist_m: 2.0,
             kld_err: 0.05,
             kld_z: 0.99,
@@ -130,6 +135,7 @@ impl LocalisationConfig {
             return Err(FieldProblem::new("z_rand", "z_hit + z_rand must be above 0"));
         }
         positive("sigma_hit_m", f64::from(self.sigma_hit_m))?;
+        positive("sigma_lost_m", f64::from(self.sigma_lost_m))?;
         positive("likelihood_max_dist_m", f64::from(self.likelihood_max_dist_m))?;
         within("kld_err", f64::from(self.kld_err), 1e-4, 1.0)?;
         within("kld_z", f64::from(self.kld_z), 0.5, 0.999_999)?;

@@ -32,13 +32,30 @@ pub struct LikelihoodField {
 impl LikelihoodField {
     /// The field of `map` for a robot of `radius_m` (which sets where particles may be put).
     pub fn new(map: &Map, config: &LocalisationConfig, radius_m: f32, max_range_m: f32) -> Self {
+        Self::with_sigma(map, config, config.sigma_hit_m, REFINE, radius_m, max_range_m)
+    }
+
+    /// The field with σ `sigma_lost_m`, for a filter that is lost (on the map's own cells: it
+    /// need not place walls to the centimetre).
+    pub fn broad(map: &Map, config: &LocalisationConfig, radius_m: f32, max_range_m: f32) -> Self {
+        Self::with_sigma(map, config, config.sigma_lost_m, 1, radius_m, max_range_m)
+    }
+
+    fn with_sigma(
+        map: &Map,
+        config: &LocalisationConfig,
+        sigma_m: f32,
+        refine: u32,
+        radius_m: f32,
+        max_range_m: f32,
+    ) -> Self {
         let grid = &map.grid;
-        let fine = refined(grid, REFINE);
+        let fine = refined(grid, refine);
         let fine_distance = DistanceField::from_grid(&fine);
         let fine_resolution = fine.resolution_m();
         let resolution = grid.resolution_m();
         let uniform = config.z_rand / max_range_m;
-        let two_sigma2 = 2.0 * config.sigma_hit_m * config.sigma_hit_m;
+        let two_sigma2 = 2.0 * sigma_m * sigma_m;
         let at = |d: f32| {
             let d = d.min(config.likelihood_max_dist_m);
             (config.z_hit * (-d * d / two_sigma2).exp() + uniform).ln()

@@ -3,6 +3,7 @@
 //! turn worse than they have been (augmented MCL, *Probabilistic Robotics* table 8.3).
 
 use rand::Rng;
+use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
@@ -46,6 +47,13 @@ pub struct ParticleFilter {
     rng: ChaCha8Rng,
     w_slow: f64,
     w_fast: f64,
+    /// A global start: the first update replaces every particle by ones drawn from the scan.
+    reset_pending: bool,
+    /// Updates left of a search (after a global start or once lost), counted down while the
+    /// filter stays converged.
+    searching: u32,
+    /// Whether the last weighted particles were converged.
+    converged: bool,
     /// Scratch: end points of the used beams in the robot frame.
     beams: Vec<(f32, f32)>,
     /// Scratch: each particle's x, y, cos and sin of its heading.
@@ -81,7 +89,9 @@ impl ParticleFilter {
         let n = config.max_particles;
         let particles =
             (0..n).map(|_| Particle { pose: random_pose(field, &mut rng), weight: 1.0 / n as f32 }).collect();
-        Some(Self::with(config, particles, rng))
+        let mut filter = Self::with(config, particles, rng);
+        filter.reset_pending = true;
+        Some(filter)
     }
 
     fn with(config: LocalisationConfig, particles: Vec<Particle>, rng: ChaCha8Rng) -> Self {
@@ -91,6 +101,9 @@ impl ParticleFilter {
             rng,
             w_slow: 0.0,
             w_fast: 0.0,
+            reset_pending: false,
+            searching: 0,
+            converged: false,
             beams: Vec::new(),
             frames: Vec::new(),
             log_weights: Vec::new(),
@@ -119,26 +132,35 @@ impl ParticleFilter {
     }
 
     /// Weighs the particles by how well `scan` fits the map from each, updates the averages of
-    /// the likelihood, and returns how many beams were used.
-    pub fn correct(&mut self, scan: &Scan, field: &LikelihoodField) -> usize {
+    /// the likelihood, and returns how many beams were used. While the filter is lost
+    /// ([`Self::lost`]) the weights come from `broad`, the likelihood field of a wider σ: its
+    /// particles are then far from the truth, and the sharp field would tell them apart only
+    /// within centimetres of it. The averages always come from `field`.
+    pub fn correct(&mut self, scan: &Scan, field: &LikelihoodField, broad: &LikelihoodField) -> usize {
         self.select_beams(scan);
         if self.beams.is_empty() {
             return 0;
         }
-        // Beam by beam over all particles: the particles of a converged filter put one beam's end
-        // points within centimetres of each other, so the table's cells they read stay cached.
+        let lost = self.lost();
         let n = self.particles.len();
         self.frames.clear();
         self.frames.extend(self.particles.iter().map(|p| {
             let (s, c) = p.pose.yaw_rad.sin_cos();
             [p.pose.x, p.pose.y, c, s]
         }));
-        self.log_weights.clear();
-        self.log_weights.resize(n, 0.0);
-        for &(bx, by) in &self.beams {
-            for (lw, &[x0, y0, c, s]) in self.log_weights.iter_mut().zip(&self.frames) {
-                *lw += field.at(x0 + c * bx - s * by, y0 + s * bx + c * by);
-            }
+        weigh(&self.beams, &self.frames, field, &mut self.log_weights);
+        // The mean likelihood (the weights sum to 1), per beam: ln(Σ wᵢ·pᵢ) / beams keeps the
+        // number in range (a product of 60 densities under- or overflows).
+        let best = self.log_weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let total: f64 = self
+            .particles
+            .iter()
+            .zip(&self.log_weights)
+            .map(|(p, &lw)| f64::from(p.weight) * f64::from(lw - best).exp())
+            .sum();
+        let w_avg = ((f64::from(best) + total.ln()) / self.beams.len() as f64).exp();
+        if lost {
+            weigh(&self.beams, &self.frames, broad, &mut self.log_weights);
         }
         let best = self.log_weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let mut total = 0.0f64;
@@ -150,11 +172,10 @@ impl ParticleFilter {
         for particle in &mut self.particles {
             particle.weight = (f64::from(particle.weight) / total) as f32;
         }
-        // The mean likelihood per beam: ln(mean of the particles' likelihoods) / beams keeps
-        // the number in range (a product of 60 densities under- or overflows).
-        let n = self.particles.len() as f64;
-        let log_mean = f64::from(best) + total.ln() - n.ln();
-        let w_avg = (log_mean / self.beams.len() as f64).exp();
+        debug_assert!(n == self.particles.len());
+        // Judged on the weighted particles: after resampling, the new ones a search draws from
+        // the scans would spread the cloud over every place alike.
+        self.converged = self.estimate().converged();
         if self.w_slow == 0.0 {
             self.w_slow = w_avg;
             self.w_fast = w_avg;
@@ -181,10 +202,34 @@ impl ParticleFilter {
         }
     }
 
+    /// The share of new particles augmented MCL asks for: max(0, 1 − w_fast/w_slow) — all of
+    /// them at the first update of a global start.
+    fn injection(&self, field: &LikelihoodField) -> f64 {
+        if field.free_cells().is_empty() {
+            0.0
+        } else if self.reset_pending {
+            1.0
+        } else {
+            let asked = if self.w_slow > 0.0 { (1.0 - self.w_fast / self.w_slow).max(0.0) } else { 0.0 };
+            if self.searching > 0 { asked.max(SEARCH_INJECTION) } else { asked }
+        }
+    }
+
+    /// Whether the filter takes itself to be lost: it asks for more than `LOST_INJECTION` new
+    /// particles, or it started global and has not converged yet.
+    pub fn lost(&self) -> bool {
+        self.reset_pending || self.searching > 0 || self.asks_much()
+    }
+
+    fn asks_much(&self) -> bool {
+        self.w_slow > 0.0 && 1.0 - self.w_fast / self.w_slow > LOST_INJECTION
+    }
+
     /// Draws the next generation: its size by KLD-sampling (between min and max particles), each
-    /// slot a random free pose with the probability max(0, 1 − w_fast/w_slow), else drawn by the
-    /// low-variance sampler. Returns how many were injected.
-    pub fn resample(&mut self, field: &LikelihoodField) -> usize {
+    /// slot with the probability max(0, 1 − w_fast/w_slow) a new particle — from the last scan
+    /// ([`Self::from_scan`]) while lost, else a random one — and otherwise drawn by the
+    /// low-variance sampler. Returns how many were new.
+    pub fn resample(&mut self, field: &LikelihoodField, broad: &LikelihoodField) -> usize {
         let max = self.config.max_particles;
         // The low-variance draw of `max` candidates, taken in a random order so that any prefix
         // of them is a fair sample.
@@ -205,10 +250,17 @@ impl ParticleFilter {
             // Rounding left the last slots: they go to the last particle.
             drawn.push(self.particles[i - 1].pose);
         }
-        let inject = if self.w_slow > 0.0 && !field.free_cells().is_empty() {
-            (1.0 - self.w_fast / self.w_slow).max(0.0)
+        let inject = self.injection(field);
+        // Lost, new particles come from the scan; otherwise (the likelihood's own wobble) from
+        // anywhere, as in the book's augmented MCL: a particle put where the scan also fits could
+        // take over from the right one in a home of rooms alike.
+        let wanted = (inject * max as f64).ceil() as usize;
+        let mut fresh = if inject <= 0.0 {
+            Vec::new()
+        } else if self.lost() {
+            self.from_scan(broad, wanted)
         } else {
-            0.0
+            (0..wanted).map(|_| random_pose(field, &mut self.rng)).collect()
         };
         let mut bins = KldBins::default();
         let bound = KldBound::new(self.config.kld_err, self.config.kld_z);
@@ -219,11 +271,16 @@ impl ParticleFilter {
             let j = self.rng.random_range(k..max);
             drawn.swap(k, j);
             let pose = drawn[k];
-            let pose = if inject > 0.0 && self.rng.random::<f64>() < inject {
-                injected += 1;
-                random_pose(field, &mut self.rng)
-            } else {
-                pose
+            let pose = match fresh.pop() {
+                Some(new) if self.rng.random::<f64>() < inject => {
+                    injected += 1;
+                    new
+                }
+                Some(unused) => {
+                    fresh.push(unused);
+                    pose
+                }
+                None => pose,
             };
             bins.add(pose);
             next.push(pose);
@@ -234,7 +291,50 @@ impl ParticleFilter {
         }
         let weight = 1.0 / next.len() as f32;
         self.particles = next.into_iter().map(|pose| Particle { pose, weight }).collect();
+        // A search lasts until the filter has converged over `SEARCH_UPDATES` updates in a row,
+        // still drawing some particles from the scans meanwhile: the first place that fits may
+        // be one of two alike, and only driving on tells them apart.
+        if self.reset_pending || self.asks_much() {
+            self.reset_pending = false;
+            self.searching = SEARCH_UPDATES;
+        } else if self.searching > 0 {
+            self.searching = if self.converged { self.searching - 1 } else { SEARCH_UPDATES };
+        }
         injected
+    }
+
+    /// `count` new particles drawn from the last scan (sensor resetting, Lenser & Veloso 2000;
+    /// the dual proposal of Mixture-MCL, Thrun et al. 2001): uniform random free poses, ten for
+    /// each particle wanted (at least 2,000, at most 40,000), weighed on the scan's beams with
+    /// the `broad` field, and `count` of them drawn by weight — new particles where the scan
+    /// fits, not anywhere.
+    fn from_scan(&mut self, broad: &LikelihoodField, count: usize) -> Vec<Pose> {
+        let candidates: Vec<Pose> =
+            (0..(count * 10).clamp(2_000, 40_000)).map(|_| random_pose(broad, &mut self.rng)).collect();
+        let frames: Vec<[f32; 4]> = candidates
+            .iter()
+            .map(|p| {
+                let (s, c) = p.yaw_rad.sin_cos();
+                [p.x, p.y, c, s]
+            })
+            .collect();
+        let mut log_weights = Vec::new();
+        weigh(&self.beams, &frames, broad, &mut log_weights);
+        let best = log_weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let weights: Vec<f64> = log_weights.iter().map(|&lw| f64::from(lw - best).exp()).collect();
+        let total: f64 = weights.iter().sum();
+        let step = total / count as f64;
+        let mut target = self.rng.random::<f64>() * step;
+        let (mut cumulative, mut drawn) = (0.0, Vec::with_capacity(count));
+        for (pose, w) in candidates.iter().zip(&weights) {
+            cumulative += w;
+            while drawn.len() < count && target < cumulative {
+                drawn.push(*pose);
+                target += step;
+            }
+        }
+        drawn.shuffle(&mut self.rng);
+        drawn
     }
 
     /// The weighted mean and covariance of the particles.
@@ -262,6 +362,29 @@ impl ParticleFilter {
         Estimate { pose: Pose::new(x as f32, y as f32, yaw as f32), covariance: cov.map(|row| row.map(|v| v as f32)) }
     }
 }
+
+/// Adds to `log_weights` (resized to one per frame, zeroed) the log-likelihood of `beams` (end
+/// points in the robot frame) from each of `frames` (x, y, cos θ, sin θ), beam by beam: the
+/// particles of a converged filter put one beam's end points within centimetres of each other,
+/// so the table's cells they read stay cached.
+fn weigh(beams: &[(f32, f32)], frames: &[[f32; 4]], field: &LikelihoodField, log_weights: &mut Vec<f32>) {
+    log_weights.clear();
+    log_weights.resize(frames.len(), 0.0);
+    for &(bx, by) in beams {
+        for (lw, &[x0, y0, c, s]) in log_weights.iter_mut().zip(frames) {
+            *lw += field.at(x0 + c * bx - s * by, y0 + s * bx + c * by);
+        }
+    }
+}
+
+/// Above this share of new particles asked for, the filter takes itself to be lost.
+const LOST_INJECTION: f64 = 0.2;
+
+/// Updates a search lasts once the filter has converged.
+const SEARCH_UPDATES: u32 = 10;
+
+/// The least share of new particles drawn from the scans while searching.
+const SEARCH_INJECTION: f64 = 0.1;
 
 /// A pose on a random free cell (anywhere within it), facing anywhere; there must be one.
 fn random_pose(field: &LikelihoodField, rng: &mut ChaCha8Rng) -> Pose {

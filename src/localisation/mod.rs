@@ -45,6 +45,7 @@ pub struct LocaliserStats {
 pub struct Localiser {
     config: LocalisationConfig,
     field: Option<LikelihoodField>,
+    broad: Option<LikelihoodField>,
     filter: Option<ParticleFilter>,
     /// The estimate at the last update, and the odometry then.
     at_update: Estimate,
@@ -74,22 +75,24 @@ impl Localiser {
         odometry: Pose,
         rng: ChaCha8Rng,
     ) -> Result<Self, LocalisationError> {
-        let (field, filter) = match config.kind {
-            LocaliserKind::Odometry => (None, None),
+        let (field, broad, filter) = match config.kind {
+            LocaliserKind::Odometry => (None, None, None),
             LocaliserKind::Amcl => {
                 let field = LikelihoodField::new(map, &config, radius_m, max_range_m);
+                let broad = LikelihoodField::broad(map, &config, radius_m, max_range_m);
                 let filter = if config.global {
                     ParticleFilter::global(config, &field, rng).ok_or(LocalisationError::NoFreeSpace)?
                 } else {
                     ParticleFilter::around(config, start, rng)
                 };
-                (Some(field), Some(filter))
+                (Some(field), Some(broad), Some(filter))
             }
         };
         let at_update = filter.as_ref().map_or(Estimate { pose: start, covariance: [[0.0; 3]; 3] }, |f| f.estimate());
         Ok(Self {
             config,
             field,
+            broad,
             filter,
             at_update,
             odometry_at_update: odometry,
@@ -101,7 +104,10 @@ impl Localiser {
     /// Takes a scan made when the odometry read `odometry`; updates the filter if the robot
     /// has moved enough since the last update. Returns whether it updated.
     pub fn on_scan(&mut self, scan: &Scan, odometry: Pose) -> bool {
-        let (Some(filter), Some(field)) = (self.filter.as_mut(), self.field.as_ref()) else { return false };
+        let (Some(filter), Some(field), Some(broad)) = (self.filter.as_mut(), self.field.as_ref(), self.broad.as_ref())
+        else {
+            return false;
+        };
         let moved = relative(self.odometry_at_update, odometry);
         let due = !self.updated_once
             || moved.x.hypot(moved.y) >= self.config.update_min_d_m
@@ -111,9 +117,9 @@ impl Localiser {
         }
         let started = Instant::now();
         filter.predict(MotionSplit::between(self.odometry_at_update, odometry));
-        if filter.correct(scan, field) > 0 {
+        if filter.correct(scan, field, broad) > 0 {
             self.at_update = filter.estimate();
-            self.stats.injected += filter.resample(field) as u64;
+            self.stats.injected += filter.resample(field, broad) as u64;
         } else {
             self.at_update = filter.estimate();
         }
