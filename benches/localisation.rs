@@ -35,12 +35,12 @@ fn update(c: &mut Criterion) {
             b.iter(|| {
                 filter.predict(steps[k % 2]);
                 k += 1;
-                black_box(filter.correct(&scan, &field, &broad));
+                black_box(filter.correct(&scan, &field));
                 black_box(filter.resample(&field, &broad));
             });
         });
         group.bench_function(format!("weigh_{particles}_particles_60_beams"), |b| {
-            b.iter(|| black_box(filter.correct(&scan, &field, &broad)));
+            b.iter(|| black_box(filter.correct(&scan, &field)));
         });
     }
     group.finish();

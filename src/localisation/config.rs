@@ -48,8 +48,8 @@ pub struct LocalisationConfig {
     pub z_rand: f32,
     /// σ of the hit term \[m\].
     pub sigma_hit_m: f32,
-    /// σ of the hit term while the filter is lost (asks for more than 20 % new particles, or
-    /// searches after a global start) \[m\].
+    /// σ of the hit term of the field that scores the particles a lost filter draws from the
+    /// scan \[m\].
     pub sigma_lost_m: f32,
     /// Distance to the nearest wall beyond which an end point counts as this far \[m\].
     pub likelihood_max_dist_m: f32,
@@ -91,7 +91,7 @@ impl Default for LocalisationConfig {
             // Nav2's 0.2 m is 8 times the LDS-01's own σ at 1 m (2.5 %); with it the estimate
             // wanders by 2 cm, which in a 0.5 m doorway is a wall contact (METHOD.md).
             sigma_hit_m: 0.05,
-            // Nav2's σ_hit: wide enough for particles decimetres from the truth to stand out.
+            // Nav2's σ_hit: wide enough for a candidate decimetres from the truth to stand out.
             sigma_lost_m: 0.2,
             likelihood_max_dist_m: 2.0,
             kld_err: 0.05,

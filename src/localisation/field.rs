@@ -35,8 +35,8 @@ impl LikelihoodField {
         Self::with_sigma(map, config, config.sigma_hit_m, REFINE, radius_m, max_range_m)
     }
 
-    /// The field with σ `sigma_lost_m`, for a filter that is lost (on the map's own cells: it
-    /// need not place walls to the centimetre).
+    /// The field with σ `sigma_lost_m`, which scores the particles a lost filter draws from the
+    /// scan (on the map's own cells: it need not place walls to the centimetre).
     pub fn broad(map: &Map, config: &LocalisationConfig, radius_m: f32, max_range_m: f32) -> Self {
         Self::with_sigma(map, config, config.sigma_lost_m, 1, radius_m, max_range_m)
     }

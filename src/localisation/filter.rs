@@ -54,6 +54,8 @@ pub struct ParticleFilter {
     searching: u32,
     /// Whether the last weighted particles were converged.
     converged: bool,
+    /// Updates in a row that asked for more than `LOST_INJECTION` new particles.
+    asking: u32,
     /// Scratch: end points of the used beams in the robot frame.
     beams: Vec<(f32, f32)>,
     /// Scratch: each particle's x, y, cos and sin of its heading.
@@ -104,6 +106,7 @@ impl ParticleFilter {
             reset_pending: false,
             searching: 0,
             converged: false,
+            asking: 0,
             beams: Vec::new(),
             frames: Vec::new(),
             log_weights: Vec::new(),
@@ -132,36 +135,18 @@ impl ParticleFilter {
     }
 
     /// Weighs the particles by how well `scan` fits the map from each, updates the averages of
-    /// the likelihood, and returns how many beams were used. While the filter is lost
-    /// ([`Self::lost`]) the weights come from `broad`, the likelihood field of a wider σ: its
-    /// particles are then far from the truth, and the sharp field would tell them apart only
-    /// within centimetres of it. The averages always come from `field`.
-    pub fn correct(&mut self, scan: &Scan, field: &LikelihoodField, broad: &LikelihoodField) -> usize {
+    /// the likelihood, and returns how many beams were used.
+    pub fn correct(&mut self, scan: &Scan, field: &LikelihoodField) -> usize {
         self.select_beams(scan);
         if self.beams.is_empty() {
             return 0;
         }
-        let lost = self.lost();
-        let n = self.particles.len();
         self.frames.clear();
         self.frames.extend(self.particles.iter().map(|p| {
             let (s, c) = p.pose.yaw_rad.sin_cos();
             [p.pose.x, p.pose.y, c, s]
         }));
         weigh(&self.beams, &self.frames, field, &mut self.log_weights);
-        // The mean likelihood (the weights sum to 1), per beam: ln(Σ wᵢ·pᵢ) / beams keeps the
-        // number in range (a product of 60 densities under- or overflows).
-        let best = self.log_weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        let total: f64 = self
-            .particles
-            .iter()
-            .zip(&self.log_weights)
-            .map(|(p, &lw)| f64::from(p.weight) * f64::from(lw - best).exp())
-            .sum();
-        let w_avg = ((f64::from(best) + total.ln()) / self.beams.len() as f64).exp();
-        if lost {
-            weigh(&self.beams, &self.frames, broad, &mut self.log_weights);
-        }
         let best = self.log_weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let mut total = 0.0f64;
         for (particle, &lw) in self.particles.iter_mut().zip(&self.log_weights) {
@@ -172,7 +157,9 @@ impl ParticleFilter {
         for particle in &mut self.particles {
             particle.weight = (f64::from(particle.weight) / total) as f32;
         }
-        debug_assert!(n == self.particles.len());
+        // The mean likelihood (the prior weights sum to 1), per beam: ln(Σ wᵢ·pᵢ) / beams keeps
+        // the number in range (a product of 60 densities under- or overflows).
+        let w_avg = ((f64::from(best) + total.ln()) / self.beams.len() as f64).exp();
         // Judged on the weighted particles: after resampling, the new ones a search draws from
         // the scans would spread the cloud over every place alike.
         self.converged = self.estimate().converged();
@@ -183,6 +170,8 @@ impl ParticleFilter {
             self.w_slow += f64::from(self.config.alpha_slow) * (w_avg - self.w_slow);
             self.w_fast += f64::from(self.config.alpha_fast) * (w_avg - self.w_fast);
         }
+        let asks = self.w_slow > 0.0 && 1.0 - self.w_fast / self.w_slow > LOST_INJECTION;
+        self.asking = if asks { self.asking + 1 } else { 0 };
         self.beams.len()
     }
 
@@ -215,19 +204,22 @@ impl ParticleFilter {
         }
     }
 
-    /// Whether the filter takes itself to be lost: it asks for more than `LOST_INJECTION` new
-    /// particles, or it started global and has not converged yet.
+    /// Whether the filter takes itself to be lost: it has asked for more than `LOST_INJECTION`
+    /// new particles `LOST_AFTER` updates in a row, or it searches (after a global start or
+    /// being lost) and has not converged.
     pub fn lost(&self) -> bool {
-        self.reset_pending || self.searching > 0 || self.asks_much()
+        self.reset_pending || (self.searching > 0 && !self.converged) || self.asks_much()
     }
 
+    /// Whether the filter has asked for more than `LOST_INJECTION` new particles at the last
+    /// `LOST_AFTER` updates in a row (the occupant in front of the lidar dims one or two).
     fn asks_much(&self) -> bool {
-        self.w_slow > 0.0 && 1.0 - self.w_fast / self.w_slow > LOST_INJECTION
+        self.asking >= LOST_AFTER
     }
 
     /// Draws the next generation: its size by KLD-sampling (between min and max particles), each
     /// slot with the probability max(0, 1 − w_fast/w_slow) a new particle — from the last scan
-    /// ([`Self::from_scan`]) while lost, else a random one — and otherwise drawn by the
+    /// ([`Self::draw_from_scan`]) while lost, else a random one — and otherwise drawn by the
     /// low-variance sampler. Returns how many were new.
     pub fn resample(&mut self, field: &LikelihoodField, broad: &LikelihoodField) -> usize {
         let max = self.config.max_particles;
@@ -251,14 +243,14 @@ impl ParticleFilter {
             drawn.push(self.particles[i - 1].pose);
         }
         let inject = self.injection(field);
-        // Lost, new particles come from the scan; otherwise (the likelihood's own wobble) from
-        // anywhere, as in the book's augmented MCL: a particle put where the scan also fits could
-        // take over from the right one in a home of rooms alike.
+        // Lost or searching, new particles come from the scan; otherwise (the likelihood's own
+        // wobble) from anywhere, as in the book's augmented MCL: a particle put where the scan
+        // also fits could take over from the right one in a home of rooms alike.
         let wanted = (inject * max as f64).ceil() as usize;
         let mut fresh = if inject <= 0.0 {
             Vec::new()
-        } else if self.lost() {
-            self.from_scan(broad, wanted)
+        } else if self.lost() || self.searching > 0 {
+            self.draw_from_scan(broad, wanted)
         } else {
             (0..wanted).map(|_| random_pose(field, &mut self.rng)).collect()
         };
@@ -304,13 +296,13 @@ impl ParticleFilter {
     }
 
     /// `count` new particles drawn from the last scan (sensor resetting, Lenser & Veloso 2000;
-    /// the dual proposal of Mixture-MCL, Thrun et al. 2001): uniform random free poses, ten for
-    /// each particle wanted (at least 2,000, at most 40,000), weighed on the scan's beams with
-    /// the `broad` field, and `count` of them drawn by weight — new particles where the scan
-    /// fits, not anywhere.
-    fn from_scan(&mut self, broad: &LikelihoodField, count: usize) -> Vec<Pose> {
+    /// the dual proposal of Mixture-MCL, Thrun et al. 2001): uniform random free poses, 25 for
+    /// each particle wanted (at least 5,000, at most 100,000), weighed on the scan's beams with
+    /// the `broad` field (a candidate decimetres from the truth must still stand out), and
+    /// `count` of them drawn by weight — new particles where the scan fits, not anywhere.
+    fn draw_from_scan(&mut self, broad: &LikelihoodField, count: usize) -> Vec<Pose> {
         let candidates: Vec<Pose> =
-            (0..(count * 10).clamp(2_000, 40_000)).map(|_| random_pose(broad, &mut self.rng)).collect();
+            (0..(count * 25).clamp(5_000, 100_000)).map(|_| random_pose(broad, &mut self.rng)).collect();
         let frames: Vec<[f32; 4]> = candidates
             .iter()
             .map(|p| {
@@ -379,6 +371,9 @@ fn weigh(beams: &[(f32, f32)], frames: &[[f32; 4]], field: &LikelihoodField, log
 
 /// Above this share of new particles asked for, the filter takes itself to be lost.
 const LOST_INJECTION: f64 = 0.2;
+
+/// Updates in a row asking for many new particles before the filter takes itself to be lost.
+const LOST_AFTER: u32 = 3;
 
 /// Updates a search lasts once the filter has converged.
 const SEARCH_UPDATES: u32 = 10;

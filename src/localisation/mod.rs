@@ -117,7 +117,7 @@ impl Localiser {
         }
         let started = Instant::now();
         filter.predict(MotionSplit::between(self.odometry_at_update, odometry));
-        if filter.correct(scan, field, broad) > 0 {
+        if filter.correct(scan, field) > 0 {
             self.at_update = filter.estimate();
             self.stats.injected += filter.resample(field, broad) as u64;
         } else {

@@ -76,3 +76,29 @@ fn a_day_in_the_small_house_runs_from_the_estimate_within_3_cm() {
     assert!(l.mean_particles >= 500.0 && l.mean_particles < 1500.0, "{l:?}");
     assert!(summary.perception.agreeing == summary.perception.observations, "{:?}", summary.perception);
 }
+
+#[test]
+fn trials_recover_a_kidnapped_robot_and_one_started_with_no_pose() {
+    use habitbot::run::{TrialOptions, run_localisation_trials};
+    let interrupt = AtomicBool::new(false);
+    // tiny_rooms' left room, from no pose at all: its walls leave one place that fits.
+    let tiny = Scenario::load(&repo("tests/fixtures/scenarios/tiny_rooms.toml")).unwrap();
+    let global = TrialOptions { trials: 3, seed: Some(1), global: true };
+    let found = run_localisation_trials(&tiny, &global, &interrupt).unwrap();
+    assert_eq!(found.recovered, 3, "{found:?}");
+    // The small house, kidnapped: the robot is put at a random free pose without telling the
+    // filter, and within a minute the filter must find it again.
+    let house = Scenario::load(&repo("assets/scenarios/small_house.toml")).unwrap();
+    let kidnap = TrialOptions { trials: 4, seed: Some(1), global: false };
+    let summary = run_localisation_trials(&house, &kidnap, &interrupt).unwrap();
+    assert_eq!(summary.trials, 4);
+    assert!(summary.recovered >= 3, "{summary:?}");
+    assert!(summary.recovered_within_30s <= summary.recovered);
+    for run in &summary.runs {
+        // A recovered trial ends on an estimate within the bounds it recovered to.
+        if let Some(secs) = run.recovery_secs {
+            assert!((0.0..=60.0).contains(&secs), "{run:?}");
+            assert!(run.final_error_m <= 0.45, "{run:?}");
+        }
+    }
+}

@@ -165,12 +165,17 @@ fn one_trial(scenario: &Scenario, global: bool, interrupt: &AtomicBool) -> Resul
         }
     }
     let at = kidnapped_at.unwrap_or(run.now_secs);
-    let last = run.localisation_score.samples().last().copied();
+    let samples = run.localisation_score.samples();
+    let recovery_secs = recovery(samples, at);
+    // The trial ends when its recovery is confirmed (the leg being driven may go on longer), or
+    // when it gives up.
+    let end = recovery_secs.map_or(f64::INFINITY, |r| at + r + HOLD_SECS);
+    let last = samples.iter().take_while(|s| s.time_secs <= end + 1e-9).last().copied();
     Ok(TrialResult {
         seed: scenario.file.seed,
         kidnapped_at_secs: at,
         put_at: [put.x, put.y, put.yaw_rad.to_degrees()],
-        recovery_secs: recovery(run.localisation_score.samples(), at),
+        recovery_secs,
         final_error_m: last.map_or(0.0, |s| s.error_m),
         final_converged: last.is_some_and(|s| s.converged),
     })
