@@ -219,7 +219,7 @@ impl ParticleFilter {
 
     /// Draws the next generation: its size by KLD-sampling (between min and max particles), each
     /// slot with the probability max(0, 1 − w_fast/w_slow) a new particle — from the last scan
-    /// ([`Self::draw_from_scan`]) while lost, else a random one — and otherwise drawn by the
+    /// (`draw_from_scan`) while lost, else a random one — and otherwise drawn by the
     /// low-variance sampler. Returns how many were new.
     pub fn resample(&mut self, field: &LikelihoodField, broad: &LikelihoodField) -> usize {
         let max = self.config.max_particles;

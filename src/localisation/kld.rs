@@ -79,7 +79,7 @@ impl KldBound {
     }
 }
 
-/// [`KldBound::particles`] in one call.
+/// `KldBound::particles` in one call.
 pub fn kld_bound(bins: usize, err: f32, z_confidence: f32) -> usize {
     KldBound::new(err, z_confidence).particles(bins)
 }
