@@ -101,7 +101,7 @@ mod tests {
         score.observe(0.0, truth, Pose::new(0.3, 0.0, 0.0), true, 0.2);
         score.observe(0.2, truth, Pose::new(0.0, 0.4, 0.0), true, 0.2);
         score.observe(0.4, truth, Pose::new(0.3, 0.4, 3f32.to_radians()), true, 0.2);
-        let s = score.summary(&LocaliserStats { updates: 4, update_secs: 0.002, particles: 2000, injected: 0 });
+        let s = score.summary(&LocaliserStats { updates: 4, update_secs: 0.002, particles: 2000 });
         // √((0.09 + 0.16 + 0.25) / 3) = √(0.1667) = 0.4082; heading √(9/3) = 1.732°.
         assert!((s.ate_rmse_m - 0.408_25).abs() < 1e-4, "{s:?}");
         assert!((s.heading_rmse_deg - 1.732_05).abs() < 1e-3);

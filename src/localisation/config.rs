@@ -1,9 +1,11 @@
 //! The localiser's parameters, as the scenario's `[localisation]` section gives them.
 //!
-//! Defaults are Nav2 AMCL's (nav2_params.yaml of nav2_bringup) where the issue does not set
-//! them, except σ_hit (0.05 m, from the lidar's accuracy) and the motion model's α, which are a
-//! few times the simulated odometry's own (Nav2's 0.2 suit a real robot whose odometry error
-//! nobody measured; here it is known).
+//! Defaults are Nav2 AMCL's (nav2_params.yaml of nav2_bringup) or the issue's, except:
+//! σ_hit (0.05 m, from the lidar's accuracy); the motion model's α, a few times the simulated
+//! odometry's own (Nav2's 0.2 suit a real robot whose odometry error nobody measured; here it is
+//! known); the recovery rates α_slow 0.001 and α_fast 0.1 (the issue's; Nav2 ships 0, recovery
+//! off); and `kld_z` is a confidence whose standard normal quantile KLD-sampling takes, as in
+//! Fox's paper (Nav2 puts 0.99 itself where the quantile belongs).
 
 use serde::{Deserialize, Serialize};
 
@@ -111,6 +113,9 @@ impl Default for LocalisationConfig {
 impl LocalisationConfig {
     /// Checks the numbers, naming the field within `localisation`.
     pub fn validate(&self) -> Result<(), FieldProblem> {
+        if self.global && self.kind == LocaliserKind::Odometry {
+            return Err(FieldProblem::new("global", "needs kind = \"amcl\": dead reckoning cannot start from no pose"));
+        }
         if let Some(pose) = self.initial_pose
             && !(pose.x.is_finite() && pose.y.is_finite() && pose.yaw_deg.is_finite())
         {
@@ -131,8 +136,10 @@ impl LocalisationConfig {
         within("beams", self.beams as f64, 1.0, 1e5)?;
         within("z_hit", f64::from(self.z_hit), 0.0, 1.0)?;
         within("z_rand", f64::from(self.z_rand), 0.0, 1.0)?;
-        if self.z_hit + self.z_rand <= 0.0 {
-            return Err(FieldProblem::new("z_rand", "z_hit + z_rand must be above 0"));
+        if self.z_rand <= 0.0 {
+            // Without the uniform term an end point far from every wall has likelihood 0, and
+            // one such beam (the occupant in front of the lidar) zeroes every particle.
+            return Err(FieldProblem::new("z_rand", format!("must be > 0, got {}", self.z_rand)));
         }
         positive("sigma_hit_m", f64::from(self.sigma_hit_m))?;
         positive("sigma_lost_m", f64::from(self.sigma_lost_m))?;

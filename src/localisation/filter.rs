@@ -52,8 +52,8 @@ pub struct ParticleFilter {
     /// Updates left of a search (after a global start or once lost), counted down while the
     /// filter stays converged.
     searching: u32,
-    /// Whether the last weighted particles were converged.
-    converged: bool,
+    /// The estimate of the particles as last weighed (before resampling).
+    weighed: Estimate,
     /// Updates in a row that asked for more than `LOST_INJECTION` new particles.
     asking: u32,
     /// Scratch: end points of the used beams in the robot frame.
@@ -105,7 +105,7 @@ impl ParticleFilter {
             w_fast: 0.0,
             reset_pending: false,
             searching: 0,
-            converged: false,
+            weighed: Estimate::default(),
             asking: 0,
             beams: Vec::new(),
             frames: Vec::new(),
@@ -160,9 +160,9 @@ impl ParticleFilter {
         // The mean likelihood (the prior weights sum to 1), per beam: ln(Σ wᵢ·pᵢ) / beams keeps
         // the number in range (a product of 60 densities under- or overflows).
         let w_avg = ((f64::from(best) + total.ln()) / self.beams.len() as f64).exp();
-        // Judged on the weighted particles: after resampling, the new ones a search draws from
+        // Judged on the weighed particles: after resampling, the new ones a search draws from
         // the scans would spread the cloud over every place alike.
-        self.converged = self.estimate().converged();
+        self.weighed = self.estimate();
         if self.w_slow == 0.0 {
             self.w_slow = w_avg;
             self.w_fast = w_avg;
@@ -185,7 +185,7 @@ impl ParticleFilter {
             let i = k * count / wanted;
             let range = scan.ranges_m[i];
             if range.is_finite() {
-                let angle = i as f32 * scan.angle_increment_rad;
+                let angle = scan.beam_angle_rad(i);
                 self.beams.push((range * angle.cos(), range * angle.sin()));
             }
         }
@@ -202,13 +202,6 @@ impl ParticleFilter {
             let asked = if self.w_slow > 0.0 { (1.0 - self.w_fast / self.w_slow).max(0.0) } else { 0.0 };
             if self.searching > 0 { asked.max(SEARCH_INJECTION) } else { asked }
         }
-    }
-
-    /// Whether the filter takes itself to be lost: it has asked for more than `LOST_INJECTION`
-    /// new particles `LOST_AFTER` updates in a row, or it searches (after a global start or
-    /// being lost) and has not converged.
-    pub fn lost(&self) -> bool {
-        self.reset_pending || (self.searching > 0 && !self.converged) || self.asks_much()
     }
 
     /// Whether the filter has asked for more than `LOST_INJECTION` new particles at the last
@@ -229,19 +222,16 @@ impl ParticleFilter {
         let step = 1.0 / max as f64;
         let mut target = self.rng.random::<f64>() * step;
         let mut cumulative = 0.0f64;
-        let mut i = 0;
         for particle in &self.particles {
             cumulative += f64::from(particle.weight);
             while drawn.len() < max && target < cumulative {
                 drawn.push(particle.pose);
                 target += step;
             }
-            i += 1;
         }
-        while drawn.len() < max {
-            // Rounding left the last slots: they go to the last particle.
-            drawn.push(self.particles[i - 1].pose);
-        }
+        // Rounding may leave the last slots: they go to the last particle.
+        let last = self.particles.last().map_or(Pose::default(), |p| p.pose);
+        drawn.resize(max, last);
         let inject = self.injection(field);
         // Lost or searching, new particles come from the scan; otherwise (the likelihood's own
         // wobble) from anywhere, as in the book's augmented MCL: a particle put where the scan
@@ -249,7 +239,7 @@ impl ParticleFilter {
         let wanted = (inject * max as f64).ceil() as usize;
         let mut fresh = if inject <= 0.0 {
             Vec::new()
-        } else if self.lost() || self.searching > 0 {
+        } else if self.reset_pending || self.searching > 0 || self.asks_much() {
             self.draw_from_scan(broad, wanted)
         } else {
             (0..wanted).map(|_| random_pose(field, &mut self.rng)).collect()
@@ -290,7 +280,7 @@ impl ParticleFilter {
             self.reset_pending = false;
             self.searching = SEARCH_UPDATES;
         } else if self.searching > 0 {
-            self.searching = if self.converged { self.searching - 1 } else { SEARCH_UPDATES };
+            self.searching = if self.weighed.converged() { self.searching - 1 } else { SEARCH_UPDATES };
         }
         injected
     }
@@ -327,6 +317,11 @@ impl ParticleFilter {
         }
         drawn.shuffle(&mut self.rng);
         drawn
+    }
+
+    /// The estimate of the particles as last weighed, before resampling.
+    pub fn weighed(&self) -> Estimate {
+        self.weighed
     }
 
     /// The weighted mean and covariance of the particles.

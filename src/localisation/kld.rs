@@ -80,7 +80,8 @@ impl KldBound {
 }
 
 /// `KldBound::particles` in one call.
-pub fn kld_bound(bins: usize, err: f32, z_confidence: f32) -> usize {
+#[cfg(test)]
+fn kld_bound(bins: usize, err: f32, z_confidence: f32) -> usize {
     KldBound::new(err, z_confidence).particles(bins)
 }
 

@@ -22,7 +22,6 @@ use rand_chacha::ChaCha8Rng;
 pub use config::{LocalisationConfig, LocaliserKind};
 pub use field::LikelihoodField;
 pub use filter::{Estimate, Particle, ParticleFilter};
-pub use kld::kld_bound;
 
 use crate::geometry::Pose;
 use crate::map::Map;
@@ -37,8 +36,6 @@ pub struct LocaliserStats {
     pub update_secs: f64,
     /// Particles summed over the updates (after resampling).
     pub particles: u64,
-    /// Random particles injected.
-    pub injected: u64,
 }
 
 /// The robot's localiser.
@@ -117,10 +114,12 @@ impl Localiser {
         }
         let started = Instant::now();
         filter.predict(MotionSplit::between(self.odometry_at_update, odometry));
+        // The estimate of the weighed particles, before resampling adds new ones anywhere.
         if filter.correct(scan, field) > 0 {
-            self.at_update = filter.estimate();
-            self.stats.injected += filter.resample(field, broad) as u64;
+            self.at_update = filter.weighed();
+            filter.resample(field, broad);
         } else {
+            // No beam to weigh by: the particles only moved.
             self.at_update = filter.estimate();
         }
         self.odometry_at_update = odometry;
@@ -149,10 +148,5 @@ impl Localiser {
     /// The work so far.
     pub fn stats(&self) -> LocaliserStats {
         self.stats
-    }
-
-    /// Whether a filter runs (not odometry alone).
-    pub fn filters(&self) -> bool {
-        self.filter.is_some()
     }
 }

@@ -238,9 +238,7 @@ impl World {
     pub fn teleport_robot(&mut self, pose: Pose) {
         let body = &mut self.physics.bodies[self.robot_body];
         body.set_position(rapier2d::math::Pose::new(Vector::new(pose.x, pose.y), pose.yaw_rad), true);
-        body.set_linvel(Vector::ZERO, true);
-        body.set_angvel(0.0, true);
-        self.command = Twist::default();
+        self.park();
     }
 
     /// The robot's true pose (ground truth: the world and scoring only).

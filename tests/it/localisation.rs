@@ -52,7 +52,7 @@ fn a_robot_told_the_wrong_start_ends_where_it_believes_the_dock_is() {
 
 #[test]
 fn the_filter_corrects_a_wrong_start_that_dead_reckoning_keeps() {
-    // The same 0.15 m error, now with the particle filter (σ 0.1 m around the wrong pose) and
+    // A 0.15 m error, now with the particle filter (σ 0.1 m around the wrong pose) and
     // noisy odometry: within the first metres it finds the truth, so the robot parks on the dock.
     let mut scenario = Scenario::load(&repo("tests/fixtures/scenarios/tiny_rooms.toml")).unwrap();
     let start = scenario.file.robot.start;

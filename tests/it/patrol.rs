@@ -47,8 +47,9 @@ fn a_walled_off_goal_is_unreachable_at_once_and_the_patrol_goes_on() {
         assert!(missed.sim_time_secs - patrol_start < 60.0, "{missed:?}");
     }
     // No assertion on wall contacts here: pure pursuit cuts the short wall's corner on the way to
-    // the switch, grazing it on most seeds (seeds 1, 3 and 6 did so before localisation too);
-    // the small house's patrols are held to zero contacts.
+    // the switch and grazes it on most seeds — on the true pose before localisation, seeds 1, 3
+    // and 6 of 1–7 did; from the estimate, 6 of 7, this one (7) among them. The small house's
+    // patrols are held to zero contacts (tests/it/localisation.rs).
 }
 
 #[test]

@@ -274,6 +274,9 @@ impl<'a> PatrolRun<'a> {
         deadline_secs: f64,
         interrupt: &AtomicBool,
     ) -> Result<Option<Trip>, Error> {
+        // A first scan before the first plan: after a global start the estimate means nothing
+        // until the filter has weighed one.
+        self.sense()?;
         let map = &self.scenario.map;
         if let Err(failure) = self.nav.start(map, waypoint.pose, self.estimate(), self.now_secs) {
             return Ok(Some(Trip::Failed(failure)));
@@ -320,7 +323,10 @@ impl<'a> PatrolRun<'a> {
         }
         let map = &self.scenario.map;
         let truth = self.world.robot_pose();
-        let scan = self.lidar.scan(&self.caster, &self.world, truth, self.now_secs);
+        // Cast from the true pose, the scan is placed where the odometry puts it before the robot
+        // sees it: sensor data only.
+        let scan =
+            Scan { pose: self.odometry.pose(), ..self.lidar.scan(&self.caster, &self.world, truth, self.now_secs) };
         let updated = self.localiser.on_scan(&scan, self.odometry.pose());
         if updated
             && let Some(recorder) = &self.recorder
@@ -337,7 +343,7 @@ impl<'a> PatrolRun<'a> {
         let scan = Scan { pose: believed, ..scan };
         self.nav.observe(map, &scan, self.lidar.spec());
         self.eyes.on_scan(map, &scan, truth, self.lidar.spec(), &self.caster, self.world.occupant_position());
-        self.next_scan_secs = self.now_secs + 1.0 / f64::from(self.lidar.spec().rate_hz);
+        self.next_scan_secs = self.now_secs + period;
         if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_scan_log_secs {
             self.scans.push(self.now_secs, Recorder::scan_points(&scan));
             self.next_scan_log_secs = self.now_secs + self.scenario.file.log.lidar_every_secs;

@@ -85,6 +85,12 @@ pub fn run_localisation_trials(
     interrupt: &AtomicBool,
 ) -> Result<TrialSummary, Error> {
     let first = options.seed.unwrap_or(scenario.file.seed);
+    if first.checked_add(options.trials as u64).is_none() {
+        return Err(Error::Option {
+            option: "seed",
+            problem: format!("{first} + {} trials passes the largest seed, {}", options.trials, u64::MAX),
+        });
+    }
     let mut runs = Vec::with_capacity(options.trials);
     for k in 0..options.trials {
         if interrupt.load(Ordering::Relaxed) {
@@ -117,7 +123,8 @@ fn one_trial(scenario: &Scenario, global: bool, interrupt: &AtomicBool) -> Resul
     // Where the world may put the robot: free cells with 0.2 m to spare around its body, so it
     // lands clear of walls and of the door leaves beside them.
     let spec = *run.world.spec();
-    let places = LikelihoodField::new(&scenario.map, &scenario.file.localisation, spec.radius_m + 0.2, 3.5);
+    let range = scenario.file.lidar.max_range_m;
+    let places = LikelihoodField::broad(&scenario.map, &scenario.file.localisation, spec.radius_m + 0.2, range);
     let cells = places.free_cells();
     if cells.is_empty() {
         return Err(crate::ScenarioError::Field {
@@ -152,11 +159,11 @@ fn one_trial(scenario: &Scenario, global: bool, interrupt: &AtomicBool) -> Resul
         let until = if kidnapped_at.is_none() { drive_first_secs } else { at + GIVE_UP_SECS + HOLD_SECS };
         match run.go_until(waypoint, until, interrupt)? {
             Some(Trip::Interrupted) => break,
-            Some(Trip::Failed(_)) if run.now_secs - before < 1.0 => {
-                // Lost robots plan from where they believe they are, and may not find a way:
-                // turning on the spot still gives the filter new scans.
-                run.turn_in_place(2.0, interrupt)?;
-            }
+            // Lost robots plan from where they believe they are, and may not find a way; a robot
+            // already at its only waypoint goes nowhere: turning on the spot lets time pass and
+            // still gives the filter new scans.
+            Some(Trip::Failed(_)) if run.now_secs - before < 1.0 => run.turn_in_place(2.0, interrupt)?,
+            _ if run.now_secs - before < 1e-9 => run.turn_in_place(2.0, interrupt)?,
             _ => {}
         }
         if kidnapped_at.is_none() && run.now_secs >= drive_first_secs {
