@@ -60,7 +60,6 @@ impl LikelihoodField {
             let d = d.min(config.likelihood_max_dist_m);
             (config.z_hit * (-d * d / two_sigma2).exp() + uniform).ln()
         };
-        let surface_m = |cells: f32| (cells * resolution - resolution / 2.0).max(0.0);
         let fine_surface_m = |cells: f32| (cells * fine_resolution - fine_resolution / 2.0).max(0.0);
         // The table has a border of one cell all round that holds the off-map value.
         let off_map = at(config.likelihood_max_dist_m);
@@ -72,10 +71,7 @@ impl LikelihoodField {
                 *cell = at(fine_surface_m(cells));
             }
         }
-        let free = (0..grid.len())
-            .filter(|&i| grid.values()[i] == 0 && surface_m(map.distance.at_index(i)) > radius_m)
-            .map(|i| grid.center_of(grid.cell_of_index(i)))
-            .collect();
+        let free = free_cells(map, radius_m);
         Self {
             width: fine.width() as i32,
             height: fine.height() as i32,
@@ -111,6 +107,17 @@ impl LikelihoodField {
     pub fn cell_m(&self) -> f32 {
         self.cell_m
     }
+}
+
+/// The centres of the free cells of `map` whose nearest wall surface is more than `radius_m`
+/// away: where a robot of that radius fits.
+pub fn free_cells(map: &Map, radius_m: f32) -> Vec<Vector> {
+    let grid = &map.grid;
+    let resolution = grid.resolution_m();
+    (0..grid.len())
+        .filter(|&i| grid.values()[i] == 0 && map.distance.at_index(i) * resolution - resolution / 2.0 > radius_m)
+        .map(|i| grid.center_of(grid.cell_of_index(i)))
+        .collect()
 }
 
 /// How many table cells a map cell is split into along each axis. The map's own cells would make

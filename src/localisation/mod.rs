@@ -20,7 +20,7 @@ use std::time::Instant;
 use rand_chacha::ChaCha8Rng;
 
 pub use config::{LocalisationConfig, LocaliserKind};
-pub use field::LikelihoodField;
+pub use field::{LikelihoodField, free_cells};
 pub use filter::{Estimate, Particle, ParticleFilter};
 
 use crate::geometry::Pose;

@@ -20,7 +20,7 @@ use crate::Error;
 use crate::act::Trip;
 use crate::eval::{ErrorSample, LOST_ABOVE_M};
 use crate::geometry::Pose;
-use crate::localisation::LikelihoodField;
+use crate::localisation::free_cells;
 use crate::scenario::Scenario;
 use crate::seed::{Stream, rng_for};
 use crate::sim::Twist;
@@ -123,9 +123,7 @@ fn one_trial(scenario: &Scenario, global: bool, interrupt: &AtomicBool) -> Resul
     // Where the world may put the robot: free cells with 0.2 m to spare around its body, so it
     // lands clear of walls and of the door leaves beside them.
     let spec = *run.world.spec();
-    let range = scenario.file.lidar.max_range_m;
-    let places = LikelihoodField::broad(&scenario.map, &scenario.file.localisation, spec.radius_m + 0.2, range);
-    let cells = places.free_cells();
+    let cells = free_cells(&scenario.map, spec.radius_m + 0.2);
     if cells.is_empty() {
         return Err(crate::ScenarioError::Field {
             file: scenario.source.clone(),

@@ -1,0 +1,326 @@
+//! The `habitbot` command's arguments, as clap parses them; `main.rs` carries them out.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+use habitbot::habits::Method;
+
+/// A testbed for personalised home robots: a simulated TurtleBot patrols a home and records it.
+#[derive(Parser)]
+#[command(name = "habitbot", version, about)]
+pub(crate) struct Cli {
+    #[command(subcommand)]
+    pub(crate) command: Command,
+}
+
+#[derive(Subcommand)]
+pub(crate) enum Command {
+    #[cfg(feature = "sim")]
+    /// Inspect map_server maps.
+    Map {
+        #[command(subcommand)]
+        command: MapCommand,
+    },
+    #[cfg(feature = "sim")]
+    /// Inspect weather files (CSV station records or EnergyPlus EPW).
+    Weather {
+        #[command(subcommand)]
+        command: WeatherCommand,
+    },
+    #[cfg(feature = "sim")]
+    /// Patrol a scenario's home on schedule, recording everything.
+    Patrol(PatrolArgs),
+    #[cfg(feature = "sim")]
+    /// Render labelled image patches of every kind of object: PNGs and labels.csv.
+    RenderFixtures {
+        /// The folder to write into.
+        #[arg(long)]
+        out: PathBuf,
+        /// Patches of each kind.
+        #[arg(long, default_value_t = 100)]
+        count: usize,
+        /// The seed of the shots' conditions and noise.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    #[cfg(feature = "sim")]
+    /// Classify image patches of one kind of object; one JSON line per file.
+    Classify {
+        /// What the patches show.
+        #[arg(long, value_enum)]
+        kind: KindArg,
+        /// PNG (or PNM) files of 96 × 96 px.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+    #[cfg(feature = "sim")]
+    /// Measure the classifiers on fresh renders: accuracy, confusion, errors by condition and
+    /// under blur, darkening, rotation and JPEG; JSON.
+    EvaluatePerception {
+        /// Patches of each kind.
+        #[arg(long, default_value_t = 2000)]
+        count: usize,
+        /// Of those, how many to transform for the robustness scores.
+        #[arg(long, default_value_t = 500)]
+        robustness: usize,
+        /// The seed of the shots.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+    },
+    /// Learn the occupant's habit from an observation log (from the simulator or a real home) and
+    /// write the clusters, basis functions, ω, t, the solver status and the samples kept and
+    /// dropped as JSON (the file is also the model `score` reads).
+    Learn {
+        /// The observation log (CSV, docs/FORMATS.md).
+        #[arg(long)]
+        log: PathBuf,
+        /// Where to write the learned habit (JSON).
+        #[arg(long)]
+        out: PathBuf,
+        /// How to learn.
+        #[arg(long, value_enum, default_value = "irl")]
+        method: MethodArg,
+        /// Learning parameters (TOML; every field optional, docs/FORMATS.md).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Learn from the log's first DAYS days only (the rest can be held out for `score`).
+        #[arg(long)]
+        days: Option<f64>,
+    },
+    /// Score a learned habit; JSON. With --truth and --habit (a simulated run): r_A, the share of
+    /// held-out patrols whose state it judges agreeable or not as the occupant's habit does on the
+    /// true state, and r_D. Without (any home's log): `judge`, `act` and `reference`, against what
+    /// the occupant did next at each pair of rows.
+    Score {
+        /// The learned habit, as `learn` wrote it.
+        #[arg(long)]
+        model: PathBuf,
+        /// The observation log the model judges from.
+        #[arg(long)]
+        log: PathBuf,
+        /// The same run's truth log (`patrol --truth`).
+        #[arg(long, requires = "habit")]
+        truth: Option<PathBuf>,
+        /// The occupant's habit file.
+        #[arg(long, requires = "truth")]
+        habit: Option<PathBuf>,
+        /// Score the patrols from this day on (counted from the log's first patrol).
+        #[arg(long, default_value_t = 0.0)]
+        from_day: f64,
+    },
+    /// What a learned habit would do at each row of a log: one JSON line per row with
+    /// `time_secs`, `agreeable`, `gain` and `changes` (object and state).
+    Decide {
+        /// The learned habit, as `learn` wrote it.
+        #[arg(long)]
+        model: PathBuf,
+        /// The log.
+        #[arg(long)]
+        log: PathBuf,
+        /// From this day on (counted from the log's first row).
+        #[arg(long, default_value_t = 0.0)]
+        from_day: f64,
+    },
+    #[cfg(feature = "sim")]
+    /// The paper's experiment: observe for N days, learn, score r_A and r_D on held-out days of
+    /// the same weather and of weather never seen; every method and ablation, many seeds. Writes
+    /// results.csv (one row per model and split), summary.csv (means and 95 % intervals) and
+    /// report.json into the output folder.
+    Experiment {
+        /// The experiment (TOML, docs/FORMATS.md), e.g. assets/experiments/paper.toml.
+        #[arg(long)]
+        config: PathBuf,
+        /// The output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Read the runs' logs an earlier experiment left in OUT/runs instead of simulating them
+        /// again (same scenario, habits, seeds and days; to learn and score anew).
+        #[arg(long)]
+        reuse_runs: bool,
+    },
+    #[cfg(feature = "sim")]
+    /// Draw an experiment's curves again from its summary.csv (PNG, one per habit, object set
+    /// and split).
+    PlotExperiment {
+        /// The summary.csv `experiment` wrote.
+        #[arg(long)]
+        summary: PathBuf,
+        /// The folder for the figures.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Inverse reinforcement learning on its own.
+    Irl {
+        #[command(subcommand)]
+        command: IrlCommand,
+    },
+    #[cfg(feature = "sim")]
+    /// The demo: two weeks of the small house — the robot observes in week 1, learns, and acts
+    /// by itself in week 2 (IRL and baseline robots, and no robot, compared); out/demo.rrd and
+    /// out/demo/.
+    Demo {
+        /// The scenario to demonstrate.
+        #[arg(long, default_value = "assets/scenarios/small_house.toml")]
+        scenario: PathBuf,
+        /// Overrides the scenario's seed.
+        #[arg(long)]
+        seed: Option<u64>,
+    },
+    #[cfg(feature = "sim")]
+    /// Kidnapped-robot trials: drive, put the robot elsewhere without telling its localiser,
+    /// drive on, and time how long the estimate takes to find it (JSON).
+    LocalisationTrial {
+        /// The scenario TOML file.
+        #[arg(long, default_value = "assets/scenarios/small_house.toml")]
+        scenario: PathBuf,
+        /// How many trials.
+        #[arg(long, default_value_t = 10)]
+        trials: usize,
+        /// The first trial's seed (trial k uses seed + k) \[default: the scenario's\].
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Global localisation: the robot starts somewhere at random and the filter is given no
+        /// pose at all.
+        #[arg(long)]
+        global: bool,
+        /// Also write the JSON to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// A learning method on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub(crate) enum MethodArg {
+    /// Max-margin inverse reinforcement learning.
+    Irl,
+    /// The memorising baseline, exact match of the discretised cue.
+    BaselineExact,
+    /// The memorising baseline, nearest normalised cue.
+    BaselineNearest,
+    /// The supervised peer: a decision tree per setting.
+    DecisionTree,
+}
+
+impl From<MethodArg> for Method {
+    fn from(arg: MethodArg) -> Self {
+        match arg {
+            MethodArg::Irl => Self::Irl,
+            MethodArg::BaselineExact => Self::BaselineExact,
+            MethodArg::BaselineNearest => Self::BaselineNearest,
+            MethodArg::DecisionTree => Self::DecisionTree,
+        }
+    }
+}
+
+/// A kind of object on the command line.
+#[cfg(feature = "sim")]
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub(crate) enum KindArg {
+    /// A door.
+    Door,
+    /// An air-conditioner switch.
+    #[value(alias = "ac_switch")]
+    Switch,
+    /// A thermometer.
+    Thermometer,
+}
+
+#[cfg(feature = "sim")]
+impl KindArg {
+    pub(crate) fn kind(self) -> habitbot::vocab::ObjectKind {
+        use habitbot::vocab::ObjectKind;
+        match self {
+            Self::Door => ObjectKind::Door,
+            Self::Switch => ObjectKind::AcSwitch,
+            Self::Thermometer => ObjectKind::Thermometer,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+pub(crate) enum IrlCommand {
+    /// Solve the max-margin problem on given comparisons and print ω, t, the solver status and
+    /// the solve time as JSON.
+    Solve {
+        /// CSV: one comparison μ_chosen − μ_alternative per row, d numbers, optional header.
+        #[arg(long)]
+        diffs: PathBuf,
+    },
+}
+
+#[cfg(feature = "sim")]
+#[derive(Subcommand)]
+pub(crate) enum MapCommand {
+    /// Print a map's size, origin, cell counts and wall colliders as JSON.
+    Info {
+        /// The map_server YAML file.
+        map: PathBuf,
+    },
+}
+
+#[cfg(feature = "sim")]
+#[derive(Subcommand)]
+pub(crate) enum WeatherCommand {
+    /// Print a weather file's period, cadence, ranges and missing values as JSON.
+    Info {
+        /// The weather file: `.epw`, or CSV.
+        file: PathBuf,
+        /// For CSV: a TOML file saying which column holds what, in which unit (default: the
+        /// nycflights13 layout, see docs/FORMATS.md).
+        #[arg(long)]
+        mapping: Option<PathBuf>,
+        /// Longest gap of missing values that is interpolated \[h\].
+        #[arg(long, default_value_t = habitbot::household::DEFAULT_MAX_GAP_HOURS)]
+        max_gap_hours: f64,
+    },
+}
+
+#[cfg(feature = "sim")]
+#[derive(clap::Args)]
+pub(crate) struct PatrolArgs {
+    /// The scenario TOML file.
+    #[arg(long, default_value = "assets/scenarios/small_house.toml")]
+    pub(crate) scenario: PathBuf,
+    /// Simulated days to patrol.
+    #[arg(long, default_value_t = 1.0)]
+    pub(crate) days: f64,
+    /// Overrides the scenario's seed.
+    #[arg(long)]
+    pub(crate) seed: Option<u64>,
+    /// Write the recording to this file \[default: out/<scenario>.rrd\].
+    #[arg(long, conflicts_with_all = ["spawn", "connect"])]
+    pub(crate) rrd: Option<PathBuf>,
+    /// Stream the recording to a newly spawned viewer instead.
+    #[arg(long, conflicts_with = "connect")]
+    pub(crate) spawn: bool,
+    /// Stream the recording to a running viewer at this address (rerun+http://HOST:PORT/proxy).
+    #[arg(long)]
+    pub(crate) connect: Option<String>,
+    /// Write the JSON summary to this file (it is always printed).
+    #[arg(long)]
+    pub(crate) summary: Option<PathBuf>,
+    /// Write the observation log (what the robot perceived on each patrol, CSV) to this file.
+    #[arg(long)]
+    pub(crate) observations: Option<PathBuf>,
+    /// Write the true states at each patrol, in the observation log's format, to this file
+    /// (for scoring only; the robot never reads it).
+    #[arg(long)]
+    pub(crate) truth: Option<PathBuf>,
+    /// Write the occupant's own changes (time, object, state, whether the habit asked for it;
+    /// CSV) to this file (for analysis only).
+    #[arg(long)]
+    pub(crate) occupant_log: Option<PathBuf>,
+    /// Learn the habit from the run's observations at its end (summary and recording).
+    #[arg(long)]
+    pub(crate) learn: bool,
+    /// Learn the habit at the first patrol after this many days, and act on it from then on.
+    #[arg(long)]
+    pub(crate) act_after_days: Option<f64>,
+    /// While acting, learn the habit again this often, from every patrol so far.
+    #[arg(long, requires = "act_after_days")]
+    pub(crate) relearn_every_days: Option<f64>,
+    /// How to learn (with --learn or --act-after-days).
+    #[arg(long, value_enum, default_value = "irl")]
+    pub(crate) method: MethodArg,
+}
