@@ -48,6 +48,11 @@ pub struct NavConfig {
     pub max_replans: u32,
     /// How long to wait for a blocked way to clear before giving up \[s\].
     pub blocked_wait_secs: f64,
+    /// How fast the robot turns on the spot while it waits \[rad/s\]: AMCL updates only on
+    /// motion, and a way the map shows free but the lidar sees blocked is as often a wrong
+    /// estimate as an obstacle — standing still, the robot would never find out which. A round
+    /// robot turning on the spot touches nothing. 0 stands still.
+    pub blocked_turn_radps: f32,
     /// Inflation of map and obstacle-layer costs.
     pub inflation: InflationConfig,
     /// The obstacle layer.
@@ -69,6 +74,7 @@ impl Default for NavConfig {
             max_recoveries: 3,
             max_replans: 20,
             blocked_wait_secs: 10.0,
+            blocked_turn_radps: 0.4,
             inflation: InflationConfig::default(),
             obstacles: ObstacleLayerConfig::default(),
             controller: ControllerConfig::default(),
@@ -259,7 +265,7 @@ impl Navigator {
         }
         if let Phase::Wait { since_secs, next_try_secs } = self.phase {
             if now_secs < next_try_secs {
-                return NavStatus::Driving(Twist::default());
+                return NavStatus::Driving(self.waiting_command());
             }
             // Leave the wait; `replan` puts the robot back into one if the way is still blocked.
             self.phase = Phase::Follow;
@@ -271,7 +277,7 @@ impl Navigator {
                     return self.fail(NavFailure::Blocked { waited_secs: now_secs - since_secs });
                 }
                 self.phase = Phase::Wait { since_secs, next_try_secs: now_secs + 1.0 };
-                return NavStatus::Driving(Twist::default());
+                return NavStatus::Driving(self.waiting_command());
             }
         }
         if self.needs_replan {
@@ -285,7 +291,7 @@ impl Navigator {
                 return self.fail(failure);
             }
             if let Phase::Wait { .. } = self.phase {
-                return NavStatus::Driving(Twist::default());
+                return NavStatus::Driving(self.waiting_command());
             }
         }
 
@@ -388,6 +394,11 @@ impl Navigator {
         None
     }
 
+    /// While waiting for a blocked way: turn on the spot.
+    fn waiting_command(&self) -> Twist {
+        Twist::new(0.0, self.config.blocked_turn_radps)
+    }
+
     /// Back up slowly if the space behind is free, otherwise turn in place.
     fn recovery_command(&self, map: &Map, pose: Pose) -> Twist {
         let behind = pose.position() - pose.heading() * (self.spec.radius_m + 0.1);
@@ -420,6 +431,7 @@ impl NavConfig {
             ("stuck_distance_m", f64::from(self.stuck_distance_m)),
             ("stuck_turn_rad", f64::from(self.stuck_turn_rad)),
             ("blocked_wait_secs", self.blocked_wait_secs),
+            ("blocked_turn_radps", f64::from(self.blocked_turn_radps)),
         ] {
             non_negative(field, value)?;
         }

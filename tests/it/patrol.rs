@@ -4,7 +4,11 @@
 use std::sync::atomic::AtomicBool;
 
 use habitbot::eval::PatrolSummary;
-use habitbot::{PatrolOptions, Scenario, run_patrol};
+use habitbot::nav::{NavConfig, NavFailure, NavStatus, Navigator};
+use habitbot::seed::{Stream, rng_for};
+use habitbot::sim::{BoxObstacle, Lidar, LidarSpec, RobotModel, WallCaster, World};
+use habitbot::{PatrolOptions, Pose, Scenario, run_patrol};
+use rapier2d::math::Vector;
 
 use crate::support::repo;
 
@@ -58,6 +62,54 @@ fn an_unmapped_box_is_seen_by_the_lidar_and_driven_around() {
     assert_eq!(summary.visits_reached, 1, "{:?}", summary.unreachable);
     assert!(summary.replans >= 1, "the first plan runs through the box; it must be re-planned");
     assert_eq!(summary.wall_contacts, 0, "touching the box counts as a contact too");
+}
+
+#[test]
+fn a_robot_waiting_for_a_blocked_way_turns_on_the_spot_and_then_gives_up() {
+    // The box closes the room: the map has a way to the viewpoint, the lidar sees none.
+    let scenario = Scenario::load(&repo("tests/fixtures/scenarios/blocked_way.toml")).unwrap();
+    let options = PatrolOptions { days: 0.01, recording: None, progress: false, observations: None, ..Default::default() };
+    let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
+    assert_eq!(summary.visits_reached, 0, "the box closes the way");
+    assert!(summary.unreachable.iter().any(|m| m.reason.contains("blocked")), "{:?}", summary.unreachable);
+    assert_eq!(summary.wall_contacts, 0, "a round robot turning on the spot touches nothing");
+
+    // While it waits, the navigator turns the robot on the spot at `blocked_turn_radps` (AMCL
+    // updates only on motion), or holds it still when that is 0.
+    let map = &scenario.map;
+    let spec = RobotModel::Burger.spec();
+    let here = Pose::new(0.6, 0.8, 0.0);
+    let obstacle = BoxObstacle { pose: Pose::new(1.2, 1.0, 0.0), half_extents_m: Vector::new(0.1, 1.0) };
+    let mut lidar = Lidar::new(LidarSpec::default(), rng_for(1, Stream::Lidar));
+    let caster = WallCaster::new(map);
+    let goal = Pose::new(1.75, 0.8, 0.0);
+    for turn in [0.4, 0.0] {
+        let mut world = World::new(map, spec, here, 0.05);
+        world.add_box_obstacle(&obstacle);
+        let mut nav = Navigator::new(map, spec, NavConfig { blocked_turn_radps: turn, ..NavConfig::default() });
+        nav.start(map, goal, here, 0.0).unwrap();
+        // The patrol's loop, a scan every 0.2 s (5 Hz) and a command every step, until the
+        // navigator gives up; on the true pose, since the navigator alone is under test here.
+        let (mut waiting_secs, mut now) = (0.0, 0.0f64);
+        loop {
+            if (now * 20.0).round() as u64 % 4 == 0 {
+                nav.observe(map, &lidar.scan(&caster, &world, world.robot_pose(), now), lidar.spec());
+            }
+            match nav.update(map, world.robot_pose(), world.robot_twist(), now) {
+                NavStatus::Driving(t) => {
+                    if (t.linear_mps, t.angular_radps) == (0.0, turn) {
+                        waiting_secs += 0.05;
+                    }
+                    world.step(t);
+                }
+                NavStatus::Failed(NavFailure::Blocked { .. }) => break,
+                other => panic!("{other:?}"),
+            }
+            now += 0.05;
+            assert!(now < 30.0, "the navigator should have given up");
+        }
+        assert!((9.9..=10.5).contains(&waiting_secs), "turn {turn}: {waiting_secs} s of the waiting command");
+    }
 }
 
 #[test]
