@@ -68,7 +68,8 @@ fn an_unmapped_box_is_seen_by_the_lidar_and_driven_around() {
 fn a_robot_waiting_for_a_blocked_way_turns_on_the_spot_and_then_gives_up() {
     // The box closes the room: the map has a way to the viewpoint, the lidar sees none.
     let scenario = Scenario::load(&repo("tests/fixtures/scenarios/blocked_way.toml")).unwrap();
-    let options = PatrolOptions { days: 0.01, recording: None, progress: false, observations: None, ..Default::default() };
+    let options =
+        PatrolOptions { days: 0.01, recording: None, progress: false, observations: None, ..Default::default() };
     let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
     assert_eq!(summary.visits_reached, 0, "the box closes the way");
     assert!(summary.unreachable.iter().any(|m| m.reason.contains("blocked")), "{:?}", summary.unreachable);
@@ -92,7 +93,7 @@ fn a_robot_waiting_for_a_blocked_way_turns_on_the_spot_and_then_gives_up() {
         // navigator gives up; on the true pose, since the navigator alone is under test here.
         let (mut waiting_secs, mut now) = (0.0, 0.0f64);
         loop {
-            if (now * 20.0).round() as u64 % 4 == 0 {
+            if ((now * 20.0).round() as u64).is_multiple_of(4) {
                 nav.observe(map, &lidar.scan(&caster, &world, world.robot_pose(), now), lidar.spec());
             }
             match nav.update(map, world.robot_pose(), world.robot_twist(), now) {
