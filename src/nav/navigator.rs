@@ -7,7 +7,7 @@
 //! `stuck_distance_m` moved and `stuck_turn_rad` turned in `stuck_window_secs`) starts a
 //! recovery: back up a little, then re-plan; after `max_recoveries` the goal fails as stuck.
 //! When the only way is blocked by something the lidar sees (a closed door, a person), the robot
-//! stops and waits up to `blocked_wait_secs`, re-planning every second as its marks update, then
+//! waits, turning on the spot, up to `blocked_wait_secs`, re-planning every second as its marks update, then
 //! gives up as blocked. Every goal has a time budget: three times the planned path at top speed
 //! plus a minute.
 
@@ -49,9 +49,10 @@ pub struct NavConfig {
     /// How long to wait for a blocked way to clear before giving up \[s\].
     pub blocked_wait_secs: f64,
     /// How fast the robot turns on the spot while it waits \[rad/s\]: AMCL updates only on
-    /// motion, and a way the map shows free but the lidar sees blocked is as often a wrong
-    /// estimate as an obstacle — standing still, the robot would never find out which. A round
-    /// robot turning on the spot touches nothing. 0 stands still.
+    /// motion, and a way the map shows free but the lidar sees blocked may be a wrong estimate
+    /// as well as an obstacle — standing still, the robot would never find out which. A round
+    /// robot turning on the spot touches nothing. 0 stands still; above the robot's top turn
+    /// rate, the robot turns at that.
     pub blocked_turn_radps: f32,
     /// Inflation of map and obstacle-layer costs.
     pub inflation: InflationConfig,
@@ -133,7 +134,7 @@ enum Phase {
     Recover {
         until_secs: f64,
     },
-    /// Stopped because every way is blocked: since when, and the next plan attempt \[s\].
+    /// Waiting, turning on the spot, because every way is blocked: since when, and the next plan attempt \[s\].
     Wait {
         since_secs: f64,
         next_try_secs: f64,
@@ -320,7 +321,7 @@ impl Navigator {
     }
 
     /// Plans from `pose` to the goal and follows the new path. If the plan fails only because
-    /// of what the lidar sees (the map alone has a path), the robot stops and waits instead; the
+    /// of what the lidar sees (the map alone has a path), the robot waits instead; the
     /// map's path is returned either way. A goal the map alone cannot reach fails.
     fn replan(&mut self, map: &Map, pose: Pose, now_secs: f64) -> Result<Vec<Vector>, NavFailure> {
         let goal = self.goal.unwrap_or(pose);

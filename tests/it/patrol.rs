@@ -4,6 +4,7 @@
 use std::sync::atomic::AtomicBool;
 
 use habitbot::eval::PatrolSummary;
+use habitbot::geometry::wrap_angle;
 use habitbot::nav::{NavConfig, NavFailure, NavStatus, Navigator};
 use habitbot::seed::{Stream, rng_for};
 use habitbot::sim::{BoxObstacle, Lidar, LidarSpec, RobotModel, WallCaster, World};
@@ -91,17 +92,19 @@ fn a_robot_waiting_for_a_blocked_way_turns_on_the_spot_and_then_gives_up() {
         nav.start(map, goal, here, 0.0).unwrap();
         // The patrol's loop, a scan every 0.2 s (5 Hz) and a command every step, until the
         // navigator gives up; on the true pose, since the navigator alone is under test here.
-        let (mut waiting_secs, mut now) = (0.0, 0.0f64);
+        let (mut waiting_secs, mut turned_rad, mut now) = (0.0, 0.0f32, 0.0f64);
         loop {
             if ((now * 20.0).round() as u64).is_multiple_of(4) {
                 nav.observe(map, &lidar.scan(&caster, &world, world.robot_pose(), now), lidar.spec());
             }
             match nav.update(map, world.robot_pose(), world.robot_twist(), now) {
                 NavStatus::Driving(t) => {
+                    let before = world.robot_pose().yaw_rad;
+                    world.step(t);
                     if (t.linear_mps, t.angular_radps) == (0.0, turn) {
                         waiting_secs += 0.05;
+                        turned_rad += wrap_angle(world.robot_pose().yaw_rad - before).abs();
                     }
-                    world.step(t);
                 }
                 NavStatus::Failed(NavFailure::Blocked { .. }) => break,
                 other => panic!("{other:?}"),
@@ -110,6 +113,9 @@ fn a_robot_waiting_for_a_blocked_way_turns_on_the_spot_and_then_gives_up() {
             assert!(now < 30.0, "the navigator should have given up");
         }
         assert!((9.9..=10.5).contains(&waiting_secs), "turn {turn}: {waiting_secs} s of the waiting command");
+        // And the robot really turned: 0.4 rad/s for 10 s, less the spin-up.
+        let expected = (turn * 10.0 * 0.8)..=(turn * 10.0 + 0.05);
+        assert!(expected.contains(&turned_rad), "turn {turn}: turned {turned_rad} rad");
     }
 }
 
