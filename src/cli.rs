@@ -165,6 +165,9 @@ pub(crate) enum Command {
         /// Overrides the scenario's seed.
         #[arg(long)]
         seed: Option<u64>,
+        /// Send no layout with the recording (the viewer then lays it out by itself).
+        #[arg(long)]
+        no_blueprint: bool,
     },
     #[cfg(feature = "sim")]
     /// Kidnapped-robot trials: drive, put the robot elsewhere without telling its localiser,
@@ -297,6 +300,9 @@ pub(crate) struct PatrolArgs {
     /// Stream the recording to a running viewer at this address (rerun+http://HOST:PORT/proxy).
     #[arg(long)]
     pub(crate) connect: Option<String>,
+    /// Send no layout with the recording (the viewer then lays it out by itself).
+    #[arg(long)]
+    pub(crate) no_blueprint: bool,
     /// Write the JSON summary to this file (it is always printed).
     #[arg(long)]
     pub(crate) summary: Option<PathBuf>,

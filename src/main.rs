@@ -119,7 +119,7 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             Ok(())
         }
         #[cfg(feature = "sim")]
-        Command::Demo { scenario, seed } => demo(&scenario, seed, interrupt),
+        Command::Demo { scenario, seed, no_blueprint } => demo(&scenario, seed, !no_blueprint, interrupt),
         #[cfg(feature = "sim")]
         Command::LocalisationTrial { scenario, trials, seed, global, out } => {
             localisation_trial(&scenario, habitbot::run::TrialOptions { trials, seed, global }, out, interrupt)
@@ -198,7 +198,7 @@ fn experiment(config: &std::path::Path, out: &std::path::Path, reuse_runs: bool)
 }
 
 #[cfg(feature = "sim")]
-fn demo(scenario: &std::path::Path, seed: Option<u64>, interrupt: &AtomicBool) -> Result<(), Error> {
+fn demo(scenario: &std::path::Path, seed: Option<u64>, blueprint: bool, interrupt: &AtomicBool) -> Result<(), Error> {
     let scenario = Scenario::load(scenario)?;
     let scenario = match seed {
         Some(seed) => scenario.with_seed(seed),
@@ -206,7 +206,7 @@ fn demo(scenario: &std::path::Path, seed: Option<u64>, interrupt: &AtomicBool) -
     };
     let started = std::time::Instant::now();
     let out = PathBuf::from("out/demo");
-    let report = habitbot::run::run_demo(&scenario, &PathBuf::from("out/demo.rrd"), &out, interrupt)?;
+    let report = habitbot::run::run_demo(&scenario, &PathBuf::from("out/demo.rrd"), blueprint, &out, interrupt)?;
     print_line(&report.table());
     eprintln!(
         "habitbot: {:.0} s; recording of the IRL robot in out/demo.rrd (open it with `rerun out/demo.rrd`), \
@@ -249,6 +249,7 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
     let options = PatrolOptions {
         days: args.days,
         recording: Some(recording),
+        blueprint: !args.no_blueprint,
         progress: true,
         observations: args.observations,
         truth: args.truth,

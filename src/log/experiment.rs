@@ -11,7 +11,7 @@ use super::LogError;
 use super::recorder::{Recorder, paths};
 
 impl Recorder {
-    /// The experiment's summary and claims.
+    /// The experiment's summary and claims, and the layout that shows them.
     pub fn log_experiment(&self, summary: &[SummaryRow], claims: &[ClaimRow]) -> Result<(), LogError> {
         let base = paths::EXPERIMENT;
         // Per plot and day, each method's mean r_A, r_D and balanced accuracy.
@@ -38,7 +38,8 @@ impl Recorder {
         }
         self.stream
             .log_static(format!("{base}/claims"), &rerun::TextDocument::from_markdown(claims_table(claims)))
-            .map_err(|e| self.fail(e))
+            .map_err(|e| self.fail(e))?;
+        self.send_experiment_blueprint(&styled.into_iter().collect::<Vec<_>>())
     }
 }
 

@@ -5,6 +5,7 @@
 //! logged static. The recording id comes from the scenario and seed and no wall-clock timeline
 //! is logged, so the same run gives the same recording.
 
+mod blueprint;
 mod experiment;
 mod habit;
 mod household;

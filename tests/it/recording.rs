@@ -194,3 +194,56 @@ fn a_robot_that_learns_on_records_each_habit_it_acts_on() {
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(summary["actions"]["patrols_judged"].as_u64() == Some(36), "{}", summary["actions"]);
 }
+
+/// The entity path of each chunk `rerun rrd print` lists.
+fn chunk_entities(listing: &str) -> Vec<&str> {
+    listing
+        .lines()
+        .filter(|line| line.starts_with("Chunk("))
+        .filter_map(|line| line.split(" - ").nth(1))
+        .map(str::trim)
+        .collect()
+}
+
+#[test]
+fn the_recording_opens_with_a_layout_whose_views_show_what_it_holds() {
+    let dir = crate::support::tempdir().unwrap();
+    let (with, without) = (dir.path().join("with.rrd"), dir.path().join("without.rrd"));
+    for (rrd, extra) in [(&with, None), (&without, Some("--no-blueprint"))] {
+        let status = habitbot()
+            .args(["patrol", "--days", "0.25", "--learn", "--rrd"])
+            .arg(rrd)
+            .args(extra)
+            .stdout(Stdio::null())
+            .status()
+            .unwrap();
+        assert!(status.success());
+    }
+    let print = |rrd: &std::path::Path, verbose: &[&str]| {
+        let out = rerun_cli().args(["rrd", "print"]).args(verbose).arg(rrd).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let listing = print(&with, &[]);
+    let entities = chunk_entities(&listing);
+    assert!(entities.contains(&"/viewport"), "no blueprint store in the recording");
+    assert!(!chunk_entities(&print(&without, &[])).contains(&"/viewport"), "--no-blueprint sent one");
+    // Each view (a chunk at /view/<id>) names its origin in its row's last column.
+    let table = print(&with, &["-vvv"]);
+    let (mut view, mut origins) = (false, Vec::new());
+    for line in table.lines() {
+        if line.starts_with("Chunk(") {
+            let entity = line.split(" - ").nth(1).unwrap_or("").trim();
+            view = entity.starts_with("/view/") && entity.matches('/').count() == 2;
+        } else if view && line.contains("row_") {
+            let last = line.rsplit('[').next().and_then(|s| s.split(']').next()).unwrap_or("");
+            origins.push(last.to_string());
+        }
+    }
+    assert!(origins.len() >= 14, "views: {origins:?}");
+    for origin in &origins {
+        let holds = entities.iter().any(|e| e == origin || e.starts_with(&format!("{origin}/")));
+        assert!(holds, "the view of {origin} shows nothing the recording holds");
+    }
+    assert!(origins.iter().any(|o| o == "/world") && origins.iter().any(|o| o == "/perception/front_door/patch"));
+}

@@ -77,6 +77,9 @@ impl<'a> PatrolRun<'a> {
             .map(|target| Recorder::open(target, &scenario.file.name, scenario.file.seed))
             .transpose()?;
         let names = scenario.object_names();
+        if let Some(recorder) = recorder.as_ref().filter(|_| options.blueprint) {
+            recorder.send_patrol_blueprint(&names)?;
+        }
         let log = options.observations.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
         let truth = options.truth.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
         let run = Self::new(scenario, recorder, duration_secs, log, truth)?;

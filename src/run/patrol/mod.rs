@@ -36,6 +36,8 @@ pub struct PatrolOptions {
     pub days: f64,
     /// Where the recording goes; `None` records nothing.
     pub recording: Option<RecordingTarget>,
+    /// Send the recording's layout (a rerun blueprint) with it.
+    pub blueprint: bool,
     /// Show a progress bar on a terminal.
     pub progress: bool,
     /// Where to write the observation log (CSV); `None` keeps it in memory only.
