@@ -137,6 +137,9 @@ pub(crate) enum Command {
         /// again (same scenario, habits, seeds and days; to learn and score anew).
         #[arg(long)]
         reuse_runs: bool,
+        /// Send no layout with experiment.rrd (the viewer then lays it out by itself).
+        #[arg(long)]
+        no_blueprint: bool,
     },
     #[cfg(feature = "sim")]
     /// Draw an experiment's curves again from its summary.csv (PNG, one per habit, object set

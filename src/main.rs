@@ -102,7 +102,9 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         #[cfg(feature = "sim")]
         Command::Classify { kind, files } => classify(kind.kind(), &files),
         #[cfg(feature = "sim")]
-        Command::Experiment { config, out, reuse_runs } => experiment(&config, &out, reuse_runs),
+        Command::Experiment { config, out, reuse_runs, no_blueprint } => {
+            experiment(&config, &out, reuse_runs, !no_blueprint)
+        }
         #[cfg(feature = "sim")]
         Command::PlotExperiment { summary, out } => {
             let summary = habitbot::run::read_summary(&summary)?;
@@ -161,11 +163,11 @@ fn learn(
 }
 
 #[cfg(feature = "sim")]
-fn experiment(config: &std::path::Path, out: &std::path::Path, reuse_runs: bool) -> Result<(), Error> {
+fn experiment(config: &std::path::Path, out: &std::path::Path, reuse_runs: bool, blueprint: bool) -> Result<(), Error> {
     let started = std::time::Instant::now();
     let experiment = habitbot::run::read_experiment(config)?;
     let runs = if reuse_runs { habitbot::run::Runs::Reuse } else { habitbot::run::Runs::Simulate };
-    let run = habitbot::run::run_experiment(&experiment, out, runs)?;
+    let run = habitbot::run::run_experiment(&experiment, out, runs, blueprint)?;
     for c in &run.claims {
         print_line(&format!(
             "{} / {} vs {}: r_A on seen cues {} ({:+.3} ± {:.3}); r_D on new cues {} ({:+.3} ± {:.3})",

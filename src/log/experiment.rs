@@ -11,8 +11,8 @@ use super::LogError;
 use super::recorder::{Recorder, paths};
 
 impl Recorder {
-    /// The experiment's summary and claims, and the layout that shows them.
-    pub fn log_experiment(&self, summary: &[SummaryRow], claims: &[ClaimRow]) -> Result<(), LogError> {
+    /// The experiment's summary and claims, and (if `blueprint`) the layout that shows them.
+    pub fn log_experiment(&self, summary: &[SummaryRow], claims: &[ClaimRow], blueprint: bool) -> Result<(), LogError> {
         let base = paths::EXPERIMENT;
         // Per plot and day, each method's mean r_A, r_D and balanced accuracy.
         let mut plots: BTreeMap<(String, usize), Vec<[f64; 3]>> = BTreeMap::new();
@@ -39,7 +39,10 @@ impl Recorder {
         self.stream
             .log_static(format!("{base}/claims"), &rerun::TextDocument::from_markdown(claims_table(claims)))
             .map_err(|e| self.fail(e))?;
-        self.send_experiment_blueprint(&styled.into_iter().collect::<Vec<_>>())
+        if blueprint {
+            self.send_experiment_blueprint(&styled.into_iter().collect::<Vec<_>>())?;
+        }
+        Ok(())
     }
 }
 

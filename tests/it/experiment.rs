@@ -113,6 +113,8 @@ fn the_same_experiment_gives_the_same_csv() {
     assert!(plots.contains(&"/experiment/cool_and_airy/all/same_weather/balanced_a"), "{plots:?}");
     assert!(plots.contains(&"/experiment/cool_and_airy/without_thermometer/new_cues/r_d"), "{plots:?}");
     assert!(listing.lines().any(|l| l.contains(" - /experiment/claims - ") && l.contains("TextDocument:text")));
+    // And it opens with its layout (a blueprint store).
+    assert!(listing.lines().any(|l| l.contains(" - /viewport - ")), "no blueprint in experiment.rrd");
 }
 
 #[test]

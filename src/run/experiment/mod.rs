@@ -248,9 +248,14 @@ pub struct NotLearned {
 /// Runs the experiment of `config` into `out`: the runs' logs under `out/runs/`, then
 /// results.csv (one row per model and split), summary.csv (means and 95 % intervals),
 /// report.json (the config, claims, summary and the models not learned), experiment.rrd and the
-/// figures. With [`Runs::Reuse`], runs whose logs are already there are read, not simulated
-/// again.
-pub fn run_experiment(config: &ExperimentConfig, out: &Path, runs: Runs) -> Result<ExperimentRun, Error> {
+/// figures; the recording with its layout if `blueprint`. With [`Runs::Reuse`], runs whose logs
+/// are already there are read, not simulated again.
+pub fn run_experiment(
+    config: &ExperimentConfig,
+    out: &Path,
+    runs: Runs,
+    blueprint: bool,
+) -> Result<ExperimentRun, Error> {
     let (rows, not_learned) = results(config, out, runs)?;
     let summary = summarise(&rows);
     write_csv(&out.join("results.csv"), &rows)?;
@@ -260,7 +265,7 @@ pub fn run_experiment(config: &ExperimentConfig, out: &Path, runs: Runs) -> Resu
         "config": config, "claims": claims, "summary": summary, "not_learned": not_learned
     });
     crate::write_json(&out.join("report.json"), &report)?;
-    record_experiment(config, &summary, &claims, &out.join("experiment.rrd"))?;
+    record_experiment(config, &summary, &claims, &out.join("experiment.rrd"), blueprint)?;
     let figures = plot_curves(&summary, out)?;
     let runs = config.habits.len() as u64 * config.seeds * 2;
     Ok(ExperimentRun { runs, rows, claims, figures, not_learned })
@@ -299,16 +304,18 @@ fn results(config: &ExperimentConfig, out: &Path, runs: Runs) -> Result<(Vec<Res
     Ok((rows, not_learned))
 }
 
-/// Writes the experiment's curves and claims as a rerun recording at `path`.
+/// Writes the experiment's curves and claims as a rerun recording at `path`, with its layout if
+/// `blueprint`.
 pub fn record_experiment(
     config: &ExperimentConfig,
     summary: &[SummaryRow],
     claims: &[ClaimRow],
     path: &Path,
+    blueprint: bool,
 ) -> Result<(), Error> {
     let target = RecordingTarget::File(path.to_path_buf());
     let recorder = Recorder::open_for("habitbot-experiment", &target, "experiment", config.first_seed)?;
-    recorder.log_experiment(summary, claims)?;
+    recorder.log_experiment(summary, claims, blueprint)?;
     Ok(recorder.flush()?)
 }
 
