@@ -7,8 +7,8 @@
 //! `stuck_distance_m` moved and `stuck_turn_rad` turned in `stuck_window_secs`) starts a
 //! recovery: back up a little, then re-plan; after `max_recoveries` the goal fails as stuck.
 //! When the only way is blocked by something the lidar sees (a closed door, a person), the robot
-//! waits, turning on the spot, up to `blocked_wait_secs`, re-planning every second as its marks update, then
-//! gives up as blocked. Every goal has a time budget: three times the planned path at top speed
+//! waits, turning on the spot, up to `blocked_wait_secs`, re-planning every second as its marks
+//! update, then gives up as blocked. Every goal has a time budget: three times the planned path at top speed
 //! plus a minute.
 
 use rapier2d::math::Vector;
@@ -134,7 +134,8 @@ enum Phase {
     Recover {
         until_secs: f64,
     },
-    /// Waiting, turning on the spot, because every way is blocked: since when, and the next plan attempt \[s\].
+    /// Waiting, turning on the spot, because every way is blocked: since when, and the next plan
+    /// attempt \[s\].
     Wait {
         since_secs: f64,
         next_try_secs: f64,

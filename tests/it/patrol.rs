@@ -68,20 +68,22 @@ fn an_unmapped_box_is_seen_by_the_lidar_and_driven_around() {
 #[test]
 fn a_robot_waiting_for_a_blocked_way_turns_on_the_spot_and_then_gives_up() {
     // The box closes the room: the map has a way to the viewpoint, the lidar sees none.
-    let scenario = Scenario::load(&repo("tests/fixtures/scenarios/blocked_way.toml")).unwrap();
-    let options =
-        PatrolOptions { days: 0.01, recording: None, progress: false, observations: None, ..Default::default() };
-    let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
+    let summary = patrol("tests/fixtures/scenarios/blocked_way.toml", 0.01);
     assert_eq!(summary.visits_reached, 0, "the box closes the way");
     assert!(summary.unreachable.iter().any(|m| m.reason.contains("blocked")), "{:?}", summary.unreachable);
     assert_eq!(summary.wall_contacts, 0, "a round robot turning on the spot touches nothing");
 
     // While it waits, the navigator turns the robot on the spot at `blocked_turn_radps` (AMCL
     // updates only on motion), or holds it still when that is 0.
+    let scenario = Scenario::load(&repo("tests/fixtures/scenarios/blocked_way.toml")).unwrap();
     let map = &scenario.map;
     let spec = RobotModel::Burger.spec();
     let here = Pose::new(0.6, 0.8, 0.0);
-    let obstacle = BoxObstacle { pose: Pose::new(1.2, 1.0, 0.0), half_extents_m: Vector::new(0.1, 1.0) };
+    let spec_box = &scenario.file.obstacles[0];
+    let obstacle = BoxObstacle {
+        pose: spec_box.pose.pose(),
+        half_extents_m: Vector::new(spec_box.size_m[0], spec_box.size_m[1]) / 2.0,
+    };
     let mut lidar = Lidar::new(LidarSpec::default(), rng_for(1, Stream::Lidar));
     let caster = WallCaster::new(map);
     let goal = Pose::new(1.75, 0.8, 0.0);
