@@ -168,9 +168,8 @@ pub(crate) enum Command {
         /// Overrides the scenario's seed.
         #[arg(long)]
         seed: Option<u64>,
-        /// Send no layout with the recording (the viewer then lays it out by itself).
-        #[arg(long)]
-        no_blueprint: bool,
+        #[command(flatten)]
+        recording: RecordingArgs,
     },
     #[cfg(feature = "sim")]
     /// Kidnapped-robot trials: drive, put the robot elsewhere without telling its localiser,
@@ -193,6 +192,114 @@ pub(crate) enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// What goes on a patrol's or the demo's recording (docs/FORMATS.md gives the size of each).
+/// The demo's defaults are compact (a recording to open and share); a patrol's record all.
+#[cfg(feature = "sim")]
+#[derive(clap::Args)]
+pub(crate) struct RecordingArgs {
+    /// Send no layout with the recording (the viewer then lays it out by itself).
+    #[arg(long)]
+    pub(crate) no_blueprint: bool,
+    /// Which lidar scans to record: every one at the scenario's `log.lidar_every_secs`, only
+    /// the one before each look, or none [default: every; the demo: patrols].
+    #[arg(long, value_enum)]
+    pub(crate) record_lidar: Option<LidarArg>,
+    /// Which camera patches to record: every look's, only those whose reading changed, or none;
+    /// the readings are always recorded [default: every; the demo: changes].
+    #[arg(long, value_enum)]
+    pub(crate) record_patches: Option<PatchArg>,
+    /// Seconds between recorded poses of the robot, its odometry and its estimate [default: the
+    /// scenario's `log.pose_every_secs`; the demo: 1].
+    #[arg(long, value_name = "SECS")]
+    pub(crate) record_poses_every: Option<f64>,
+    /// Least seconds between recorded particle sets [default: the scenario's
+    /// `log.particles_every_secs`; the demo: 60].
+    #[arg(long, value_name = "SECS")]
+    pub(crate) record_particles_every: Option<f64>,
+}
+
+/// Whose defaults a recording's options take.
+#[cfg(feature = "sim")]
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RecordingDefaults {
+    /// A patrol's: everything at the scenario's cadences.
+    Patrol,
+    /// The demo's: compact.
+    Demo,
+}
+
+#[cfg(feature = "sim")]
+impl RecordingArgs {
+    /// What the recording holds; the cadences given go into `scenario`'s `log` section.
+    pub(crate) fn apply(
+        &self,
+        scenario: &mut habitbot::Scenario,
+        defaults: RecordingDefaults,
+    ) -> Result<habitbot::log::RecordingContent, habitbot::Error> {
+        use habitbot::log::{LidarRecording, PatchRecording};
+        let demo = defaults == RecordingDefaults::Demo;
+        let cadences = [
+            (
+                "record-poses-every",
+                self.record_poses_every.or(demo.then_some(1.0)),
+                &mut scenario.file.log.pose_every_secs,
+            ),
+            (
+                "record-particles-every",
+                self.record_particles_every.or(demo.then_some(60.0)),
+                &mut scenario.file.log.particles_every_secs,
+            ),
+        ];
+        for (option, secs, field) in cadences {
+            if let Some(secs) = secs {
+                if !(secs.is_finite() && secs > 0.0) {
+                    return Err(habitbot::Error::Option { option, problem: format!("{secs} s; it must be > 0") });
+                }
+                *field = secs;
+            }
+        }
+        let lidar = self.record_lidar.unwrap_or(if demo { LidarArg::Patrols } else { LidarArg::Every });
+        let patches = self.record_patches.unwrap_or(if demo { PatchArg::Changes } else { PatchArg::Every });
+        Ok(habitbot::log::RecordingContent {
+            blueprint: !self.no_blueprint,
+            lidar: match lidar {
+                LidarArg::Every => LidarRecording::Every,
+                LidarArg::Patrols => LidarRecording::Patrols,
+                LidarArg::Off => LidarRecording::Off,
+            },
+            patches: match patches {
+                PatchArg::Every => PatchRecording::Every,
+                PatchArg::Changes => PatchRecording::Changes,
+                PatchArg::Off => PatchRecording::Off,
+            },
+        })
+    }
+}
+
+/// `--record-lidar`.
+#[cfg(feature = "sim")]
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub(crate) enum LidarArg {
+    /// Every scan at the scenario's `log.lidar_every_secs`.
+    Every,
+    /// The scan before each look.
+    Patrols,
+    /// None.
+    Off,
+}
+
+/// `--record-patches`.
+#[cfg(feature = "sim")]
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub(crate) enum PatchArg {
+    /// Every look's patch.
+    Every,
+    /// A patch whose reading differs from the object's last recorded one.
+    Changes,
+    /// None.
+    Off,
 }
 
 /// A learning method on the command line.
@@ -303,9 +410,8 @@ pub(crate) struct PatrolArgs {
     /// Stream the recording to a running viewer at this address (rerun+http://HOST:PORT/proxy).
     #[arg(long)]
     pub(crate) connect: Option<String>,
-    /// Send no layout with the recording (the viewer then lays it out by itself).
-    #[arg(long)]
-    pub(crate) no_blueprint: bool,
+    #[command(flatten)]
+    pub(crate) recording: RecordingArgs,
     /// Write the JSON summary to this file (it is always printed).
     #[arg(long)]
     pub(crate) summary: Option<PathBuf>,

@@ -121,7 +121,7 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             Ok(())
         }
         #[cfg(feature = "sim")]
-        Command::Demo { scenario, seed, no_blueprint } => demo(&scenario, seed, !no_blueprint, interrupt),
+        Command::Demo { scenario, seed, recording } => demo(&scenario, seed, &recording, interrupt),
         #[cfg(feature = "sim")]
         Command::LocalisationTrial { scenario, trials, seed, global, out } => {
             localisation_trial(&scenario, habitbot::run::TrialOptions { trials, seed, global }, out, interrupt)
@@ -200,15 +200,21 @@ fn experiment(config: &std::path::Path, out: &std::path::Path, reuse_runs: bool,
 }
 
 #[cfg(feature = "sim")]
-fn demo(scenario: &std::path::Path, seed: Option<u64>, blueprint: bool, interrupt: &AtomicBool) -> Result<(), Error> {
+fn demo(
+    scenario: &std::path::Path,
+    seed: Option<u64>,
+    recording: &cli::RecordingArgs,
+    interrupt: &AtomicBool,
+) -> Result<(), Error> {
     let scenario = Scenario::load(scenario)?;
-    let scenario = match seed {
+    let mut scenario = match seed {
         Some(seed) => scenario.with_seed(seed),
         None => scenario,
     };
+    let content = recording.apply(&mut scenario, cli::RecordingDefaults::Demo)?;
     let started = std::time::Instant::now();
     let out = PathBuf::from("out/demo");
-    let report = habitbot::run::run_demo(&scenario, &PathBuf::from("out/demo.rrd"), blueprint, &out, interrupt)?;
+    let report = habitbot::run::run_demo(&scenario, &PathBuf::from("out/demo.rrd"), content, &out, interrupt)?;
     print_line(&report.table());
     eprintln!(
         "habitbot: {:.0} s; recording of the IRL robot in out/demo.rrd (open it with `rerun out/demo.rrd`), \
@@ -241,6 +247,7 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
     if let Some(seed) = args.seed {
         scenario = scenario.with_seed(seed);
     }
+    let content = args.recording.apply(&mut scenario, cli::RecordingDefaults::Patrol)?;
     let recording = if args.spawn {
         RecordingTarget::Spawn
     } else if let Some(url) = args.connect {
@@ -251,7 +258,7 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
     let options = PatrolOptions {
         days: args.days,
         recording: Some(recording),
-        blueprint: !args.no_blueprint,
+        content,
         progress: true,
         observations: args.observations,
         truth: args.truth,

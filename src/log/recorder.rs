@@ -29,9 +29,11 @@ pub mod paths {
     pub const ROBOT: &str = "world/robot";
     /// The robot's body (static, robot frame).
     pub const ROBOT_BODY: &str = "world/robot/body";
-    /// Lidar returns, drawn in the estimate's frame: a bad estimate shows as scans that miss
-    /// the walls.
-    pub const LIDAR: &str = "world/estimate/lidar";
+    /// Lidar returns in the map frame, placed by the estimate at the scan's time: a bad estimate
+    /// shows as scans that miss the walls. (In the estimate's frame a scan would be drawn under
+    /// the estimate of the time cursor, which moves on five times a second while the scan stays
+    /// for one.)
+    pub const LIDAR: &str = "world/lidar";
     /// Where the robot has been on the current leg.
     pub const TRAIL: &str = "world/trail";
     /// Where wheel odometry thinks the robot is (a transform, like the robot's).
@@ -109,6 +111,7 @@ const PARTICLES_LOGGED: usize = 100;
 pub struct Recorder {
     pub(super) stream: RecordingStream,
     target: String,
+    live: bool,
 }
 
 impl Recorder {
@@ -150,7 +153,12 @@ impl Recorder {
             RecordingTarget::Connect(url) => builder.connect_grpc_opts(url.clone()).map_err(|e| fail(&e))?,
         };
         stream.set_log_time_enabled(false);
-        Ok(Self { stream, target: target_text })
+        Ok(Self { stream, target: target_text, live: !matches!(target, RecordingTarget::File(_)) })
+    }
+
+    /// Whether a viewer is being streamed to (rather than a file written).
+    pub fn is_live(&self) -> bool {
+        self.live
     }
 
     pub(super) fn fail(&self, e: impl std::fmt::Display) -> LogError {
@@ -334,8 +342,8 @@ impl Recorder {
         )
     }
 
-    /// Lidar scans at once, as columns, in the robot frame: `points` holds every scan's returns
-    /// one after another, `lengths` how many belong to each scan.
+    /// Lidar scans at once, as columns: `points` holds every scan's returns one after another,
+    /// `lengths` how many belong to each scan.
     pub fn log_scan_track(&self, times_secs: &[f64], points: &[[f32; 3]], lengths: &[usize]) -> Result<(), LogError> {
         if times_secs.is_empty() {
             return Ok(());
@@ -348,9 +356,10 @@ impl Recorder {
         self.stream.send_columns(paths::LIDAR, [time], columns).map_err(|e| self.fail(e))
     }
 
-    /// A scan's returns in the robot frame, at the lidar's height, for [`Self::log_scan_track`].
+    /// A scan's returns in the map frame from the scan's pose, at the lidar's height, for
+    /// [`Self::log_scan_track`]; beams that returned nothing are left out.
     pub fn scan_points(scan: &Scan) -> impl Iterator<Item = [f32; 3]> + '_ {
-        scan.points_local().map(|p| [p.x, p.y, LIDAR_HEIGHT_M])
+        scan.returns_world().map(|(_, _, p)| [p.x, p.y, LIDAR_HEIGHT_M])
     }
 
     /// The planned path.

@@ -91,12 +91,12 @@ pub struct DemoReport {
     pub irl: DemoArm,
 }
 
-/// Runs the demo, writing `recording` (with its layout if `blueprint`) and the logs and report
+/// Runs the demo, writing `recording` (holding `content`) and the logs and report
 /// into `out`.
 pub fn run_demo(
     scenario: &Scenario,
     recording: &Path,
-    blueprint: bool,
+    content: crate::log::RecordingContent,
     out: &Path,
     interrupt: &AtomicBool,
 ) -> Result<DemoReport, Error> {
@@ -111,7 +111,7 @@ pub fn run_demo(
             days: days as f64,
             progress: recording.is_some(),
             recording,
-            blueprint,
+            content,
             observations: Some(out.join(format!("{name}_observations.csv"))),
             truth: Some(out.join(format!("{name}_truth.csv"))),
             occupant_log: None,

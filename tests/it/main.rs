@@ -31,4 +31,6 @@ mod perception;
 #[cfg(feature = "sim")]
 mod recording;
 #[cfg(feature = "sim")]
+mod recording_content;
+#[cfg(feature = "sim")]
 mod weather;

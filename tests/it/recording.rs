@@ -105,7 +105,7 @@ fn the_recording_holds_map_robot_lidar_path_objects_and_events() {
         ("/world/map/walls", "Boxes3D:half_sizes"),
         ("/world/obstacles", "Boxes3D:centers"),
         ("/world/robot", "Transform3D:translation"),
-        ("/world/estimate/lidar", "Points3D:positions"),
+        ("/world/lidar", "Points3D:positions"),
         ("/world/estimate", "Transform3D:translation"),
         ("/world/localisation/particles", "Points3D:positions"),
         ("/world/localisation/covariance", "LineStrips3D:strips"),

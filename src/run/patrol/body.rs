@@ -15,7 +15,7 @@ use crate::eval::LocalisationScore;
 use crate::geometry::Pose;
 use crate::household::{Household, Occupant};
 use crate::localisation::Localiser;
-use crate::log::Recorder;
+use crate::log::{LidarRecording, PatchRecording, Recorder, RecordingContent};
 use crate::nav::{NavStatus, Navigator, Waypoint};
 use crate::obslog::{ObservationLog, Percept};
 use crate::run::household::build_household;
@@ -23,6 +23,11 @@ use crate::run::observe::Eyes;
 use crate::scenario::Scenario;
 use crate::seed::{Stream, rng_for};
 use crate::sim::{BoxObstacle, Lidar, Odometry, Scan, Twist, WallCaster, World};
+
+/// Sim time between cuts of a file recording \[s\]: chunks of a quarter day, about as large
+/// as rerun's own `rrd optimize` makes them (a chunk per patrol costs ~1 kB of schema each, a
+/// tenth of a compact recording). A viewer streamed to gets a cut after every patrol.
+const FILE_CHUNK_SECS: f64 = 6.0 * 3600.0;
 
 /// What a look is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,6 +55,14 @@ pub(super) struct PatrolRun<'a> {
     pub localisation_score: LocalisationScore,
     pub nav: Navigator,
     pub recorder: Option<Recorder>,
+    /// Which scans and patches go on the recording.
+    content: RecordingContent,
+    /// With [`LidarRecording::Patrols`], the last scan, for the next look to record.
+    last_scan: ScanBuffer,
+    /// With [`PatchRecording::Changes`], each object's reading whose patch was recorded last.
+    recorded_readings: Vec<Option<String>>,
+    /// When the recording was last cut \[s\].
+    last_cut_secs: f64,
     pub now_secs: f64,
     next_scan_secs: f64,
     next_pose_log_secs: f64,
@@ -77,12 +90,13 @@ impl<'a> PatrolRun<'a> {
             .map(|target| Recorder::open(target, &scenario.file.name, scenario.file.seed))
             .transpose()?;
         let names = scenario.object_names();
-        if let Some(recorder) = recorder.as_ref().filter(|_| options.blueprint) {
+        if let Some(recorder) = recorder.as_ref().filter(|_| options.content.blueprint) {
             recorder.send_patrol_blueprint(&names)?;
         }
         let log = options.observations.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
         let truth = options.truth.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
-        let run = Self::new(scenario, recorder, duration_secs, log, truth)?;
+        let mut run = Self::new(scenario, recorder, duration_secs, log, truth)?;
+        run.content = options.content;
         if let Some(home) = run.household.as_ref().map(Household::home)
             && home.covered_secs() < duration_secs
         {
@@ -161,6 +175,10 @@ impl<'a> PatrolRun<'a> {
             localisation_score: LocalisationScore::default(),
             nav: Navigator::new(&scenario.map, spec, file.nav),
             recorder,
+            content: RecordingContent::default(),
+            last_scan: ScanBuffer::default(),
+            recorded_readings: vec![None; file.objects.len()],
+            last_cut_secs: 0.0,
             now_secs: 0.0,
             next_scan_secs: 0.0,
             next_pose_log_secs: 0.0,
@@ -194,8 +212,13 @@ impl<'a> PatrolRun<'a> {
         self.world.park();
         self.eyes.end_patrol(patrol_start, &self.scenario.file.objects, self.household.as_ref())?;
         self.believe_last_patrol();
-        if let Some(recorder) = &self.recorder {
-            recorder.cut()?;
+        let since_cut_secs = self.now_secs - self.last_cut_secs;
+        if self.recorder.as_ref().is_some_and(|r| r.is_live() || since_cut_secs >= FILE_CHUNK_SECS) {
+            self.log_tracks()?;
+            if let Some(recorder) = &self.recorder {
+                recorder.cut()?;
+            }
+            self.last_cut_secs = self.now_secs;
         }
         Ok(())
     }
@@ -209,9 +232,22 @@ impl<'a> PatrolRun<'a> {
         if purpose == LookFor::Patrol {
             self.eyes.keep(index, &look);
         }
+        if self.content.lidar == LidarRecording::Patrols {
+            self.scans.append(&mut self.last_scan);
+        }
         if let Some(recorder) = &self.recorder {
+            let reading = look.percept.text();
+            let last = &mut self.recorded_readings[index];
+            let patch = match self.content.patches {
+                PatchRecording::Every => true,
+                PatchRecording::Changes => last.as_deref() != Some(reading.as_str()),
+                PatchRecording::Off => false,
+            };
+            if patch {
+                *last = Some(reading);
+            }
             recorder.set_time(self.now_secs);
-            recorder.log_look(&spec.name, &look.patch, &look.percept, &look.truth)?;
+            recorder.log_look(&spec.name, patch.then_some(&look.patch), &look.percept, &look.truth)?;
         }
         if !crate::eval::agrees(look.truth, &look.percept) {
             let text = format!(
@@ -267,7 +303,7 @@ impl<'a> PatrolRun<'a> {
         interrupt: &AtomicBool,
     ) -> Result<Option<Trip>, Error> {
         let trip = self.drive_to(waypoint, deadline_secs, interrupt)?;
-        self.log_track(super::recording::Trail::Drawn)?;
+        self.end_leg(super::recording::Trail::Drawn)?;
         Ok(trip)
     }
 
@@ -310,7 +346,7 @@ impl<'a> PatrolRun<'a> {
             self.sense()?;
             self.step(Twist::default());
         }
-        self.log_track(super::recording::Trail::None)
+        self.end_leg(super::recording::Trail::None)
     }
 
     /// Where the robot believes it is.
@@ -347,9 +383,17 @@ impl<'a> PatrolRun<'a> {
         self.nav.observe(map, &scan, self.lidar.spec());
         self.eyes.on_scan(map, &scan, truth, self.lidar.spec(), &self.caster, self.world.occupant_position());
         self.next_scan_secs = self.now_secs + period;
-        if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_scan_log_secs {
-            self.scans.push(self.now_secs, Recorder::scan_points(&scan));
-            self.next_scan_log_secs = self.now_secs + self.scenario.file.log.lidar_every_secs;
+        match self.content.lidar {
+            _ if self.recorder.is_none() => {}
+            LidarRecording::Every if self.now_secs + 1e-9 >= self.next_scan_log_secs => {
+                self.scans.push(self.now_secs, Recorder::scan_points(&scan));
+                self.next_scan_log_secs = self.now_secs + self.scenario.file.log.lidar_every_secs;
+            }
+            LidarRecording::Patrols => {
+                self.last_scan.clear();
+                self.last_scan.push(self.now_secs, Recorder::scan_points(&scan));
+            }
+            _ => {}
         }
         Ok(())
     }

@@ -36,8 +36,9 @@ pub struct PatrolOptions {
     pub days: f64,
     /// Where the recording goes; `None` records nothing.
     pub recording: Option<RecordingTarget>,
-    /// Send the recording's layout (a rerun blueprint) with it.
-    pub blueprint: bool,
+    /// What goes on the recording besides what always does: its layout, which scans, which
+    /// patches.
+    pub content: crate::log::RecordingContent,
     /// Show a progress bar on a terminal.
     pub progress: bool,
     /// Where to write the observation log (CSV); `None` keeps it in memory only.
@@ -228,6 +229,7 @@ fn patrol_all(
     {
         tally.habit = Some(run.learn(plan, learning)?);
     }
+    run.log_tracks()?;
     if let Some(recorder) = &run.recorder {
         recorder.flush()?;
     }

@@ -9,13 +9,15 @@ use crate::geometry::Pose;
 use crate::household::Actor;
 use crate::log::EventLevel;
 
-/// Poses of a leg not yet logged.
+/// Poses not yet logged (those since the recording's last cut), and where the current leg's
+/// begin.
 #[derive(Debug, Default)]
 pub(super) struct PoseBuffer {
     times_secs: Vec<f64>,
     truth: Vec<Pose>,
     odometry: Vec<Pose>,
     estimate: Vec<Pose>,
+    leg_start: usize,
 }
 
 impl PoseBuffer {
@@ -27,17 +29,18 @@ impl PoseBuffer {
         self.estimate.push(estimate);
     }
 
-    /// Empties it, keeping its memory for the next leg.
+    /// Empties it, keeping its memory.
     pub fn clear(&mut self) {
         self.times_secs.clear();
         self.truth.clear();
         self.odometry.clear();
         self.estimate.clear();
+        self.leg_start = 0;
     }
 }
 
-/// Scans of a leg not yet logged: their times, every return of all of them, and how many
-/// returns each has.
+/// Scans not yet logged: their times, every return of all of them, and how many returns each
+/// has.
 #[derive(Debug, Default)]
 pub(super) struct ScanBuffer {
     times_secs: Vec<f64>,
@@ -54,11 +57,18 @@ impl ScanBuffer {
         self.times_secs.push(time_secs);
     }
 
-    /// Empties it, keeping its memory for the next leg.
+    /// Empties it, keeping its memory.
     pub fn clear(&mut self) {
         self.times_secs.clear();
         self.points.clear();
         self.lengths.clear();
+    }
+
+    /// Moves `other`'s scans to the end of this one.
+    pub fn append(&mut self, other: &mut Self) {
+        self.times_secs.append(&mut other.times_secs);
+        self.points.append(&mut other.points);
+        self.lengths.append(&mut other.lengths);
     }
 }
 
@@ -99,31 +109,39 @@ impl PatrolRun<'_> {
         Ok(())
     }
 
-    /// Logs the buffered poses and scans as columns, and the leg's trail if it was a drive.
-    pub(super) fn log_track(&mut self, trail: Trail) -> Result<(), Error> {
+    /// Ends a leg: its trail goes on the recording if it was a drive.
+    pub(super) fn end_leg(&mut self, trail: Trail) -> Result<(), Error> {
         let track = &mut self.track;
+        let leg = &track.truth[track.leg_start..];
+        if let Some(recorder) = &self.recorder
+            && trail == Trail::Drawn
+            && let Some(&end) = track.times_secs.last()
+            && !leg.is_empty()
+        {
+            let mut points: Vec<Vector> = Vec::new();
+            for pose in leg {
+                if points.last().is_none_or(|p| (*p - pose.position()).length() > 0.05) {
+                    points.push(pose.position());
+                }
+            }
+            recorder.set_time(end);
+            recorder.log_trail(&points)?;
+        }
+        track.leg_start = track.truth.len();
+        Ok(())
+    }
+
+    /// Logs the buffered poses and scans as columns (a chunk per entity) and empties the
+    /// buffers.
+    pub(super) fn log_tracks(&mut self) -> Result<(), Error> {
+        let (track, scans) = (&mut self.track, &mut self.scans);
         if let Some(recorder) = &self.recorder {
             recorder.log_pose_track(crate::log::paths::ROBOT, &track.times_secs, &track.truth)?;
             recorder.log_pose_track(crate::log::paths::ODOMETRY, &track.times_secs, &track.odometry)?;
             recorder.log_pose_track(crate::log::paths::ESTIMATE, &track.times_secs, &track.estimate)?;
-            if trail == Trail::Drawn
-                && let Some(&end) = track.times_secs.last()
-            {
-                let mut points: Vec<Vector> = Vec::new();
-                for pose in &track.truth {
-                    if points.last().is_none_or(|p| (*p - pose.position()).length() > 0.05) {
-                        points.push(pose.position());
-                    }
-                }
-                recorder.set_time(end);
-                recorder.log_trail(&points)?;
-            }
-        }
-        track.clear();
-        let scans = &mut self.scans;
-        if let Some(recorder) = &self.recorder {
             recorder.log_scan_track(&scans.times_secs, &scans.points, &scans.lengths)?;
         }
+        track.clear();
         scans.clear();
         Ok(())
     }

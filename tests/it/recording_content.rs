@@ -1,0 +1,146 @@
+//! What the recording holds of the lidar and the camera: the scans where the estimate put them,
+//! patches that still show what perception read, and the options that choose which go on it.
+
+use std::process::Stdio;
+
+use habitbot::Pose;
+use habitbot::log::{Recorder, patch_jpeg};
+use habitbot::obslog::{Percept, read_observations};
+use habitbot::perception::{classify, door_state_of, read_labels};
+use habitbot::sim::Scan;
+use habitbot::vocab::ObjectKind;
+
+use crate::support::{habitbot, repo, rerun_cli};
+
+#[test]
+fn the_recorded_scan_is_each_return_placed_by_the_scans_pose() {
+    // The robot-frame points the recording held before (range along the beam's angle), placed by
+    // the pose as the viewer did with the estimate's transform, computed here beam by beam with
+    // their own sine and cosine; the recorder's points come from rotating one beam to the next.
+    let pose = Pose { x: 2.5, y: -1.25, yaw_rad: 2.2 };
+    let beams = 360;
+    let ranges_m: Vec<f32> = (0..beams)
+        .map(|i| match i % 7 {
+            0 => f32::INFINITY,
+            3 => f32::NAN,
+            k => 0.12 + 3.3 * (k as f32 * 0.37 + i as f32 * 0.011).fract(),
+        })
+        .collect();
+    let increment = std::f32::consts::TAU / beams as f32;
+    let scan = Scan { time_secs: 0.0, pose, angle_increment_rad: increment, ranges_m: ranges_m.clone() };
+    let expected: Vec<[f64; 2]> = ranges_m
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.is_finite())
+        .map(|(i, &r)| {
+            let a = f64::from(pose.yaw_rad) + i as f64 * std::f64::consts::TAU / f64::from(beams);
+            [f64::from(pose.x) + f64::from(r) * a.cos(), f64::from(pose.y) + f64::from(r) * a.sin()]
+        })
+        .collect();
+    let recorded: Vec<[f32; 3]> = Recorder::scan_points(&scan).collect();
+    assert_eq!(recorded.len(), expected.len(), "one point per valid return, none for the others");
+    assert_eq!(expected.len(), 360 - 2 * 52 + 1, "52 beams of 360 are i ≡ 0 and 51 are i ≡ 3 (mod 7)");
+    let worst = recorded
+        .iter()
+        .zip(&expected)
+        .map(|(p, e)| (f64::from(p[0]) - e[0]).hypot(f64::from(p[1]) - e[1]))
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-3, "a point {worst} m from where the pose puts it");
+}
+
+#[test]
+fn a_patch_on_the_recording_still_reads_as_labelled() {
+    // Every committed fixture, JPEG-encoded as the recording holds it and decoded as a viewer
+    // would, reads as its label says; and takes at most a quarter of the raw RGB's bytes.
+    let dir = repo("tests/fixtures/perception");
+    let (mut raw_bytes, mut jpeg_bytes) = (0, 0);
+    for label in read_labels(&dir).unwrap() {
+        let raw = image::open(dir.join(&label.file)).unwrap().to_rgb8();
+        let jpeg = patch_jpeg(&raw).unwrap();
+        raw_bytes += raw.as_raw().len();
+        jpeg_bytes += jpeg.len();
+        let shown = image::load_from_memory_with_format(&jpeg, image::ImageFormat::Jpeg).unwrap().to_rgb8();
+        assert_eq!(shown.dimensions(), raw.dimensions());
+        match (label.kind, classify(label.kind, &shown).unwrap()) {
+            (ObjectKind::Door, Percept::Door { state, .. }) => {
+                assert_eq!(state, door_state_of(label.value), "{label:?}")
+            }
+            (ObjectKind::AcSwitch, Percept::Switch { on, .. }) => assert_eq!(on, label.state == "on", "{label:?}"),
+            (ObjectKind::Thermometer, Percept::Thermometer { reading_c, .. }) => {
+                assert!((reading_c - label.value).abs() <= 1.5, "{reading_c} for {label:?}");
+            }
+            (kind, percept) => panic!("{kind:?} read as {percept:?}"),
+        }
+    }
+    assert!(jpeg_bytes * 4 <= raw_bytes, "{jpeg_bytes} B of JPEG for {raw_bytes} B of RGB");
+}
+
+/// Patrols a tenth of a day of the small house with `options`; the `rrd print` listing, the
+/// summary and the observation log's records.
+fn patrol_with(options: &[&str]) -> (String, serde_json::Value, Vec<habitbot::obslog::ObservationRecord>) {
+    let dir = crate::support::tempdir().unwrap();
+    let (rrd, observations) = (dir.path().join("run.rrd"), dir.path().join("observations.csv"));
+    let out = habitbot()
+        .args(["patrol", "--scenario"])
+        .arg(repo("assets/scenarios/small_house.toml"))
+        .args(["--days", "0.1", "--rrd"])
+        .arg(&rrd)
+        .arg("--observations")
+        .arg(&observations)
+        .args(options)
+        .stderr(Stdio::null())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{options:?}");
+    let listing = rerun_cli().args(["rrd", "print"]).arg(&rrd).output().unwrap();
+    assert!(listing.status.success());
+    let (_, records) = read_observations(&observations).unwrap();
+    (String::from_utf8(listing.stdout).unwrap(), serde_json::from_slice(&out.stdout).unwrap(), records)
+}
+
+/// Rows of `entity` holding `column`, summed over the chunks `rrd print` lists.
+fn rows(listing: &str, entity: &str, column: &str) -> usize {
+    listing
+        .lines()
+        .filter(|l| l.contains(&format!(" - {entity} - ")) && l.contains(column))
+        .map(|l| l.split(" with ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse::<usize>().unwrap())
+        .sum()
+}
+
+#[test]
+fn record_lidar_and_record_patches_choose_what_goes_on_the_recording() {
+    let (every, summary, records) = patrol_with(&[]);
+    let looks = summary["perception"]["observations"].as_u64().unwrap() as usize;
+    assert_eq!(summary["perception"]["second_looks"], 0, "the counts below assume one look a visit");
+    assert!(looks >= 16, "{looks} looks");
+    // By default a scan a second while the robot runs (its moving time, to within a scan a leg)
+    // and every look's patch.
+    let moving = summary["moving_sim_seconds"].as_f64().unwrap();
+    let scans = rows(&every, "/world/lidar", "Points3D:positions");
+    assert!((scans as f64 - moving).abs() <= moving * 0.05 + 2.0, "{scans} scans in {moving} s");
+    let patches: usize = ["front_door", "living_room_ac", "bedroom_ac", "thermometer"]
+        .iter()
+        .map(|o| rows(&every, &format!("/perception/{o}/patch"), "EncodedImage:blob"))
+        .sum();
+    assert_eq!(patches, looks);
+
+    // The scan before each look only, and no patches but every reading.
+    let (sparse, ..) = patrol_with(&["--record-lidar", "patrols", "--record-patches", "off"]);
+    assert_eq!(rows(&sparse, "/world/lidar", "Points3D:positions"), looks);
+    assert!(!sparse.contains("/patch - "), "a patch was recorded with --record-patches off");
+    let readings: usize = ["front_door", "living_room_ac", "bedroom_ac", "thermometer"]
+        .iter()
+        .map(|o| rows(&sparse, &format!("/perception/{o}"), "TextLog:text"))
+        .sum();
+    assert_eq!(readings, looks);
+
+    // No scans; a patch where the reading changed from the one whose patch was recorded last,
+    // counted here from the observation log.
+    let (changes, ..) = patrol_with(&["--record-lidar", "off", "--record-patches", "changes"]);
+    assert_eq!(rows(&changes, "/world/lidar", "Points3D:positions"), 0);
+    for (k, object) in ["front_door", "living_room_ac", "bedroom_ac", "thermometer"].iter().enumerate() {
+        let texts: Vec<String> = records.iter().filter_map(|r| r.objects[k].1.as_ref().map(Percept::text)).collect();
+        let expected = 1 + texts.windows(2).filter(|w| w[0] != w[1]).count();
+        assert_eq!(rows(&changes, &format!("/perception/{object}/patch"), "EncodedImage:blob"), expected, "{object}");
+    }
+}
