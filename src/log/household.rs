@@ -37,6 +37,11 @@ impl Recorder {
         Ok(())
     }
 
+    /// The occupant's comfort today so far, a share of 0 … 1.
+    pub fn log_comfort(&self, share: f64) -> Result<(), LogError> {
+        self.log(paths::COMFORT, &rerun::Scalars::single(share))
+    }
+
     /// An object's state at the current time.
     pub fn log_object_state(&self, object: &str, state: ObjectState) -> Result<(), LogError> {
         self.log(&format!("{}/{object}", paths::OBJECT_STATES), &rerun::Scalars::single(state_value(state)))

@@ -63,6 +63,10 @@ pub mod paths {
     /// Each object's state as a number, one child per object: door openness 0 / 0.5 / 1,
     /// switch 0 off / 1 on, thermometer reading \[°C\].
     pub const OBJECT_STATES: &str = "household/objects";
+    /// The occupant's comfort: the share of the day's samples so far (one every few minutes
+    /// while they are home) at which their habit found the home agreeable (ground truth, for
+    /// inspection).
+    pub const COMFORT: &str = "household/comfort";
     /// The occupant's position (a transform; ground truth).
     pub const OCCUPANT: &str = "world/occupant";
     /// The occupant's body while they are home (occupant frame).

@@ -143,6 +143,28 @@ impl OccupancyGrid {
         let size = Vector::new(self.width as f32, self.height as f32) * self.resolution_m;
         (self.origin_m, self.origin_m + size)
     }
+
+    /// The extent of the known cells (free or occupied), lower-left and upper-right corners
+    /// \[m\]: where the home is on a map whose scan left a wide unknown border. `None` if no
+    /// cell is known.
+    ///
+    /// ```
+    /// # use habitbot::map::OccupancyGrid;
+    /// # use rapier2d::math::Vector;
+    /// // 4 × 3 cells of 0.5 m from (−1, 0); known: (col 1, row 0) and (col 2, row 1).
+    /// let grid = OccupancyGrid::new(4, 3, 0.5, Vector::new(-1.0, 0.0), vec![-1, 0, -1, -1, -1, -1, 100, -1, -1, -1, -1, -1]);
+    /// assert_eq!(grid.known_bounds_m(), Some((Vector::new(-0.5, 0.0), Vector::new(0.5, 1.0))));
+    /// ```
+    pub fn known_bounds_m(&self) -> Option<(Vector, Vector)> {
+        let (mut low, mut high) = ((u32::MAX, u32::MAX), (0, 0));
+        for (index, _) in self.cells.iter().enumerate().filter(|(_, v)| (FREE..=OCCUPIED).contains(*v)) {
+            let cell = self.cell_of_index(index);
+            low = (low.0.min(cell.col), low.1.min(cell.row));
+            high = (high.0.max(cell.col + 1), high.1.max(cell.row + 1));
+        }
+        let corner = |(col, row): (u32, u32)| self.origin_m + Vector::new(col as f32, row as f32) * self.resolution_m;
+        (low.0 != u32::MAX).then(|| (corner(low), corner(high)))
+    }
 }
 
 #[cfg(test)]

@@ -228,6 +228,10 @@ fn the_recording_opens_with_a_layout_whose_views_show_what_it_holds() {
     let entities = chunk_entities(&listing);
     assert!(entities.contains(&"/viewport"), "no blueprint store in the recording");
     assert!(!chunk_entities(&print(&without, &[])).contains(&"/viewport"), "--no-blueprint sent one");
+    // The home's 3-D view carries where its eye starts (looking down on the home), a property
+    // logged beside the blueprint rerun's Rust API writes.
+    let home_eye = entities.iter().any(|e| e.starts_with("/view/") && e.ends_with("/EyeControls3D"));
+    assert!(home_eye, "the home view has no eye: {entities:?}");
     // Each view (a chunk at /view/<id>) names its origin in its row's last column.
     let table = print(&with, &["-vvv"]);
     let (mut view, mut origins) = (false, Vec::new());
@@ -245,5 +249,7 @@ fn the_recording_opens_with_a_layout_whose_views_show_what_it_holds() {
         let holds = entities.iter().any(|e| e == origin || e.starts_with(&format!("{origin}/")));
         assert!(holds, "the view of {origin} shows nothing the recording holds");
     }
-    assert!(origins.iter().any(|o| o == "/world") && origins.iter().any(|o| o == "/perception/front_door/patch"));
+    for expected in ["/world", "/perception/front_door/patch", "/household/comfort"] {
+        assert!(origins.iter().any(|o| o == expected), "no view of {expected}: {origins:?}");
+    }
 }

@@ -91,7 +91,9 @@ impl<'a> PatrolRun<'a> {
             .transpose()?;
         let names = scenario.object_names();
         if let Some(recorder) = recorder.as_ref().filter(|_| options.content.blueprint) {
-            recorder.send_patrol_blueprint(&names)?;
+            let grid = &scenario.map.grid;
+            let (low, high) = grid.known_bounds_m().unwrap_or_else(|| grid.bounds_m());
+            recorder.send_patrol_blueprint(&names, [[low.x, low.y], [high.x, high.y]])?;
         }
         let log = options.observations.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
         let truth = options.truth.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
@@ -202,6 +204,12 @@ impl<'a> PatrolRun<'a> {
         if let Some(recorder) = &self.recorder {
             recorder.set_time(self.now_secs);
             recorder.log_climate(&household.home().outdoor(self.now_secs), &household.home().indoor())?;
+            let today = (self.now_secs / 86_400.0) as usize;
+            if household.occupant().is_some()
+                && let Some(share) = household.comfort().share(today, today + 1)
+            {
+                recorder.log_comfort(share)?;
+            }
         }
         self.log_household()
     }
