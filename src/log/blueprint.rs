@@ -19,7 +19,7 @@ use super::recorder::{Recorder, paths};
 impl Recorder {
     /// Sends the layout of a patrol or the demo in a home with `objects`: the home in 3-D over
     /// the event log; beside them the camera's patch of each object and the readings, the time
-    /// series (weather, indoor climate, object states) and the learned habit.
+    /// series (weather, indoor climate, comfort, object states) and the learned habit.
     ///
     /// The home is seen from above, `extent_m` (the map's lower-left and upper-right corners)
     /// filling the view.

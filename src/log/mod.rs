@@ -12,7 +12,7 @@ mod household;
 mod perception;
 mod recorder;
 
-pub use perception::{PATCH_JPEG_QUALITY, patch_jpeg};
+pub use perception::{PATCH_JPEG_QUALITY, PATCH_READING_STEP_C, patch_jpeg, reading_changed};
 pub use recorder::{Recorder, RecordingTarget, paths};
 
 /// What of a patrol goes on its recording beyond what always does (map, poses, paths, events,

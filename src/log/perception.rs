@@ -1,5 +1,5 @@
-//! Perception on the recording: each patch the camera captured, and beside it what the
-//! classifier read and what was true.
+//! Perception on the recording: the patches the camera captured (those `--record-patches`
+//! asks for), and beside each look what the classifier read and what was true.
 
 use image::RgbImage;
 
@@ -30,9 +30,9 @@ impl Recorder {
     }
 }
 
-/// JPEG quality of the patches on the recording: a tenth of the raw RGB's bytes, and every
-/// committed perception fixture still reads as labelled when encoded so (test
-/// `a_patch_on_the_recording_still_reads_as_labelled`).
+/// JPEG quality of the patches on the recording: a patch takes a fraction of its raw RGB's
+/// bytes, and every committed perception fixture reads the same encoded so as raw (test
+/// `a_patch_on_the_recording_reads_as_the_raw_one`).
 pub const PATCH_JPEG_QUALITY: u8 = 90;
 
 /// A patch as the recording holds it: JPEG at [`PATCH_JPEG_QUALITY`]. Perception read the raw
@@ -41,4 +41,20 @@ pub fn patch_jpeg(patch: &RgbImage) -> Result<Vec<u8>, image::ImageError> {
     let mut bytes = Vec::new();
     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, PATCH_JPEG_QUALITY).encode_image(patch)?;
     Ok(bytes)
+}
+
+/// How far a thermometer's reading must move from the one whose patch was recorded last for
+/// `--record-patches changes` to record another \[°C\] (its readings have two decimals, so
+/// nearly every look would differ in its text).
+pub const PATCH_READING_STEP_C: f32 = 0.5;
+
+/// Whether a look's reading differs from `last` enough to record its patch: another state of a
+/// door or switch, or a thermometer [`PATCH_READING_STEP_C`] or more away.
+pub fn reading_changed(last: &Percept, now: &Percept) -> bool {
+    match (last, now) {
+        (Percept::Thermometer { reading_c: a, .. }, Percept::Thermometer { reading_c: b, .. }) => {
+            (a - b).abs() >= PATCH_READING_STEP_C
+        }
+        _ => last.text() != now.text(),
+    }
 }

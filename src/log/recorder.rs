@@ -133,8 +133,9 @@ impl Recorder {
         let target_text = target.to_string();
         let fail =
             |e: &dyn std::fmt::Display| LogError::Recording { target: target_text.clone(), message: e.to_string() };
-        // Batches flush only when the run says so (after every patrol and at the end), never on
-        // wall-clock ticks or byte counts, so chunk boundaries are the same on every run.
+        // Batches flush only when the run says so (every 6 simulated hours to a file, after every
+        // patrol to a viewer, and at the end), never on wall-clock ticks or byte counts, so chunk
+        // boundaries are the same on every run.
         let batcher = rerun::log::ChunkBatcherConfig {
             flush_tick: Duration::MAX,
             flush_num_bytes: u64::MAX,

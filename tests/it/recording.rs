@@ -228,22 +228,25 @@ fn the_recording_opens_with_a_layout_whose_views_show_what_it_holds() {
     let entities = chunk_entities(&listing);
     assert!(entities.contains(&"/viewport"), "no blueprint store in the recording");
     assert!(!chunk_entities(&print(&without, &[])).contains(&"/viewport"), "--no-blueprint sent one");
-    // The home's 3-D view carries where its eye starts (looking down on the home), a property
-    // logged beside the blueprint rerun's Rust API writes.
-    let home_eye = entities.iter().any(|e| e.starts_with("/view/") && e.ends_with("/EyeControls3D"));
-    assert!(home_eye, "the home view has no eye: {entities:?}");
     // Each view (a chunk at /view/<id>) names its origin in its row's last column.
     let table = print(&with, &["-vvv"]);
-    let (mut view, mut origins) = (false, Vec::new());
+    let (mut view, mut origins, mut views) = (None, Vec::new(), Vec::new());
     for line in table.lines() {
         if line.starts_with("Chunk(") {
             let entity = line.split(" - ").nth(1).unwrap_or("").trim();
-            view = entity.starts_with("/view/") && entity.matches('/').count() == 2;
-        } else if view && line.contains("row_") {
+            view = (entity.starts_with("/view/") && entity.matches('/').count() == 2).then_some(entity);
+        } else if let Some(entity) = view.filter(|_| line.contains("row_")) {
             let last = line.rsplit('[').next().and_then(|s| s.split(']').next()).unwrap_or("");
             origins.push(last.to_string());
+            views.push((entity, last.to_string()));
         }
     }
+    // The home's 3-D view (origin /world) carries where its eye starts, a property logged beside
+    // the blueprint rerun's Rust API writes, under that view's id.
+    let eyes: Vec<&&str> = entities.iter().filter(|e| e.ends_with("/EyeControls3D")).collect();
+    assert_eq!(eyes.len(), 1, "{eyes:?}");
+    let eye_view = eyes[0].trim_end_matches("/EyeControls3D");
+    assert!(views.iter().any(|(v, origin)| *v == eye_view && origin == "/world"), "{eye_view} is not the home's view");
     assert!(origins.len() >= 14, "views: {origins:?}");
     for origin in &origins {
         let holds = entities.iter().any(|e| e == origin || e.starts_with(&format!("{origin}/")));

@@ -4,11 +4,10 @@
 use std::process::Stdio;
 
 use habitbot::Pose;
-use habitbot::log::{Recorder, patch_jpeg};
+use habitbot::log::{PATCH_READING_STEP_C, Recorder, patch_jpeg};
 use habitbot::obslog::{Percept, read_observations};
-use habitbot::perception::{classify, door_state_of, read_labels};
+use habitbot::perception::{classify, read_labels};
 use habitbot::sim::Scan;
-use habitbot::vocab::ObjectKind;
 
 use crate::support::{habitbot, repo, rerun_cli};
 
@@ -49,9 +48,10 @@ fn the_recorded_scan_is_each_return_placed_by_the_scans_pose() {
 }
 
 #[test]
-fn a_patch_on_the_recording_still_reads_as_labelled() {
+fn a_patch_on_the_recording_reads_as_the_raw_one() {
     // Every committed fixture, JPEG-encoded as the recording holds it and decoded as a viewer
-    // would, reads as its label says; and takes at most a quarter of the raw RGB's bytes.
+    // would: the same door state and switch position as the raw patch, a thermometer within the
+    // step `--record-patches changes` counts as a change; and at most a quarter of the bytes.
     let dir = repo("tests/fixtures/perception");
     let (mut raw_bytes, mut jpeg_bytes) = (0, 0);
     for label in read_labels(&dir).unwrap() {
@@ -61,15 +61,13 @@ fn a_patch_on_the_recording_still_reads_as_labelled() {
         jpeg_bytes += jpeg.len();
         let shown = image::load_from_memory_with_format(&jpeg, image::ImageFormat::Jpeg).unwrap().to_rgb8();
         assert_eq!(shown.dimensions(), raw.dimensions());
-        match (label.kind, classify(label.kind, &shown).unwrap()) {
-            (ObjectKind::Door, Percept::Door { state, .. }) => {
-                assert_eq!(state, door_state_of(label.value), "{label:?}")
+        match (classify(label.kind, &raw).unwrap(), classify(label.kind, &shown).unwrap()) {
+            (Percept::Door { state: a, .. }, Percept::Door { state: b, .. }) => assert_eq!(a, b, "{label:?}"),
+            (Percept::Switch { on: a, .. }, Percept::Switch { on: b, .. }) => assert_eq!(a, b, "{label:?}"),
+            (Percept::Thermometer { reading_c: a, .. }, Percept::Thermometer { reading_c: b, .. }) => {
+                assert!((a - b).abs() < PATCH_READING_STEP_C, "{a} raw, {b} shown: {label:?}");
             }
-            (ObjectKind::AcSwitch, Percept::Switch { on, .. }) => assert_eq!(on, label.state == "on", "{label:?}"),
-            (ObjectKind::Thermometer, Percept::Thermometer { reading_c, .. }) => {
-                assert!((reading_c - label.value).abs() <= 1.5, "{reading_c} for {label:?}");
-            }
-            (kind, percept) => panic!("{kind:?} read as {percept:?}"),
+            (raw, shown) => panic!("{raw:?} raw, {shown:?} shown"),
         }
     }
     assert!(jpeg_bytes * 4 <= raw_bytes, "{jpeg_bytes} B of JPEG for {raw_bytes} B of RGB");
@@ -79,11 +77,20 @@ fn a_patch_on_the_recording_still_reads_as_labelled() {
 /// summary and the observation log's records.
 fn patrol_with(options: &[&str]) -> (String, serde_json::Value, Vec<habitbot::obslog::ObservationRecord>) {
     let dir = crate::support::tempdir().unwrap();
-    let (rrd, observations) = (dir.path().join("run.rrd"), dir.path().join("observations.csv"));
+    patrol_into(dir.path(), "0.1", options)
+}
+
+/// [`patrol_with`] for `days`, its files in `dir`: `run.rrd`, `observations.csv`.
+fn patrol_into(
+    dir: &std::path::Path,
+    days: &str,
+    options: &[&str],
+) -> (String, serde_json::Value, Vec<habitbot::obslog::ObservationRecord>) {
+    let (rrd, observations) = (dir.join("run.rrd"), dir.join("observations.csv"));
     let out = habitbot()
         .args(["patrol", "--scenario"])
         .arg(repo("assets/scenarios/small_house.toml"))
-        .args(["--days", "0.1", "--rrd"])
+        .args(["--days", days, "--rrd"])
         .arg(&rrd)
         .arg("--observations")
         .arg(&observations)
@@ -134,13 +141,65 @@ fn record_lidar_and_record_patches_choose_what_goes_on_the_recording() {
         .sum();
     assert_eq!(readings, looks);
 
-    // No scans; a patch where the reading changed from the one whose patch was recorded last,
-    // counted here from the observation log.
+    // No scans; a patch where the reading changed from the one whose patch was recorded last
+    // (another state; a thermometer 0.5 °C or more away), counted here from the observation log.
     let (changes, ..) = patrol_with(&["--record-lidar", "off", "--record-patches", "changes"]);
     assert_eq!(rows(&changes, "/world/lidar", "Points3D:positions"), 0);
+    let mut recorded_patches = 0;
     for (k, object) in ["front_door", "living_room_ac", "bedroom_ac", "thermometer"].iter().enumerate() {
-        let texts: Vec<String> = records.iter().filter_map(|r| r.objects[k].1.as_ref().map(Percept::text)).collect();
-        let expected = 1 + texts.windows(2).filter(|w| w[0] != w[1]).count();
-        assert_eq!(rows(&changes, &format!("/perception/{object}/patch"), "EncodedImage:blob"), expected, "{object}");
+        let mut expected = 0;
+        let mut last: Option<Percept> = None;
+        for percept in records.iter().filter_map(|r| r.objects[k].1) {
+            let changed = match (last, percept) {
+                (None, _) => true,
+                (Some(Percept::Thermometer { reading_c: a, .. }), Percept::Thermometer { reading_c: b, .. }) => {
+                    (a - b).abs() >= 0.5
+                }
+                (Some(a), b) => a.text() != b.text(),
+            };
+            if changed {
+                expected += 1;
+                last = Some(percept);
+            }
+        }
+        let recorded = rows(&changes, &format!("/perception/{object}/patch"), "EncodedImage:blob");
+        assert_eq!(recorded, expected, "{object}");
+        recorded_patches += recorded;
+    }
+    assert!(recorded_patches < looks, "{recorded_patches} of {looks} patches: nothing left out");
+}
+
+#[test]
+fn a_run_across_cuts_records_every_pose_once_and_the_same_for_the_same_seed() {
+    // 0.6 days: two 6-hour cuts of the file. The poses (every 0.2 s while the robot runs, or
+    // every 1 s as asked) are all there once, and two runs give recordings rerun calls equal.
+    let dirs = [crate::support::tempdir().unwrap(), crate::support::tempdir().unwrap()];
+    let (listing, summary, _) = patrol_into(dirs[0].path(), "0.6", &[]);
+    patrol_into(dirs[1].path(), "0.6", &[]);
+    let moving = summary["moving_sim_seconds"].as_f64().unwrap();
+    let poses = rows(&listing, "/world/robot", "Transform3D:translation") as f64;
+    // One pose at the start, then one every 0.2 s of stepping (a leg's first may come early).
+    assert!((poses - moving / 0.2).abs() <= moving / 0.2 * 0.02 + 10.0, "{poses} poses in {moving} s");
+    let compare = rerun_cli()
+        .args(["rrd", "compare"])
+        .arg(dirs[0].path().join("run.rrd"))
+        .arg(dirs[1].path().join("run.rrd"))
+        .output()
+        .unwrap();
+    assert!(compare.status.success(), "{}", String::from_utf8_lossy(&compare.stderr));
+
+    let (sparse, summary, _) = patrol_with(&["--record-poses-every", "1"]);
+    let moving = summary["moving_sim_seconds"].as_f64().unwrap();
+    let poses = rows(&sparse, "/world/robot", "Transform3D:translation") as f64;
+    assert!((poses - moving).abs() <= moving * 0.05 + 20.0, "{poses} poses in {moving} s at 1 s");
+}
+
+#[test]
+fn a_cadence_of_zero_is_refused_naming_the_option() {
+    for option in ["--record-poses-every", "--record-particles-every"] {
+        let out = habitbot().args(["patrol", "--days", "0.01", option, "0"]).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{option}");
+        let message = String::from_utf8_lossy(&out.stderr);
+        assert!(message.contains(option), "{option}: {message}");
     }
 }

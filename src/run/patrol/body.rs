@@ -60,7 +60,7 @@ pub(super) struct PatrolRun<'a> {
     /// With [`LidarRecording::Patrols`], the last scan, for the next look to record.
     last_scan: ScanBuffer,
     /// With [`PatchRecording::Changes`], each object's reading whose patch was recorded last.
-    recorded_readings: Vec<Option<String>>,
+    recorded_readings: Vec<Option<Percept>>,
     /// When the recording was last cut \[s\].
     last_cut_secs: f64,
     pub now_secs: f64,
@@ -72,9 +72,9 @@ pub(super) struct PatrolRun<'a> {
     pub logged_plans: u64,
     /// Object changes already on the recording, and of them the occupant's.
     pub logged_changes: super::recording::LoggedChanges,
-    /// Poses of the current leg not yet logged.
+    /// Poses not yet logged (since the last cut).
     pub track: PoseBuffer,
-    /// Scans of the current leg not yet logged.
+    /// Scans not yet logged (since the last cut).
     pub scans: ScanBuffer,
     /// The habit the robot acts on, once learned.
     pub servant: Option<Servant>,
@@ -97,8 +97,7 @@ impl<'a> PatrolRun<'a> {
         }
         let log = options.observations.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
         let truth = options.truth.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
-        let mut run = Self::new(scenario, recorder, duration_secs, log, truth)?;
-        run.content = options.content;
+        let run = Self::new(scenario, recorder, options.content, duration_secs, log, truth)?;
         if let Some(home) = run.household.as_ref().map(Household::home)
             && home.covered_secs() < duration_secs
         {
@@ -120,6 +119,7 @@ impl<'a> PatrolRun<'a> {
     fn new(
         scenario: &'a Scenario,
         recorder: Option<Recorder>,
+        content: RecordingContent,
         duration_secs: f64,
         log: Option<ObservationLog>,
         truth: Option<ObservationLog>,
@@ -177,7 +177,7 @@ impl<'a> PatrolRun<'a> {
             localisation_score: LocalisationScore::default(),
             nav: Navigator::new(&scenario.map, spec, file.nav),
             recorder,
-            content: RecordingContent::default(),
+            content,
             last_scan: ScanBuffer::default(),
             recorded_readings: vec![None; file.objects.len()],
             last_cut_secs: 0.0,
@@ -204,10 +204,10 @@ impl<'a> PatrolRun<'a> {
         if let Some(recorder) = &self.recorder {
             recorder.set_time(self.now_secs);
             recorder.log_climate(&household.home().outdoor(self.now_secs), &household.home().indoor())?;
-            let today = (self.now_secs / 86_400.0) as usize;
-            if household.occupant().is_some()
-                && let Some(share) = household.comfort().share(today, today + 1)
-            {
+            // The day of the run the last sample fell in: at midnight, the day just ended (its
+            // full share) rather than a new day of one sample.
+            let today = ((self.now_secs - 1.0).max(0.0) / 86_400.0) as usize;
+            if let Some(share) = household.comfort().share(today, today + 1) {
                 recorder.log_comfort(share)?;
             }
         }
@@ -215,7 +215,8 @@ impl<'a> PatrolRun<'a> {
     }
 
     /// Closes the patrol that started at `patrol_start`: the robot parks, the patrol's record
-    /// goes to the logs and to the acting robot's belief, and the recording is cut.
+    /// goes to the logs and to the acting robot's belief, and the recording is cut when due (every
+    /// [`FILE_CHUNK_SECS`] to a file, every patrol to a viewer).
     pub fn end_patrol(&mut self, patrol_start: f64) -> Result<(), Error> {
         self.world.park();
         self.eyes.end_patrol(patrol_start, &self.scenario.file.objects, self.household.as_ref())?;
@@ -244,15 +245,14 @@ impl<'a> PatrolRun<'a> {
             self.scans.append(&mut self.last_scan);
         }
         if let Some(recorder) = &self.recorder {
-            let reading = look.percept.text();
             let last = &mut self.recorded_readings[index];
             let patch = match self.content.patches {
                 PatchRecording::Every => true,
-                PatchRecording::Changes => last.as_deref() != Some(reading.as_str()),
+                PatchRecording::Changes => last.as_ref().is_none_or(|l| crate::log::reading_changed(l, &look.percept)),
                 PatchRecording::Off => false,
             };
             if patch {
-                *last = Some(reading);
+                *last = Some(look.percept);
             }
             recorder.set_time(self.now_secs);
             recorder.log_look(&spec.name, patch.then_some(&look.patch), &look.percept, &look.truth)?;
@@ -297,8 +297,8 @@ impl<'a> PatrolRun<'a> {
         Ok(true)
     }
 
-    /// Drives to a waypoint until the navigator arrives or gives up; the leg's poses and trail
-    /// are logged when it ends.
+    /// Drives to a waypoint until the navigator arrives or gives up; the leg's trail is logged
+    /// when it ends.
     pub fn go_to(&mut self, waypoint: &Waypoint, interrupt: &AtomicBool) -> Result<Trip, Error> {
         Ok(self.go_until(waypoint, f64::INFINITY, interrupt)?.unwrap_or(Trip::Interrupted))
     }

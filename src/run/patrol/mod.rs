@@ -148,7 +148,11 @@ pub fn run_patrol(
     if let Some(model) = &options.act_with {
         run.servant = Some(Servant::new(model.clone()));
     }
-    let tally = patrol_all(&mut run, options, duration_secs, interrupt)?;
+    let tally = patrol_all(&mut run, options, duration_secs, interrupt);
+    // What is buffered goes on the recording even if the run failed, as far as it still can.
+    let logged = run.log_tracks().and_then(|()| run.recorder.as_ref().map_or(Ok(()), |r| Ok(r.flush()?)));
+    let tally = tally?;
+    logged?;
     if let Some(path) = &options.occupant_log {
         super::experiment::write_csv(path, &occupant_changes(run.household.as_ref()))?;
     }
@@ -228,10 +232,6 @@ fn patrol_all(
         && let Some((plan, learning)) = schedule.at_end()
     {
         tally.habit = Some(run.learn(plan, learning)?);
-    }
-    run.log_tracks()?;
-    if let Some(recorder) = &run.recorder {
-        recorder.flush()?;
     }
     Ok(tally)
 }

@@ -1,5 +1,5 @@
-//! What the patrol puts on the recording: events, the legs' poses, scans and trails, the
-//! planned paths, and what happened in the household.
+//! What the patrol puts on the recording: events, the poses and scans (buffered, logged as
+//! columns at each cut), each leg's trail, the planned paths, and what happened in the household.
 
 use rapier2d::math::Vector;
 
@@ -9,8 +9,8 @@ use crate::geometry::Pose;
 use crate::household::Actor;
 use crate::log::EventLevel;
 
-/// Poses not yet logged (those since the recording's last cut), and where the current leg's
-/// begin.
+/// Poses not yet logged (those since the recording's last cut), and where the current leg
+/// begins among them.
 #[derive(Debug, Default)]
 pub(super) struct PoseBuffer {
     times_secs: Vec<f64>,
@@ -81,7 +81,7 @@ pub(super) struct LoggedChanges {
     by_occupant: usize,
 }
 
-/// Whether a leg's trail goes on the recording when its poses do.
+/// Whether a leg's trail goes on the recording when the leg ends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Trail {
     /// A drive: its trail is drawn.
@@ -128,6 +128,10 @@ impl PatrolRun<'_> {
             recorder.log_trail(&points)?;
         }
         track.leg_start = track.truth.len();
+        // A viewer watching live gets each leg as it ends; a file waits for the next cut.
+        if self.recorder.as_ref().is_some_and(|r| r.is_live()) {
+            self.log_tracks()?;
+        }
         Ok(())
     }
 
