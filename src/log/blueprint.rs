@@ -31,12 +31,15 @@ impl Recorder {
         };
         let blueprint = patrol_layout(home, objects);
         let [[x0, y0], [x1, y1]] = extent_m;
-        let (centre, size) = ([(x0 + x1) / 2.0, (y0 + y1) / 2.0], (x1 - x0).max(y1 - y0));
-        // Straight down from a height at which the wider side fills rerun's default field of
-        // view, a little behind so that the map's y axis points up the screen.
+        let centre = [(x0 + x1) / 2.0, (y0 + y1) / 2.0];
+        // Straight down, from where the map fills the view: rerun's default eye sees 55° up the
+        // screen, and the view is about 1.6 times as wide as it is high. A little behind, so that
+        // the map's y axis points up the screen.
+        let fill = ((x1 - x0) / 1.6).max(y1 - y0);
+        let height = 1.1 * fill / (2.0 * 27.5_f32.to_radians().tan());
         let eye = EyeControls3D::new()
             .with_kind(Eye3DKind::Orbital)
-            .with_position([centre[0], centre[1] - 0.01 * size, 1.1 * size])
+            .with_position([centre[0], centre[1] - 0.01 * fill, height])
             .with_look_target([centre[0], centre[1], 0.0])
             .with_eye_up([0.0, 0.0, 1.0]);
         match eye_path {
