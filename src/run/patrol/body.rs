@@ -25,8 +25,9 @@ use crate::seed::{Stream, rng_for};
 use crate::sim::{BoxObstacle, Lidar, Odometry, Scan, Twist, WallCaster, World};
 
 /// Sim time between cuts of a file recording \[s\]: chunks of a quarter day, about as large
-/// as rerun's own `rrd optimize` makes them (a chunk per patrol costs ~1 kB of schema each, a
-/// tenth of a compact recording). A viewer streamed to gets a cut after every patrol.
+/// as rerun's own `rrd optimize` makes them (a chunk per entity per patrol cost ~1 kB of schema
+/// each, some 2 MB a day: as much as a compact day's data). A viewer streamed to gets a cut
+/// after every patrol.
 const FILE_CHUNK_SECS: f64 = 6.0 * 3600.0;
 
 /// What a look is for.
