@@ -14,7 +14,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::distance::DistanceField;
-use super::grid::OccupancyGrid;
+use super::grid::{Cell, OccupancyGrid};
 use super::image_rules::UNKNOWN;
 
 use crate::checks::{FieldProblem, non_negative, positive};
@@ -94,6 +94,35 @@ impl Costmap {
     pub fn at_index(&self, index: usize) -> u8 {
         self.costs[index]
     }
+
+    /// Which cells a robot whose centre starts on `start` can reach, moving as the planner does
+    /// (to the 8 neighbours, never onto a cell of [`INSCRIBED`] cost or more), by row-major
+    /// index; none if `start` itself is such a cell.
+    pub fn reachable_from(&self, start: Cell) -> Vec<bool> {
+        let (w, h) = (self.width as i64, self.height as i64);
+        let mut reached = vec![false; self.costs.len()];
+        let start_index = start.row as usize * self.width as usize + start.col as usize;
+        if self.costs.get(start_index).is_none_or(|&c| c >= INSCRIBED) {
+            return reached;
+        }
+        reached[start_index] = true;
+        let mut frontier = vec![start_index];
+        while let Some(i) = frontier.pop() {
+            let (col, row) = ((i as i64) % w, (i as i64) / w);
+            for (dc, dr) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, 1), (1, -1), (-1, -1)] {
+                let (c, r) = (col + dc, row + dr);
+                if c < 0 || r < 0 || c >= w || r >= h {
+                    continue;
+                }
+                let j = (r * w + c) as usize;
+                if !reached[j] && self.costs[j] < INSCRIBED {
+                    reached[j] = true;
+                    frontier.push(j);
+                }
+            }
+        }
+        reached
+    }
 }
 
 /// Distance from a cell's centre to the near edge of an occupied cell `distance_cells` away
@@ -139,6 +168,19 @@ impl InflationConfig {
 mod tests {
     use super::*;
     use rapier2d::math::Vector;
+
+    #[test]
+    fn a_wall_across_the_map_leaves_its_far_side_unreachable() {
+        // 4 × 3: column 2 blocked (inscribed, lethal, inscribed); column 1's top cell costly but
+        // passable. From (0, 1): columns 0 and 1 only, diagonals included.
+        let costs = vec![0, 0, INSCRIBED, 0, 0, 0, LETHAL, 0, 0, 252, INSCRIBED, 0];
+        let map = Costmap { width: 4, height: 3, costs };
+        let reach = map.reachable_from(Cell { col: 0, row: 1 });
+        let expected = [true, true, false, false, true, true, false, false, true, true, false, false];
+        assert_eq!(reach, expected);
+        // From a blocked cell, nothing.
+        assert!(map.reachable_from(Cell { col: 2, row: 1 }).iter().all(|r| !r));
+    }
 
     #[test]
     fn costs_fall_off_from_a_wall() {

@@ -101,7 +101,8 @@ impl OccupancyGrid {
         self.value(cell) == OCCUPIED
     }
 
-    /// The cell containing a world point, or `None` off the map.
+    /// The cell containing a world point, or `None` off the map (a NaN or infinite point is on
+    /// no cell: cast to an integer, NaN would be cell (0, 0)).
     ///
     /// ```
     /// # use habitbot::map::{OccupancyGrid, Cell};
@@ -109,10 +110,11 @@ impl OccupancyGrid {
     /// let grid = OccupancyGrid::new(4, 2, 0.5, Vector::new(-1.0, 0.0), vec![0; 8]);
     /// assert_eq!(grid.cell_at(Vector::new(0.3, 0.9)), Some(Cell { col: 2, row: 1 }));
     /// assert_eq!(grid.cell_at(Vector::new(1.01, 0.0)), None);
+    /// assert_eq!(grid.cell_at(Vector::new(f32::NAN, 0.0)), None);
     /// ```
     pub fn cell_at(&self, point_m: Vector) -> Option<Cell> {
         let local = (point_m - self.origin_m) / self.resolution_m;
-        if local.x < 0.0 || local.y < 0.0 {
+        if !(local.x >= 0.0 && local.y >= 0.0 && local.is_finite()) {
             return None;
         }
         let (col, row) = (local.x as u32, local.y as u32);

@@ -233,8 +233,15 @@ impl Scenario {
 
     /// Parses scenario text; `path` names the file in errors and anchors relative paths.
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(text)
-            .map_err(|e| ScenarioError::Parse { file: path.to_path_buf(), message: describe_toml_error(&e, text) })?;
+        let parse_error = |e: toml::de::Error| ScenarioError::Parse {
+            file: path.to_path_buf(),
+            message: describe_toml_error(&e, text),
+        };
+        let raw: toml::Table = toml::from_str(text).map_err(parse_error)?;
+        validate::finite_numbers(&raw, path)?;
+        let file: ScenarioFile = toml::from_str(text).map_err(parse_error)?;
+        // Before the habit, which names objects: a duplicate is the scenario's error, not the habit's.
+        validate::object_names(&file, path)?;
         let folder = path.parent().unwrap_or_else(|| Path::new(""));
         let map = Map::load(&folder.join(&file.map))?;
         let weather = match &file.household {

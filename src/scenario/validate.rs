@@ -1,6 +1,7 @@
 //! Checks a parsed scenario against its map, once, naming the field of anything wrong.
 
 use std::collections::BTreeSet;
+use std::path::Path;
 
 use rapier2d::math::Vector;
 
@@ -8,7 +9,7 @@ use crate::checks::FieldProblem;
 use crate::household::{OccupantConfig, stand_point};
 use crate::map::INSCRIBED;
 
-use super::{ObjectKind, PoseSpec, Scenario, ScenarioError};
+use super::{ObjectKind, PoseSpec, Scenario, ScenarioError, ScenarioFile};
 
 pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
     validate_numbers(scenario)?;
@@ -17,6 +18,52 @@ pub(super) fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
         && let Some(occupant) = &household.occupant
     {
         validate_occupant(scenario, household.reach_m, occupant)?;
+    }
+    Ok(())
+}
+
+/// Every number in the file is finite: TOML reads `nan` and `inf`, which no field means.
+pub(super) fn finite_numbers(raw: &toml::Table, file: &Path) -> Result<(), ScenarioError> {
+    fn first(value: &toml::Value, path: String) -> Option<(String, f64)> {
+        match value {
+            toml::Value::Float(x) if !x.is_finite() => Some((path, *x)),
+            toml::Value::Array(items) => {
+                items.iter().enumerate().find_map(|(i, item)| first(item, format!("{path}[{i}]")))
+            }
+            toml::Value::Table(table) => table.iter().find_map(|(key, item)| {
+                first(item, if path.is_empty() { key.clone() } else { format!("{path}.{key}") })
+            }),
+            _ => None,
+        }
+    }
+    match first(&toml::Value::Table(raw.clone()), String::new()) {
+        Some((field, x)) => Err(ScenarioError::Field {
+            file: file.to_path_buf(),
+            field,
+            problem: format!("{x} is not a finite number"),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Object names: not empty, none twice, none "dock".
+pub(super) fn object_names(file: &ScenarioFile, path: &Path) -> Result<(), ScenarioError> {
+    let bad = |i: usize, problem: String| ScenarioError::Field {
+        file: path.to_path_buf(),
+        field: format!("objects[{i}].name"),
+        problem,
+    };
+    let mut names = BTreeSet::new();
+    for (i, object) in file.objects.iter().enumerate() {
+        if object.name.trim().is_empty() {
+            return Err(bad(i, "must not be empty".into()));
+        }
+        if !names.insert(object.name.as_str()) {
+            return Err(bad(i, format!("\"{}\" is used twice", object.name)));
+        }
+        if object.name == "dock" {
+            return Err(bad(i, "\"dock\" is reserved for the dock".into()));
+        }
     }
     Ok(())
 }
@@ -57,8 +104,21 @@ fn validate_places(scenario: &Scenario) -> Result<(), ScenarioError> {
     let file = &scenario.file;
     let bad = |field: &str, problem: String| field_error(scenario, field, problem);
     let spec = file.robot.model.spec();
-    let costmap = scenario.map.costmap(spec.radius_m, &file.nav.inflation);
     let grid = &scenario.map.grid;
+    let (lo, hi) = grid.bounds_m();
+    if (hi - lo).min_element() < 2.0 * spec.radius_m {
+        return Err(bad(
+            "map",
+            format!(
+                "{} spans {:.3} × {:.3} m, smaller than the robot ({} m across)",
+                scenario.map.source.display(),
+                hi.x - lo.x,
+                hi.y - lo.y,
+                2.0 * spec.radius_m
+            ),
+        ));
+    }
+    let costmap = scenario.map.costmap(spec.radius_m, &file.nav.inflation);
     let check_robot_pose = |field: &str, pose: &PoseSpec| -> Result<(), ScenarioError> {
         let Some(cell) = grid.cell_at(pose.pose().position()) else {
             let (lo, hi) = grid.bounds_m();
@@ -82,26 +142,34 @@ fn validate_places(scenario: &Scenario) -> Result<(), ScenarioError> {
         Ok(())
     };
     check_robot_pose("robot.start", &file.robot.start)?;
-    check_robot_pose("dock", &file.dock)?;
+    // Every other place the robot must stand is reachable from the start, as the planner moves.
+    let start = file.robot.start.pose().position();
+    let reach = grid.cell_at(start).map(|cell| costmap.reachable_from(cell)).unwrap_or_default();
+    let check_robot_place = |field: &str, pose: &PoseSpec| -> Result<(), ScenarioError> {
+        check_robot_pose(field, pose)?;
+        let reachable = grid.cell_at(pose.pose().position()).is_some_and(|c| reach[grid.index(c)]);
+        if reachable {
+            Ok(())
+        } else {
+            Err(bad(
+                field,
+                format!(
+                    "({}, {}) is free but cannot be reached from robot.start ({}, {}): no way between them is wide enough for the robot",
+                    pose.x, pose.y, start.x, start.y
+                ),
+            ))
+        }
+    };
+    check_robot_place("dock", &file.dock)?;
 
-    let mut names = BTreeSet::new();
     for (i, object) in file.objects.iter().enumerate() {
-        if object.name.trim().is_empty() {
-            return Err(bad(&format!("objects[{i}].name"), "must not be empty".into()));
-        }
-        if !names.insert(object.name.as_str()) {
-            return Err(bad(&format!("objects[{i}].name"), format!("\"{}\" is used twice", object.name)));
-        }
-        if object.name == "dock" {
-            return Err(bad(&format!("objects[{i}].name"), "\"dock\" is reserved for the dock".into()));
-        }
         if grid.cell_at(object.pose.pose().position()).is_none() {
             return Err(bad(
                 &format!("objects[{i}].pose"),
                 format!("({}, {}) is off the map", object.pose.x, object.pose.y),
             ));
         }
-        check_robot_pose(&format!("objects[{i}].view"), &object.view)?;
+        check_robot_place(&format!("objects[{i}].view"), &object.view)?;
         if let Some(door) = &object.door {
             if object.kind != super::ObjectKind::Door {
                 return Err(bad(

@@ -83,6 +83,70 @@ fn scenario_pose_off_the_map() {
 }
 
 #[test]
+fn scenario_view_that_cannot_be_reached() {
+    assert_scenario_error(
+        "view_unreachable.toml",
+        &["objects[1].view", "(2.5, 1)", "cannot be reached from robot.start (0.4, 0.4)"],
+    );
+}
+
+/// Writes `text`, a fixture scenario's (its paths relative to the fixtures' folder made
+/// absolute), to a temporary file, runs a patrol of it and expects one message naming it and
+/// every part of `expected`.
+fn assert_written_scenario_error(name: &str, text: &str, expected: &[&str]) {
+    let dir = crate::support::tempdir().unwrap();
+    let path = dir.path().join(format!("{name}.toml"));
+    let fixtures = repo("tests/fixtures/scenarios");
+    std::fs::write(&path, text.replace("\"../", &format!("\"{}/../", fixtures.display()))).unwrap();
+    let file = path.to_str().unwrap();
+    let (code, stderr) = run(&["patrol", "--scenario", file, "--days", "0.01", "--rrd", "/dev/null"]);
+    assert_eq!(code, Some(2), "{name}: {stderr}");
+    assert!(stderr.starts_with(&format!("habitbot: error: {file}: ")), "{name}: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "one message: {stderr}");
+    for part in expected {
+        assert!(stderr.contains(part), "{name}: expected {part:?} in {stderr}");
+    }
+}
+
+#[test]
+fn scenario_numbers_that_are_not_finite() {
+    let tiny = std::fs::read_to_string(repo("tests/fixtures/scenarios/tiny_rooms.toml")).unwrap();
+    let nan_pose = tiny.replace("pose = { x = 1.0, y = 1.97", "pose = { x = nan, y = 1.97");
+    assert_written_scenario_error("nan", &nan_pose, &["objects[0].pose.x", "NaN is not a finite number"]);
+    let infinite_start = tiny.replace("start = { x = 0.4,", "start = { x = inf,");
+    assert_written_scenario_error("inf", &infinite_start, &["robot.start.x", "inf is not a finite number"]);
+    let infinite_step = tiny.replace("period_min = 10", "period_min = -inf");
+    assert_written_scenario_error("step", &infinite_step, &["patrol.period_min", "-inf is not a finite number"]);
+}
+
+#[test]
+fn scenario_with_two_objects_of_one_name_and_a_household() {
+    // The habit names the door; with two "door"s the error is the duplicate, not the habit's.
+    let text = std::fs::read_to_string(repo("tests/fixtures/scenarios/habit_unknown_object.toml")).unwrap();
+    let twice = text.replace("name = \"east_thermometer\"", "name = \"door\"");
+    assert_written_scenario_error("twice", &twice, &["objects[1].name", "\"door\" is used twice"]);
+}
+
+#[test]
+fn scenario_on_a_map_smaller_than_the_robot() {
+    // A one-pixel map of 0.05 m, every pose on its one cell: the robot (0.21 m across) does
+    // not fit.
+    let dir = crate::support::tempdir().unwrap();
+    std::fs::write(dir.path().join("pixel.pgm"), b"P5\n1 1\n255\n\xfe").unwrap();
+    let yaml = "image: pixel.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+    std::fs::write(dir.path().join("pixel.yaml"), yaml).unwrap();
+    let map = dir.path().join("pixel.yaml");
+    let text = format!(
+        "name = \"pixel\"\nseed = 1\nmap = {map:?}\n[robot]\nstart = {{ x = 0.02, y = 0.02, yaw_deg = 0 }}\n[dock]\nx = 0.02\ny = 0.02\n"
+    );
+    assert_written_scenario_error(
+        "pixel",
+        &text,
+        &["map", "spans 0.050 × 0.050 m, smaller than the robot (0.21 m across)"],
+    );
+}
+
+#[test]
 fn scenario_field_of_wrong_type() {
     assert_scenario_error("wrong_type.toml", &["line 3", "seed = \"seven\"", "invalid type", "expected u64"]);
 }

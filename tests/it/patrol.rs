@@ -38,8 +38,26 @@ fn small_house_patrols_reach_every_viewpoint_without_touching_a_wall() {
 
 #[test]
 fn a_walled_off_goal_is_unreachable_at_once_and_the_patrol_goes_on() {
-    // Patrols every 10 min for 30 min: three patrols.
-    let summary = patrol("tests/fixtures/scenarios/tiny_rooms.toml", 30.0 / 1440.0);
+    // A viewpoint in tiny_rooms' walled-off right room: validation refuses it in a file
+    // (view_unreachable.toml), but a goal can still turn out unreachable in a run, so it is put
+    // in after loading. Patrols every 10 min for 30 min: three patrols.
+    let mut scenario = Scenario::load(&repo("tests/fixtures/scenarios/tiny_rooms.toml")).unwrap();
+    let locked: habitbot::scenario::ObjectSpec = toml::from_str(
+        r#"name = "locked_room_thermometer"
+kind = "thermometer"
+pose = { x = 2.9, y = 1.0, yaw_deg = 180 }
+view = { x = 2.5, y = 1.0, yaw_deg = 0 }"#,
+    )
+    .unwrap();
+    scenario.file.objects.push(locked);
+    let options = PatrolOptions {
+        days: 30.0 / 1440.0,
+        recording: None,
+        progress: false,
+        observations: None,
+        ..Default::default()
+    };
+    let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
     assert_eq!(summary.patrols, 3);
     assert_eq!(summary.visits_reached, 3, "the reachable switch, every patrol");
     assert_eq!(summary.unreachable.len(), 3, "{:?}", summary.unreachable);
