@@ -80,7 +80,9 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         #[cfg(feature = "sim")]
         Command::Map { command: MapCommand::Info { map } } => {
             let map = Map::load(&map)?;
-            print_line(&to_json(&map.info())?);
+            // The regions for the TurtleBot3 Burger every scenario starts from.
+            let radius_m = habitbot::sim::RobotModel::default().spec().radius_m;
+            print_line(&to_json(&map.info(radius_m))?);
             Ok(())
         }
         #[cfg(feature = "sim")]

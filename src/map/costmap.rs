@@ -99,14 +99,34 @@ impl Costmap {
     /// (to the 8 neighbours, never onto a cell of [`INSCRIBED`] cost or more), by row-major
     /// index; none if `start` itself is such a cell.
     pub fn reachable_from(&self, start: Cell) -> Vec<bool> {
-        let (w, h) = (self.width as i64, self.height as i64);
         let mut reached = vec![false; self.costs.len()];
         let start_index = start.row as usize * self.width as usize + start.col as usize;
-        if self.costs.get(start_index).is_none_or(|&c| c >= INSCRIBED) {
-            return reached;
+        if self.costs.get(start_index).is_some_and(|&c| c < INSCRIBED) {
+            self.flood(start_index, &mut reached);
         }
-        reached[start_index] = true;
-        let mut frontier = vec![start_index];
+        reached
+    }
+
+    /// The sizes in cells of the regions a robot's centre can move within (as
+    /// [`Self::reachable_from`] moves), largest first.
+    pub fn region_sizes(&self) -> Vec<usize> {
+        let mut seen = vec![false; self.costs.len()];
+        let mut sizes = Vec::new();
+        for i in 0..self.costs.len() {
+            if !seen[i] && self.costs[i] < INSCRIBED {
+                sizes.push(self.flood(i, &mut seen));
+            }
+        }
+        sizes.sort_unstable_by(|a, b| b.cmp(a));
+        sizes
+    }
+
+    /// Marks in `seen` every cell reachable from `start` (a passable cell) not yet seen; how
+    /// many it marked.
+    fn flood(&self, start: usize, seen: &mut [bool]) -> usize {
+        let (w, h) = (i64::from(self.width), i64::from(self.height));
+        seen[start] = true;
+        let (mut frontier, mut count) = (vec![start], 1);
         while let Some(i) = frontier.pop() {
             let (col, row) = ((i as i64) % w, (i as i64) / w);
             for (dc, dr) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, 1), (1, -1), (-1, -1)] {
@@ -115,13 +135,14 @@ impl Costmap {
                     continue;
                 }
                 let j = (r * w + c) as usize;
-                if !reached[j] && self.costs[j] < INSCRIBED {
-                    reached[j] = true;
+                if !seen[j] && self.costs[j] < INSCRIBED {
+                    seen[j] = true;
+                    count += 1;
                     frontier.push(j);
                 }
             }
         }
-        reached
+        count
     }
 }
 
@@ -180,6 +201,8 @@ mod tests {
         assert_eq!(reach, expected);
         // From a blocked cell, nothing.
         assert!(map.reachable_from(Cell { col: 2, row: 1 }).iter().all(|r| !r));
+        // Two regions: the 6 cells left of the wall, the 3 right of it.
+        assert_eq!(map.region_sizes(), vec![6, 3]);
     }
 
     #[test]

@@ -121,10 +121,13 @@ impl Map {
         Costmap::inflate(&self.grid, &self.distance, radius_m, inflation)
     }
 
-    /// The summary `habitbot map info` prints.
-    pub fn info(&self) -> MapInfo {
+    /// The summary `habitbot map info` prints, its free regions for a round robot of
+    /// `robot_radius_m` with the default inflation.
+    pub fn info(&self, robot_radius_m: f32) -> MapInfo {
         let counts = self.grid.counts();
         let resolution = f64::from(self.grid.resolution_m());
+        let cell_m2 = resolution * resolution;
+        let regions = self.costmap(robot_radius_m, &InflationConfig::default()).region_sizes();
         MapInfo {
             file: self.source.display().to_string(),
             image: self.metadata.image.display().to_string(),
@@ -137,7 +140,13 @@ impl Map {
             occupied_thresh: self.metadata.occupied_thresh,
             free_thresh: self.metadata.free_thresh,
             cells: counts,
-            free_area_m2: counts.free as f64 * resolution * resolution,
+            free_area_m2: counts.free as f64 * cell_m2,
+            known_extent_m: self.grid.known_bounds_m().map(|(lo, hi)| [[lo.x, lo.y], [hi.x, hi.y]]),
+            robot_regions: RobotRegions {
+                robot_radius_m,
+                count: regions.len(),
+                largest_m2: regions.first().map_or(0.0, |&cells| cells as f64 * cell_m2),
+            },
             wall_colliders: self.walls.len(),
         }
     }
@@ -170,6 +179,22 @@ pub struct MapInfo {
     pub cells: CellCounts,
     /// Free cells × cell area \[m²\].
     pub free_area_m2: f64,
+    /// The known cells' extent, lower-left and upper-right \[m\]; none if no cell is known.
+    pub known_extent_m: Option<[[f32; 2]; 2]>,
+    /// The free regions a robot's centre can move within.
+    pub robot_regions: RobotRegions,
     /// Number of rectangles the walls became (one physics collider each).
     pub wall_colliders: usize,
+}
+
+/// The regions of a map a round robot's centre can move within: cells below inscribed cost,
+/// joined to their 8 neighbours, as the planner moves.
+#[derive(Debug, Clone, Serialize)]
+pub struct RobotRegions {
+    /// The robot's radius \[m\].
+    pub robot_radius_m: f32,
+    /// How many regions.
+    pub count: usize,
+    /// The largest one's area \[m²\] (where the robot's centre can be).
+    pub largest_m2: f64,
 }

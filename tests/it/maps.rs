@@ -55,6 +55,32 @@ fn map_info_prints_json_with_counts_and_colliders() {
 }
 
 #[test]
+fn map_info_gives_the_known_extent_and_the_regions_the_robot_can_move_in() {
+    let info = |map: &str| -> serde_json::Value {
+        let out = habitbot().args(["map", "info"]).arg(repo(map)).output().unwrap();
+        assert!(out.status.success());
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    // tiny_rooms: 3 × 2 m with nothing unknown; a left room and a right room with no way in.
+    let tiny = info("tests/fixtures/maps/tiny_rooms.yaml");
+    assert_eq!(tiny["cells"]["unknown"], 0);
+    assert_eq!(tiny["known_extent_m"], serde_json::json!([[0.0, 0.0], [3.0, 2.0]]));
+    assert_eq!(tiny["robot_regions"]["count"], 2);
+    assert_eq!(tiny["robot_regions"]["robot_radius_m"].as_f64().unwrap() as f32, 0.105);
+    // The left room is 2 × 2 m inside its walls; the robot's centre keeps off them.
+    let largest = tiny["robot_regions"]["largest_m2"].as_f64().unwrap();
+    assert!(largest > 1.5 && largest < 4.0, "{largest}");
+    // The small house: one region (every room has a way in), inside its known extent of about
+    // 19 × 11 m in the middle of the 25 × 25 m grid.
+    let house = info("maps/small_house/map.yaml");
+    assert_eq!(house["robot_regions"]["count"], 1);
+    let [[x0, y0], [x1, y1]]: [[f64; 2]; 2] = serde_json::from_value(house["known_extent_m"].clone()).unwrap();
+    assert!(x0 > -12.5 && y0 > -12.5 && x1 < 12.5 && y1 < 12.5, "{:?}", house["known_extent_m"]);
+    assert!((x1 - x0 - 19.0).abs() < 1.0 && (y1 - y0 - 11.0).abs() < 1.0, "{:?}", house["known_extent_m"]);
+    assert!(house["robot_regions"]["largest_m2"].as_f64() < house["free_area_m2"].as_f64());
+}
+
+#[test]
 fn wall_rectangles_cover_exactly_the_occupied_cells() {
     for map in MAPS {
         let loaded = Map::load(&repo("maps").join(map)).unwrap();
