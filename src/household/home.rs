@@ -40,10 +40,18 @@ pub struct HouseholdConfig {
     /// The person who lives here (none: nobody comes home).
     #[serde(default)]
     pub occupant: Option<OccupantConfig>,
+    /// The longest stretch of missing weather values that is interpolated \[h\]; a run whose
+    /// period has a longer one is refused.
+    #[serde(default = "default_max_gap_hours")]
+    pub max_gap_hours: f64,
 }
 
 fn default_reach() -> f32 {
     0.6
+}
+
+fn default_max_gap_hours() -> f64 {
+    super::DEFAULT_MAX_GAP_HOURS
 }
 
 /// What the climate's inputs are besides the weather, at one moment.
@@ -87,6 +95,12 @@ impl Home {
     /// Sim seconds the weather covers from sim time 0.
     pub fn covered_secs(&self) -> f64 {
         self.trace.duration_secs() - self.offset_secs
+    }
+
+    /// Refuses a run of `duration_secs` from sim time 0 whose weather has a stretch of missing
+    /// values longer than `max_gap_hours`.
+    pub fn check_weather(&self, duration_secs: f64, max_gap_hours: f64) -> Result<(), super::WeatherError> {
+        self.trace.check_period(self.offset_secs, self.offset_secs + duration_secs, max_gap_hours)
     }
 
     /// The outdoor state at a sim time.

@@ -43,7 +43,7 @@ pub use schedule::ScheduleConfig;
 pub use simulation::{COMFORT_EVERY_SECS, Comfort, Household, agreeable_share};
 #[cfg(feature = "sim")]
 pub use weather::{
-    Counts, CsvMapping, DEFAULT_MAX_GAP_HOURS, DepthUnit, HumidityUnit, MappedColumn, Ranges, SpeedUnit, StationFilter,
-    TemperatureUnit, TimeColumns, WeatherError, WeatherInfo, WeatherRecord, WeatherTrace, read_csv, read_epw,
-    read_weather,
+    Counts, CsvMapping, DEFAULT_MAX_GAP_HOURS, DepthUnit, DewPointColumn, HumiditySource, HumidityUnit, MappedColumn,
+    Quantity, Ranges, SpeedUnit, StationFilter, TemperatureUnit, TimeColumns, WeatherError, WeatherInfo, WeatherRecord,
+    WeatherTrace, read_csv, read_epw, read_weather, relative_humidity_pct,
 };

@@ -172,8 +172,7 @@ pub struct ScenarioFile {
 fn load_weather(path: &Path, folder: &Path, household: &HouseholdConfig) -> Result<(WeatherTrace, f64), ScenarioError> {
     let mapping =
         household.weather_mapping.as_ref().map(|m| CsvMapping::from_toml_file(&folder.join(m))).transpose()?;
-    let trace =
-        read_weather(&folder.join(&household.weather), mapping.as_ref(), crate::household::DEFAULT_MAX_GAP_HOURS)?;
+    let trace = read_weather(&folder.join(&household.weather), mapping.as_ref(), household.max_gap_hours)?;
     let offset_secs = match household.start {
         None => 0.0,
         Some(start) => {

@@ -113,7 +113,82 @@ fn unknown_unit() {
 
 #[test]
 fn long_gap() {
-    assert_weather_error(&["tests/fixtures/weather/long_gap.csv"], &["long_gap.csv", "row 7", "temperature", "5.0 h"]);
+    // `weather info` lists it; a run over it is refused (below, and in a scenario in
+    // a_long_gap_refuses_only_the_runs_that_use_it).
+    let out = habitbot().args(["weather", "info"]).arg(repo("tests/fixtures/weather/long_gap.csv")).output().unwrap();
+    assert!(out.status.success());
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["long_gaps"][0]["quantity"], "temperature");
+    assert_eq!(json["long_gaps"][0]["row"], 7);
+    assert_eq!(json["long_gaps"][0]["hours"], 5.0);
+    let trace = load("tests/fixtures/weather/long_gap.csv");
+    let err = trace.check_period(0.0, 3600.0, 3.0).unwrap_err().to_string();
+    assert!(err.contains("long_gap.csv: row 7: temperature is missing for 5.0 h"), "{err}");
+}
+
+/// Hourly weather in the nycflights13 layout for `hours` hours from 1 July 2013, its
+/// temperature missing over `gap` (hours from the start).
+fn hourly_weather(hours: usize, gap: std::ops::Range<usize>) -> String {
+    let mut csv = String::from("origin,year,month,day,hour,temp,humid,wind_speed,precip\n");
+    for h in 0..hours {
+        let temp = if gap.contains(&h) { "NA".to_string() } else { format!("{:.1}", 70.0 + (h % 24) as f64 / 4.0) };
+        csv += &format!("JFK,2013,7,{},{},{temp},60,5,0\n", 1 + h / 24, h % 24);
+    }
+    csv
+}
+
+#[test]
+fn a_long_gap_refuses_only_the_runs_that_use_it() {
+    // Four days; temperature missing at hours 80–86 of the file (8 h between the known values
+    // at 79 and 87). A 1-day patrol from the start runs; one from hour 60 is refused naming the
+    // row; with household.max_gap_hours = 8.5 that one runs too.
+    let dir = crate::support::tempdir().unwrap();
+    std::fs::write(dir.path().join("weather.csv"), hourly_weather(96, 80..87)).unwrap();
+    let tiny = std::fs::read_to_string(repo("tests/fixtures/scenarios/tiny_rooms.toml")).unwrap();
+    let map = repo("tests/fixtures/maps/tiny_rooms.yaml");
+    let scenario = |name: &str, start: &str, extra: &str| {
+        let text = tiny.replace("\"../maps/tiny_rooms.yaml\"", &format!("{:?}", map.display().to_string()))
+            + &format!("\n[household]\nweather = \"weather.csv\"\nstart = \"{start}\"\n{extra}");
+        let path = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let patrol = |path: &std::path::Path| {
+        habitbot().args(["patrol", "--days", "1", "--rrd", "/dev/null", "--scenario"]).arg(path).output().unwrap()
+    };
+    let early = patrol(&scenario("early", "2013-07-01T00:00:00", ""));
+    assert!(early.status.success(), "{}", String::from_utf8_lossy(&early.stderr));
+    let late = patrol(&scenario("late", "2013-07-03T12:00:00", ""));
+    let stderr = String::from_utf8_lossy(&late.stderr);
+    assert_eq!(late.status.code(), Some(2), "{stderr}");
+    // Hour 87 is the file's row 89 (a header, then hour 0 on row 2).
+    assert!(stderr.contains("weather.csv: row 89: temperature is missing for 8.0 h"), "{stderr}");
+    let allowed = patrol(&scenario("allowed", "2013-07-03T12:00:00", "max_gap_hours = 8.5\n"));
+    assert!(allowed.status.success(), "{}", String::from_utf8_lossy(&allowed.stderr));
+}
+
+#[test]
+fn humidity_from_the_dew_point_and_out_of_range_values() {
+    let dir = crate::support::tempdir().unwrap();
+    let csv = "time,t_c,dew_c,wind,rain\n2013-07-01 00:00:00,20,10,2,0\n2013-07-01 01:00:00,25,25,2,0\n";
+    std::fs::write(dir.path().join("station.csv"), csv).unwrap();
+    let mapping = "time = { timestamp = \"time\" }\ntemperature = { column = \"t_c\", unit = \"degC\" }\n\
+                   humidity = { dew_point = \"dew_c\", unit = \"degC\" }\nwind = { column = \"wind\", unit = \"m/s\" }\n\
+                   rain = { column = \"rain\", unit = \"mm\" }\n";
+    std::fs::write(dir.path().join("station.toml"), mapping).unwrap();
+    let mapping = CsvMapping::from_toml_file(&dir.path().join("station.toml")).unwrap();
+    let trace = read_weather(&dir.path().join("station.csv"), Some(&mapping), 3.0).unwrap();
+    // 20 °C with a 10 °C dew point: 52.6 % in the psychrometric tables; saturated at 25/25.
+    assert!(close(trace.at(0.0).humidity_pct, 52.6, 0.2), "{}", trace.at(0.0).humidity_pct);
+    assert!(close(trace.at(3600.0).humidity_pct, 100.0, 1e-3));
+    // A humidity of −35 % is refused, naming the row and the column.
+    let bad = "origin,year,month,day,hour,temp,humid,wind_speed,precip\nJFK,2013,7,1,0,70,-35,5,0\n";
+    std::fs::write(dir.path().join("bad.csv"), bad).unwrap();
+    let file = dir.path().join("bad.csv");
+    assert_weather_error(
+        &[file.to_str().unwrap()],
+        &["bad.csv", "row 2", "column humid", "-35.00 % is outside 0..100 %"],
+    );
 }
 
 #[test]

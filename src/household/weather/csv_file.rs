@@ -8,14 +8,15 @@ use serde::{Deserialize, Serialize};
 use crate::toml_error::describe_toml_error;
 
 use super::units::{DepthUnit, HumidityUnit, SpeedUnit, TemperatureUnit};
-use super::{WeatherError, WeatherRecord};
+use super::{Quantity, WeatherError, WeatherRecord};
 
 /// Which CSV columns hold the weather, and in which units. Written in TOML:
 ///
 /// ```toml
 /// time = { year = "year", month = "month", day = "day", hour = "hour" }
 /// temperature = { column = "temp", unit = "degF" }
-/// humidity = { column = "humid", unit = "percent" }
+/// humidity = { column = "humid", unit = "percent" }   # or from the dew point:
+///                                                     # { dew_point = "dewp", unit = "degF" }
 /// wind = { column = "wind_speed", unit = "mph" }
 /// rain = { column = "precip", unit = "in" }
 /// station = { column = "origin", value = "JFK" }   # optional: keep only these rows
@@ -31,8 +32,8 @@ pub struct CsvMapping {
     pub time: TimeColumns,
     /// Air temperature.
     pub temperature: MappedColumn<TemperatureUnit>,
-    /// Relative humidity.
-    pub humidity: MappedColumn<HumidityUnit>,
+    /// Relative humidity, or the dew point it is computed from.
+    pub humidity: HumiditySource,
     /// Wind speed.
     pub wind: MappedColumn<SpeedUnit>,
     /// Precipitation per record.
@@ -50,6 +51,42 @@ pub struct MappedColumn<U> {
     pub column: String,
     /// Unit of its values.
     pub unit: U,
+}
+
+/// Where the relative humidity comes from.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum HumiditySource {
+    /// A column of relative humidity.
+    Relative(MappedColumn<HumidityUnit>),
+    /// A column of dew point, the humidity computed from it and the row's temperature by the
+    /// Magnus formula ([`relative_humidity_pct`]).
+    DewPoint(DewPointColumn),
+}
+
+/// A dew-point column and its unit.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DewPointColumn {
+    /// Header name.
+    pub dew_point: String,
+    /// Unit of its values.
+    pub unit: TemperatureUnit,
+}
+
+/// Relative humidity \[%\] at air temperature `temperature_c` and dew point `dew_point_c` by
+/// the Magnus formula with Alduchov and Eskridge's (1996) constants, 17.625 and 243.04 °C (within
+/// 0.4 % of the saturation pressure from −40 to 50 °C).
+///
+/// ```
+/// # use habitbot::household::relative_humidity_pct;
+/// // 20 °C with a dew point of 10 °C: 52.6 % in the psychrometric tables.
+/// assert!((relative_humidity_pct(20.0, 10.0) - 52.6).abs() < 0.2);
+/// assert!((relative_humidity_pct(15.0, 15.0) - 100.0).abs() < 1e-9);
+/// ```
+pub fn relative_humidity_pct(temperature_c: f64, dew_point_c: f64) -> f64 {
+    let (a, b) = (17.625, 243.04);
+    100.0 * ((a * dew_point_c / (b + dew_point_c)) - (a * temperature_c / (b + temperature_c))).exp()
 }
 
 /// Rows to keep.
@@ -108,7 +145,7 @@ impl CsvMapping {
                 hour: column("hour"),
             },
             temperature: MappedColumn { column: column("temp"), unit: TemperatureUnit::Fahrenheit },
-            humidity: MappedColumn { column: column("humid"), unit: HumidityUnit::Percent },
+            humidity: HumiditySource::Relative(MappedColumn { column: column("humid"), unit: HumidityUnit::Percent }),
             wind: MappedColumn { column: column("wind_speed"), unit: SpeedUnit::MilesPerHour },
             rain: MappedColumn { column: column("precip"), unit: DepthUnit::Inches },
             missing: default_missing(),
@@ -139,9 +176,13 @@ pub fn read_csv(path: &Path, mapping: &CsvMapping) -> Result<Vec<WeatherRecord>,
             TimeIndex::Parts([index(year, "year")?, index(month, "month")?, index(day, "day")?, index(hour, "hour")?])
         }
     };
+    let humidity_column = match &mapping.humidity {
+        HumiditySource::Relative(mapped) => &mapped.column,
+        HumiditySource::DewPoint(dew) => &dew.dew_point,
+    };
     let columns = [
         index(&mapping.temperature.column, "temperature")?,
-        index(&mapping.humidity.column, "humidity")?,
+        index(humidity_column, "humidity")?,
         index(&mapping.wind.column, "wind")?,
         index(&mapping.rain.column, "rain")?,
     ];
@@ -188,13 +229,32 @@ pub fn read_csv(path: &Path, mapping: &CsvMapping) -> Result<Vec<WeatherRecord>,
             }
         };
         let [temperature, humidity, wind, rain] = columns;
+        // Each value in simulation units, checked against what the quantity can be.
+        let value = |i: usize, quantity: Quantity, convert: &dyn Fn(f64) -> f64| -> Result<Option<f64>, WeatherError> {
+            number(i)?.map(|v| quantity.check(convert(v)).map_err(|problem| bad(i, problem))).transpose()
+        };
+        let temperature_c = value(temperature, Quantity::Temperature, &|v| mapping.temperature.unit.to_celsius(v))?;
+        let humidity_pct = match &mapping.humidity {
+            HumiditySource::Relative(mapped) => value(humidity, Quantity::Humidity, &|v| mapped.unit.to_percent(v))?,
+            HumiditySource::DewPoint(dew) => {
+                let dew_point_c = value(humidity, Quantity::Temperature, &|v| dew.unit.to_celsius(v))?;
+                match (temperature_c, dew_point_c) {
+                    (Some(t), Some(d)) => Some(
+                        Quantity::Humidity
+                            .check(relative_humidity_pct(t, d))
+                            .map_err(|p| bad(humidity, format!("dew point {d:.1} °C at {t:.1} °C: {p}")))?,
+                    ),
+                    _ => None,
+                }
+            }
+        };
         records.push(WeatherRecord {
             row: line,
             time,
-            temperature_c: number(temperature)?.map(|v| mapping.temperature.unit.to_celsius(v)),
-            humidity_pct: number(humidity)?.map(|v| mapping.humidity.unit.to_percent(v)),
-            wind_mps: number(wind)?.map(|v| mapping.wind.unit.to_mps(v)),
-            rain_mm: number(rain)?.map(|v| mapping.rain.unit.to_mm(v)),
+            temperature_c,
+            humidity_pct,
+            wind_mps: value(wind, Quantity::Wind, &|v| mapping.wind.unit.to_mps(v))?,
+            rain_mm: value(rain, Quantity::Rain, &|v| mapping.rain.unit.to_mm(v))?,
         });
     }
     Ok(records)

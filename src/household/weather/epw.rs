@@ -11,7 +11,7 @@ use std::path::Path;
 
 use chrono::{Datelike, NaiveDate, TimeDelta};
 
-use super::{WeatherError, WeatherRecord};
+use super::{Quantity, WeatherError, WeatherRecord};
 
 const HEADER_LINES: usize = 8;
 /// The year of spliced typical-year rows: not a leap year, like a typical year.
@@ -60,20 +60,20 @@ pub fn read_epw(path: &Path) -> Result<Vec<WeatherRecord>, WeatherError> {
             .filter(|_| (1..=24).contains(&hour))
             .map(|midnight| midnight + TimeDelta::hours(i64::from(hour)))
             .ok_or_else(|| bad("hour", format!("month {month}, day {day}, hour {hour} is not a valid time")))?;
-        let value = |i: usize, name: &str, missing_at: f64| -> Result<Option<f64>, WeatherError> {
+        let value = |i: usize, name: &str, missing_at: f64, quantity: Quantity| -> Result<Option<f64>, WeatherError> {
             if fields.len() <= i {
                 return Ok(None);
             }
             let v = field(i, name)?;
-            Ok((v < missing_at).then_some(v))
+            (v < missing_at).then(|| quantity.check(v).map_err(|problem| bad(name, problem))).transpose()
         };
         records.push(WeatherRecord {
             row,
             time,
-            temperature_c: value(6, "dry bulb temperature", 99.9)?,
-            humidity_pct: value(8, "relative humidity", 999.0)?,
-            wind_mps: value(21, "wind speed", 999.0)?,
-            rain_mm: value(33, "liquid precipitation depth", 999.0)?,
+            temperature_c: value(6, "dry bulb temperature", 99.9, Quantity::Temperature)?,
+            humidity_pct: value(8, "relative humidity", 999.0, Quantity::Humidity)?,
+            wind_mps: value(21, "wind speed", 999.0, Quantity::Wind)?,
+            rain_mm: value(33, "liquid precipitation depth", 999.0, Quantity::Rain)?,
         });
     }
     if let Some(&first) = years.first()

@@ -18,7 +18,10 @@ use serde::Serialize;
 
 use crate::vocab::OutdoorState;
 
-pub use csv_file::{CsvMapping, MappedColumn, StationFilter, TimeColumns, read_csv};
+pub use csv_file::{
+    CsvMapping, DewPointColumn, HumiditySource, MappedColumn, StationFilter, TimeColumns, read_csv,
+    relative_humidity_pct,
+};
 pub use epw::read_epw;
 pub use units::{DepthUnit, HumidityUnit, SpeedUnit, TemperatureUnit};
 
@@ -96,7 +99,7 @@ pub enum WeatherError {
         /// Length of the gap \[h\].
         hours: f64,
         /// The last time with a value.
-        from: NaiveDateTime,
+        from: String,
         /// The longest gap interpolated \[h\].
         max_hours: f64,
     },
@@ -114,6 +117,41 @@ pub enum WeatherError {
         /// The TOML parser's message, naming the field.
         message: String,
     },
+}
+
+/// A quantity a weather file holds, and the range it can physically take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// Air temperature or dew point \[°C\]: the records are −89.2 and 56.7 °C.
+    Temperature,
+    /// Relative humidity \[%\].
+    Humidity,
+    /// Wind speed \[m/s\]: the record gust is 113 m/s.
+    Wind,
+    /// Precipitation in a record's interval \[mm\]: the record day is 1,825 mm.
+    Rain,
+}
+
+impl Quantity {
+    /// The least and greatest value it can take, in simulation units, and the unit.
+    pub fn range(self) -> (f64, f64, &'static str) {
+        match self {
+            Self::Temperature => (-90.0, 60.0, "°C"),
+            Self::Humidity => (0.0, 100.0, "%"),
+            Self::Wind => (0.0, 115.0, "m/s"),
+            Self::Rain => (0.0, 2000.0, "mm"),
+        }
+    }
+
+    /// `value` if it lies in the range, else what is wrong (a unit or a sensor fault).
+    pub fn check(self, value: f64) -> Result<f64, String> {
+        let (low, high, unit) = self.range();
+        if (low..=high).contains(&value) {
+            Ok(value)
+        } else {
+            Err(format!("{value:.2} {unit} is outside {low}..{high} {unit}"))
+        }
+    }
 }
 
 /// One row as read, in simulation units; `None` where the file says the value is missing.
@@ -142,6 +180,25 @@ pub struct WeatherTrace {
     times_secs: Vec<f64>,
     states: Vec<OutdoorState>,
     info: WeatherInfo,
+    /// Stretches longer than the gap limit (filled from their neighbours all the same): a run
+    /// that uses one is refused ([`WeatherTrace::check_period`]), a run elsewhere is not.
+    long_gaps: Vec<LongGap>,
+}
+
+/// A stretch of missing values longer than the gap limit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LongGap {
+    /// Which quantity.
+    pub quantity: &'static str,
+    /// The row where it ends (or the first row of a missing stretch at an end of the file).
+    pub row: usize,
+    /// The last time with a value before it (the first record's, at the start of the file).
+    pub from: String,
+    /// Its length \[h\].
+    pub hours: f64,
+    /// Seconds since the first record it spans.
+    #[serde(skip)]
+    span_secs: [f64; 2],
 }
 
 /// A weather file's summary, as `habitbot weather info` prints it.
@@ -163,6 +220,8 @@ pub struct WeatherInfo {
     pub missing: Counts,
     /// Per quantity: values filled by interpolation.
     pub interpolated: Counts,
+    /// Stretches longer than the gap limit: a run whose period touches one is refused.
+    pub long_gaps: Vec<LongGap>,
 }
 
 /// Least and greatest of each quantity.
@@ -211,8 +270,9 @@ impl WeatherTrace {
         let start = first.time;
         let times_secs: Vec<f64> = records.iter().map(|r| (r.time - start).as_seconds_f64()).collect();
         let max_gap_secs = max_gap_hours * 3600.0;
-        let fill = |quantity: &'static str, values: Vec<Option<f64>>| {
-            fill_gaps(file, records, &times_secs, values, max_gap_secs, quantity)
+        let mut long_gaps = Vec::new();
+        let mut fill = |quantity: &'static str, values: Vec<Option<f64>>| {
+            fill_gaps(records, &times_secs, values, max_gap_secs, quantity, &mut long_gaps)
         };
         let missing = Counts {
             temperature: records.iter().filter(|r| r.temperature_c.is_none()).count(),
@@ -220,9 +280,9 @@ impl WeatherTrace {
             wind: records.iter().filter(|r| r.wind_mps.is_none()).count(),
             rain: records.iter().filter(|r| r.rain_mm.is_none()).count(),
         };
-        let temperature = fill("temperature", records.iter().map(|r| r.temperature_c).collect())?;
-        let humidity = fill("humidity", records.iter().map(|r| r.humidity_pct).collect())?;
-        let wind = fill("wind", records.iter().map(|r| r.wind_mps).collect())?;
+        let temperature = fill("temperature", records.iter().map(|r| r.temperature_c).collect());
+        let humidity = fill("humidity", records.iter().map(|r| r.humidity_pct).collect());
+        let wind = fill("wind", records.iter().map(|r| r.wind_mps).collect());
         let states: Vec<OutdoorState> = (0..records.len())
             .map(|i| OutdoorState {
                 temperature_c: temperature[i] as f32,
@@ -255,8 +315,25 @@ impl WeatherTrace {
                 wind: missing.wind,
                 rain: 0,
             },
+            long_gaps: long_gaps.clone(),
         };
-        Ok(Self { source: file.to_path_buf(), start, times_secs, states, info })
+        Ok(Self { source: file.to_path_buf(), start, times_secs, states, info, long_gaps })
+    }
+
+    /// Refuses a run over seconds `from_secs..to_secs` since the first record if a stretch of
+    /// missing values longer than the gap limit lies in it (touching it counts).
+    pub fn check_period(&self, from_secs: f64, to_secs: f64, max_gap_hours: f64) -> Result<(), WeatherError> {
+        match self.long_gaps.iter().find(|g| g.span_secs[0] <= to_secs && g.span_secs[1] >= from_secs) {
+            Some(gap) => Err(WeatherError::Gap {
+                file: self.source.clone(),
+                row: gap.row,
+                quantity: gap.quantity,
+                hours: gap.hours,
+                from: gap.from.clone(),
+                max_hours: max_gap_hours,
+            }),
+            None => Ok(()),
+        }
     }
 
     /// The file it came from.
@@ -301,39 +378,61 @@ impl WeatherTrace {
     }
 }
 
-/// Fills missing values by linear interpolation in time between their nearest known neighbours;
-/// a stretch longer than `max_gap_secs` (or with no neighbour on one side) is an error.
+/// Fills missing values by linear interpolation in time between their nearest known neighbours,
+/// and at the ends of the file with the nearest known value; each stretch longer than
+/// `max_gap_secs` (the ends' included) is noted in `long_gaps`. A quantity with no value at all is
+/// one long gap over the whole file (filled with NaN, which no run may use).
 fn fill_gaps(
-    file: &Path,
     records: &[WeatherRecord],
     times: &[f64],
     mut values: Vec<Option<f64>>,
     max_gap_secs: f64,
     quantity: &'static str,
-) -> Result<Vec<f64>, WeatherError> {
-    let gap_error = |row: usize, from: usize, secs: f64| WeatherError::Gap {
-        file: file.to_path_buf(),
-        row,
-        quantity,
-        hours: secs / 3600.0,
-        from: records[from].time,
-        max_hours: max_gap_secs / 3600.0,
+    long_gaps: &mut Vec<LongGap>,
+) -> Vec<f64> {
+    let end = times[times.len() - 1];
+    let mut note = |row: usize, from: usize, span_secs: [f64; 2]| {
+        if span_secs[1] - span_secs[0] > max_gap_secs {
+            long_gaps.push(LongGap {
+                quantity,
+                row,
+                from: records[from].time.to_string(),
+                hours: (span_secs[1] - span_secs[0]) / 3600.0,
+                span_secs,
+            });
+        }
     };
     let known: Vec<usize> = (0..values.len()).filter(|&i| values[i].is_some()).collect();
     let Some((&first, &last)) = known.first().zip(known.last()) else {
-        return Err(gap_error(records[0].row, 0, times[times.len() - 1]));
+        // Noted whatever its length: there is nothing to fill it from.
+        long_gaps.push(LongGap {
+            quantity,
+            row: records[0].row,
+            from: records[0].time.to_string(),
+            hours: end / 3600.0,
+            span_secs: [0.0, end],
+        });
+        return vec![f64::NAN; values.len()];
     };
     if first > 0 {
-        return Err(gap_error(records[0].row, 0, times[first]));
+        note(records[0].row, 0, [0.0, times[first]]);
     }
     if last < values.len() - 1 {
-        return Err(gap_error(records[last + 1].row, last, times[values.len() - 1] - times[last]));
+        note(records[last + 1].row, last, [times[last], end]);
+    }
+    let (head, tail) = (values[first], values[last]);
+    for slot in &mut values[..first] {
+        *slot = head;
+    }
+    for slot in &mut values[last + 1..] {
+        *slot = tail;
     }
     for pair in known.windows(2) {
         let (a, b) = (pair[0], pair[1]);
         let span = times[b] - times[a];
-        if span > max_gap_secs {
-            return Err(gap_error(records[b].row, a, span));
+        if b > a + 1 {
+            // Values are missing between them (records merely far apart are not a gap).
+            note(records[b].row, a, [times[a], times[b]]);
         }
         let (va, vb) = (values[a].unwrap_or(0.0), values[b].unwrap_or(0.0));
         for slot in a + 1..b {
@@ -341,7 +440,7 @@ fn fill_gaps(
             values[slot] = Some(va + (vb - va) * w);
         }
     }
-    Ok(values.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+    values.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect()
 }
 
 /// Reads a weather file by its extension: `.epw` as EnergyPlus, anything else as CSV with
@@ -392,10 +491,23 @@ mod tests {
     }
 
     #[test]
-    fn long_gaps_and_disorder_are_errors_naming_the_row() {
-        let records = [record(2, 0, Some(20.0), None), record(3, 1, None, None), record(4, 5, Some(24.0), None)];
-        let err = WeatherTrace::from_records(Path::new("w.csv"), &records, 3.0).unwrap_err().to_string();
+    fn long_gaps_refuse_the_runs_that_use_them_and_disorder_is_an_error_naming_the_row() {
+        // Temperature missing 00:00–05:00 (5 h, the limit 3 h), then known to 08:00.
+        let records = [
+            record(2, 0, Some(20.0), None),
+            record(3, 1, None, None),
+            record(4, 5, Some(24.0), None),
+            record(5, 8, Some(25.0), None),
+        ];
+        let trace = WeatherTrace::from_records(Path::new("w.csv"), &records, 3.0).unwrap();
+        assert_eq!(trace.info().long_gaps.len(), 1);
+        // A run over 01:00–02:00 uses it; one over 06:00–07:00 does not; 05:00 touches it.
+        let err = trace.check_period(3600.0, 7200.0, 3.0).unwrap_err().to_string();
         assert!(err.starts_with("w.csv: row 4: temperature is missing for 5.0 h"), "{err}");
+        assert!(trace.check_period(6.0 * 3600.0, 7.0 * 3600.0, 3.0).is_ok());
+        assert!(trace.check_period(5.0 * 3600.0, 7.0 * 3600.0, 3.0).is_err());
+        // Filled all the same: halfway through, halfway between 20 and 24 °C.
+        assert!((trace.at(2.5 * 3600.0).temperature_c - 22.0).abs() < 1e-4);
         let records = [record(2, 1, Some(20.0), None), record(3, 0, Some(21.0), None)];
         let err = WeatherTrace::from_records(Path::new("w.csv"), &records, 3.0).unwrap_err().to_string();
         assert!(err.starts_with("w.csv: row 3: time 2013-07-01 00:00:00 is not after"), "{err}");

@@ -114,6 +114,10 @@ impl<'a> PatrolRun<'a> {
             }
             .into());
         }
+        // Missing weather longer than the limit matters only where the run uses it.
+        if let (Some(household), Some(config)) = (run.household.as_ref(), scenario.file.household.as_ref()) {
+            household.home().check_weather(duration_secs, config.max_gap_hours).map_err(crate::ScenarioError::from)?;
+        }
         Ok(run)
     }
 
