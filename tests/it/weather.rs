@@ -96,6 +96,20 @@ fn missing_column() {
 }
 
 #[test]
+fn a_mapped_column_the_file_lacks_is_named_at_the_mappings_line() {
+    // jfk_timestamps.toml with its humidity (line 5) reading a column the file does not have.
+    let dir = crate::support::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("tests/fixtures/weather/jfk_timestamps.toml")).unwrap();
+    assert!(text.lines().nth(4).unwrap().starts_with("humidity = "), "line 5 is the humidity");
+    let mapping = dir.path().join("mapping.toml");
+    std::fs::write(&mapping, text.replace("\"humid\"", "\"relh\"")).unwrap();
+    assert_weather_error(
+        &["assets/weather/jfk_2013_07.csv", "--mapping", mapping.to_str().unwrap()],
+        &["mapping.toml: line 5: humidity reads column \"relh\", which is not in the header of", "jfk_2013_07.csv"],
+    );
+}
+
+#[test]
 fn unparseable_number() {
     assert_weather_error(
         &["tests/fixtures/weather/bad_number.csv"],

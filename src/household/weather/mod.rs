@@ -60,6 +60,24 @@ pub enum WeatherError {
         /// Which quantity it was to give.
         field: &'static str,
     },
+    /// A column a mapping file names is not in the header: the mapping's line is named.
+    #[error(
+        "{}: line {line}: {field} reads column \"{column}\", which is not in the header of {}",
+        mapping.display(),
+        file.display()
+    )]
+    MappedColumnMissing {
+        /// The mapping file.
+        mapping: PathBuf,
+        /// Its line that names the column.
+        line: usize,
+        /// Which quantity it was to give.
+        field: &'static str,
+        /// The column name.
+        column: String,
+        /// The CSV file.
+        file: PathBuf,
+    },
     /// A value could not be read.
     #[error("{}: row {row}, column {column}: {problem}", file.display())]
     Value {
