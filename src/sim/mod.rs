@@ -17,4 +17,4 @@ pub use lidar::{Lidar, LidarSpec, Scan};
 pub use odometry::{MotionSplit, MotionSpread, Odometry, OdometryConfig, compose, relative};
 pub use raycast::WallCaster;
 pub use robot::{RobotModel, RobotSpec, Twist};
-pub use world::{BoxObstacle, World, WorldStats};
+pub use world::{BoxObstacle, TOUCH_TOLERANCE_M, World, WorldStats};

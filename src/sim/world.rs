@@ -14,6 +14,10 @@ use super::door::DoorGeometry;
 use super::robot::{RobotSpec, Twist};
 use crate::vocab::DoorState;
 
+/// How close the robot's collider must come to another for a contact to count \[m\] (after
+/// the step; the solver stops bodies at their surfaces within about this).
+pub const TOUCH_TOLERANCE_M: f32 = 0.001;
+
 /// Running measurements of the robot's physical run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldStats {
@@ -47,7 +51,6 @@ pub struct World {
     physics: PhysicsWorld,
     wall_body: RigidBodyHandle,
     robot_body: RigidBodyHandle,
-    robot_collider: ColliderHandle,
     /// Colliders the map does not show; the lidar must see them.
     unmapped: Vec<ColliderHandle>,
     /// Door leaves: body, geometry and current state.
@@ -75,7 +78,7 @@ impl World {
             physics.insert_collider(collider, Some(wall_body));
         }
 
-        let (robot_body, robot_collider) = physics.insert(
+        let (robot_body, _) = physics.insert(
             RigidBodyBuilder::dynamic().translation(start.position()).rotation(start.yaw_rad).ccd_enabled(true),
             ColliderBuilder::ball(spec.radius_m).mass(spec.mass_kg).friction(0.0),
         );
@@ -92,7 +95,6 @@ impl World {
             physics,
             wall_body,
             robot_body,
-            robot_collider,
             unmapped: Vec::new(),
             doors: Vec::new(),
             occupant: None,
@@ -274,9 +276,16 @@ impl World {
     /// the wall colliders, independent of the grid.
     pub fn wall_clearance_m(&self) -> f32 {
         let wall_body = self.wall_body;
-        let walls_only = |_: ColliderHandle, c: &Collider| c.parent() == Some(wall_body);
+        self.clearance_to(&|_, c: &Collider| c.parent() == Some(wall_body))
+    }
+
+    /// Distance from the robot's centre to the nearest collider `keep` accepts \[m\]; 0 inside
+    /// one.
+    fn clearance_to(&self, keep: &dyn Fn(ColliderHandle, &Collider) -> bool) -> f32 {
         let centre = self.robot_pose().position();
-        let filter = QueryFilter::default().predicate(&walls_only);
+        // rapier takes a sized predicate: a closure around the one given.
+        let predicate = |handle: ColliderHandle, c: &Collider| keep(handle, c);
+        let filter = QueryFilter::default().predicate(&predicate);
         match self.physics.project_point(centre, f32::MAX, true, filter) {
             Some((_, projection)) if projection.is_inside => 0.0,
             Some((_, projection)) => (projection.point - centre).length(),
@@ -285,27 +294,25 @@ impl World {
     }
 
     /// Whether the robot is in contact with a wall, a door or another body that does not yield;
-    /// and whether with the occupant.
+    /// and whether with the occupant: within [`TOUCH_TOLERANCE_M`] of it, by the same exact
+    /// query as the clearance. (rapier's solver contacts are no measure: it keeps speculative
+    /// ones for bodies still apart and reuses a manifold while the pair moves little, so a wall
+    /// 12 mm away counted as touched.)
     fn touches(&self) -> (bool, bool) {
         let occupant = self.occupant.map(|(_, collider)| collider);
-        let (mut wall, mut person) = (false, false);
-        for pair in self.physics.narrow_phase.contact_pairs_with(self.robot_collider) {
-            if !pair.has_any_active_contact() {
-                continue;
+        let bodies = &self.physics.bodies;
+        let unyielding = |handle: ColliderHandle, c: &Collider| {
+            Some(handle) != occupant && c.parent().and_then(|b| bodies.get(b)).is_some_and(|b| !b.is_dynamic())
+        };
+        let wall = self.clearance_to(&unyielding) <= self.spec.radius_m + TOUCH_TOLERANCE_M;
+        let person = match (self.occupant_position(), occupant) {
+            (Some(person), Some(collider)) => {
+                let radius = self.physics.colliders[collider].shape().as_ball().map_or(0.0, |b| b.radius);
+                let gap = (person - self.robot_pose().position()).length() - radius - self.spec.radius_m;
+                gap <= TOUCH_TOLERANCE_M
             }
-            let other = if pair.collider1 == self.robot_collider { pair.collider2 } else { pair.collider1 };
-            if Some(other) == occupant {
-                person = true;
-                continue;
-            }
-            wall |= self
-                .physics
-                .colliders
-                .get(other)
-                .and_then(Collider::parent)
-                .and_then(|body| self.physics.bodies.get(body))
-                .is_some_and(|body| !body.is_dynamic());
-        }
+            _ => false,
+        };
         (wall, person)
     }
 

@@ -76,6 +76,31 @@ view = { x = 2.5, y = 1.0, yaw_deg = 0 }"#,
 }
 
 #[test]
+fn on_one_cell_thin_walls_a_contact_is_counted_only_where_the_clearance_says_touching() {
+    use habitbot::sim::{TOUCH_TOLERANCE_M, Twist};
+    // thin_walls: an interior wall one cell thin at x = 2.00..2.05 m. The robot drives straight
+    // at it from 0.3 m away at 5 cm/s and keeps pushing.
+    let map = habitbot::Map::load(&repo("tests/fixtures/maps/thin_walls.yaml")).unwrap();
+    let spec = RobotModel::Burger.spec();
+    let mut world = World::new(&map, spec, Pose { x: 1.70, y: 1.0, yaw_rad: 0.0 }, 0.05);
+    let (mut contacts, mut touching) = (0, false);
+    for step in 0..200 {
+        world.step(Twist { linear_mps: 0.05, angular_radps: 0.0 });
+        // A contact begins exactly when the clearance first comes within the tolerance.
+        let clearance = world.wall_clearance_m();
+        let now_touching = clearance <= spec.radius_m + TOUCH_TOLERANCE_M;
+        contacts += u64::from(now_touching && !touching);
+        touching = now_touching;
+        assert_eq!(world.stats().wall_contacts, contacts, "step {step}, {clearance} m clear");
+    }
+    assert!(touching, "pushing into the wall touches it");
+    // Resting against it: the clearance is the radius, and one contact, not one per step.
+    assert!((world.wall_clearance_m() - spec.radius_m).abs() < 2e-3, "{}", world.wall_clearance_m());
+    assert_eq!(world.stats().wall_contacts, 1);
+    assert!(world.stats().min_wall_clearance_m >= spec.radius_m - 2e-3);
+}
+
+#[test]
 fn an_unmapped_box_is_seen_by_the_lidar_and_driven_around() {
     let summary = patrol("tests/fixtures/scenarios/unmapped_box.toml", 0.01);
     assert_eq!(summary.visits_reached, 1, "{:?}", summary.unreachable);
