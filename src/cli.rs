@@ -383,7 +383,7 @@ pub(crate) enum WeatherCommand {
         /// nycflights13 layout, see docs/FORMATS.md).
         #[arg(long)]
         mapping: Option<PathBuf>,
-        /// Longest gap of missing values that is interpolated \[h\].
+        /// Gaps of missing values longer than this are listed in `long_gaps` \[h\].
         #[arg(long, default_value_t = habitbot::household::DEFAULT_MAX_GAP_HOURS)]
         max_gap_hours: f64,
     },

@@ -87,6 +87,10 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         }
         #[cfg(feature = "sim")]
         Command::Weather { command: WeatherCommand::Info { file, mapping, max_gap_hours } } => {
+            if !(max_gap_hours.is_finite() && max_gap_hours > 0.0) {
+                let problem = format!("{max_gap_hours} h; it must be > 0");
+                return Err(Error::Option { option: "max-gap-hours", problem });
+            }
             let mapping = mapping.map(|m| habitbot::household::CsvMapping::from_toml_file(&m)).transpose()?;
             let trace = habitbot::household::read_weather(&file, mapping.as_ref(), max_gap_hours)?;
             print_line(&to_json(trace.info())?);

@@ -40,8 +40,8 @@ pub struct HouseholdConfig {
     /// The person who lives here (none: nobody comes home).
     #[serde(default)]
     pub occupant: Option<OccupantConfig>,
-    /// The longest stretch of missing weather values that is interpolated \[h\]; a run whose
-    /// period has a longer one is refused.
+    /// A stretch of missing weather values longer than this \[h\] refuses a run whose period
+    /// touches it (every stretch is interpolated; this bounds how far a run may rely on that).
     #[serde(default = "default_max_gap_hours")]
     pub max_gap_hours: f64,
 }
@@ -95,12 +95,6 @@ impl Home {
     /// Sim seconds the weather covers from sim time 0.
     pub fn covered_secs(&self) -> f64 {
         self.trace.duration_secs() - self.offset_secs
-    }
-
-    /// Refuses a run of `duration_secs` from sim time 0 whose weather has a stretch of missing
-    /// values longer than `max_gap_hours`.
-    pub fn check_weather(&self, duration_secs: f64, max_gap_hours: f64) -> Result<(), super::WeatherError> {
-        self.trace.check_period(self.offset_secs, self.offset_secs + duration_secs, max_gap_hours)
     }
 
     /// The outdoor state at a sim time.

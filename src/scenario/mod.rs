@@ -170,6 +170,13 @@ pub struct ScenarioFile {
 
 /// The scenario's weather trace and where in it sim time 0 falls.
 fn load_weather(path: &Path, folder: &Path, household: &HouseholdConfig) -> Result<(WeatherTrace, f64), ScenarioError> {
+    if household.max_gap_hours <= 0.0 {
+        return Err(ScenarioError::Field {
+            file: path.to_path_buf(),
+            field: "household.max_gap_hours".into(),
+            problem: format!("must be > 0 h, got {}", household.max_gap_hours),
+        });
+    }
     let mapping =
         household.weather_mapping.as_ref().map(|m| CsvMapping::from_toml_file(&folder.join(m))).transpose()?;
     let trace = read_weather(&folder.join(&household.weather), mapping.as_ref(), household.max_gap_hours)?;

@@ -91,9 +91,6 @@ fn validate_numbers(scenario: &Scenario) -> Result<(), ScenarioError> {
     section(file.nav.validate(), "nav")?;
     if let Some(household) = &file.household {
         section(household.climate.validate(), "household.climate")?;
-        if household.max_gap_hours <= 0.0 {
-            return Err(bad("household.max_gap_hours", format!("must be > 0 h, got {}", household.max_gap_hours)));
-        }
     }
     if !(file.log.pose_every_secs > 0.0 && file.log.lidar_every_secs > 0.0 && file.log.particles_every_secs > 0.0) {
         return Err(bad("log", "pose_every_secs, lidar_every_secs and particles_every_secs must be > 0".into()));

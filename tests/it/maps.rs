@@ -77,7 +77,7 @@ fn map_info_gives_the_known_extent_and_the_regions_the_robot_can_move_in() {
     let [[x0, y0], [x1, y1]]: [[f64; 2]; 2] = serde_json::from_value(house["known_extent_m"].clone()).unwrap();
     assert!(x0 > -12.5 && y0 > -12.5 && x1 < 12.5 && y1 < 12.5, "{:?}", house["known_extent_m"]);
     assert!((x1 - x0 - 19.0).abs() < 1.0 && (y1 - y0 - 11.0).abs() < 1.0, "{:?}", house["known_extent_m"]);
-    assert!(house["robot_regions"]["largest_m2"].as_f64() < house["free_area_m2"].as_f64());
+    assert!(house["robot_regions"]["largest_m2"].as_f64().unwrap() < house["free_area_m2"].as_f64().unwrap());
 }
 
 #[test]

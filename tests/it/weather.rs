@@ -184,7 +184,8 @@ fn a_long_gap_refuses_only_the_runs_that_use_it() {
 #[test]
 fn humidity_from_the_dew_point_and_out_of_range_values() {
     let dir = crate::support::tempdir().unwrap();
-    let csv = "time,t_c,dew_c,wind,rain\n2013-07-01 00:00:00,20,10,2,0\n2013-07-01 01:00:00,25,25,2,0\n";
+    let csv = "time,t_c,dew_c,wind,rain\n2013-07-01 00:00:00,20,10,2,0\n2013-07-01 01:00:00,25,25,2,0\n\
+               2013-07-01 02:00:00,25,25.3,2,0\n";
     std::fs::write(dir.path().join("station.csv"), csv).unwrap();
     let mapping = "time = { timestamp = \"time\" }\ntemperature = { column = \"t_c\", unit = \"degC\" }\n\
                    humidity = { dew_point = \"dew_c\", unit = \"degC\" }\nwind = { column = \"wind\", unit = \"m/s\" }\n\
@@ -195,6 +196,19 @@ fn humidity_from_the_dew_point_and_out_of_range_values() {
     // 20 °C with a 10 °C dew point: 52.6 % in the psychrometric tables; saturated at 25/25.
     assert!(close(trace.at(0.0).humidity_pct, 52.6, 0.2), "{}", trace.at(0.0).humidity_pct);
     assert!(close(trace.at(3600.0).humidity_pct, 100.0, 1e-3));
+    // A dew point 0.3 °C above the temperature (the station's rounding): saturated, not refused.
+    assert!(close(trace.at(7200.0).humidity_pct, 100.0, 1e-3));
+    // A unit that is no humidity unit is named as such, at the mapping's line.
+    let wrong = std::fs::read_to_string(dir.path().join("station.toml")).unwrap().replace(
+        "humidity = { dew_point = \"dew_c\", unit = \"degC\" }",
+        "humidity = { column = \"dew_c\", unit = \"percnt\" }",
+    );
+    std::fs::write(dir.path().join("wrong.toml"), wrong).unwrap();
+    let err = CsvMapping::from_toml_file(&dir.path().join("wrong.toml")).unwrap_err().to_string();
+    assert!(
+        err.contains("line 3") && err.contains("humidity unit \"percnt\" is not one of percent, fraction"),
+        "{err}"
+    );
     // A humidity of −35 % is refused, naming the row and the column.
     let bad = "origin,year,month,day,hour,temp,humid,wind_speed,precip\nJFK,2013,7,1,0,70,-35,5,0\n";
     std::fs::write(dir.path().join("bad.csv"), bad).unwrap();

@@ -74,13 +74,44 @@ pub struct MappedColumn<U> {
 
 /// Where the relative humidity comes from.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, try_from = "HumidityFields")]
 pub enum HumiditySource {
     /// A column of relative humidity.
     Relative(MappedColumn<HumidityUnit>),
     /// A column of dew point, the humidity computed from it and the row's temperature by the
     /// Magnus formula ([`relative_humidity_pct`]).
     DewPoint(DewPointColumn),
+}
+
+/// The humidity entry as written: `column` and a humidity unit, or `dew_point` and a
+/// temperature unit; read this way so that a wrong unit or a missing key gets its own message.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct HumidityFields {
+    column: Option<String>,
+    dew_point: Option<String>,
+    unit: String,
+}
+
+impl TryFrom<HumidityFields> for HumiditySource {
+    type Error = String;
+
+    fn try_from(fields: HumidityFields) -> Result<Self, String> {
+        let unit = |value: &str| toml::Value::String(value.to_string());
+        match (fields.column, fields.dew_point) {
+            (Some(column), None) => {
+                let unit = HumidityUnit::deserialize(unit(&fields.unit))
+                    .map_err(|_| format!("humidity unit \"{}\" is not one of percent, fraction", fields.unit))?;
+                Ok(Self::Relative(MappedColumn { column, unit }))
+            }
+            (None, Some(dew_point)) => {
+                let unit = TemperatureUnit::deserialize(unit(&fields.unit))
+                    .map_err(|_| format!("dew point unit \"{}\" is not one of degC, degF", fields.unit))?;
+                Ok(Self::DewPoint(DewPointColumn { dew_point, unit }))
+            }
+            _ => Err("humidity needs exactly one of column (relative humidity) or dew_point".into()),
+        }
+    }
 }
 
 /// A dew-point column and its unit.
@@ -107,6 +138,10 @@ pub fn relative_humidity_pct(temperature_c: f64, dew_point_c: f64) -> f64 {
     let (a, b) = (17.625, 243.04);
     100.0 * ((a * dew_point_c / (b + dew_point_c)) - (a * temperature_c / (b + temperature_c))).exp()
 }
+
+/// How far a station's dew point may lie above its temperature and still be read as saturation
+/// \[°C\]: both are rounded (to 0.1 °C, or to a whole °F: 0.28 °C each at worst).
+pub const DEW_POINT_ROUNDING_C: f64 = 0.5;
 
 /// Rows to keep.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -282,6 +317,8 @@ pub fn read_csv(path: &Path, mapping: &CsvMapping) -> Result<Vec<WeatherRecord>,
             HumiditySource::DewPoint(dew) => {
                 let dew_point_c = value(humidity, Quantity::Temperature, &|v| dew.unit.to_celsius(v))?;
                 match (temperature_c, dew_point_c) {
+                    // Stations round both: a dew point a little above the temperature is saturation.
+                    (Some(t), Some(d)) if d > t && d - t <= DEW_POINT_ROUNDING_C => Some(100.0),
                     (Some(t), Some(d)) => Some(
                         Quantity::Humidity
                             .check(relative_humidity_pct(t, d))

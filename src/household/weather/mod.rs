@@ -104,7 +104,7 @@ pub enum WeatherError {
     },
     /// A gap too long to interpolate over.
     #[error(
-        "{}: row {row}: {quantity} is missing for {hours:.1} h (after {from}), longer than the {max_hours} h that are interpolated",
+        "{}: row {row}: {quantity} is missing for {hours:.1} h (from {from}), longer than the {max_hours} h a run may rely on interpolating",
         file.display()
     )]
     Gap {
@@ -116,10 +116,18 @@ pub enum WeatherError {
         quantity: &'static str,
         /// Length of the gap \[h\].
         hours: f64,
-        /// The last time with a value.
+        /// The last time with a value, or the start of the file.
         from: String,
         /// The longest gap interpolated \[h\].
         max_hours: f64,
+    },
+    /// A quantity has no value anywhere in the file.
+    #[error("{}: {quantity} has no value in any row", file.display())]
+    NoValues {
+        /// The file.
+        file: PathBuf,
+        /// Which quantity.
+        quantity: &'static str,
     },
     /// The file holds no records.
     #[error("{}: no weather records", file.display())]
@@ -210,10 +218,12 @@ pub struct LongGap {
     pub quantity: &'static str,
     /// The row where it ends (or the first row of a missing stretch at an end of the file).
     pub row: usize,
-    /// The last time with a value before it (the first record's, at the start of the file).
+    /// The last time with a value before it, or "the start of the file".
     pub from: String,
     /// Its length \[h\].
     pub hours: f64,
+    /// Whether the quantity has no value at all.
+    pub everywhere: bool,
     /// Seconds since the first record it spans.
     #[serde(skip)]
     span_secs: [f64; 2],
@@ -236,7 +246,8 @@ pub struct WeatherInfo {
     pub ranges: Ranges,
     /// Per quantity: values the file marked missing.
     pub missing: Counts,
-    /// Per quantity: values filled by interpolation.
+    /// Per quantity: values filled — interpolated, or held from the nearest known value at the
+    /// file's ends.
     pub interpolated: Counts,
     /// Stretches longer than the gap limit: a run whose period touches one is refused.
     pub long_gaps: Vec<LongGap>,
@@ -342,6 +353,9 @@ impl WeatherTrace {
     /// missing values longer than the gap limit lies in it (touching it counts).
     pub fn check_period(&self, from_secs: f64, to_secs: f64, max_gap_hours: f64) -> Result<(), WeatherError> {
         match self.long_gaps.iter().find(|g| g.span_secs[0] <= to_secs && g.span_secs[1] >= from_secs) {
+            Some(gap) if gap.everywhere => {
+                Err(WeatherError::NoValues { file: self.source.clone(), quantity: gap.quantity })
+            }
             Some(gap) => Err(WeatherError::Gap {
                 file: self.source.clone(),
                 row: gap.row,
@@ -409,13 +423,15 @@ fn fill_gaps(
     long_gaps: &mut Vec<LongGap>,
 ) -> Vec<f64> {
     let end = times[times.len() - 1];
-    let mut note = |row: usize, from: usize, span_secs: [f64; 2]| {
+    // `from`: the last record with a value before the stretch, none at the start of the file.
+    let mut note = |row: usize, from: Option<usize>, span_secs: [f64; 2]| {
         if span_secs[1] - span_secs[0] > max_gap_secs {
             long_gaps.push(LongGap {
                 quantity,
                 row,
-                from: records[from].time.to_string(),
+                from: from.map_or_else(|| "the start of the file".into(), |i| records[i].time.to_string()),
                 hours: (span_secs[1] - span_secs[0]) / 3600.0,
+                everywhere: false,
                 span_secs,
             });
         }
@@ -426,17 +442,18 @@ fn fill_gaps(
         long_gaps.push(LongGap {
             quantity,
             row: records[0].row,
-            from: records[0].time.to_string(),
+            from: "the start of the file".into(),
             hours: end / 3600.0,
+            everywhere: true,
             span_secs: [0.0, end],
         });
         return vec![f64::NAN; values.len()];
     };
     if first > 0 {
-        note(records[0].row, 0, [0.0, times[first]]);
+        note(records[first].row, None, [0.0, times[first]]);
     }
     if last < values.len() - 1 {
-        note(records[last + 1].row, last, [times[last], end]);
+        note(records[last + 1].row, Some(last), [times[last], end]);
     }
     let (head, tail) = (values[first], values[last]);
     for slot in &mut values[..first] {
@@ -448,10 +465,8 @@ fn fill_gaps(
     for pair in known.windows(2) {
         let (a, b) = (pair[0], pair[1]);
         let span = times[b] - times[a];
-        if b > a + 1 {
-            // Values are missing between them (records merely far apart are not a gap).
-            note(records[b].row, a, [times[a], times[b]]);
-        }
+        // Rows marked missing or rows absent: either way nothing was measured in between.
+        note(records[b].row, Some(a), [times[a], times[b]]);
         let (va, vb) = (values[a].unwrap_or(0.0), values[b].unwrap_or(0.0));
         for slot in a + 1..b {
             let w = (times[slot] - times[a]) / span;
@@ -510,22 +525,37 @@ mod tests {
 
     #[test]
     fn long_gaps_refuse_the_runs_that_use_them_and_disorder_is_an_error_naming_the_row() {
-        // Temperature missing 00:00–05:00 (5 h, the limit 3 h), then known to 08:00.
-        let records = [
-            record(2, 0, Some(20.0), None),
-            record(3, 1, None, None),
-            record(4, 5, Some(24.0), None),
-            record(5, 8, Some(25.0), None),
-        ];
+        // Hourly to 08:00; temperature missing 01:00–04:00, known 00:00 and 05:00 (a 5 h
+        // stretch, the limit 3 h).
+        let records: Vec<WeatherRecord> = (0..=8)
+            .map(|h| record(h as usize + 2, h, (!(1..=4).contains(&h)).then(|| 20.0 + 0.8 * f64::from(h)), None))
+            .collect();
         let trace = WeatherTrace::from_records(Path::new("w.csv"), &records, 3.0).unwrap();
         assert_eq!(trace.info().long_gaps.len(), 1);
         // A run over 01:00–02:00 uses it; one over 06:00–07:00 does not; 05:00 touches it.
         let err = trace.check_period(3600.0, 7200.0, 3.0).unwrap_err().to_string();
-        assert!(err.starts_with("w.csv: row 4: temperature is missing for 5.0 h"), "{err}");
+        assert!(err.starts_with("w.csv: row 7: temperature is missing for 5.0 h (from 2013-07-01 00:00:00)"), "{err}");
         assert!(trace.check_period(6.0 * 3600.0, 7.0 * 3600.0, 3.0).is_ok());
         assert!(trace.check_period(5.0 * 3600.0, 7.0 * 3600.0, 3.0).is_err());
         // Filled all the same: halfway through, halfway between 20 and 24 °C.
         assert!((trace.at(2.5 * 3600.0).temperature_c - 22.0).abs() < 1e-4);
+        // Records merely far apart are a gap too: 00:00 and 05:00 with nothing between.
+        let sparse = [record(2, 0, Some(20.0), None), record(3, 5, Some(24.0), None)];
+        let trace = WeatherTrace::from_records(Path::new("w.csv"), &sparse, 3.0).unwrap();
+        assert!(trace.check_period(0.0, 3600.0, 3.0).is_err());
+        // Missing from the start: named from its first known row, "from the start of the file".
+        let late = [record(2, 0, None, None), record(3, 4, Some(20.0), None), record(4, 5, Some(21.0), None)];
+        let trace = WeatherTrace::from_records(Path::new("w.csv"), &late, 3.0).unwrap();
+        let err = trace.check_period(0.0, 3600.0, 3.0).unwrap_err().to_string();
+        assert!(
+            err.starts_with("w.csv: row 3: temperature is missing for 4.0 h (from the start of the file)"),
+            "{err}"
+        );
+        // A quantity with no value at all refuses any run.
+        let none = [record(2, 0, None, None), record(3, 1, None, None)];
+        let trace = WeatherTrace::from_records(Path::new("w.csv"), &none, 3.0).unwrap();
+        let err = trace.check_period(0.0, 60.0, 3.0).unwrap_err().to_string();
+        assert_eq!(err, "w.csv: temperature has no value in any row");
         let records = [record(2, 1, Some(20.0), None), record(3, 0, Some(21.0), None)];
         let err = WeatherTrace::from_records(Path::new("w.csv"), &records, 3.0).unwrap_err().to_string();
         assert!(err.starts_with("w.csv: row 3: time 2013-07-01 00:00:00 is not after"), "{err}");

@@ -85,6 +85,25 @@ impl<'a> PatrolRun<'a> {
     /// Opens the run's recording and logs and builds its world; refuses a run longer than the
     /// household's weather.
     pub fn open(scenario: &'a Scenario, options: &PatrolOptions, duration_secs: f64) -> Result<Self, Error> {
+        // The weather first, before any output is opened: a run it cannot cover leaves nothing.
+        if let (Some((trace, offset_secs)), Some(config)) = (&scenario.weather, &scenario.file.household) {
+            let covered_secs = trace.duration_secs() - offset_secs;
+            if covered_secs < duration_secs {
+                return Err(crate::ScenarioError::Field {
+                    file: scenario.source.clone(),
+                    field: "household.weather".into(),
+                    problem: format!(
+                        "covers {:.2} days from the start ({}), the run asks for {} days",
+                        covered_secs / 86_400.0,
+                        trace.start() + chrono::TimeDelta::milliseconds((offset_secs * 1000.0) as i64),
+                        options.days
+                    ),
+                }
+                .into());
+            }
+            // Missing weather longer than the limit matters only where the run uses it.
+            trace.check_period(*offset_secs, offset_secs + duration_secs, config.max_gap_hours)?;
+        }
         let recorder = options
             .recording
             .as_ref()
@@ -98,27 +117,7 @@ impl<'a> PatrolRun<'a> {
         }
         let log = options.observations.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
         let truth = options.truth.as_ref().map(|path| ObservationLog::create(path, &names)).transpose()?;
-        let run = Self::new(scenario, recorder, options.content, duration_secs, log, truth)?;
-        if let Some(home) = run.household.as_ref().map(Household::home)
-            && home.covered_secs() < duration_secs
-        {
-            return Err(crate::ScenarioError::Field {
-                file: scenario.source.clone(),
-                field: "household.weather".into(),
-                problem: format!(
-                    "covers {:.2} days from the start ({}), the run asks for {} days",
-                    home.covered_secs() / 86_400.0,
-                    home.local_time(0.0),
-                    options.days
-                ),
-            }
-            .into());
-        }
-        // Missing weather longer than the limit matters only where the run uses it.
-        if let (Some(household), Some(config)) = (run.household.as_ref(), scenario.file.household.as_ref()) {
-            household.home().check_weather(duration_secs, config.max_gap_hours).map_err(crate::ScenarioError::from)?;
-        }
-        Ok(run)
+        Self::new(scenario, recorder, options.content, duration_secs, log, truth)
     }
 
     fn new(
