@@ -26,6 +26,10 @@ pub struct Score {
     pub max_error_c: f64,
     /// Patches read with confidence below 0.5 (the patrol would look again).
     pub low_confidence: usize,
+    /// Thermometer: patches that gave no reading at all.
+    pub unread: usize,
+    /// Thermometer: mean absolute error over the patches that gave a reading \[°C\].
+    pub mae_read_c: f64,
 }
 
 /// The report for one kind of object.
@@ -46,6 +50,8 @@ pub struct KindReport {
 /// One scored patch.
 struct Outcome {
     right: bool,
+    /// No reading (a thermometer's NaN, or no classification).
+    unread: bool,
     error_c: f64,
     low_confidence: bool,
     truth_class: usize,
@@ -58,10 +64,11 @@ fn score(shown: &Shown, percept: &Percept) -> Outcome {
     match (*shown, *percept) {
         (Shown::Door { angle_deg }, Percept::Door { state, .. }) => {
             let (t, r) = (door_class(door_state_of(angle_deg)), door_class(state));
-            Outcome { right: t == r, error_c: 0.0, low_confidence, truth_class: t, read_class: r }
+            Outcome { right: t == r, unread: false, error_c: 0.0, low_confidence, truth_class: t, read_class: r }
         }
         (Shown::Switch { on }, Percept::Switch { on: read, .. }) => Outcome {
             right: on == read,
+            unread: false,
             error_c: 0.0,
             low_confidence,
             truth_class: usize::from(on),
@@ -69,19 +76,20 @@ fn score(shown: &Shown, percept: &Percept) -> Outcome {
         },
         (Shown::Thermometer { reading_c }, Percept::Thermometer { reading_c: read, .. }) => {
             let error = if read.is_finite() { f64::from((read - reading_c).abs()) } else { 30.0 };
-            Outcome { right: error <= 1.5, error_c: error, low_confidence, truth_class: 0, read_class: 0 }
+            let unread = !read.is_finite();
+            Outcome { right: error <= 1.5, unread, error_c: error, low_confidence, truth_class: 0, read_class: 0 }
         }
-        _ => Outcome { right: false, error_c: 30.0, low_confidence, truth_class: 0, read_class: 0 },
+        _ => Outcome { right: false, unread: true, error_c: 30.0, low_confidence, truth_class: 0, read_class: 0 },
     }
 }
 
 /// Classifies a patch and scores it; a patch that cannot be classified (not the camera's size,
 /// which a render and these transforms never produce) scores as wrong.
 fn read_and_score(kind: ObjectKind, image: &RgbImage, shown: &Shown) -> Outcome {
-    classify(kind, image)
-        .map_or(Outcome { right: false, error_c: 30.0, low_confidence: true, truth_class: 0, read_class: 0 }, |p| {
-            score(shown, &p)
-        })
+    classify(kind, image).map_or(
+        Outcome { right: false, unread: true, error_c: 30.0, low_confidence: true, truth_class: 0, read_class: 0 },
+        |p| score(shown, &p),
+    )
 }
 
 fn summarise(condition: &str, outcomes: &[&Outcome], thermometer: bool) -> Score {
@@ -93,6 +101,13 @@ fn summarise(condition: &str, outcomes: &[&Outcome], thermometer: bool) -> Score
         mae_c: if thermometer { outcomes.iter().map(|o| o.error_c).sum::<f64>() / n } else { 0.0 },
         max_error_c: outcomes.iter().map(|o| o.error_c).fold(0.0, f64::max),
         low_confidence: outcomes.iter().filter(|o| o.low_confidence).count(),
+        unread: outcomes.iter().filter(|o| o.unread).count(),
+        mae_read_c: if thermometer {
+            let read: Vec<f64> = outcomes.iter().filter(|o| !o.unread).map(|o| o.error_c).collect();
+            read.iter().sum::<f64>() / read.len().max(1) as f64
+        } else {
+            0.0
+        },
     }
 }
 
@@ -124,21 +139,44 @@ fn transforms() -> Vec<(&'static str, Transform)> {
             out.pixels_mut().for_each(|p| p.0 = p.0.map(|c| c / 2));
             out
         }),
-        ("rotated 3°", |img| {
-            imageproc::geometric_transformations::rotate_about_center(
-                img,
-                3f32.to_radians(),
-                imageproc::geometric_transformations::Interpolation::Bilinear,
-                imageproc::geometric_transformations::Border::Replicate,
-            )
-        }),
-        ("JPEG quality 60", jpeg_round_trip),
+        ("rotated 3°", |img| rotated(img, 3.0)),
+        ("JPEG quality 60", |img| jpeg_round_trip(img, 60)),
+        // What a cheap camera's stream does (issue 17's set).
+        ("JPEG quality 30", |img| jpeg_round_trip(img, 30)),
+        ("blurred (σ 2 px more)", |img| imageproc::filter::gaussian_blur_f32(img, 2.0)),
+        ("rotated −5°", |img| rotated(img, -5.0)),
+        ("rotated +5°", |img| rotated(img, 5.0)),
+        ("12 dead pixels", dead_pixels),
     ]
 }
 
-fn jpeg_round_trip(img: &RgbImage) -> RgbImage {
+/// The names of the transforms the classifiers are held to 90 % under.
+pub const HELD_TRANSFORMS: [&str; 4] = ["blurred (σ 1.5 px more)", "darkened (× 0.5)", "rotated 3°", "JPEG quality 60"];
+
+fn rotated(img: &RgbImage, degrees: f32) -> RgbImage {
+    imageproc::geometric_transformations::rotate_about_center(
+        img,
+        degrees.to_radians(),
+        imageproc::geometric_transformations::Interpolation::Bilinear,
+        imageproc::geometric_transformations::Border::Replicate,
+    )
+}
+
+/// Twelve pixels stuck black or white, at places spread by a fixed step (a sensor's dead pixels
+/// stay where they are).
+fn dead_pixels(img: &RgbImage) -> RgbImage {
+    let mut out = img.clone();
+    let (w, h) = out.dimensions();
+    for k in 0..12u32 {
+        let (x, y) = ((k * 37 + 11) % w, (k * 53 + 7) % h);
+        out.put_pixel(x, y, image::Rgb(if k % 2 == 0 { [0, 0, 0] } else { [255, 255, 255] }));
+    }
+    out
+}
+
+fn jpeg_round_trip(img: &RgbImage, quality: u8) -> RgbImage {
     let mut bytes = Vec::new();
-    let encoded = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, 60).encode_image(img);
+    let encoded = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, quality).encode_image(img);
     match encoded.ok().and_then(|()| image::load_from_memory(&bytes).ok()) {
         Some(decoded) => decoded.to_rgb8(),
         // An encoder failure leaves the patch as it was (and is visible in the score: none).
