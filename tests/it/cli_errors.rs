@@ -20,13 +20,18 @@ fn assert_scenario_error(fixture: &str, expected: &[&str]) {
 /// Runs a patrol of scenario `fixture` and expects one message about `file` (the scenario or a
 /// file it names) containing every part of `expected`.
 fn assert_error_in(fixture: &str, file: &str, expected: &[&str]) {
-    let path = format!("tests/fixtures/scenarios/{fixture}");
-    let (code, stderr) = run(&["patrol", "--scenario", &path, "--days", "0.01", "--rrd", "/dev/null"]);
-    assert_eq!(code, Some(2), "{fixture}: {stderr}");
-    assert!(stderr.starts_with(&format!("habitbot: error: {file}: ")), "{fixture}: {stderr}");
+    assert_patrol_error(fixture, &format!("tests/fixtures/scenarios/{fixture}"), file, expected);
+}
+
+/// Runs a patrol of the scenario at `scenario` and expects exit 2 and one message about `file`
+/// containing every part of `expected` (`label` names the case in failures).
+fn assert_patrol_error(label: &str, scenario: &str, file: &str, expected: &[&str]) {
+    let (code, stderr) = run(&["patrol", "--scenario", scenario, "--days", "0.01", "--rrd", "/dev/null"]);
+    assert_eq!(code, Some(2), "{label}: {stderr}");
+    assert!(stderr.starts_with(&format!("habitbot: error: {file}: ")), "{label}: {stderr}");
     assert_eq!(stderr.lines().count(), 1, "one message: {stderr}");
     for part in expected {
-        assert!(stderr.contains(part), "{fixture}: expected {part:?} in {stderr}");
+        assert!(stderr.contains(part), "{label}: expected {part:?} in {stderr}");
     }
 }
 
@@ -99,13 +104,7 @@ fn assert_written_scenario_error(name: &str, text: &str, expected: &[&str]) {
     let fixtures = repo("tests/fixtures/scenarios");
     std::fs::write(&path, text.replace("\"../", &format!("\"{}/../", fixtures.display()))).unwrap();
     let file = path.to_str().unwrap();
-    let (code, stderr) = run(&["patrol", "--scenario", file, "--days", "0.01", "--rrd", "/dev/null"]);
-    assert_eq!(code, Some(2), "{name}: {stderr}");
-    assert!(stderr.starts_with(&format!("habitbot: error: {file}: ")), "{name}: {stderr}");
-    assert_eq!(stderr.lines().count(), 1, "one message: {stderr}");
-    for part in expected {
-        assert!(stderr.contains(part), "{name}: expected {part:?} in {stderr}");
-    }
+    assert_patrol_error(name, file, file, expected);
 }
 
 #[test]

@@ -105,6 +105,14 @@ fn patrol_into(
     (String::from_utf8(listing.stdout).unwrap(), serde_json::from_slice(&out.stdout).unwrap(), records)
 }
 
+/// The small house's objects, in the scenario's order (the observation log's columns).
+const OBJECTS: [&str; 4] = ["front_door", "living_room_ac", "bedroom_ac", "thermometer"];
+
+/// Rows holding `column` of every object's `perception/<object><child>` entity, summed.
+fn rows_per_object(listing: &str, child: &str, column: &str) -> usize {
+    OBJECTS.iter().map(|o| rows(listing, &format!("/perception/{o}{child}"), column)).sum()
+}
+
 /// Rows of `entity` holding `column`, summed over the chunks `rrd print` lists.
 fn rows(listing: &str, entity: &str, column: &str) -> usize {
     listing
@@ -125,28 +133,20 @@ fn record_lidar_and_record_patches_choose_what_goes_on_the_recording() {
     let moving = summary["moving_sim_seconds"].as_f64().unwrap();
     let scans = rows(&every, "/world/lidar", "Points3D:positions");
     assert!((scans as f64 - moving).abs() <= moving * 0.05 + 2.0, "{scans} scans in {moving} s");
-    let patches: usize = ["front_door", "living_room_ac", "bedroom_ac", "thermometer"]
-        .iter()
-        .map(|o| rows(&every, &format!("/perception/{o}/patch"), "EncodedImage:blob"))
-        .sum();
-    assert_eq!(patches, looks);
+    assert_eq!(rows_per_object(&every, "/patch", "EncodedImage:blob"), looks);
 
     // The scan before each look only, and no patches but every reading.
     let (sparse, ..) = patrol_with(&["--record-lidar", "patrols", "--record-patches", "off"]);
     assert_eq!(rows(&sparse, "/world/lidar", "Points3D:positions"), looks);
     assert!(!sparse.contains("/patch - "), "a patch was recorded with --record-patches off");
-    let readings: usize = ["front_door", "living_room_ac", "bedroom_ac", "thermometer"]
-        .iter()
-        .map(|o| rows(&sparse, &format!("/perception/{o}"), "TextLog:text"))
-        .sum();
-    assert_eq!(readings, looks);
+    assert_eq!(rows_per_object(&sparse, "", "TextLog:text"), looks);
 
     // No scans; a patch where the reading changed from the one whose patch was recorded last
     // (another state; a thermometer 0.5 °C or more away), counted here from the observation log.
     let (changes, ..) = patrol_with(&["--record-lidar", "off", "--record-patches", "changes"]);
     assert_eq!(rows(&changes, "/world/lidar", "Points3D:positions"), 0);
     let mut recorded_patches = 0;
-    for (k, object) in ["front_door", "living_room_ac", "bedroom_ac", "thermometer"].iter().enumerate() {
+    for (k, object) in OBJECTS.iter().enumerate() {
         let mut expected = 0;
         let mut last: Option<Percept> = None;
         for percept in records.iter().filter_map(|r| r.objects[k].1) {
