@@ -22,6 +22,12 @@ pub(crate) enum Command {
         command: MapCommand,
     },
     #[cfg(feature = "sim")]
+    /// Make scenarios.
+    Scenario {
+        #[command(subcommand)]
+        command: ScenarioCommand,
+    },
+    #[cfg(feature = "sim")]
     /// Inspect weather files (CSV station records or EnergyPlus EPW).
     Weather {
         #[command(subcommand)]
@@ -369,6 +375,35 @@ pub(crate) enum MapCommand {
     Info {
         /// The map_server YAML file.
         map: PathBuf,
+    },
+}
+
+#[cfg(feature = "sim")]
+#[derive(Subcommand)]
+pub(crate) enum ScenarioCommand {
+    /// Propose a scenario for a map: a dock, objects on its walls with a viewing pose each,
+    /// the occupant's places and a habit over the objects; written as commented TOML (the habit
+    /// beside it as `<stem>_habit.toml`), validated as a run would, summarised as JSON.
+    New {
+        /// The map_server YAML file.
+        #[arg(long)]
+        map: PathBuf,
+        /// The scenario file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// The objects, in order, comma-separated.
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "door,switch,switch,thermometer")]
+        objects: Vec<KindArg>,
+        /// The scenario's seed; it also draws the first object's wall.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The weather file the scenario names (default: the shipped JFK July 2013 record,
+        /// `assets/weather/jfk_2013_07.csv` from the working folder).
+        #[arg(long)]
+        weather: Option<PathBuf>,
+        /// Replace the scenario file if it exists.
+        #[arg(long)]
+        force: bool,
     },
 }
 

@@ -17,7 +17,7 @@ use habitbot::habits::Method;
 
 use cli::{Cli, Command, IrlCommand};
 #[cfg(feature = "sim")]
-use cli::{MapCommand, PatrolArgs, WeatherCommand};
+use cli::{MapCommand, PatrolArgs, ScenarioCommand, WeatherCommand};
 #[cfg(feature = "sim")]
 use habitbot::{Map, PatrolOptions, Scenario, log::RecordingTarget, run_patrol};
 
@@ -80,9 +80,18 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         #[cfg(feature = "sim")]
         Command::Map { command: MapCommand::Info { map } } => {
             let map = Map::load(&map)?;
-            // The regions for the TurtleBot3 Burger every scenario starts from.
-            let radius_m = habitbot::sim::RobotModel::default().spec().radius_m;
+            // The regions for the TurtleBot3 Burger every scenario starts from, as its planner
+            // keeps it from walls (its radius and the default footprint padding).
+            let spec = habitbot::sim::RobotModel::default().spec();
+            let radius_m = habitbot::nav::NavConfig::default().inscribed_radius_m(&spec);
             print_line(&to_json(&map.info(radius_m))?);
+            Ok(())
+        }
+        #[cfg(feature = "sim")]
+        Command::Scenario { command: ScenarioCommand::New { map, out, objects, seed, weather, force } } => {
+            let objects = objects.into_iter().map(cli::KindArg::kind).collect();
+            let request = habitbot::run::NewScenario { map, out, objects, seed, weather, force };
+            print_line(&to_json(&habitbot::run::new_scenario(&request)?)?);
             Ok(())
         }
         #[cfg(feature = "sim")]

@@ -22,6 +22,8 @@ pub enum Stream {
     Localisation = 5,
     /// Where kidnapped-robot trials put the robot.
     Kidnap = 6,
+    /// Where `scenario new` hangs the first object and puts the occupant's first place.
+    Layout = 7,
 }
 
 /// The generator of `stream` under `seed`.

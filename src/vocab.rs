@@ -105,6 +105,17 @@ pub enum ObjectKind {
     Thermometer,
 }
 
+impl ObjectKind {
+    /// The kind as files write it (`door`, `ac_switch`, `thermometer`: its serde name).
+    pub fn word(self) -> &'static str {
+        match self {
+            Self::Door => "door",
+            Self::AcSwitch => "ac_switch",
+            Self::Thermometer => "thermometer",
+        }
+    }
+}
+
 /// An object's state.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -193,6 +204,13 @@ impl Point {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_kind_s_word_is_the_name_files_use() {
+        for kind in [ObjectKind::Door, ObjectKind::AcSwitch, ObjectKind::Thermometer] {
+            assert_eq!(serde_json::to_string(&kind).unwrap(), format!("\"{}\"", kind.word()));
+        }
+    }
 
     #[test]
     fn a_door_state_round_trips_through_its_level_and_its_text() {

@@ -121,6 +121,25 @@ impl Costmap {
         sizes
     }
 
+    /// The largest region a robot's centre can move within (as [`Self::reachable_from`]
+    /// moves), by row-major index; none if no cell is passable.
+    pub fn largest_region(&self) -> Option<Vec<bool>> {
+        let mut seen = vec![false; self.costs.len()];
+        let mut largest: Option<(usize, usize)> = None;
+        for i in 0..self.costs.len() {
+            if !seen[i] && self.costs[i] < INSCRIBED {
+                let size = self.flood(i, &mut seen);
+                if largest.is_none_or(|(_, best)| size > best) {
+                    largest = Some((i, size));
+                }
+            }
+        }
+        let (start, _) = largest?;
+        let mut region = vec![false; self.costs.len()];
+        self.flood(start, &mut region);
+        Some(region)
+    }
+
     /// Marks in `seen` every cell reachable from `start` (a passable cell) not yet seen; how
     /// many it marked.
     fn flood(&self, start: usize, seen: &mut [bool]) -> usize {
@@ -203,6 +222,13 @@ mod tests {
         assert!(map.reachable_from(Cell { col: 2, row: 1 }).iter().all(|r| !r));
         // Two regions: the 6 cells left of the wall, the 3 right of it.
         assert_eq!(map.region_sizes(), vec![6, 3]);
+        // The largest of them is the left one, whichever cell the search meets first.
+        assert_eq!(map.largest_region().unwrap(), expected);
+        let flipped: Vec<u8> = map.costs.chunks(4).flat_map(|row| row.iter().rev().copied()).collect();
+        let flipped = Costmap { width: 4, height: 3, costs: flipped };
+        let mirrored: Vec<bool> = expected.chunks(4).flat_map(|row| row.iter().rev().copied()).collect();
+        assert_eq!(flipped.largest_region().unwrap(), mirrored);
+        assert!(Costmap { width: 1, height: 1, costs: vec![LETHAL] }.largest_region().is_none());
     }
 
     #[test]

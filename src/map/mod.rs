@@ -105,6 +105,45 @@ impl Map {
         Self { source, metadata, grid, distance, walls }
     }
 
+    /// The map with `doorways` cut into its walls: every cell whose centre lies in a doorway's
+    /// rectangle becomes free (a door's leaf, which the world adds as a body, takes the wall's
+    /// place), with the number of cells that were not free before.
+    #[must_use]
+    pub fn with_doorways(self, doorways: &[Doorway]) -> (Self, usize) {
+        let grid = &self.grid;
+        let mut cells = grid.values().to_vec();
+        let mut cut = 0;
+        for doorway in doorways {
+            let across = Vector::new(-doorway.along.y, doorway.along.x);
+            let corners: Vec<Vector> = [0.0, doorway.width_m]
+                .into_iter()
+                .flat_map(|a| [-0.5, 0.5].map(|d| doorway.hinge_m + doorway.along * a + across * d * doorway.depth_m))
+                .collect();
+            // The rectangle's bounding box in cells, clamped to the map.
+            let (lo, hi) = corners.iter().fold((corners[0], corners[0]), |(lo, hi), &c| (lo.min(c), hi.max(c)));
+            let last_cell = Vector::new((grid.width() - 1) as f32, (grid.height() - 1) as f32);
+            let cell_of = |p: Vector| ((p - grid.origin_m()) / grid.resolution_m()).floor().clamp(Vector::ZERO, last_cell);
+            let (first, last) = (cell_of(lo), cell_of(hi));
+            for row in first.y as u32..=last.y as u32 {
+                for col in first.x as u32..=last.x as u32 {
+                    let cell = Cell { col, row };
+                    let offset = grid.center_of(cell) - doorway.hinge_m;
+                    let (along, off) = (offset.dot(doorway.along), offset.dot(across));
+                    let index = grid.index(cell);
+                    if (0.0..=doorway.width_m).contains(&along) && off.abs() <= doorway.depth_m / 2.0 && cells[index] != FREE {
+                        cells[index] = FREE;
+                        cut += 1;
+                    }
+                }
+            }
+        }
+        if cut == 0 {
+            return (self, 0);
+        }
+        let grid = OccupancyGrid::new(grid.width(), grid.height(), grid.resolution_m(), grid.origin_m(), cells);
+        (Self::from_grid(self.source, self.metadata, grid), cut)
+    }
+
     /// Whether a lidar return at `point` lies on something the map shows — within 1.5 cells
     /// plus the sensor's accuracy `accuracy_m` of an occupied cell — with the point's cell
     /// index; `None` off the map. What it does not explain is an obstacle the map lacks, a door
@@ -121,13 +160,13 @@ impl Map {
         Costmap::inflate(&self.grid, &self.distance, radius_m, inflation)
     }
 
-    /// The summary `habitbot map info` prints, its free regions for a round robot of
-    /// `robot_radius_m` with the default inflation.
-    pub fn info(&self, robot_radius_m: f32) -> MapInfo {
+    /// The summary `habitbot map info` prints, its free regions for a round robot whose centre
+    /// keeps `inscribed_radius_m` from walls, with the default inflation.
+    pub fn info(&self, inscribed_radius_m: f32) -> MapInfo {
         let counts = self.grid.counts();
         let resolution = f64::from(self.grid.resolution_m());
         let cell_m2 = resolution * resolution;
-        let regions = self.costmap(robot_radius_m, &InflationConfig::default()).region_sizes();
+        let regions = self.costmap(inscribed_radius_m, &InflationConfig::default()).region_sizes();
         MapInfo {
             file: self.source.display().to_string(),
             image: self.metadata.image.display().to_string(),
@@ -143,13 +182,27 @@ impl Map {
             free_area_m2: counts.free as f64 * cell_m2,
             known_extent_m: self.grid.known_bounds_m().map(|(lo, hi)| [[lo.x, lo.y], [hi.x, hi.y]]),
             robot_regions: RobotRegions {
-                robot_radius_m,
+                inscribed_radius_m,
                 count: regions.len(),
                 largest_m2: regions.first().map_or(0.0, |&cells| cells as f64 * cell_m2),
             },
             wall_colliders: self.walls.len(),
         }
     }
+}
+
+/// Where a door stands in a wall: the rectangle its closed leaf spans, through the wall's
+/// depth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Doorway {
+    /// The hinge \[m\].
+    pub hinge_m: Vector,
+    /// Unit direction from the hinge along the closed leaf.
+    pub along: Vector,
+    /// Hinge to the leaf's edge \[m\].
+    pub width_m: f32,
+    /// Through the wall, centred on the leaf \[m\].
+    pub depth_m: f32,
 }
 
 /// A map's summary, as JSON for `habitbot map info`.
@@ -191,8 +244,9 @@ pub struct MapInfo {
 /// joined to their 8 neighbours, as the planner moves.
 #[derive(Debug, Clone, Serialize)]
 pub struct RobotRegions {
-    /// The robot's radius \[m\].
-    pub robot_radius_m: f32,
+    /// How far the robot's centre keeps from walls: its radius and the planner's footprint
+    /// padding \[m\].
+    pub inscribed_radius_m: f32,
     /// How many regions.
     pub count: usize,
     /// The largest one's area \[m²\] (where the robot's centre can be).

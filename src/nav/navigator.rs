@@ -54,6 +54,10 @@ pub struct NavConfig {
     /// robot turning on the spot touches nothing. 0 stands still; above the robot's top turn
     /// rate, the robot turns at that.
     pub blocked_turn_radps: f32,
+    /// Added to the robot's radius where the costmaps mark the cells its centre must not
+    /// enter \[m\] (Nav2's `footprint_padding`): the controller follows a path within a few
+    /// centimetres, so a gap the robot just fits through is a contact waiting to happen.
+    pub footprint_padding_m: f32,
     /// Inflation of map and obstacle-layer costs.
     pub inflation: InflationConfig,
     /// The obstacle layer.
@@ -76,6 +80,7 @@ impl Default for NavConfig {
             max_replans: 20,
             blocked_wait_secs: 10.0,
             blocked_turn_radps: 0.4,
+            footprint_padding_m: 0.01,
             inflation: InflationConfig::default(),
             obstacles: ObstacleLayerConfig::default(),
             controller: ControllerConfig::default(),
@@ -175,7 +180,7 @@ pub struct Navigator {
 impl Navigator {
     /// A navigator for a robot of `spec` on `map`.
     pub fn new(map: &Map, spec: RobotSpec, config: NavConfig) -> Self {
-        let layers = CostLayers::new(map, spec.radius_m, config.inflation, config.obstacles);
+        let layers = CostLayers::new(map, config.inscribed_radius_m(&spec), config.inflation, config.obstacles);
         let planner = GridPlanner::new(map.grid.width(), map.grid.height(), config.travel_cost_weight);
         Self {
             config,
@@ -418,8 +423,20 @@ impl Navigator {
 }
 
 impl NavConfig {
+    /// The radius within which the costmaps mark a robot of `spec` as touching: its own and the
+    /// padding \[m\].
+    pub fn inscribed_radius_m(&self, spec: &RobotSpec) -> f32 {
+        spec.radius_m + self.footprint_padding_m
+    }
+
     /// Checks every number, naming the field within `nav`.
     pub fn validate(&self) -> Result<(), FieldProblem> {
+        if !(0.0..=0.2).contains(&self.footprint_padding_m) {
+            return Err(FieldProblem::new(
+                "footprint_padding_m",
+                format!("must be in 0..0.2 m, got {}", self.footprint_padding_m),
+            ));
+        }
         for (field, value) in [
             ("xy_goal_tolerance_m", f64::from(self.xy_goal_tolerance_m)),
             ("yaw_goal_tolerance_rad", f64::from(self.yaw_goal_tolerance_rad)),

@@ -24,7 +24,7 @@ pub use fixtures::{FixtureError, FixtureLabel, door_state_of, read_labels, write
 pub use people::{PersonDetector, Sighting};
 pub use pixels::Planes;
 pub use render::{Shown, render};
-pub use shots::{Shot, random_shot};
+pub use shots::{Shot, random_shot, trained_view};
 pub use switch::{SwitchReading, read_switch};
 pub use thermometer::{ThermometerReading, read_thermometer};
 

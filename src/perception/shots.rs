@@ -20,6 +20,17 @@ pub struct Shot {
     pub conditions: Conditions,
 }
 
+/// The distances \[m\] and the largest bearing off the object's axis \[deg\] that shots of
+/// `kind` are drawn from (the classifiers are developed on these): a viewing pose should lie
+/// well inside them.
+pub fn trained_view(kind: ObjectKind) -> (std::ops::Range<f32>, f32) {
+    match kind {
+        ObjectKind::Door => (0.8..1.3, 15.0),
+        ObjectKind::AcSwitch => (0.55..1.1, 40.0),
+        ObjectKind::Thermometer => (0.6..1.15, 20.0),
+    }
+}
+
 /// Opening angle drawn for a door state: closed 0–3°, half open 45 ± 5°, open 85–90°.
 fn door_angle(state: usize, rng: &mut ChaCha8Rng) -> f32 {
     match state {
@@ -42,13 +53,9 @@ pub fn random_shot(kind: ObjectKind, rng: &mut ChaCha8Rng) -> Shot {
         ObjectKind::AcSwitch => Shown::Switch { on: rng.random_bool(0.5) },
         ObjectKind::Thermometer => Shown::Thermometer { reading_c: rng.random_range(15.0..38.0) },
     };
-    let (distance_m, max_bearing_deg) = match kind {
-        ObjectKind::Door => (rng.random_range(0.8..1.3), 15.0f32),
-        ObjectKind::AcSwitch => (rng.random_range(0.55..1.1), 40.0),
-        ObjectKind::Thermometer => (rng.random_range(0.6..1.15), 20.0),
-    };
+    let (distances_m, max_bearing_deg) = trained_view(kind);
     let view = Viewpoint {
-        distance_m,
+        distance_m: rng.random_range(distances_m),
         bearing_rad: rng.random_range(-max_bearing_deg..max_bearing_deg).to_radians(),
         offset_px: [rng.random_range(-6.0..6.0), rng.random_range(-6.0..6.0)],
     };

@@ -13,6 +13,8 @@ mod experiment;
 #[cfg(feature = "sim")]
 mod household;
 #[cfg(feature = "sim")]
+mod new_scenario;
+#[cfg(feature = "sim")]
 mod observe;
 #[cfg(feature = "sim")]
 mod patrol;
@@ -28,6 +30,8 @@ pub use experiment::{
 };
 #[cfg(feature = "sim")]
 pub use household::build_household;
+#[cfg(feature = "sim")]
+pub use new_scenario::{DEFAULT_WEATHER, NewObjectReport, NewScenario, NewScenarioReport, new_scenario};
 #[cfg(feature = "sim")]
 pub use patrol::{
     LearnPlan, PatrolOptions, TrialOptions, TrialResult, TrialSummary, run_localisation_trials, run_patrol,

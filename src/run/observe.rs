@@ -15,7 +15,7 @@ use crate::obslog::{ObservationLog, ObservationLogError, ObservationRecord, Perc
 use crate::perception::{
     Conditions, PersonDetector, Shown, Viewpoint, classify, daylight_at, focal_px, occlusion_by, render,
 };
-use crate::scenario::ObjectSpec;
+use crate::scenario::{ObjectSpec, ScenarioFile};
 use crate::sim::{LidarSpec, Scan, WallCaster};
 use crate::vocab::{ObjectKind, ObjectState, Point};
 
@@ -49,13 +49,13 @@ pub(super) struct Look {
 impl Eyes {
     pub fn new(
         rng: ChaCha8Rng,
-        objects: &[ObjectSpec],
+        file: &ScenarioFile,
         log: Option<ObservationLog>,
         truth_log: Option<ObservationLog>,
     ) -> Self {
+        let objects = &file.objects;
         // Door leaves move; their swing is not a person.
-        let movers =
-            objects.iter().filter_map(|o| o.door.map(|d| (d.hinge(), d.length_m + d.thickness_m + 0.1))).collect();
+        let movers = file.door_leaves().map(|(_, d)| (d.hinge(), d.length_m + d.thickness_m + 0.1)).collect();
         Self {
             rng,
             detector: PersonDetector::new(movers),

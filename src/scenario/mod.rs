@@ -5,6 +5,8 @@
 //! file are relative to the file's folder. Every field has a default except the map; unknown
 //! fields are errors, so a typo is never silently ignored. docs/FORMATS.md lists the fields.
 
+mod new_file;
+mod propose;
 mod validate;
 
 use std::path::{Path, PathBuf};
@@ -12,6 +14,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use crate::geometry::PoseSpec;
+pub use new_file::{NewScenarioPaths, habit_text, scenario_text};
+pub use propose::{Layout, PlacedObject, propose_layout};
 use crate::household::{
     CsvMapping, Habit, HabitError, HouseholdConfig, OccupantConfig, PersonPlanner, WeatherError, WeatherTrace,
     read_weather,
@@ -61,6 +65,14 @@ pub enum ScenarioError {
     /// The occupant's habit file is bad.
     #[error(transparent)]
     Habit(#[from] HabitError),
+    /// `scenario new` found no room on a map for the robot, an object or the occupant.
+    #[error("{}: cannot propose a scenario: {problem}", map.display())]
+    NoRoom {
+        /// The map.
+        map: PathBuf,
+        /// What did not fit, and why.
+        problem: String,
+    },
 }
 
 /// A household object and where the robot stands to look at it.
@@ -78,6 +90,17 @@ pub struct ObjectSpec {
     /// For a door that is a body in the world: its leaf.
     #[serde(default)]
     pub door: Option<DoorGeometry>,
+}
+
+/// A door that no one watches: a leaf in a doorway (cut into the map's wall if the map shows one
+/// there), standing as it is set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DoorSpec {
+    /// A unique name.
+    pub name: String,
+    /// Its leaf.
+    pub leaf: DoorGeometry,
 }
 
 /// A box in the home that the map does not show.
@@ -157,6 +180,9 @@ pub struct ScenarioFile {
     /// What the robot looks at.
     #[serde(default)]
     pub objects: Vec<ObjectSpec>,
+    /// Doors that are not objects the robot looks at.
+    #[serde(default)]
+    pub doors: Vec<DoorSpec>,
     /// Boxes the map does not show.
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
@@ -166,6 +192,14 @@ pub struct ScenarioFile {
     /// The household: weather and indoor climate (none: the robot patrols an empty map).
     #[serde(default)]
     pub household: Option<HouseholdConfig>,
+}
+
+impl ScenarioFile {
+    /// Every door leaf with its name: the objects' first, then the other doors.
+    pub fn door_leaves(&self) -> impl Iterator<Item = (&str, &DoorGeometry)> {
+        let objects = self.objects.iter().filter_map(|o| o.door.as_ref().map(|d| (o.name.as_str(), d)));
+        objects.chain(self.doors.iter().map(|d| (d.name.as_str(), &d.leaf)))
+    }
 }
 
 /// The scenario's weather trace and where in it sim time 0 falls.
@@ -249,7 +283,9 @@ impl Scenario {
         // Before the habit, which names objects: a duplicate is the scenario's error, not the habit's.
         validate::object_names(&file, path)?;
         let folder = path.parent().unwrap_or_else(|| Path::new(""));
-        let map = Map::load(&folder.join(&file.map))?;
+        // Every door's doorway is cut out of the walls: its leaf alone closes it.
+        let doorways: Vec<_> = file.door_leaves().map(|(_, leaf)| leaf.doorway()).collect();
+        let (map, _) = Map::load(&folder.join(&file.map))?.with_doorways(&doorways);
         let weather = match &file.household {
             Some(household) => Some(load_weather(path, folder, household)?),
             None => None,

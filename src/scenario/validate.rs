@@ -46,7 +46,7 @@ pub(super) fn finite_numbers(raw: &toml::Table, file: &Path) -> Result<(), Scena
     }
 }
 
-/// Object names: not empty, none twice, none "dock".
+/// Object and door names: not empty, none twice, none "dock".
 pub(super) fn object_names(file: &ScenarioFile, path: &Path) -> Result<(), ScenarioError> {
     let bad = |i: usize, problem: String| ScenarioError::Field {
         file: path.to_path_buf(),
@@ -63,6 +63,15 @@ pub(super) fn object_names(file: &ScenarioFile, path: &Path) -> Result<(), Scena
         }
         if object.name == "dock" {
             return Err(bad(i, "\"dock\" is reserved for the dock".into()));
+        }
+    }
+    for (i, door) in file.doors.iter().enumerate() {
+        if door.name.trim().is_empty() || !names.insert(door.name.as_str()) {
+            return Err(ScenarioError::Field {
+                file: path.to_path_buf(),
+                field: format!("doors[{i}].name"),
+                problem: format!("\"{}\" is empty or the name of another object or door", door.name),
+            });
         }
     }
     Ok(())
@@ -118,7 +127,22 @@ fn validate_places(scenario: &Scenario) -> Result<(), ScenarioError> {
             ),
         ));
     }
-    let costmap = scenario.map.costmap(spec.radius_m, &file.nav.inflation);
+    let check_leaf = |field: &str, door: &crate::sim::DoorGeometry| -> Result<(), ScenarioError> {
+        if !(door.length_m > 0.0 && door.thickness_m > 0.0 && door.wall_depth_m >= 0.0) {
+            return Err(bad(
+                field,
+                format!(
+                    "length_m and thickness_m must be > 0 and wall_depth_m ≥ 0, got {}, {} and {}",
+                    door.length_m, door.thickness_m, door.wall_depth_m
+                ),
+            ));
+        }
+        if grid.cell_at(door.hinge()).is_none() {
+            return Err(bad(&format!("{field}.hinge_m"), format!("{:?} is off the map", door.hinge_m)));
+        }
+        Ok(())
+    };
+    let costmap = scenario.map.costmap(file.nav.inscribed_radius_m(&spec), &file.nav.inflation);
     let check_robot_pose = |field: &str, pose: &PoseSpec| -> Result<(), ScenarioError> {
         let Some(cell) = grid.cell_at(pose.pose().position()) else {
             let (lo, hi) = grid.bounds_m();
@@ -177,16 +201,11 @@ fn validate_places(scenario: &Scenario) -> Result<(), ScenarioError> {
                     format!("is only for kind door, not {:?}", object.kind),
                 ));
             }
-            if !(door.length_m > 0.0 && door.thickness_m > 0.0) {
-                return Err(bad(
-                    &format!("objects[{i}].door"),
-                    format!("length_m and thickness_m must be > 0, got {} and {}", door.length_m, door.thickness_m),
-                ));
-            }
-            if grid.cell_at(door.hinge()).is_none() {
-                return Err(bad(&format!("objects[{i}].door.hinge_m"), format!("{:?} is off the map", door.hinge_m)));
-            }
+            check_leaf(&format!("objects[{i}].door"), door)?;
         }
+    }
+    for (i, door) in file.doors.iter().enumerate() {
+        check_leaf(&format!("doors[{i}].leaf"), &door.leaf)?;
     }
     for (i, obstacle) in file.obstacles.iter().enumerate() {
         if !obstacle.size_m.iter().all(|&s| s > 0.0) {

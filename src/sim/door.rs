@@ -1,13 +1,15 @@
 //! Doors: a leaf that turns about its hinge, a real body in the physics world.
 //!
 //! The leaf is a kinematic cuboid whose body sits at the hinge, so turning the body turns the leaf
-//! about the hinge. Closed, it spans the doorway and blocks the robot, its planner (once the lidar
+//! about the hinge. A door may stand in a wall the map shows: the scenario cuts its doorway out
+//! of the map ([`DoorGeometry::doorway`]) and the leaf alone closes it. Closed, it spans the doorway and blocks the robot, its planner (once the lidar
 //! has seen it) and its lidar; open, it stands aside. Its pose changes only through
 //! [`crate::sim::World::set_door`], which a later stage calls when someone pushes it.
 
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
+use crate::map::Doorway;
 use crate::vocab::DoorState;
 
 /// A door's geometry, as written in a scenario.
@@ -28,16 +30,35 @@ pub struct DoorGeometry {
     /// The state at the start.
     #[serde(default)]
     pub state: DoorState,
+    /// The wall's depth the doorway is cut through, centred on the closed leaf \[m\]: the map's
+    /// cells there become free, the leaf takes their place.
+    #[serde(default = "default_wall_depth")]
+    pub wall_depth_m: f32,
 }
 
 fn default_thickness() -> f32 {
     0.04
 }
 
+fn default_wall_depth() -> f32 {
+    0.2
+}
+
 impl DoorGeometry {
     /// The hinge's position \[m\].
     pub fn hinge(&self) -> Vector {
         Vector::new(self.hinge_m[0], self.hinge_m[1])
+    }
+
+    /// The doorway the closed leaf stands in, to cut out of the map's walls.
+    pub fn doorway(&self) -> Doorway {
+        let closed = self.closed_yaw_deg.to_radians();
+        Doorway {
+            hinge_m: self.hinge(),
+            along: Vector::new(closed.cos(), closed.sin()),
+            width_m: self.length_m,
+            depth_m: self.wall_depth_m,
+        }
     }
 
     /// Direction of the leaf in a state \[rad\]: the closed and open directions blended by

@@ -59,7 +59,9 @@ fn the_filter_corrects_a_wrong_start_that_dead_reckoning_keeps() {
     scenario.file.localisation.initial_pose = Some(PoseSpec { x: start.x + 0.15, ..start });
     let dock = scenario.file.dock;
     let summary = run(&scenario, 0.01);
-    assert!((summary.end_pose[0] - dock.x).hypot(summary.end_pose[1] - dock.y) < 0.08, "{:?}", summary.end_pose);
+    // Parked within the goal tolerance (0.08 m) of where it believes the dock is, and its belief
+    // a couple of centimetres off: well inside the 0.15 m that dead reckoning would keep.
+    assert!((summary.end_pose[0] - dock.x).hypot(summary.end_pose[1] - dock.y) < 0.1, "{:?}", summary.end_pose);
     assert!(summary.localisation.updates > 10, "{:?}", summary.localisation);
     assert!(summary.localisation.p95_error_m < 0.1, "{:?}", summary.localisation);
 }

@@ -33,4 +33,6 @@ mod recording;
 #[cfg(feature = "sim")]
 mod recording_content;
 #[cfg(feature = "sim")]
+mod scenario_new;
+#[cfg(feature = "sim")]
 mod weather;

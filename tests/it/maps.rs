@@ -66,7 +66,8 @@ fn map_info_gives_the_known_extent_and_the_regions_the_robot_can_move_in() {
     assert_eq!(tiny["cells"]["unknown"], 0);
     assert_eq!(tiny["known_extent_m"], serde_json::json!([[0.0, 0.0], [3.0, 2.0]]));
     assert_eq!(tiny["robot_regions"]["count"], 2);
-    assert_eq!(tiny["robot_regions"]["robot_radius_m"].as_f64().unwrap() as f32, 0.105);
+    // The Burger's 0.105 m and the planner's default 0.01 m footprint padding.
+    assert!((tiny["robot_regions"]["inscribed_radius_m"].as_f64().unwrap() - 0.115).abs() < 1e-6);
     // The left room is 2 × 2 m inside its walls; the robot's centre keeps off them.
     let largest = tiny["robot_regions"]["largest_m2"].as_f64().unwrap();
     assert!(largest > 1.5 && largest < 4.0, "{largest}");

@@ -140,8 +140,10 @@ impl<'a> PatrolRun<'a> {
         for obstacle in &obstacles {
             world.add_box_obstacle(obstacle);
         }
-        let door_bodies: BTreeMap<String, usize> =
-            file.objects.iter().filter_map(|o| o.door.map(|door| (o.name.clone(), world.add_door(door)))).collect();
+        // Every leaf is a body; the household turns the objects' ones.
+        let mut door_bodies: BTreeMap<String, usize> =
+            file.door_leaves().map(|(name, &leaf)| (name.to_string(), world.add_door(leaf))).collect();
+        door_bodies.retain(|name, _| file.objects.iter().any(|o| o.name == *name));
         let household = build_household(scenario, &mut world, door_bodies, duration_secs);
         let odometry = Odometry::new(file.robot.odometry, rng_for(file.seed, Stream::Odometry), start);
         let localiser = Localiser::new(
@@ -173,7 +175,7 @@ impl<'a> PatrolRun<'a> {
             scenario,
             world,
             household,
-            eyes: Eyes::new(rng_for(file.seed, Stream::Camera), &file.objects, log, truth),
+            eyes: Eyes::new(rng_for(file.seed, Stream::Camera), file, log, truth),
             caster: WallCaster::new(&scenario.map),
             lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
             odometry,

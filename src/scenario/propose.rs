@@ -1,0 +1,420 @@
+//! A first scenario for any map (`habitbot scenario new`): where to dock, where the objects
+//! hang and where the robot looks at them from, and where the occupant spends their time.
+//!
+//! Every place is chosen in the largest region the robot's centre can move within (the
+//! costmap's, as the planner moves) and kept clear of anything not known free, so unknown space
+//! in a SLAM map counts as a wall. An object hangs on a straight stretch of wall that faces the
+//! region; the robot views it straight on, from a distance inside the range its classifier was
+//! developed on, with nothing but free cells between. The first object's wall is drawn by the
+//! seed; each next one is the candidate farthest from everything placed so far, so the objects
+//! spread over the home. The caller writes the result out and validates it as any run would.
+
+use rand::Rng;
+use rand::seq::SliceRandom;
+use rapier2d::math::Vector;
+
+use crate::geometry::Pose;
+use crate::household::{PersonPlanner, stand_point};
+use crate::map::{Cell, DistanceField, Map, OCCUPIED, OccupancyGrid, UNKNOWN, edge_distance_m};
+use crate::nav::NavConfig;
+use crate::perception::trained_view;
+use crate::seed::{Stream, rng_for};
+use crate::sim::RobotModel;
+use crate::vocab::ObjectKind;
+
+/// Clearance of a viewing pose beyond what the planner keeps \[m\]: room for the navigator's
+/// arrival tolerance, the estimate's error and the turn on the spot to face the object.
+const VIEW_MARGIN_M: f32 = 0.25;
+/// Every place lies in the largest region where the robot's centre keeps this much more than
+/// the planner needs \[m\], so that a way there exists wider than the controller's
+/// corner-cutting (between a table's legs it touched them).
+const ROUTE_MARGIN_M: f32 = 0.1;
+/// A viewing distance stays this far inside the classifier's trained range \[m\].
+const RANGE_MARGIN_M: f32 = 0.1;
+/// Least distance between an occupant's place and a viewing pose or the dock \[m\]: a person
+/// standing there would stand in the robot's way.
+const PLACE_KEEP_OFF_M: f32 = 0.6;
+/// How many places the occupant gets.
+const PLACES: usize = 4;
+/// How many candidates for a place are tried before the next best is given up.
+const CANDIDATE_TRIES: usize = 64;
+/// The radius of the occupant a proposal plans for \[m\] (the scenario's default).
+const PERSON_RADIUS_M: f32 = 0.2;
+
+/// An object on a wall and the pose the robot views it from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlacedObject {
+    /// A unique name: the kind, numbered when there are several.
+    pub name: String,
+    /// What it is.
+    pub kind: ObjectKind,
+    /// On the wall's face, heading into the room.
+    pub pose: Pose,
+    /// Where the robot stands, facing it.
+    pub view: Pose,
+}
+
+/// A proposed layout of a home.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    /// Where the robot docks (and starts).
+    pub dock: Pose,
+    /// Its clearance to anything not known free \[m\].
+    pub dock_clearance_m: f32,
+    /// The objects, in the order asked for.
+    pub objects: Vec<PlacedObject>,
+    /// Where the occupant spends time.
+    pub places: Vec<Vector>,
+    /// Where the occupant comes in: in front of the first door, else the first place.
+    pub entrance: Vector,
+}
+
+/// A wall cell whose face looks into free space: the cell and the outward direction in cells.
+#[derive(Debug, Clone, Copy)]
+struct Face {
+    cell: Cell,
+    normal: (i32, i32),
+}
+
+/// The map as a proposal sees it.
+struct Ground<'a> {
+    grid: &'a OccupancyGrid,
+    /// The largest region the robot moves in with [`ROUTE_MARGIN_M`] to spare, by row-major
+    /// index.
+    region: Vec<bool>,
+    /// Distance to anything occupied or unknown, in cells.
+    sealed: DistanceField,
+    inscribed_radius_m: f32,
+}
+
+impl Ground<'_> {
+    fn clearance_m(&self, cell: Cell) -> f32 {
+        edge_distance_m(self.sealed.at_index(self.grid.index(cell)), self.grid.resolution_m())
+    }
+
+    fn is_free(&self, cell: Cell) -> bool {
+        let value = self.grid.value(cell);
+        value != UNKNOWN && value != OCCUPIED
+    }
+
+    /// The cell `k` steps of `(dc, dr)` from `cell`, if on the map.
+    fn step(&self, cell: Cell, (dc, dr): (i32, i32), k: i32) -> Option<Cell> {
+        let (col, row) = (i64::from(cell.col) + i64::from(dc * k), i64::from(cell.row) + i64::from(dr * k));
+        let inside = col >= 0 && row >= 0 && col < i64::from(self.grid.width()) && row < i64::from(self.grid.height());
+        inside.then(|| Cell { col: col as u32, row: row as u32 })
+    }
+
+    /// Whether a robot can stand at `point` and get there from the dock's region, with margin.
+    fn can_view_from(&self, point: Vector) -> bool {
+        self.grid.cell_at(point).is_some_and(|cell| {
+            self.region[self.grid.index(cell)] && self.clearance_m(cell) >= self.inscribed_radius_m + VIEW_MARGIN_M
+        })
+    }
+
+    /// Whether every one of `needed` stays reachable from `from` in the region with a person
+    /// standing at `point`, blocking `blocks_m` around them.
+    fn leaves_way_open(&self, point: Vector, blocks_m: f32, from: Vector, needed: &[Vector]) -> bool {
+        let grid = self.grid;
+        let mut open = self.region.clone();
+        let reach = (blocks_m / grid.resolution_m()).ceil() as i32;
+        if let Some(centre) = grid.cell_at(point) {
+            for dr in -reach..=reach {
+                for dc in -reach..=reach {
+                    let cell = self.step(centre, (dc, dr), 1);
+                    if let Some(cell) = cell.filter(|&c| (grid.center_of(c) - point).length() <= blocks_m) {
+                        open[grid.index(cell)] = false;
+                    }
+                }
+            }
+        }
+        let Some(start) = grid.cell_at(from).map(|c| grid.index(c)).filter(|&i| open[i]) else { return false };
+        let mut reached = vec![false; open.len()];
+        reached[start] = true;
+        let mut frontier = vec![grid.cell_of_index(start)];
+        while let Some(cell) = frontier.pop() {
+            for dr in -1..=1 {
+                for dc in -1..=1 {
+                    if let Some(next) = self.step(cell, (dc, dr), 1) {
+                        let i = grid.index(next);
+                        if open[i] && !reached[i] {
+                            reached[i] = true;
+                            frontier.push(next);
+                        }
+                    }
+                }
+            }
+        }
+        needed.iter().all(|&p| grid.cell_at(p).is_some_and(|c| reached[grid.index(c)]))
+    }
+
+    /// Every wall cell with free space straight in front of it.
+    fn faces(&self) -> Vec<Face> {
+        let mut faces = Vec::new();
+        for row in 0..self.grid.height() {
+            for col in 0..self.grid.width() {
+                let cell = Cell { col, row };
+                if self.grid.value(cell) != OCCUPIED {
+                    continue;
+                }
+                for normal in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                    if self.step(cell, normal, 1).is_some_and(|front| self.is_free(front)) {
+                        faces.push(Face { cell, normal });
+                    }
+                }
+            }
+        }
+        faces
+    }
+
+    /// Whether the wall runs straight for `half_width_m` each side of `face`: wall cells along
+    /// it, free cells in front of them.
+    fn straight_for(&self, face: Face, half_width_m: f32) -> bool {
+        let along = (-face.normal.1, face.normal.0);
+        let cells = (half_width_m / self.grid.resolution_m()).ceil() as i32;
+        (1..=cells).all(|k| {
+            [k, -k].into_iter().all(|k| {
+                self.step(face.cell, along, k).is_some_and(|wall| {
+                    self.grid.value(wall) == OCCUPIED
+                        && self.step(wall, face.normal, 1).is_some_and(|front| self.is_free(front))
+                })
+            })
+        })
+    }
+
+    /// The object of `kind` hung on `face` and the pose to view it from, if there is one: the
+    /// distance nearest the middle of the trained range whose pose the robot can reach and
+    /// from which only free cells lie between.
+    fn object_on(&self, face: Face, kind: ObjectKind) -> Option<(Pose, Pose)> {
+        let resolution = self.grid.resolution_m();
+        let normal = Vector::new(face.normal.0 as f32, face.normal.1 as f32);
+        let on_wall = self.grid.center_of(face.cell) + normal * (resolution / 2.0);
+        let facing = normal.y.atan2(normal.x);
+        let (range, _) = trained_view(kind);
+        let (near, far) = (range.start + RANGE_MARGIN_M, range.end - RANGE_MARGIN_M);
+        let middle = (near + far) / 2.0;
+        let steps = ((far - near) / 2.0 / resolution).floor() as i32;
+        let distance = (0..=2 * steps)
+            .map(|k| middle + resolution * if k % 2 == 1 { (k + 1) as f32 / 2.0 } else { -(k as f32) / 2.0 })
+            .find(|&d| self.can_view_from(on_wall + normal * d) && self.sight_is_free(on_wall, normal, d))?;
+        let view = on_wall + normal * distance;
+        Some((Pose::new(on_wall.x, on_wall.y, facing), Pose::new(view.x, view.y, facing + std::f32::consts::PI)))
+    }
+
+    /// Whether every cell from the wall's face out to `distance_m` along `normal` is free.
+    fn sight_is_free(&self, on_wall: Vector, normal: Vector, distance_m: f32) -> bool {
+        let step = self.grid.resolution_m() / 2.0;
+        let samples = (distance_m / step).ceil() as i32;
+        (1..=samples).all(|k| {
+            let point = on_wall + normal * (k as f32 * step).min(distance_m);
+            self.grid.cell_at(point).is_some_and(|cell| self.is_free(cell))
+        })
+    }
+}
+
+/// Proposes a layout on `map` for objects of `kinds`, the first object's wall drawn by `seed`.
+/// Fails, saying why, if the map has no room for the robot, an object or the occupant.
+pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layout, String> {
+    let nav = NavConfig::default();
+    let inscribed_radius_m = nav.inscribed_radius_m(&RobotModel::default().spec());
+    let grid = &map.grid;
+    let region = map
+        .costmap(inscribed_radius_m + ROUTE_MARGIN_M, &nav.inflation)
+        .largest_region()
+        .ok_or_else(|| {
+            format!(
+                "no free cell is {:.3} m from every wall (the robot's radius, footprint padding and {ROUTE_MARGIN_M} m)",
+                inscribed_radius_m + ROUTE_MARGIN_M
+            )
+        })?;
+    let sealed_cells = grid.values().iter().map(|&v| if v == UNKNOWN { OCCUPIED } else { v }).collect();
+    let sealed =
+        OccupancyGrid::new(grid.width(), grid.height(), grid.resolution_m(), grid.origin_m(), sealed_cells);
+    let ground = Ground { grid, region, sealed: DistanceField::from_grid(&sealed), inscribed_radius_m };
+    let mut rng = rng_for(seed, Stream::Layout);
+
+    let (dock, dock_clearance_m) = propose_dock(&ground);
+    let keep_clear_m = RobotModel::default().spec().radius_m + PERSON_RADIUS_M + 0.05;
+    let person = PersonPlanner::new(map, &nav, PERSON_RADIUS_M, dock.position(), keep_clear_m);
+    let person_region = map.costmap(PERSON_RADIUS_M, &nav.inflation).largest_region().unwrap_or_default();
+    let person_can_stand = |point: Vector| {
+        person.can_stand(point) && grid.cell_at(point).is_some_and(|c| person_region[grid.index(c)])
+    };
+
+    let faces = ground.faces();
+    let mut objects: Vec<PlacedObject> = Vec::new();
+    for (i, &kind) in kinds.iter().enumerate() {
+        let half_width_m = if kind == ObjectKind::Door { 0.45 } else { 0.1 };
+        let candidates: Vec<(Pose, Pose)> = faces
+            .iter()
+            .filter(|&&face| ground.straight_for(face, half_width_m))
+            .filter_map(|&face| ground.object_on(face, kind))
+            .filter(|(pose, _)| {
+                kind == ObjectKind::Thermometer
+                    || person_can_stand(stand_point(pose.position(), pose.yaw_rad, PERSON_RADIUS_M))
+            })
+            .collect();
+        let taken: Vec<Vector> =
+            objects.iter().map(|o| o.pose.position()).chain([dock.position()]).collect();
+        let chosen = if objects.is_empty() {
+            (!candidates.is_empty()).then(|| candidates[rng.random_range(0..candidates.len())])
+        } else {
+            farthest(&candidates, |(pose, _)| pose.position(), &taken)
+        };
+        let Some((pose, view)) = chosen else {
+            return Err(format!(
+                "no straight wall facing the robot's region has room for objects[{i}] (a {kind:?} seen from {:.2}-{:.2} m)",
+                trained_view(kind).0.start + RANGE_MARGIN_M,
+                trained_view(kind).0.end - RANGE_MARGIN_M
+            ));
+        };
+        objects.push(PlacedObject { name: object_name(kinds, i), kind, pose, view });
+    }
+
+    // The occupant's places: every fourth cell where a person can stand, off the robot's way.
+    let keep_off: Vec<Vector> = objects.iter().map(|o| o.view.position()).chain([dock.position()]).collect();
+    let spots: Vec<Vector> = (0..grid.height())
+        .step_by(4)
+        .flat_map(|row| (0..grid.width()).step_by(4).map(move |col| Cell { col, row }))
+        .filter(|&cell| ground.region[grid.index(cell)])
+        .map(|cell| grid.center_of(cell))
+        .filter(|&point| person_can_stand(point))
+        .filter(|&point| keep_off.iter().all(|&k| (k - point).length() >= PLACE_KEEP_OFF_M))
+        .collect();
+    if spots.is_empty() {
+        return Err(format!("no place in the robot's region where a person of radius {PERSON_RADIUS_M} m can stand"));
+    }
+    // A person standing at a place must not cut the dock off from a view (a corridor, a
+    // doorway): the robot would wait for them and give up.
+    let needed: Vec<Vector> = objects.iter().map(|o| o.view.position()).collect();
+    let person_blocks_m = PERSON_RADIUS_M + inscribed_radius_m + 0.05;
+    let leaves_way_open = |point: Vector| ground.leaves_way_open(point, person_blocks_m, dock.position(), &needed);
+    let mut order: Vec<Vector> = spots.clone();
+    order.shuffle(&mut rng);
+    let first = order.into_iter().take(CANDIDATE_TRIES).find(|&p| leaves_way_open(p)).ok_or_else(|| {
+        "wherever a person stands in the robot's region, they cut the dock off from a view".to_string()
+    })?;
+    let mut places = vec![first];
+    while places.len() < PLACES {
+        let taken: Vec<Vector> = places.iter().copied().chain(objects.iter().map(|o| o.pose.position())).collect();
+        let away = |p: Vector| taken.iter().map(|&t| (p - t).length()).fold(f32::INFINITY, f32::min);
+        let mut ranked: Vec<(f32, Vector)> = spots.iter().map(|&p| (away(p), p)).filter(|&(d, _)| d > 0.0).collect();
+        ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+        match ranked.into_iter().take(CANDIDATE_TRIES).find(|&(_, p)| leaves_way_open(p)) {
+            Some((_, next)) => places.push(next),
+            None => break,
+        }
+    }
+    let entrance = objects
+        .iter()
+        .find(|o| o.kind == ObjectKind::Door)
+        .map_or(places[0], |door| stand_point(door.pose.position(), door.pose.yaw_rad, PERSON_RADIUS_M));
+    Ok(Layout { dock, dock_clearance_m, objects, places, entrance })
+}
+
+/// The dock: the cell of the robot's region with the most room nearest the region's centre
+/// (most room: clear by the inflation radius, or as clear as any cell is).
+fn propose_dock(ground: &Ground) -> (Pose, f32) {
+    let grid = ground.grid;
+    let cells: Vec<Cell> = (0..grid.len()).filter(|&i| ground.region[i]).map(|i| grid.cell_of_index(i)).collect();
+    let best = cells.iter().map(|&c| ground.clearance_m(c)).fold(0.0f32, f32::max);
+    let wanted = best.min(NavConfig::default().inflation.inflation_radius_m);
+    let roomy: Vec<Vector> =
+        cells.iter().filter(|&&c| ground.clearance_m(c) >= wanted).map(|&c| grid.center_of(c)).collect();
+    let centre = roomy.iter().fold(Vector::ZERO, |sum, &p| sum + p) / roomy.len().max(1) as f32;
+    let dock = roomy
+        .iter()
+        .copied()
+        .min_by(|a, b| (*a - centre).length().total_cmp(&(*b - centre).length()))
+        .unwrap_or(centre);
+    let clearance = grid.cell_at(dock).map_or(0.0, |c| ground.clearance_m(c));
+    (Pose::new(dock.x, dock.y, 0.0), clearance)
+}
+
+/// The candidate whose position is farthest from the nearest of `taken` (the first such).
+fn farthest<T: Copy>(candidates: &[T], position: impl Fn(&T) -> Vector, taken: &[Vector]) -> Option<T> {
+    let distance = |c: &T| taken.iter().map(|&t| (position(c) - t).length()).fold(f32::INFINITY, f32::min);
+    candidates.iter().copied().reduce(|best, c| if distance(&c) > distance(&best) { c } else { best })
+}
+
+/// The kind's word (`door`, `ac_switch`, `thermometer`), numbered from 1 when the kind is asked
+/// for more than once.
+fn object_name(kinds: &[ObjectKind], i: usize) -> String {
+    let word = kinds[i].word();
+    if kinds.iter().filter(|&&k| k == kinds[i]).count() == 1 {
+        word.to_string()
+    } else {
+        format!("{word}_{}", kinds[..=i].iter().filter(|&&k| k == kinds[i]).count())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 3 × 2 m room of 0.05 m cells walled all round, one cell thick.
+    fn room() -> Map {
+        let (w, h) = (60u32, 40u32);
+        let cells = (0..h)
+            .flat_map(|row| (0..w).map(move |col| (col, row)))
+            .map(|(col, row)| if col == 0 || row == 0 || col == w - 1 || row == h - 1 { OCCUPIED } else { 0 })
+            .collect();
+        let grid = OccupancyGrid::new(w, h, 0.05, Vector::ZERO, cells);
+        let metadata = crate::map::MapMetadata::from_yaml_str(
+            "image: room.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+            std::path::Path::new("room.yaml"),
+        )
+        .unwrap();
+        Map::from_grid("room.yaml".into(), metadata, grid)
+    }
+
+    #[test]
+    fn objects_hang_on_the_walls_and_are_viewed_straight_on_from_their_trained_range() {
+        let kinds = [ObjectKind::Door, ObjectKind::AcSwitch, ObjectKind::AcSwitch, ObjectKind::Thermometer];
+        let layout = propose_layout(&room(), &kinds, 5).unwrap();
+        // The dock: the room's most open cell is its middle, 1.5 × 1.0 m, 0.95 m from the walls' faces.
+        assert!((layout.dock.position() - Vector::new(1.5, 1.0)).length() < 0.06, "{:?}", layout.dock);
+        let names: Vec<&str> = layout.objects.iter().map(|o| o.name.as_str()).collect();
+        assert_eq!(names, ["door", "ac_switch_1", "ac_switch_2", "thermometer"]);
+        for object in &layout.objects {
+            let p = object.pose.position();
+            // On an inner face of the walls: x = 0.05 or 2.95, or y = 0.05 or 1.95.
+            let on_face = [p.x - 0.05, 2.95 - p.x, p.y - 0.05, 1.95 - p.y].iter().any(|d| d.abs() < 1e-4);
+            assert!(on_face, "{} at {p:?}", object.name);
+            // Facing into the room, viewed from straight in front, facing back.
+            let ahead = Vector::new(object.pose.yaw_rad.cos(), object.pose.yaw_rad.sin());
+            let to_view = object.view.position() - p;
+            let distance = to_view.length();
+            assert!((to_view / distance - ahead).length() < 1e-4, "{}", object.name);
+            let back = crate::geometry::wrap_angle(object.view.yaw_rad - object.pose.yaw_rad - std::f32::consts::PI);
+            assert!(back.abs() < 1e-4);
+            let (range, _) = trained_view(object.kind);
+            assert!(distance >= range.start + RANGE_MARGIN_M - 1e-4 && distance <= range.end - RANGE_MARGIN_M + 1e-4);
+        }
+        // Spread: no two objects on the same stretch of wall.
+        for (i, a) in layout.objects.iter().enumerate() {
+            for b in &layout.objects[i + 1..] {
+                assert!((a.pose.position() - b.pose.position()).length() > 0.5, "{} and {}", a.name, b.name);
+            }
+        }
+        assert_eq!(layout.places.len(), PLACES);
+        // The same seed, the same layout; another seed draws another first wall.
+        assert_eq!(propose_layout(&room(), &kinds, 5).unwrap(), layout);
+        let others: Vec<Layout> = (6..10).map(|s| propose_layout(&room(), &kinds, s).unwrap()).collect();
+        assert!(others.iter().any(|o| o.objects[0].pose != layout.objects[0].pose));
+    }
+
+    #[test]
+    fn a_room_too_small_for_a_door_says_so() {
+        // 1.2 × 1.2 m of floor: the robot fits; a door's view, 0.9-1.2 m out from one wall and
+        // 0.375 m clear of the others, does not.
+        let (w, h) = (26u32, 26u32);
+        let cells = (0..h)
+            .flat_map(|row| (0..w).map(move |col| (col, row)))
+            .map(|(col, row)| if col == 0 || row == 0 || col == w - 1 || row == h - 1 { OCCUPIED } else { 0 })
+            .collect();
+        let mut map = room();
+        map = Map::from_grid(map.source.clone(), map.metadata.clone(), OccupancyGrid::new(w, h, 0.05, Vector::ZERO, cells));
+        let error = propose_layout(&map, &[ObjectKind::Door], 1).unwrap_err();
+        assert!(error.contains("objects[0] (a Door"), "{error}");
+    }
+}

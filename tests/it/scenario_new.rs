@@ -1,0 +1,96 @@
+//! `habitbot scenario new`: a scenario proposed for a map runs as it is written.
+
+use std::sync::atomic::AtomicBool;
+
+use habitbot::{PatrolOptions, Scenario, run_patrol};
+
+use crate::support::{run, tempdir};
+
+/// Writes a scenario for `map` with `seed` into `dir`; returns its path.
+fn propose(map: &str, seed: u64, dir: &std::path::Path, name: &str) -> std::path::PathBuf {
+    let out = dir.join(format!("{name}.toml"));
+    let (code, stderr) = run(&[
+        "scenario",
+        "new",
+        "--map",
+        map,
+        "--out",
+        out.to_str().unwrap(),
+        "--seed",
+        &seed.to_string(),
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    out
+}
+
+#[test]
+fn a_proposed_scenario_runs_and_reaches_every_view_without_touching_a_wall() {
+    let dir = tempdir().unwrap();
+    for map in ["tests/fixtures/maps/tiny_rooms.yaml", "tests/fixtures/maps/doorway.yaml"] {
+        let stem = std::path::Path::new(map).file_stem().unwrap().to_str().unwrap();
+        let out = propose(map, 4, dir.path(), stem);
+        let scenario = Scenario::load(&out).unwrap();
+        // What was asked for by default: a door, two switches and a thermometer, and an occupant
+        // whose habit names them.
+        let kinds: Vec<_> = scenario.file.objects.iter().map(|o| o.kind.word()).collect();
+        assert_eq!(kinds, ["door", "ac_switch", "ac_switch", "thermometer"], "{map}");
+        assert!(scenario.habit.is_some(), "{map}");
+        assert_eq!(scenario.file.seed, 4);
+        // Two patrols (an hour at one every 30 min): every view reached, nothing touched.
+        let options =
+            PatrolOptions { days: 1.0 / 24.0, recording: None, progress: false, observations: None, ..Default::default() };
+        let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
+        assert_eq!(summary.visits_planned, 2 * 4, "{map}");
+        assert_eq!(summary.visits_reached, summary.visits_planned, "{map}: {:?}", summary.unreachable);
+        assert_eq!(summary.wall_contacts, 0, "{map}");
+    }
+}
+
+#[test]
+fn the_same_seed_writes_the_same_files_and_paths_are_relative_to_the_scenario() {
+    let dir = tempdir().unwrap();
+    let nested = dir.path().join("homes/mine");
+    let map = "tests/fixtures/maps/tiny_rooms.yaml";
+    let a = std::fs::read_to_string(propose(map, 9, &nested, "a")).unwrap();
+    let b = std::fs::read_to_string(propose(map, 9, &nested, "b")).unwrap();
+    // Only the name differs (and the habit file named after it).
+    assert_eq!(a.replace("\"a\"", "\"b\"").replace("a_habit.toml", "b_habit.toml"), b);
+    // The map's path goes up out of the temporary folder to the repository: relative, not
+    // absolute, so the folder can move with the maps beside it.
+    let map_line = a.lines().find(|l| l.starts_with("map = ")).unwrap();
+    assert!(map_line.contains("tests/fixtures/maps/tiny_rooms.yaml") && !map_line.contains("= \"/"), "{map_line}");
+    assert!(nested.join("a_habit.toml").is_file());
+    // Another seed hangs the first object elsewhere (among a few seeds: on a small map two may agree).
+    let others: Vec<String> =
+        (10..14).map(|s| std::fs::read_to_string(propose(map, s, &nested, &format!("c{s}"))).unwrap()).collect();
+    let first_pose = |text: &str| text.lines().find(|l| l.starts_with("pose = ")).map(str::to_string);
+    assert!(others.iter().any(|o| first_pose(o) != first_pose(&a)));
+}
+
+#[test]
+fn scenario_new_refuses_to_overwrite_and_says_when_a_map_has_no_room() {
+    let dir = tempdir().unwrap();
+    let out = propose("tests/fixtures/maps/tiny_rooms.yaml", 1, dir.path(), "home");
+    let before = std::fs::read_to_string(&out).unwrap();
+    let (code, stderr) =
+        run(&["scenario", "new", "--map", "tests/fixtures/maps/doorway.yaml", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("--out") && stderr.contains("--force"), "{stderr}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before, "nothing already written is lost");
+    // A 1.2 m closet: a door's viewing pose, 0.9–1.2 m from its wall and 0.375 m clear of the
+    // others, fits nowhere.
+    let other = dir.path().join("closet.toml");
+    let (code, stderr) = run(&[
+        "scenario",
+        "new",
+        "--map",
+        "tests/fixtures/maps/closet.yaml",
+        "--out",
+        other.to_str().unwrap(),
+        "--objects",
+        "door",
+    ]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("closet.yaml: cannot propose a scenario") && stderr.contains("objects[0]"), "{stderr}");
+    assert!(!other.exists());
+}
