@@ -122,7 +122,8 @@ impl Map {
             // The rectangle's bounding box in cells, clamped to the map.
             let (lo, hi) = corners.iter().fold((corners[0], corners[0]), |(lo, hi), &c| (lo.min(c), hi.max(c)));
             let last_cell = Vector::new((grid.width() - 1) as f32, (grid.height() - 1) as f32);
-            let cell_of = |p: Vector| ((p - grid.origin_m()) / grid.resolution_m()).floor().clamp(Vector::ZERO, last_cell);
+            let cell_of =
+                |p: Vector| ((p - grid.origin_m()) / grid.resolution_m()).floor().clamp(Vector::ZERO, last_cell);
             let (first, last) = (cell_of(lo), cell_of(hi));
             for row in first.y as u32..=last.y as u32 {
                 for col in first.x as u32..=last.x as u32 {
@@ -130,7 +131,10 @@ impl Map {
                     let offset = grid.center_of(cell) - doorway.hinge_m;
                     let (along, off) = (offset.dot(doorway.along), offset.dot(across));
                     let index = grid.index(cell);
-                    if (0.0..=doorway.width_m).contains(&along) && off.abs() <= doorway.depth_m / 2.0 && cells[index] != FREE {
+                    if (0.0..=doorway.width_m).contains(&along)
+                        && off.abs() <= doorway.depth_m / 2.0
+                        && cells[index] != FREE
+                    {
                         cells[index] = FREE;
                         cut += 1;
                     }

@@ -122,9 +122,8 @@ fn mm(metres: f32) -> f32 {
 
 /// `target` as a path relative to `folder` (both made absolute first), with `/` separators.
 fn relative_to(folder: &Path, target: &Path) -> Result<String, Error> {
-    let absolute = |path: &Path| {
-        std::fs::canonicalize(path).map_err(|error| Error::Write { path: path.to_path_buf(), error })
-    };
+    let absolute =
+        |path: &Path| std::fs::canonicalize(path).map_err(|error| Error::Write { path: path.to_path_buf(), error });
     let (folder, target) = (absolute(folder)?, absolute(target)?);
     let relative = pathdiff::diff_paths(&target, &folder).unwrap_or(target);
     Ok(relative.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/"))

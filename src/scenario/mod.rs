@@ -14,8 +14,6 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use crate::geometry::PoseSpec;
-pub use new_file::{NewScenarioPaths, habit_text, scenario_text};
-pub use propose::{Layout, PlacedObject, propose_layout};
 use crate::household::{
     CsvMapping, Habit, HabitError, HouseholdConfig, OccupantConfig, PersonPlanner, WeatherError, WeatherTrace,
     read_weather,
@@ -26,6 +24,8 @@ use crate::nav::{NavConfig, PatrolConfig};
 use crate::sim::{DoorGeometry, LidarSpec, OdometryConfig, RobotModel};
 use crate::toml_error::describe_toml_error;
 use crate::vocab::ObjectKind;
+pub use new_file::{NewScenarioPaths, habit_text, scenario_text};
+pub use propose::{Layout, PlacedObject, propose_layout};
 
 /// What can go wrong reading a scenario.
 #[derive(Debug, thiserror::Error)]

@@ -150,4 +150,3 @@ pub fn habit_text(layout: &Layout, name: &str) -> Option<String> {
     }
     Some(text)
 }
-

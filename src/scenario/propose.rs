@@ -101,7 +101,7 @@ impl Ground<'_> {
     fn step(&self, cell: Cell, (dc, dr): (i32, i32), k: i32) -> Option<Cell> {
         let (col, row) = (i64::from(cell.col) + i64::from(dc * k), i64::from(cell.row) + i64::from(dr * k));
         let inside = col >= 0 && row >= 0 && col < i64::from(self.grid.width()) && row < i64::from(self.grid.height());
-        inside.then(|| Cell { col: col as u32, row: row as u32 })
+        inside.then_some(Cell { col: col as u32, row: row as u32 })
     }
 
     /// Whether a robot can stand at `point` and get there from the dock's region, with margin.
@@ -227,8 +227,7 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
             )
         })?;
     let sealed_cells = grid.values().iter().map(|&v| if v == UNKNOWN { OCCUPIED } else { v }).collect();
-    let sealed =
-        OccupancyGrid::new(grid.width(), grid.height(), grid.resolution_m(), grid.origin_m(), sealed_cells);
+    let sealed = OccupancyGrid::new(grid.width(), grid.height(), grid.resolution_m(), grid.origin_m(), sealed_cells);
     let ground = Ground { grid, region, sealed: DistanceField::from_grid(&sealed), inscribed_radius_m };
     let mut rng = rng_for(seed, Stream::Layout);
 
@@ -236,9 +235,8 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
     let keep_clear_m = RobotModel::default().spec().radius_m + PERSON_RADIUS_M + 0.05;
     let person = PersonPlanner::new(map, &nav, PERSON_RADIUS_M, dock.position(), keep_clear_m);
     let person_region = map.costmap(PERSON_RADIUS_M, &nav.inflation).largest_region().unwrap_or_default();
-    let person_can_stand = |point: Vector| {
-        person.can_stand(point) && grid.cell_at(point).is_some_and(|c| person_region[grid.index(c)])
-    };
+    let person_can_stand =
+        |point: Vector| person.can_stand(point) && grid.cell_at(point).is_some_and(|c| person_region[grid.index(c)]);
 
     let faces = ground.faces();
     let mut objects: Vec<PlacedObject> = Vec::new();
@@ -253,8 +251,7 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
                     || person_can_stand(stand_point(pose.position(), pose.yaw_rad, PERSON_RADIUS_M))
             })
             .collect();
-        let taken: Vec<Vector> =
-            objects.iter().map(|o| o.pose.position()).chain([dock.position()]).collect();
+        let taken: Vec<Vector> = objects.iter().map(|o| o.pose.position()).chain([dock.position()]).collect();
         let chosen = if objects.is_empty() {
             (!candidates.is_empty()).then(|| candidates[rng.random_range(0..candidates.len())])
         } else {
@@ -413,7 +410,11 @@ mod tests {
             .map(|(col, row)| if col == 0 || row == 0 || col == w - 1 || row == h - 1 { OCCUPIED } else { 0 })
             .collect();
         let mut map = room();
-        map = Map::from_grid(map.source.clone(), map.metadata.clone(), OccupancyGrid::new(w, h, 0.05, Vector::ZERO, cells));
+        map = Map::from_grid(
+            map.source.clone(),
+            map.metadata.clone(),
+            OccupancyGrid::new(w, h, 0.05, Vector::ZERO, cells),
+        );
         let error = propose_layout(&map, &[ObjectKind::Door], 1).unwrap_err();
         assert!(error.contains("objects[0] (a Door"), "{error}");
     }

@@ -69,13 +69,12 @@ fn a_closed_door_blocks_the_patrol_and_an_open_one_does_not() {
     assert_eq!(open.wall_contacts, 0);
 }
 
-#[test]
-fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
+/// A learned habit that opens the door whatever the weather: from one remembered footprint
+/// (someone opened the closed door), which the nearest-cue baseline replays.
+fn opens_the_door() -> habitbot::habits::Learned {
     use habitbot::habits::{LearnConfig, Learner, Method};
     use habitbot::obslog::{ObservationRecord, Percept};
     use habitbot::vocab::OutdoorState;
-    // A remembered footprint: someone opened the closed door. The nearest-cue baseline replays
-    // it whatever the weather.
     let record = |door: DoorState| ObservationRecord {
         time_secs: 0.0,
         local_time: None,
@@ -91,7 +90,12 @@ fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
     let mut learner = Learner::new(&["door".to_string(), "east_thermometer".to_string()]);
     learner.observe(&[record(DoorState::Closed), record(DoorState::Open)]);
     let config = LearnConfig { filter: false, ..LearnConfig::default() };
-    let model = learner.learn(Method::BaselineNearest, &config).unwrap().model;
+    learner.learn(Method::BaselineNearest, &config).unwrap().model
+}
+
+#[test]
+fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
+    let model = opens_the_door();
     // Two patrols of the closed-door home: on the first the east room is out of reach and the
     // robot opens the door before going home; on the second it gets in.
     let dir = crate::support::tempdir().unwrap();
@@ -136,4 +140,79 @@ fn the_robot_opens_a_door_by_itself_and_then_gets_through() {
     let (decided, set, confirmed) =
         (time_of("robot: to set door open"), time_of("robot: set door open"), time_of("robot: confirmed door is open"));
     assert!(decided < set && set < confirmed, "{decided} {set} {confirmed}");
+}
+
+#[test]
+fn a_door_declared_in_a_solid_wall_is_cut_out_of_it_and_its_leaf_closes_the_way() {
+    // The walled-up map has no way between its rooms; the door declared in its wall cuts one:
+    // the 16 wall cells from y = 0.85 to 1.65 m at x = 2.0–2.05 m, and no other.
+    let walled = habitbot::Map::load(&repo("tests/fixtures/maps/walled.yaml")).unwrap();
+    let scenario = scenario("door_robot_walled");
+    let in_doorway = |p: rapier2d::math::Vector| (p.x - 2.025).abs() < 0.03 && p.y > 0.85 && p.y < 1.65;
+    let mut cut = 0;
+    for i in 0..walled.grid.len() {
+        let cell = walled.grid.cell_of_index(i);
+        let (before, after) = (walled.grid.is_occupied(cell), scenario.map.grid.is_occupied(cell));
+        if in_doorway(walled.grid.center_of(cell)) {
+            assert!(before && !after, "{cell:?}");
+            cut += 1;
+        } else {
+            assert_eq!(before, after, "{cell:?} changed outside the doorway");
+        }
+    }
+    assert_eq!(cut, 16);
+    assert_eq!(walled.info(0.115).robot_regions.count, 2, "two rooms, no way between them");
+    assert_eq!(scenario.map.info(0.115).robot_regions.count, 1, "one way through the doorway");
+
+    // Closed, the leaf blocks the way: the east room is out of reach, nothing touched.
+    let options =
+        PatrolOptions { days: 0.005, recording: None, progress: false, observations: None, ..Default::default() };
+    let closed = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
+    assert_eq!(closed.visits_reached, 1, "{:?}", closed.unreachable);
+    assert!(closed.unreachable[0].reason.starts_with("blocked"), "{}", closed.unreachable[0].reason);
+    assert_eq!(closed.wall_contacts, 0);
+    // Acting on a habit that opens it: the first patrol opens it, the next drives through.
+    let options = PatrolOptions { days: 0.03, act_with: Some(opens_the_door()), recording: None, ..Default::default() };
+    let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
+    assert_eq!(summary.actions.unwrap().made, 1);
+    assert_eq!(summary.patrols, 2);
+    assert_eq!(summary.visits_reached, 3, "1 on the first patrol, 2 on the second: {:?}", summary.unreachable);
+    assert_eq!(summary.wall_contacts, 0);
+}
+
+#[test]
+fn the_small_house_front_door_is_a_leaf_in_its_outer_wall() {
+    // The shipped map shows a wall where the front door is; the scenario cuts the doorway (x
+    // −1.6…−0.8 m, y −5.6…−5.4 m) and the leaf, hinged at (−1.6, −5.5), closes it.
+    let shipped = habitbot::Map::load(&repo("maps/small_house/map.yaml")).unwrap();
+    let scenario = Scenario::load(&repo("assets/scenarios/small_house.toml")).unwrap();
+    // The outline the map shows across the doorway (its inner edge, y −5.45…−5.4).
+    let wall = rapier2d::math::Vector::new(-1.3, -5.425);
+    let cell = shipped.grid.cell_at(wall).unwrap();
+    assert!(shipped.grid.is_occupied(cell) && !scenario.map.grid.is_occupied(cell));
+    let front_door = scenario.file.objects.iter().position(|o| o.name == "front_door").unwrap();
+    let leaf = scenario.file.objects[front_door].door.unwrap();
+    // From the door's viewing pose (−1.2, −4.4), facing it: beam 0 along the heading.
+    let pose = Pose::new(-1.2, -4.4, -std::f32::consts::FRAC_PI_2);
+    let mut world = World::new(&scenario.map, RobotModel::Burger.spec(), pose, 0.05);
+    world.add_door(leaf);
+    let caster = WallCaster::new(&scenario.map);
+    let mut lidar = Lidar::new(LidarSpec::default(), rng_for(1, Stream::Lidar));
+    let mut ranges = Vec::new();
+    lidar.true_ranges(&caster, &world, pose, &mut ranges);
+    // Closed: the leaf's inner face at y = −5.5 + 0.02, 1.08 m away.
+    assert!((ranges[0].unwrap() - 1.08).abs() < 1e-3, "{:?}", ranges[0]);
+    // On the map as shipped the same beam stopped at that outline (y −5.4): the door is what
+    // closes the doorway now.
+    let shipped_caster = WallCaster::new(&shipped);
+    let shipped_world = World::new(&shipped, RobotModel::Burger.spec(), pose, 0.05);
+    lidar.true_ranges(&shipped_caster, &shipped_world, pose, &mut ranges);
+    assert!(ranges[0].unwrap() < 1.05, "{:?}", ranges[0]);
+    // Open, the beam goes out through the doorway: past the wall, into the unmapped outdoors.
+    world.set_door(0, DoorState::Open);
+    lidar.true_ranges(&caster, &world, pose, &mut ranges);
+    assert!(ranges[0].is_none_or(|r| r > 1.3), "{:?}", ranges[0]);
+    // And the interior door stands open in the bedroom's west doorway.
+    assert_eq!(scenario.file.doors.len(), 1);
+    assert_eq!(scenario.file.doors[0].leaf.state, DoorState::Open);
 }

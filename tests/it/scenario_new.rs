@@ -9,16 +9,8 @@ use crate::support::{run, tempdir};
 /// Writes a scenario for `map` with `seed` into `dir`; returns its path.
 fn propose(map: &str, seed: u64, dir: &std::path::Path, name: &str) -> std::path::PathBuf {
     let out = dir.join(format!("{name}.toml"));
-    let (code, stderr) = run(&[
-        "scenario",
-        "new",
-        "--map",
-        map,
-        "--out",
-        out.to_str().unwrap(),
-        "--seed",
-        &seed.to_string(),
-    ]);
+    let (code, stderr) =
+        run(&["scenario", "new", "--map", map, "--out", out.to_str().unwrap(), "--seed", &seed.to_string()]);
     assert_eq!(code, Some(0), "{stderr}");
     out
 }
@@ -37,8 +29,13 @@ fn a_proposed_scenario_runs_and_reaches_every_view_without_touching_a_wall() {
         assert!(scenario.habit.is_some(), "{map}");
         assert_eq!(scenario.file.seed, 4);
         // Two patrols (an hour at one every 30 min): every view reached, nothing touched.
-        let options =
-            PatrolOptions { days: 1.0 / 24.0, recording: None, progress: false, observations: None, ..Default::default() };
+        let options = PatrolOptions {
+            days: 1.0 / 24.0,
+            recording: None,
+            progress: false,
+            observations: None,
+            ..Default::default()
+        };
         let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
         assert_eq!(summary.visits_planned, 2 * 4, "{map}");
         assert_eq!(summary.visits_reached, summary.visits_planned, "{map}: {:?}", summary.unreachable);
