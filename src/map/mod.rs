@@ -105,11 +105,13 @@ impl Map {
         Self { source, metadata, grid, distance, walls }
     }
 
-    /// The map with `doorways` cut into its walls: every cell whose centre lies in a doorway's
-    /// rectangle becomes free (a door's leaf, which the world adds as a body, takes the wall's
-    /// place), with the number of cells that were not free before.
+    /// The map with `doorways` cut into its walls: every occupied cell whose centre lies in a
+    /// doorway's rectangle (within 0.1 mm, so that a centre on its edge counts) becomes free — a
+    /// door's leaf, which the world adds as a body, takes the wall's place — with the number of
+    /// cells cut. Unknown cells stay unknown: a doorway opens only onto what the map knows.
     #[must_use]
     pub fn with_doorways(self, doorways: &[Doorway]) -> (Self, usize) {
+        const EDGE_M: f32 = 1e-4;
         let grid = &self.grid;
         let mut cells = grid.values().to_vec();
         let mut cut = 0;
@@ -131,10 +133,10 @@ impl Map {
                     let offset = grid.center_of(cell) - doorway.hinge_m;
                     let (along, off) = (offset.dot(doorway.along), offset.dot(across));
                     let index = grid.index(cell);
-                    if (0.0..=doorway.width_m).contains(&along)
-                        && off.abs() <= doorway.depth_m / 2.0
-                        && cells[index] != FREE
-                    {
+                    let inside = along >= -EDGE_M
+                        && along <= doorway.width_m + EDGE_M
+                        && off.abs() <= doorway.depth_m / 2.0 + EDGE_M;
+                    if inside && cells[index] == OCCUPIED {
                         cells[index] = FREE;
                         cut += 1;
                     }

@@ -60,10 +60,6 @@ pub struct NewObjectReport {
 
 /// Proposes, writes and validates a scenario.
 pub fn new_scenario(request: &NewScenario) -> Result<NewScenarioReport, Error> {
-    if request.out.exists() && !request.force {
-        let problem = format!("{} exists; give --force to replace it", request.out.display());
-        return Err(Error::Option { option: "out", problem });
-    }
     if request.objects.is_empty() {
         return Err(Error::Option { option: "objects", problem: "names no object".into() });
     }
@@ -87,14 +83,26 @@ pub fn new_scenario(request: &NewScenario) -> Result<NewScenarioReport, Error> {
         habit: habit.as_ref().map(|_| habit_name.clone()),
     };
     let habit_path = folder.join(&habit_name);
+    // Neither file replaces one the user has, unless told to.
+    let writes: Vec<&Path> =
+        [Some(request.out.as_path()), habit.as_ref().map(|_| habit_path.as_path())].into_iter().flatten().collect();
+    if let Some(existing) = writes.iter().find(|p| p.exists()).filter(|_| !request.force) {
+        let problem = format!("{} exists; give --force to replace it", existing.display());
+        return Err(Error::Option { option: "out", problem });
+    }
     if let Some(habit) = &habit {
         crate::write_text(&habit_path, habit.trim_end())?;
     }
     let text = scenario_text(&layout, &stem, request.seed, &request.map.display().to_string(), &paths);
     crate::write_text(&request.out, text.trim_end())?;
     // Loaded as a run loads it: a proposal that does not validate is this command's fault, and
-    // says which field.
-    Scenario::load(&request.out)?;
+    // says which field; it is not left behind.
+    if let Err(error) = Scenario::load(&request.out) {
+        for path in writes {
+            let _ = std::fs::remove_file(path);
+        }
+        return Err(error.into());
+    }
 
     let objects = layout
         .objects
@@ -120,10 +128,11 @@ fn mm(metres: f32) -> f32 {
     (metres * 1000.0).round() / 1000.0
 }
 
-/// `target` as a path relative to `folder` (both made absolute first), with `/` separators.
+/// `target` as a path relative to `folder` (both made absolute first, symbolic links kept), with
+/// `/` separators.
 fn relative_to(folder: &Path, target: &Path) -> Result<String, Error> {
     let absolute =
-        |path: &Path| std::fs::canonicalize(path).map_err(|error| Error::Write { path: path.to_path_buf(), error });
+        |path: &Path| std::path::absolute(path).map_err(|error| Error::Write { path: path.to_path_buf(), error });
     let (folder, target) = (absolute(folder)?, absolute(target)?);
     let relative = pathdiff::diff_paths(&target, &folder).unwrap_or(target);
     Ok(relative.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/"))

@@ -34,6 +34,8 @@ const RANGE_MARGIN_M: f32 = 0.1;
 /// Least distance between an occupant's place and a viewing pose or the dock \[m\]: a person
 /// standing there would stand in the robot's way.
 const PLACE_KEEP_OFF_M: f32 = 0.6;
+/// Least distance between two objects \[m\]: a door's half width and a switch's, and room.
+const OBJECT_SPACING_M: f32 = 0.6;
 /// How many places the occupant gets.
 const PLACES: usize = 4;
 /// How many candidates for a place are tried before the next best is given up.
@@ -65,7 +67,8 @@ pub struct Layout {
     pub objects: Vec<PlacedObject>,
     /// Where the occupant spends time.
     pub places: Vec<Vector>,
-    /// Where the occupant comes in: in front of the first door, else the first place.
+    /// Where the occupant comes in: in front of the first door, else the first place (the dock,
+    /// unused, when no object is a door or switch: then there is no occupant and no place).
     pub entrance: Vector,
 }
 
@@ -192,7 +195,8 @@ impl Ground<'_> {
         let (range, _) = trained_view(kind);
         let (near, far) = (range.start + RANGE_MARGIN_M, range.end - RANGE_MARGIN_M);
         let middle = (near + far) / 2.0;
-        let steps = ((far - near) / 2.0 / resolution).floor() as i32;
+        // (0.3 m / 2 / 0.05 m is 2.9999988 in f32: the margin keeps the range's ends.)
+        let steps = ((far - near) / 2.0 / resolution + 1e-3).floor() as i32;
         let distance = (0..=2 * steps)
             .map(|k| middle + resolution * if k % 2 == 1 { (k + 1) as f32 / 2.0 } else { -(k as f32) / 2.0 })
             .find(|&d| self.can_view_from(on_wall + normal * d) && self.sight_is_free(on_wall, normal, d))?;
@@ -217,7 +221,11 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
     let nav = NavConfig::default();
     let inscribed_radius_m = nav.inscribed_radius_m(&RobotModel::default().spec());
     let grid = &map.grid;
-    let region = map
+    // Unknown space counts as wall: a SLAM map's ragged edge is kept away from as walls are.
+    let sealed_cells = grid.values().iter().map(|&v| if v == UNKNOWN { OCCUPIED } else { v }).collect();
+    let sealed = OccupancyGrid::new(grid.width(), grid.height(), grid.resolution_m(), grid.origin_m(), sealed_cells);
+    let sealed = Map::from_grid(map.source.clone(), map.metadata.clone(), sealed);
+    let region = sealed
         .costmap(inscribed_radius_m + ROUTE_MARGIN_M, &nav.inflation)
         .largest_region()
         .ok_or_else(|| {
@@ -226,15 +234,17 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
                 inscribed_radius_m + ROUTE_MARGIN_M
             )
         })?;
-    let sealed_cells = grid.values().iter().map(|&v| if v == UNKNOWN { OCCUPIED } else { v }).collect();
-    let sealed = OccupancyGrid::new(grid.width(), grid.height(), grid.resolution_m(), grid.origin_m(), sealed_cells);
-    let ground = Ground { grid, region, sealed: DistanceField::from_grid(&sealed), inscribed_radius_m };
+    let ground = Ground { grid, region, sealed: sealed.distance, inscribed_radius_m };
     let mut rng = rng_for(seed, Stream::Layout);
 
     let (dock, dock_clearance_m) = propose_dock(&ground);
     let keep_clear_m = RobotModel::default().spec().radius_m + PERSON_RADIUS_M + 0.05;
     let person = PersonPlanner::new(map, &nav, PERSON_RADIUS_M, dock.position(), keep_clear_m);
-    let person_region = map.costmap(PERSON_RADIUS_M, &nav.inflation).largest_region().unwrap_or_default();
+    // Where a person can walk to from the dock's surroundings (the dock itself they keep clear of).
+    let person_region = grid
+        .cell_at(dock.position())
+        .map(|cell| map.costmap(PERSON_RADIUS_M, &nav.inflation).reachable_from(cell))
+        .unwrap_or_else(|| vec![false; grid.len()]);
     let person_can_stand =
         |point: Vector| person.can_stand(point) && grid.cell_at(point).is_some_and(|c| person_region[grid.index(c)]);
 
@@ -250,6 +260,9 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
                 kind == ObjectKind::Thermometer
                     || person_can_stand(stand_point(pose.position(), pose.yaw_rad, PERSON_RADIUS_M))
             })
+            .filter(|(pose, _)| {
+                objects.iter().all(|o| (o.pose.position() - pose.position()).length() >= OBJECT_SPACING_M)
+            })
             .collect();
         let taken: Vec<Vector> = objects.iter().map(|o| o.pose.position()).chain([dock.position()]).collect();
         let chosen = if objects.is_empty() {
@@ -259,7 +272,7 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
         };
         let Some((pose, view)) = chosen else {
             return Err(format!(
-                "no straight wall facing the robot's region has room for objects[{i}] (a {kind:?} seen from {:.2}-{:.2} m)",
+                "no straight wall facing the robot's region has room for objects[{i}] (a {kind:?} seen from {:.2}-{:.2} m, {OBJECT_SPACING_M} m from the others)",
                 trained_view(kind).0.start + RANGE_MARGIN_M,
                 trained_view(kind).0.end - RANGE_MARGIN_M
             ));
@@ -267,7 +280,11 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
         objects.push(PlacedObject { name: object_name(kinds, i), kind, pose, view });
     }
 
-    // The occupant's places: every fourth cell where a person can stand, off the robot's way.
+    // The occupant's places: every fourth cell where a person can stand, off the robot's way;
+    // none without an object they would change (the scenario then has no occupant).
+    if objects.iter().all(|o| o.kind == ObjectKind::Thermometer) {
+        return Ok(Layout { dock, dock_clearance_m, objects, places: Vec::new(), entrance: dock.position() });
+    }
     let keep_off: Vec<Vector> = objects.iter().map(|o| o.view.position()).chain([dock.position()]).collect();
     let spots: Vec<Vector> = (0..grid.height())
         .step_by(4)

@@ -66,11 +66,11 @@ pub(super) fn object_names(file: &ScenarioFile, path: &Path) -> Result<(), Scena
         }
     }
     for (i, door) in file.doors.iter().enumerate() {
-        if door.name.trim().is_empty() || !names.insert(door.name.as_str()) {
+        if door.name.trim().is_empty() || door.name == "dock" || !names.insert(door.name.as_str()) {
             return Err(ScenarioError::Field {
                 file: path.to_path_buf(),
                 field: format!("doors[{i}].name"),
-                problem: format!("\"{}\" is empty or the name of another object or door", door.name),
+                problem: format!("\"{}\" is empty, \"dock\", or the name of another object or door", door.name),
             });
         }
     }
@@ -128,11 +128,18 @@ fn validate_places(scenario: &Scenario) -> Result<(), ScenarioError> {
         ));
     }
     let check_leaf = |field: &str, door: &crate::sim::DoorGeometry| -> Result<(), ScenarioError> {
-        if !(door.length_m > 0.0 && door.thickness_m > 0.0 && door.wall_depth_m >= 0.0) {
+        // A door is at most 3 m wide and cut through at most 0.6 m of wall: a typo would
+        // otherwise clear every wall near the leaf.
+        let sizes_ok = door.length_m > 0.0
+            && door.length_m <= 3.0
+            && door.thickness_m > 0.0
+            && door.thickness_m <= 0.2
+            && (0.0..=0.6).contains(&door.wall_depth_m);
+        if !sizes_ok {
             return Err(bad(
                 field,
                 format!(
-                    "length_m and thickness_m must be > 0 and wall_depth_m ≥ 0, got {}, {} and {}",
+                    "length_m must be in (0, 3], thickness_m in (0, 0.2] and wall_depth_m in [0, 0.6] m, got {}, {} and {}",
                     door.length_m, door.thickness_m, door.wall_depth_m
                 ),
             ));
@@ -142,6 +149,20 @@ fn validate_places(scenario: &Scenario) -> Result<(), ScenarioError> {
         }
         Ok(())
     };
+    for (i, object) in file.objects.iter().enumerate() {
+        if let Some(door) = &object.door {
+            if object.kind != super::ObjectKind::Door {
+                return Err(bad(
+                    &format!("objects[{i}].door"),
+                    format!("is only for kind door, not {:?}", object.kind),
+                ));
+            }
+            check_leaf(&format!("objects[{i}].door"), door)?;
+        }
+    }
+    for (i, door) in file.doors.iter().enumerate() {
+        check_leaf(&format!("doors[{i}].leaf"), &door.leaf)?;
+    }
     let costmap = scenario.map.costmap(file.nav.inscribed_radius_m(&spec), &file.nav.inflation);
     let check_robot_pose = |field: &str, pose: &PoseSpec| -> Result<(), ScenarioError> {
         let Some(cell) = grid.cell_at(pose.pose().position()) else {
@@ -165,7 +186,29 @@ fn validate_places(scenario: &Scenario) -> Result<(), ScenarioError> {
         }
         Ok(())
     };
+    // No leaf, as it starts, may stand where the robot must: the costmap knows the doorway it
+    // was cut from as free.
+    let clear_of_leaves = |field: &str, pose: &PoseSpec| -> Result<(), ScenarioError> {
+        for (name, leaf) in file.door_leaves() {
+            let gap = leaf.distance_m(pose.pose().position(), leaf.state) - leaf.thickness_m / 2.0;
+            if gap < spec.radius_m + 0.02 {
+                return Err(bad(
+                    field,
+                    format!(
+                        "({}, {}) is {gap:.2} m from the leaf of door {name}, closer than the robot's radius",
+                        pose.x, pose.y
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    };
     check_robot_pose("robot.start", &file.robot.start)?;
+    clear_of_leaves("robot.start", &file.robot.start)?;
+    clear_of_leaves("dock", &file.dock)?;
+    for (i, object) in file.objects.iter().enumerate() {
+        clear_of_leaves(&format!("objects[{i}].view"), &object.view)?;
+    }
     // Every other place the robot must stand is reachable from the start, as the planner moves.
     let start = file.robot.start.pose().position();
     let reach = grid.cell_at(start).map(|cell| costmap.reachable_from(cell)).unwrap_or_default();
@@ -194,18 +237,6 @@ fn validate_places(scenario: &Scenario) -> Result<(), ScenarioError> {
             ));
         }
         check_robot_place(&format!("objects[{i}].view"), &object.view)?;
-        if let Some(door) = &object.door {
-            if object.kind != super::ObjectKind::Door {
-                return Err(bad(
-                    &format!("objects[{i}].door"),
-                    format!("is only for kind door, not {:?}", object.kind),
-                ));
-            }
-            check_leaf(&format!("objects[{i}].door"), door)?;
-        }
-    }
-    for (i, door) in file.doors.iter().enumerate() {
-        check_leaf(&format!("doors[{i}].leaf"), &door.leaf)?;
     }
     for (i, obstacle) in file.obstacles.iter().enumerate() {
         if !obstacle.size_m.iter().all(|&s| s > 0.0) {

@@ -61,6 +61,15 @@ impl DoorGeometry {
         }
     }
 
+    /// Distance from `point` to the leaf's middle line in `state` \[m\] (subtract half the
+    /// thickness for its face).
+    pub fn distance_m(&self, point: Vector, state: DoorState) -> f32 {
+        let yaw = self.leaf_yaw_rad(state);
+        let along = Vector::new(yaw.cos(), yaw.sin());
+        let t = (point - self.hinge()).dot(along).clamp(0.0, self.length_m);
+        (point - (self.hinge() + along * t)).length()
+    }
+
     /// Direction of the leaf in a state \[rad\]: the closed and open directions blended by
     /// openness.
     pub fn leaf_yaw_rad(&self, state: DoorState) -> f32 {

@@ -216,3 +216,24 @@ fn the_small_house_front_door_is_a_leaf_in_its_outer_wall() {
     assert_eq!(scenario.file.doors.len(), 1);
     assert_eq!(scenario.file.doors[0].leaf.state, DoorState::Open);
 }
+
+#[test]
+fn a_door_that_would_clear_a_room_or_stand_on_the_dock_is_refused() {
+    let base = std::fs::read_to_string(repo("tests/fixtures/scenarios/door_robot_walled.toml")).unwrap();
+    let path = repo("tests/fixtures/scenarios/door_robot_walled.toml");
+    let refused = |extra: &str| match Scenario::from_toml_str(&format!("{base}\n{extra}"), &path) {
+        Ok(_) => panic!("accepted: {extra}"),
+        Err(error) => error.to_string(),
+    };
+    // A wall 2 m deep would clear every wall within 1 m of the leaf.
+    let deep = "[[doors]]\nname = \"hall\"\nleaf = { hinge_m = [1.0, 0.05], length_m = 0.8, closed_yaw_deg = 0, open_yaw_deg = 90, wall_depth_m = 2.0 }";
+    let error = refused(deep);
+    assert!(error.contains("doors[0].leaf") && error.contains("wall_depth_m"), "{error}");
+    // A closed leaf across the dock (0.6, 1.25): the map knows its doorway as free, the robot
+    // could not stand there.
+    let on_dock = "[[doors]]\nname = \"hall\"\nleaf = { hinge_m = [0.2, 1.25], length_m = 0.8, closed_yaw_deg = 0, open_yaw_deg = 90 }";
+    let error = refused(on_dock);
+    assert!(error.contains("robot.start") && error.contains("leaf of door hall"), "{error}");
+    let named_dock = "[[doors]]\nname = \"dock\"\nleaf = { hinge_m = [1.0, 0.05], length_m = 0.8, closed_yaw_deg = 0, open_yaw_deg = 90 }";
+    assert!(refused(named_dock).contains("doors[0].name"));
+}

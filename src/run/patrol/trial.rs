@@ -121,9 +121,16 @@ fn one_trial(scenario: &Scenario, global: bool, interrupt: &AtomicBool) -> Resul
     let mut run = PatrolRun::open(scenario, &options, 86_400.0)?;
     let mut rng = rng_for(scenario.file.seed, Stream::Kidnap);
     // Where the world may put the robot: free cells with 0.2 m to spare around its body, so it
-    // lands clear of walls and of the door leaves beside them.
+    // lands clear of walls, and out of every door leaf's swing (a doorway cut into a wall is
+    // free on the map; the leaf is not).
     let spec = *run.world.spec();
-    let cells = free_cells(&scenario.map, spec.radius_m + 0.2);
+    let mut cells = free_cells(&scenario.map, spec.radius_m + 0.2);
+    cells.retain(|&c| {
+        scenario
+            .file
+            .door_leaves()
+            .all(|(_, leaf)| (c - leaf.hinge()).length() > leaf.length_m + leaf.thickness_m + spec.radius_m)
+    });
     if cells.is_empty() {
         return Err(crate::ScenarioError::Field {
             file: scenario.source.clone(),
