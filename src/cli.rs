@@ -72,6 +72,10 @@ pub(crate) enum Command {
         /// The seed of the shots.
         #[arg(long, default_value_t = 7)]
         seed: u64,
+        /// Score the patches of this folder instead (PNGs with `labels.csv`, as `render-fixtures`
+        /// writes them, perhaps changed by another tool since): one score per kind.
+        #[arg(long, conflicts_with_all = ["count", "robustness", "seed"])]
+        fixtures: Option<PathBuf>,
     },
     /// Learn the occupant's habit from an observation log (from the simulator or a real home) and
     /// write the clusters, basis functions, ω, t, the solver status and the samples kept and

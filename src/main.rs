@@ -130,7 +130,21 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             Ok(())
         }
         #[cfg(feature = "sim")]
-        Command::EvaluatePerception { count, robustness, seed } => {
+        Command::EvaluatePerception { fixtures: Some(dir), .. } => {
+            #[derive(serde::Serialize)]
+            struct KindScore {
+                kind: habitbot::vocab::ObjectKind,
+                score: habitbot::eval::Score,
+            }
+            let scores: Vec<KindScore> = habitbot::eval::evaluate_labelled(&dir)?
+                .into_iter()
+                .map(|(kind, score)| KindScore { kind, score })
+                .collect();
+            print_line(&to_json(&scores)?);
+            Ok(())
+        }
+        #[cfg(feature = "sim")]
+        Command::EvaluatePerception { count, robustness, seed, fixtures: None } => {
             let mut rng = habitbot::seed::rng_for(seed, habitbot::seed::Stream::Camera);
             print_line(&to_json(&habitbot::eval::evaluate(count, robustness, &mut rng))?);
             Ok(())

@@ -33,7 +33,7 @@ pub use statistics::{ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, me
 #[cfg(feature = "sim")]
 pub use localisation::{ErrorSample, LOST_ABOVE_M, LocalisationScore, LocalisationSummary};
 #[cfg(feature = "sim")]
-pub use perception::{HELD_TRANSFORMS, KindReport, Score, evaluate};
+pub use perception::{HELD_TRANSFORMS, KindReport, Score, evaluate, evaluate_labelled};
 #[cfg(feature = "sim")]
 pub use plots::{PlotError, plot_comfort, plot_curves};
 #[cfg(feature = "sim")]

@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::obslog::Percept;
-use crate::perception::{Shot, Shown, classify, door_state_of, random_shot, render};
+use crate::perception::{FixtureError, Shot, Shown, classify, door_state_of, random_shot, read_labels, render};
 use crate::vocab::{DoorState, ObjectKind};
 
 /// How well one kind was read under one condition (or overall).
@@ -237,4 +237,31 @@ pub fn evaluate(count: usize, robustness_count: usize, rng: &mut ChaCha8Rng) -> 
         reports.push(KindReport { kind, classes, confusion, scores, robustness });
     }
     reports
+}
+
+/// The score of each kind of object on a folder of labelled patches (`labels.csv` beside the
+/// PNGs, as `render-fixtures` writes): patches made or changed by any other tool — another
+/// image library's JPEG, blur or rotation, or a real camera's crops — scored as the renders are.
+pub fn evaluate_labelled(dir: &std::path::Path) -> Result<Vec<(ObjectKind, Score)>, FixtureError> {
+    let labels = read_labels(dir)?;
+    let mut scores = Vec::new();
+    for kind in [ObjectKind::Door, ObjectKind::AcSwitch, ObjectKind::Thermometer] {
+        let mut outcomes = Vec::new();
+        for label in labels.iter().filter(|l| l.kind == kind) {
+            let path = dir.join(&label.file);
+            let image = image::open(&path).map_err(|error| FixtureError::Image { path, error })?.to_rgb8();
+            let shown = match kind {
+                ObjectKind::Door => Shown::Door { angle_deg: label.value },
+                ObjectKind::AcSwitch => Shown::Switch { on: label.state == "on" },
+                ObjectKind::Thermometer => Shown::Thermometer { reading_c: label.value },
+            };
+            outcomes.push(read_and_score(kind, &image, &shown));
+        }
+        if !outcomes.is_empty() {
+            let name = dir.file_name().map_or_else(|| "all".into(), |n| n.to_string_lossy().into_owned());
+            scores
+                .push((kind, summarise(&name, &outcomes.iter().collect::<Vec<_>>(), kind == ObjectKind::Thermometer)));
+        }
+    }
+    Ok(scores)
 }

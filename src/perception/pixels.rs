@@ -37,15 +37,19 @@ pub fn redness(p: [f32; 3]) -> f32 {
     (p[0] - p[1].max(p[2])) / (p[0] + p[1] + p[2] + 0.05)
 }
 
-/// Red over the mean of green and blue, relative to brightness: linear in the channels, so
+/// Blue over the mean of red and green, relative to brightness: linear in the channels, so
 /// zero-mean sensor noise on a grey pixel averages to zero (for measuring, not thresholding).
-pub fn redness_linear(p: [f32; 3]) -> f32 {
-    (p[0] - 0.5 * (p[1] + p[2])) / (p[0] + p[1] + p[2] + 0.05)
-}
-
-/// Blue over the mean of red and green, the same way.
 pub fn blueness_linear(p: [f32; 3]) -> f32 {
     (p[2] - 0.5 * (p[0] + p[1])) / (p[0] + p[1] + p[2] + 0.05)
+}
+
+/// Red against both grey and the thermometer's blue marks ([0.10, 0.22, 0.80]), relative to
+/// brightness: the channels weighed by (0.58, −0.70, 0.12), the cross product of grey and the
+/// mark's colour. Zero on the board, on the marks and on any blend of them (blur spreads a mark
+/// across the liquid's top when the reading is near 40 °C), near zero on the glass, 0.42 on the
+/// liquid.
+pub fn red_not_blue(p: [f32; 3]) -> f32 {
+    (0.58 * p[0] - 0.70 * p[1] + 0.12 * p[2]) / (p[0] + p[1] + p[2] + 0.05)
 }
 
 /// The same as [`redness`] for green over red and blue.

@@ -6,13 +6,20 @@
 //! the distance and bearing. The scale's ends are marked in blue beside the tube: 10 °C at the
 //! lower mark, 40 °C at the upper.
 //!
-//! 1. The column: the patch column of greatest summed redness (liquid and bulb). Per row, the
-//!    redness summed over 4 px either side of it, and the blueness summed over the 2–13 px left of
-//!    it (where the marks are). Both measures are linear in the pixels, so sensor noise averages
-//!    out and blur only spreads them (it tolerates a slightly rotated patch too).
+//! 1. The column: the patch column of greatest summed redness (liquid and bulb), and the tube's
+//!    axis through it — upright, unless the red rows' centroids lean by more than 1.5° (a camera
+//!    not level), when every band below follows the axis row by row. Per row, the red summed
+//!    over 4 px either side of the axis, and the blue over the 2–13 px left of it (where the
+//!    marks are). Both measures are linear in the channels (over brightness), so sensor noise
+//!    averages out and blur only spreads them; the red one is zero on the blue marks
+//!    (`red_not_blue`), so a blurred upper mark does not eat into the liquid's top near 40 °C
+//!    (it read 0.7 °C low there under 2 px of blur). (A blue measure blind to the liquid in
+//!    turn, blue over green, moved the marks less under blur but made dark noisy patches read up
+//!    to 2.5 °C off.)
 //! 2. The marks: the two strongest runs of blue rows give a first scale; with it, their centres
 //!    y_lo, y_hi are the centroids of the background-free blueness over just the columns a mark
-//!    covers and a window 2 rows wider than each run.
+//!    covers and a window 2 rows wider than each run (on a leaning board, moved along the mark to
+//!    the axis).
 //! 3. The liquid's top: per row a share of liquid, 0 at the bare board's level and 1 at the
 //!    column's (the median of the red rows above the bulb), measured by a matched filter (the row's redness weighted by the column's mean
 //!    profile across it, so board pixels add no noise). Starting 3 rows above where the run of
@@ -22,7 +29,7 @@
 //!
 //! Confidence falls when the marks or the liquid are faint or the geometry is implausible.
 
-use super::pixels::{Planes, blueness_linear, quantile, redness, redness_linear};
+use super::pixels::{Planes, blueness_linear, quantile, red_not_blue, redness};
 use super::render::{BULB_R_M, MARK_X_M, SCALE_HIGH_C, SCALE_LOW_C, TUBE_BOTTOM_M, TUBE_TOP_M};
 
 /// A thermometer reading and how much to trust it (0 … 1).
@@ -44,19 +51,27 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     // 1. The column, and the per-row profiles beside it.
     let column_red: Vec<f32> = (0..w).map(|x| (0..h).map(|y| redness(planes.at(x, y)).max(0.0)).sum::<f32>()).collect();
     let Some(centre) = (0..w).max_by(|&a, &b| column_red[a].total_cmp(&column_red[b])) else { return none };
-    let cols = |from: isize, to: isize| {
-        (centre as isize + from).clamp(0, w as isize - 1) as usize
-            ..=(centre as isize + to).clamp(0, w as isize - 1) as usize
+    // The tube's axis, x = a + b·y: upright unless the red column leans by more than 1.5°
+    // (a camera that is not level), and then followed row by row so that the band beside it
+    // still holds the tube and the marks.
+    let (axis_a, axis_b) = tube_axis(planes, centre);
+    let axis_x = |y: usize| (axis_a + axis_b * y as f32).round() as isize;
+    let cols = |y: usize, from: isize, to: isize| {
+        (axis_x(y) + from).clamp(0, w as isize - 1) as usize..=(axis_x(y) + to).clamp(0, w as isize - 1) as usize
     };
-    let row_red: Vec<f32> = (0..h).map(|y| cols(-4, 4).map(|x| redness_linear(planes.at(x, y))).sum()).collect();
+    let row_red: Vec<f32> = (0..h).map(|y| cols(y, -4, 4).map(|x| red_not_blue(planes.at(x, y))).sum()).collect();
     // (For finding the marks clipped at zero, so that the red bulb beside the lower mark does
     // not cancel it.)
     let row_blue: Vec<f32> =
-        (0..h).map(|y| cols(-13, -2).map(|x| blueness_linear(planes.at(x, y)).max(0.0)).sum()).collect();
+        (0..h).map(|y| cols(y, -13, -2).map(|x| blueness_linear(planes.at(x, y)).max(0.0)).sum()).collect();
 
-    // 2. The marks.
+    // 2. The marks. Whether any are seen at all is judged on sums of five rows, which blur
+    // spreads a mark within but does not weaken (a single row's peak fell below the bar under
+    // 2 px of blur).
     let blue_peak = row_blue.iter().copied().fold(0.0, f32::max);
-    if blue_peak < 0.3 {
+    let blue5_peak =
+        (0..h).map(|y| row_blue[y.saturating_sub(2)..=(y + 2).min(h - 1)].iter().sum::<f32>()).fold(0.0, f32::max);
+    if blue5_peak < 0.8 {
         return none;
     }
     // Runs of blue rows, found on sums of three rows (a mark may straddle two at half strength
@@ -64,7 +79,8 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let blue3: Vec<f32> = (0..h).map(|y| row_blue[y.saturating_sub(1)..=(y + 1).min(h - 1)].iter().sum()).collect();
     let blue3_peak = blue3.iter().copied().fold(0.0, f32::max);
     let mut runs: Vec<(usize, usize)> = Vec::new();
-    for run in runs_above(&blue3, 0.4 * blue3_peak) {
+    // (Blur spreads the upper mark more than the lower, by up to 2.6 times in its peak.)
+    for run in runs_above(&blue3, 0.3 * blue3_peak) {
         match runs.last_mut() {
             Some(last) if run.0 <= last.1 + 3 => last.1 = run.1,
             _ => runs.push(run),
@@ -87,9 +103,9 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let mid = |(a, b): (usize, usize)| (a + b) as f32 / 2.0 + 0.5;
     let px_per_m = (mid(lower) - mid(upper)) / (TUBE_TOP_M - TUBE_BOTTOM_M);
     let (near, far) = ((MARK_X_M.0 + 0.003) * px_per_m, (MARK_X_M.1 - 0.003) * px_per_m);
-    let mark_cols = cols(-(far.round() as isize), -(near.round().max(1.0) as isize));
+    let (far_col, near_col) = (-(far.round() as isize), -(near.round().max(1.0) as isize));
     let row_mark: Vec<f32> =
-        (0..h).map(|y| mark_cols.clone().map(|x| blueness_linear(planes.at(x, y))).sum()).collect();
+        (0..h).map(|y| cols(y, far_col, near_col).map(|x| blueness_linear(planes.at(x, y))).sum()).collect();
     let mut off_marks: Vec<f32> = (0..h)
         .filter(|y| ![upper, lower].iter().any(|&(a, b)| *y + 4 >= a && *y <= b + 4))
         .map(|y| row_mark[y])
@@ -100,7 +116,10 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
         let weight: f32 = window.clone().map(|y| row_mark[y] - background).sum();
         window.map(|y| (row_mark[y] - background) * (y as f32 + 0.5)).sum::<f32>() / weight.max(1e-6)
     };
-    let (y_hi, y_lo) = (centre_of(upper), centre_of(lower));
+    // A mark stands beside the tube, d px left of its axis: on a leaning board its centre sits
+    // d·b rows off the axis point level with it.
+    let beside = (MARK_X_M.0 + MARK_X_M.1) / 2.0 * px_per_m * axis_b;
+    let (y_hi, y_lo) = (centre_of(upper) - beside, centre_of(lower) - beside);
     let span_px = y_lo - y_hi;
     // The 0.32 m scale seen from 0.5–2 m spans 20–85 px.
     if !(15.0..=95.0).contains(&span_px) {
@@ -131,18 +150,20 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let smoothed: Vec<f32> =
         (0..h).map(|y| (y.saturating_sub(1)..=(y + 1).min(h - 1)).map(|k| share[k]).sum::<f32>() / 3.0).collect();
     let Some(&(first, _)) = runs_above(&smoothed, 0.5).iter().max_by_key(|(a, b)| b - a) else { return none };
-    let band: Vec<usize> = cols(-4, 4).collect();
+    // The band across the column, as offsets from the axis row by row.
+    let band: Vec<isize> = (-4..=4).collect();
+    let band_x = |y: usize, k: isize| (axis_x(y) + k).clamp(0, w as isize - 1) as usize;
     let (m0, m1) = ((red_top + 1).min(column_end), column_end);
     let profile: Vec<f32> = band
         .iter()
-        .map(|&x| (m0..=m1).map(|y| redness_linear(planes.at(x, y))).sum::<f32>() / (m1 - m0 + 1) as f32)
+        .map(|&k| (m0..=m1).map(|y| red_not_blue(planes.at(band_x(y, k), y))).sum::<f32>() / (m1 - m0 + 1) as f32)
         .map(|p| p.max(0.0))
         .collect();
     let norm: f32 = profile.iter().map(|p| p * p).sum::<f32>().max(1e-6);
     let matched = |y: usize| -> f32 {
         band.iter()
             .zip(&profile)
-            .map(|(&x, p)| p * (redness_linear(planes.at(x, y)) - base / band.len() as f32))
+            .map(|(&k, p)| p * (red_not_blue(planes.at(band_x(y, k), y)) - base / band.len() as f32))
             .sum::<f32>()
             / norm
     };
@@ -154,6 +175,43 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let plausible = (SCALE_LOW_C - 1.0..=SCALE_HIGH_C + 1.0).contains(&reading_c);
     let confidence = if plausible { (blue_peak / 1.0).min(1.0) * (level / 0.6).min(1.0) } else { 0.1 };
     ThermometerReading { reading_c: reading_c.clamp(SCALE_LOW_C, SCALE_HIGH_C), confidence }
+}
+
+/// The tube's axis through column `centre`, as x = a + b·y \[px\]: the least-squares line through
+/// the red rows' centroids (within 6 px of `centre`, weighted by their redness) if it leans by
+/// more than 1.5°, else the column itself (`b` = 0: noise on an upright tube moves nothing).
+fn tube_axis(planes: &Planes, centre: usize) -> (f32, f32) {
+    let upright = (centre as f32, 0.0);
+    let (w, h) = (planes.width, planes.height);
+    let xs = centre.saturating_sub(6)..=(centre + 6).min(w - 1);
+    let rows: Vec<(f32, f32, f32)> = (0..h)
+        .map(|y| {
+            let weights: Vec<(f32, f32)> = xs.clone().map(|x| (x as f32, redness(planes.at(x, y)).max(0.0))).collect();
+            let sum: f32 = weights.iter().map(|(_, r)| r).sum();
+            let mean_x = weights.iter().map(|(x, r)| x * r).sum::<f32>() / sum.max(1e-6);
+            (y as f32, mean_x, sum)
+        })
+        .collect();
+    let peak = rows.iter().map(|r| r.2).fold(0.0, f32::max);
+    let red: Vec<&(f32, f32, f32)> = rows.iter().filter(|r| r.2 >= 0.5 * peak && peak > 0.0).collect();
+    if red.len() < 10 {
+        return upright;
+    }
+    let total: f32 = red.iter().map(|r| r.2).sum();
+    let (my, mx) =
+        (red.iter().map(|r| r.0 * r.2).sum::<f32>() / total, red.iter().map(|r| r.1 * r.2).sum::<f32>() / total);
+    let var: f32 = red.iter().map(|r| r.2 * (r.0 - my).powi(2)).sum();
+    let cov: f32 = red.iter().map(|r| r.2 * (r.0 - my) * (r.1 - mx)).sum();
+    let slope = cov / var.max(1e-6);
+    // A lean counts only if it is clear of the centroids' scatter too (three standard errors):
+    // on a dark, noisy patch the fit can lean by chance.
+    let residual: f32 = red.iter().map(|r| r.2 * (r.1 - mx - slope * (r.0 - my)).powi(2)).sum::<f32>() / total;
+    let standard_error = (residual / var.max(1e-6) * total / (red.len() as f32 - 2.0)).sqrt();
+    if slope.abs() <= 1.5f32.to_radians().tan() || slope.abs() < 3.0 * standard_error {
+        upright
+    } else {
+        (mx - slope * my, slope)
+    }
 }
 
 /// The runs of consecutive entries above `threshold`: first and last index of each.

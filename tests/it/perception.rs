@@ -83,3 +83,44 @@ fn a_straight_on_noise_free_patch_reads_as_the_geometry_says() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn patches_changed_by_another_image_library_are_still_read() {
+    // Renders from a seed not used in development, changed by Pillow (libjpeg's encoder with
+    // its 4:2:0 chroma, Pillow's blur and rotation) rather than by the image/imageproc code the
+    // renderer and evaluate-perception's own transforms share.
+    let dir = crate::support::tempdir().unwrap();
+    let (source, changed) = (dir.path().join("renders"), dir.path().join("stream"));
+    let mut rng = rng_for(20261217, Stream::Camera);
+    habitbot::perception::write_fixtures(&source, 300, &mut rng).unwrap();
+    let out =
+        crate::support::pillow_python().arg(repo("tests/camera_stream.py")).args([&source, &changed]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let pixels = |path: std::path::PathBuf| image::open(path).unwrap().to_rgb8().into_raw();
+    for transform in ["jpeg_q30", "blur_2px", "half_light", "rotate_plus_5"] {
+        let file = "thermometer_0000.png";
+        assert_ne!(
+            pixels(source.join(file)),
+            pixels(changed.join(transform).join(file)),
+            "{transform} changed nothing"
+        );
+    }
+    for transform in ["jpeg_q30", "blur_2px", "half_light", "rotate_minus_5", "rotate_plus_5", "dead_pixels_12"] {
+        let scores = habitbot::eval::evaluate_labelled(&changed.join(transform)).unwrap();
+        assert_eq!(scores.len(), 3, "{transform}");
+        for (kind, score) in scores {
+            assert_eq!((score.condition.as_str(), score.patches), (transform, 300));
+            match kind {
+                ObjectKind::Door | ObjectKind::AcSwitch => {
+                    assert!(score.accuracy >= 0.99, "{transform} {kind:?}: {score:?}");
+                }
+                // JPEG at quality 30 with 4:2:0 chroma is not held yet: a fifth of the patches
+                // lose a scale mark's colour (docs/METHOD.md, "Perception").
+                ObjectKind::Thermometer if transform == "jpeg_q30" => {}
+                ObjectKind::Thermometer => {
+                    assert!(score.unread as f64 <= 0.01 * 300.0 && score.mae_read_c <= 0.5, "{transform}: {score:?}");
+                }
+            }
+        }
+    }
+}

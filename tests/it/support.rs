@@ -69,3 +69,23 @@ pub fn rerun_cli() -> Command {
          .venv-rerun/bin/pip install rerun-sdk==0.36.3 (or set HABITBOT_RERUN)"
     );
 }
+
+/// A Python with Pillow, for image transforms made by another library than ours: the one in
+/// rerun's virtual environment (`rerun-sdk` needs Pillow; `.ci/run` makes sure of it), or
+/// `HABITBOT_PYTHON`.
+#[cfg(feature = "sim")]
+pub fn pillow_python() -> Command {
+    let beside_rerun = std::env::var_os("HABITBOT_RERUN").map(|r| PathBuf::from(r).with_file_name("python"));
+    let candidates = [
+        std::env::var_os("HABITBOT_PYTHON").map(PathBuf::from),
+        beside_rerun,
+        Some(repo(".venv-rerun/bin/python")),
+        Some(PathBuf::from("python3")),
+    ];
+    for candidate in candidates.into_iter().flatten() {
+        if Command::new(&candidate).args(["-c", "import PIL"]).output().is_ok_and(|o| o.status.success()) {
+            return Command::new(candidate);
+        }
+    }
+    panic!("a Python with Pillow is needed: .venv-rerun/bin/pip install pillow (or set HABITBOT_PYTHON)");
+}
