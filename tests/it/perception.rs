@@ -114,9 +114,12 @@ fn patches_changed_by_another_image_library_are_still_read() {
                 ObjectKind::Door | ObjectKind::AcSwitch => {
                     assert!(score.accuracy >= 0.99, "{transform} {kind:?}: {score:?}");
                 }
-                // JPEG at quality 30 with 4:2:0 chroma is not held yet: a fifth of the patches
-                // lose a scale mark's colour (docs/METHOD.md, "Perception").
-                ObjectKind::Thermometer if transform == "jpeg_q30" => {}
+                // JPEG at quality 30 with 4:2:0 chroma is held looser than the goal (1 %,
+                // 0.5 °C), which it misses narrowly (docs/METHOD.md, "Perception"); before the
+                // marks were looked for by their ink a fifth of the patches gave no reading.
+                ObjectKind::Thermometer if transform == "jpeg_q30" => {
+                    assert!(score.unread as f64 <= 0.03 * 300.0 && score.mae_read_c <= 0.6, "{transform}: {score:?}");
+                }
                 ObjectKind::Thermometer => {
                     assert!(score.unread as f64 <= 0.01 * 300.0 && score.mae_read_c <= 0.5, "{transform}: {score:?}");
                 }
