@@ -162,10 +162,11 @@ fn tube_axis(planes: &Planes, centre: usize) -> (f32, f32) {
     let xs = centre.saturating_sub(6)..=(centre + 6).min(w - 1);
     let rows: Vec<(f32, f32, f32)> = (0..h)
         .map(|y| {
-            let weights: Vec<(f32, f32)> = xs.clone().map(|x| (x as f32, redness(planes.at(x, y)).max(0.0))).collect();
-            let sum: f32 = weights.iter().map(|(_, r)| r).sum();
-            let mean_x = weights.iter().map(|(x, r)| x * r).sum::<f32>() / sum.max(1e-6);
-            (y as f32, mean_x, sum)
+            let (sum, moment) = xs.clone().fold((0.0, 0.0), |(sum, moment), x| {
+                let red = redness(planes.at(x, y)).max(0.0);
+                (sum + red, moment + x as f32 * red)
+            });
+            (y as f32, moment / sum.max(1e-6), sum)
         })
         .collect();
     let peak = rows.iter().map(|r| r.2).fold(0.0, f32::max);
