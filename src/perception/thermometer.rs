@@ -70,8 +70,7 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let row_red: Vec<f32> = (0..h).map(|y| cols(y, -4, 4).map(|x| red_not_blue(planes.at(x, y))).sum()).collect();
     // 2. The marks: by their blue; where a compressed stream has smeared that away (4:2:0
     // chroma at JPEG quality 30 leaves a 2-px mark beside the red bulb grey), by their ink.
-    let by_blue = |p: [f32; 3]| blueness_linear(p);
-    let Some((y_hi, y_lo, blue_peak)) = find_marks(planes, &cols, &by_blue, axis_b).or_else(|| {
+    let Some((y_hi, y_lo, blue_peak)) = find_marks(planes, &cols, &blueness_linear, axis_b).or_else(|| {
         let mut band: Vec<f32> = (0..h).flat_map(|y| cols(y, -13, -2).map(move |x| luma(planes.at(x, y)))).collect();
         let board_luma = quantile(&mut band, 0.9);
         find_marks(planes, &cols, &|p| mark_ink(p, board_luma), axis_b)
