@@ -20,9 +20,10 @@
 //!    y_lo, y_hi are the centroids of the background-free blueness over just the columns a mark
 //!    covers and a window 2 rows wider than each run (on a leaning board, moved along the mark to
 //!    the axis). Where two are not seen by their blue — JPEG's 4:2:0 chroma averages a 2-px mark
-//!    into a 16-px block and, beside the red bulb, cancels it — the same search runs on their ink
-//!    (darkness against the board, less what warmth explains, `mark_ink`), which survives in the
-//!    full-resolution luma.
+//!    into a 16-px block and, beside the red bulb, cancels it — the lower mark is placed from the
+//!    upper one and the bulb's bottom edge in the luma (0.042 m below the mark); failing that,
+//!    the same search runs on the marks' ink (darkness against the board, less what warmth
+//!    explains, `mark_ink`), which survives in the full-resolution luma.
 //! 3. The liquid's top: per row a share of liquid, 0 at the bare board's level and 1 at the
 //!    column's (the median of the red rows above the bulb), measured by a matched filter (the
 //!    row's red weighted by the column's mean profile across it, so board pixels add no noise);
@@ -38,7 +39,7 @@
 //! Confidence falls when the marks or the liquid are faint or the geometry is implausible.
 
 use super::pixels::{Planes, blueness_linear, quantile, red_not_blue, redness};
-use super::render::{BULB_R_M, MARK_X_M, SCALE_HIGH_C, SCALE_LOW_C, TUBE_BOTTOM_M, TUBE_TOP_M};
+use super::render::{BULB_R_M, BULB_Y_M, MARK_X_M, SCALE_HIGH_C, SCALE_LOW_C, TUBE_BOTTOM_M, TUBE_TOP_M};
 
 /// A thermometer reading and how much to trust it (0 … 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,11 +71,15 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let row_red: Vec<f32> = (0..h).map(|y| cols(y, -4, 4).map(|x| red_not_blue(planes.at(x, y))).sum()).collect();
     // 2. The marks: by their blue; where a compressed stream has smeared that away (4:2:0
     // chroma at JPEG quality 30 leaves a 2-px mark beside the red bulb grey), by their ink.
-    let Some((y_hi, y_lo, blue_peak)) = find_marks(planes, &cols, &blueness_linear, axis_b).or_else(|| {
-        let mut band: Vec<f32> = (0..h).flat_map(|y| cols(y, -13, -2).map(move |x| luma(planes.at(x, y)))).collect();
-        let board_luma = quantile(&mut band, 0.9);
-        find_marks(planes, &cols, &|p| mark_ink(p, board_luma), axis_b)
-    }) else {
+    let Some((y_hi, y_lo, blue_peak)) = find_marks(planes, &cols, &blueness_linear, axis_b)
+        .or_else(|| upper_mark_and_bulb(planes, &cols, &row_red))
+        .or_else(|| {
+            let mut band: Vec<f32> =
+                (0..h).flat_map(|y| cols(y, -13, -2).map(move |x| luma(planes.at(x, y)))).collect();
+            let board_luma = quantile(&mut band, 0.9);
+            find_marks(planes, &cols, &|p| mark_ink(p, board_luma), axis_b)
+        })
+    else {
         return none;
     };
     let span_px = y_lo - y_hi;
@@ -262,6 +267,55 @@ fn find_marks(
     let (y_hi, y_lo) = (centre_of(upper) - beside, centre_of(lower) - beside);
     // The 0.32 m scale seen from 0.5–2 m spans 20–85 px.
     (15.0..=95.0).contains(&(y_lo - y_hi)).then_some((y_hi, y_lo, blue_peak))
+}
+
+/// The scale from the upper mark's blue and the bulb's bottom edge in the luma, for when the
+/// lower mark's colour is gone (beside the bulb, 4:2:0 chroma cancels it): the bulb's bottom lies
+/// 0.042 m below the lower mark, 0.131 of the scale's span. None unless the strongest blue run
+/// lies above the liquid.
+fn upper_mark_and_bulb(
+    planes: &Planes,
+    cols: &dyn Fn(usize, isize, isize) -> std::ops::RangeInclusive<usize>,
+    row_red: &[f32],
+) -> Option<(f32, f32, f32)> {
+    let h = planes.height;
+    let row_blue: Vec<f32> =
+        (0..h).map(|y| cols(y, -13, -2).map(|x| blueness_linear(planes.at(x, y)).max(0.0)).sum()).collect();
+    let blue3: Vec<f32> = (0..h).map(|y| row_blue[y.saturating_sub(1)..=(y + 1).min(h - 1)].iter().sum()).collect();
+    let peak = blue3.iter().copied().fold(0.0, f32::max);
+    let &(a, b) = runs_above(&blue3, 0.5 * peak)
+        .iter()
+        .max_by(|p, q| blue3[p.0..=p.1].iter().sum::<f32>().total_cmp(&blue3[q.0..=q.1].iter().sum::<f32>()))?;
+    let window = a.saturating_sub(2)..=(b + 2).min(h - 1);
+    let weight: f32 = window.clone().map(|y| row_blue[y]).sum();
+    let y_hi = window.map(|y| row_blue[y] * (y as f32 + 0.5)).sum::<f32>() / weight.max(1e-6);
+    // The red run: the liquid and the bulb, below the mark.
+    let mut sorted = row_red.to_vec();
+    let base = quantile(&mut sorted, 0.2);
+    let red_peak = row_red.iter().copied().fold(0.0, f32::max) - base;
+    let &(red_top, red_bottom) = runs_above(&row_red.iter().map(|r| r - base).collect::<Vec<_>>(), 0.3 * red_peak)
+        .iter()
+        .max_by_key(|(a, b)| b - a)?;
+    if peak < 0.8 || red_peak < MIN_RED || y_hi >= red_top as f32 {
+        return None;
+    }
+    // The bulb's bottom: each row around the run's end adds its share of liquid in the core's
+    // luma (liquid dark, board light).
+    let core = |y: usize| {
+        let xs = cols(y, -1, 1);
+        let n = xs.clone().count().max(1) as f32;
+        xs.map(|x| luma(planes.at(x, y))).sum::<f32>() / n
+    };
+    let (r0, r1) = (red_bottom.saturating_sub(3), (red_bottom + 3).min(h - 1));
+    let liquid = core(r0.saturating_sub(2));
+    let board = core((r1 + 2).min(h - 1));
+    if board - liquid < 0.05 {
+        return None;
+    }
+    let y_bottom = r0 as f32 + (r0..=r1).map(|y| ((board - core(y)) / (board - liquid)).clamp(0.0, 1.0)).sum::<f32>();
+    let k = (TUBE_BOTTOM_M - (BULB_Y_M - BULB_R_M)) / (TUBE_TOP_M - TUBE_BOTTOM_M);
+    let y_lo = (y_bottom + k * y_hi) / (1.0 + k);
+    (15.0..=95.0).contains(&(y_lo - y_hi)).then_some((y_hi, y_lo, row_blue.iter().copied().fold(0.0, f32::max)))
 }
 
 /// Ink on the thermometer's board: how much darker than the board (`board_luma`) a pixel is,
