@@ -41,6 +41,9 @@
 use super::pixels::{Planes, blueness_linear, quantile, red_not_blue, redness};
 use super::render::{BULB_R_M, BULB_Y_M, MARK_X_M, SCALE_HIGH_C, SCALE_LOW_C, TUBE_BOTTOM_M, TUBE_TOP_M};
 
+/// The columns `from`…`to` px off the tube's axis at a row: `cols(y, from, to)`.
+type Cols<'a> = &'a dyn Fn(usize, isize, isize) -> std::ops::RangeInclusive<usize>;
+
 /// A thermometer reading and how much to trust it (0 … 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThermometerReading {
@@ -85,21 +88,11 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let span_px = y_lo - y_hi;
 
     // 3. The liquid's top.
-    let mut sorted = row_red.clone();
-    let base = quantile(&mut sorted, 0.2);
-    let peak = row_red.iter().copied().fold(0.0, f32::max) - base;
-    if peak < MIN_RED {
-        return none;
-    }
     // The column's rows: the red rows above the bulb (0.04 m tall, at the scale the marks give).
     // Their median is the column's level, and their mean profile across the column a matched
     // filter that weighs each pixel of a row by how much liquid it shows, so the board's pixels
     // add no noise.
-    let Some(&(red_top, red_bottom)) =
-        runs_above(&row_red.iter().map(|r| r - base).collect::<Vec<_>>(), 0.3 * peak).iter().max_by_key(|(a, b)| b - a)
-    else {
-        return none;
-    };
+    let Some((base, red_top, red_bottom)) = red_run(&row_red) else { return none };
     let bulb_rows = (2.0 * BULB_R_M * span_px / (TUBE_TOP_M - TUBE_BOTTOM_M)).ceil() as usize + 1;
     let column_end = red_bottom.saturating_sub(bulb_rows).max(red_top + 1).min(h - 1);
     let mut column_rows: Vec<f32> = row_red[red_top..=column_end].iter().map(|r| r - base).collect();
@@ -129,11 +122,7 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let y_top_colour = t0 as f32 + (t0..=t1).map(|y| 1.0 - matched(y)).sum::<f32>();
     // The same edge in the luma along the tube's core (the liquid dark, the glass light): where a
     // stream has kept the luma sharp and smeared the colour.
-    let core = |y: usize| {
-        let xs = cols(y, -1, 1);
-        let n = xs.clone().count().max(1) as f32;
-        xs.map(|x| luma(planes.at(x, y))).sum::<f32>() / n
-    };
+    let core = |y: usize| core_luma(planes, &cols, y);
     let mut liquid_rows: Vec<f32> = (m0..=m1).map(core).collect();
     let liquid = quantile(&mut liquid_rows, 0.5);
     let glass_from = (y_hi.ceil() as usize + 2).min(h - 1);
@@ -199,20 +188,11 @@ fn tube_axis(planes: &Planes, centre: usize) -> (f32, f32) {
 /// `measure`, the marks' colour, beside the tube; none if two marks are not seen a plausible
 /// distance apart. `cols(y, from, to)` are the columns `from`…`to` px off the axis at row `y`;
 /// `axis_b` is its lean (x per row).
-fn find_marks(
-    planes: &Planes,
-    cols: &dyn Fn(usize, isize, isize) -> std::ops::RangeInclusive<usize>,
-    measure: &dyn Fn([f32; 3]) -> f32,
-    axis_b: f32,
-) -> Option<(f32, f32, f32)> {
+fn find_marks(planes: &Planes, cols: Cols, measure: &dyn Fn([f32; 3]) -> f32, axis_b: f32) -> Option<(f32, f32, f32)> {
     let h = planes.height;
-    // (For finding the marks clipped at zero, so that the red bulb beside the lower mark does
-    // not cancel it.)
-    let row_blue: Vec<f32> =
-        (0..h).map(|y| cols(y, -13, -2).map(|x| measure(planes.at(x, y)).max(0.0)).sum()).collect();
-
-    // Whether any are seen at all is judged on sums of five rows, which blur spreads a mark within but does not weaken (a single row's peak fell below the bar under
-    // 2 px of blur).
+    let (row_blue, blue3) = blue_rows(planes, cols, measure);
+    // Whether any are seen at all is judged on sums of five rows, which blur spreads a mark
+    // within but does not weaken (a single row's peak fell below the bar under 2 px of blur).
     let blue_peak = row_blue.iter().copied().fold(0.0, f32::max);
     let blue5_peak =
         (0..h).map(|y| row_blue[y.saturating_sub(2)..=(y + 2).min(h - 1)].iter().sum::<f32>()).fold(0.0, f32::max);
@@ -221,7 +201,6 @@ fn find_marks(
     }
     // Runs of blue rows, found on sums of three rows (a mark may straddle two at half strength
     // each); noise may split a mark's run, so runs a row or two apart are one.
-    let blue3: Vec<f32> = (0..h).map(|y| row_blue[y.saturating_sub(1)..=(y + 1).min(h - 1)].iter().sum()).collect();
     let blue3_peak = blue3.iter().copied().fold(0.0, f32::max);
     let mut runs: Vec<(usize, usize)> = Vec::new();
     // (Blur spreads the upper mark more than the lower, by up to 2.6 times in its peak.)
@@ -273,15 +252,9 @@ fn find_marks(
 /// lower mark's colour is gone (beside the bulb, 4:2:0 chroma cancels it): the bulb's bottom lies
 /// 0.042 m below the lower mark, 0.131 of the scale's span. None unless the strongest blue run
 /// lies above the liquid.
-fn upper_mark_and_bulb(
-    planes: &Planes,
-    cols: &dyn Fn(usize, isize, isize) -> std::ops::RangeInclusive<usize>,
-    row_red: &[f32],
-) -> Option<(f32, f32, f32)> {
+fn upper_mark_and_bulb(planes: &Planes, cols: Cols, row_red: &[f32]) -> Option<(f32, f32, f32)> {
     let h = planes.height;
-    let row_blue: Vec<f32> =
-        (0..h).map(|y| cols(y, -13, -2).map(|x| blueness_linear(planes.at(x, y)).max(0.0)).sum()).collect();
-    let blue3: Vec<f32> = (0..h).map(|y| row_blue[y.saturating_sub(1)..=(y + 1).min(h - 1)].iter().sum()).collect();
+    let (row_blue, blue3) = blue_rows(planes, cols, &blueness_linear);
     let peak = blue3.iter().copied().fold(0.0, f32::max);
     let &(a, b) = runs_above(&blue3, 0.5 * peak)
         .iter()
@@ -290,22 +263,13 @@ fn upper_mark_and_bulb(
     let weight: f32 = window.clone().map(|y| row_blue[y]).sum();
     let y_hi = window.map(|y| row_blue[y] * (y as f32 + 0.5)).sum::<f32>() / weight.max(1e-6);
     // The red run: the liquid and the bulb, below the mark.
-    let mut sorted = row_red.to_vec();
-    let base = quantile(&mut sorted, 0.2);
-    let red_peak = row_red.iter().copied().fold(0.0, f32::max) - base;
-    let &(red_top, red_bottom) = runs_above(&row_red.iter().map(|r| r - base).collect::<Vec<_>>(), 0.3 * red_peak)
-        .iter()
-        .max_by_key(|(a, b)| b - a)?;
-    if peak < 0.8 || red_peak < MIN_RED || y_hi >= red_top as f32 {
+    let (_, red_top, red_bottom) = red_run(row_red)?;
+    if peak < 0.8 || y_hi >= red_top as f32 {
         return None;
     }
     // The bulb's bottom: each row around the run's end adds its share of liquid in the core's
     // luma (liquid dark, board light).
-    let core = |y: usize| {
-        let xs = cols(y, -1, 1);
-        let n = xs.clone().count().max(1) as f32;
-        xs.map(|x| luma(planes.at(x, y))).sum::<f32>() / n
-    };
+    let core = |y: usize| core_luma(planes, cols, y);
     let (r0, r1) = (red_bottom.saturating_sub(3), (red_bottom + 3).min(h - 1));
     let liquid = core(r0.saturating_sub(2));
     let board = core((r1 + 2).min(h - 1));
@@ -325,6 +289,39 @@ fn upper_mark_and_bulb(
 /// their darkness survives in the luma.
 fn mark_ink(p: [f32; 3], board_luma: f32) -> f32 {
     ((board_luma - luma(p)) - 1.56 * (p[0] - p[2]).max(0.0)) / board_luma.max(0.02)
+}
+
+/// Per row, `measure` summed over the 2–13 px left of the axis (where the marks are), clipped at
+/// zero so that the red bulb beside the lower mark does not cancel it; and the same summed over
+/// three rows.
+fn blue_rows(planes: &Planes, cols: Cols, measure: &dyn Fn([f32; 3]) -> f32) -> (Vec<f32>, Vec<f32>) {
+    let h = planes.height;
+    let row_blue: Vec<f32> =
+        (0..h).map(|y| cols(y, -13, -2).map(|x| measure(planes.at(x, y)).max(0.0)).sum()).collect();
+    let blue3 = (0..h).map(|y| row_blue[y.saturating_sub(1)..=(y + 1).min(h - 1)].iter().sum()).collect();
+    (row_blue, blue3)
+}
+
+/// The red run down the column (liquid and bulb): the board's level of `row_red` (its 20 %
+/// quantile) and the first and last row of the longest run above 30 % of the peak over it; none
+/// if the peak is below [`MIN_RED`].
+fn red_run(row_red: &[f32]) -> Option<(f32, usize, usize)> {
+    let mut sorted = row_red.to_vec();
+    let base = quantile(&mut sorted, 0.2);
+    let peak = row_red.iter().copied().fold(0.0, f32::max) - base;
+    if peak < MIN_RED {
+        return None;
+    }
+    let above: Vec<f32> = row_red.iter().map(|r| r - base).collect();
+    let &(top, bottom) = runs_above(&above, 0.3 * peak).iter().max_by_key(|(a, b)| b - a)?;
+    Some((base, top, bottom))
+}
+
+/// The mean luma of the tube's core (the axis and a pixel either side) at row `y`.
+fn core_luma(planes: &Planes, cols: Cols, y: usize) -> f32 {
+    let xs = cols(y, -1, 1);
+    let n = xs.clone().count().max(1) as f32;
+    xs.map(|x| luma(planes.at(x, y))).sum::<f32>() / n
 }
 
 /// Luma, as JPEG computes it (ITU-R BT.601).
