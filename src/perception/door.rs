@@ -89,23 +89,46 @@ pub fn read_door(image: &RgbImage, focal_px: f32) -> DoorReading {
     if last - first + 1 < 8 {
         return unread;
     }
-    // Its outermost columns mix the doorway with the trim (blur, partial pixels): the share is
-    // read without them.
+    // Its outermost columns mix the doorway with the trim (blur, partial pixels): the heights
+    // are fitted without them.
     let doorway: Vec<usize> = (first + 1..last).collect();
     // The leaf's share, read along the doorway's middle rows: the camera is at the door's
     // middle height, so wherever the leaf hides a column it hides the middle of it (it may not
     // hide the ends: swung out, it is farther away and looks shorter than the doorway).
-    let middle_row = |x: usize| row_sum[x] / seen[x].max(1);
-    let leaf_share = doorway
-        .iter()
-        .map(|&x| {
-            let m = middle_row(x);
-            let band = m.saturating_sub(3)..=(m + 3).min(h - 1);
-            let n = band.clone().count() as f32;
-            band.filter(|&y| classes.at(x, y) == LEAF).count() as f32 / n
-        })
+    let middle_row = |x: usize| row_sum[x.clamp(first, last)] / seen[x.clamp(first, last)].max(1);
+    let band = |x: usize| {
+        let m = middle_row(x);
+        m.saturating_sub(3)..=(m + 3).min(h - 1)
+    };
+    // Inside, a pixel counts if it is clearly leaf. Within 3 columns of the doorway's ends, where
+    // the leaf meets the neutral trim, it counts by how much leaf it holds: its red excess
+    // (r − max(g, b): linear in a blend of leaf and trim) over the leaf's own (the median of the
+    // pixels clearly leaf), and 2 columns beyond the doorway add what blur spread past it.
+    // Counting only pixels clearly leaf there lost the blend on both sides and read a closed
+    // door under 2 px of blur as opened 24–29°; inside, JPEG's chroma bleeds the leaf's red
+    // into the sky beside it, which clear leaf does not count.
+    let mut leaf_excess: Vec<i32> = (first..=last)
+        .flat_map(|x| band(x).map(move |y| (x, y)))
+        .filter(|&(x, y)| classes.at(x, y) == LEAF)
+        .map(|(x, y)| classes.red_excess(x, y))
+        .collect();
+    let leaf_level = if leaf_excess.is_empty() {
+        f32::INFINITY
+    } else {
+        let k = leaf_excess.len() / 2;
+        *leaf_excess.select_nth_unstable(k).1 as f32
+    };
+    let leaf_in = |x: usize, y: usize| {
+        if x < first + 3 || x + 3 > last {
+            (classes.red_excess(x, y) as f32 / leaf_level).clamp(0.0, 1.0)
+        } else {
+            f32::from(u8::from(classes.at(x, y) == LEAF))
+        }
+    };
+    let leaf_share = (first.saturating_sub(2)..=(last + 2).min(w - 1))
+        .map(|x| band(x).map(|y| leaf_in(x, y)).sum::<f32>() / band(x).count() as f32)
         .sum::<f32>()
-        / doorway.len() as f32;
+        / (last - first + 1) as f32;
 
     // 1. The silhouette's edges (half a column out from the outermost doorway columns) and the
     //    heights there, from a line fitted to the column heights.
@@ -238,9 +261,14 @@ impl PixelClasses {
         Self { width: w, height: h, across, bright }
     }
 
-    /// The class of the pixel at column `x`, row `y`. The tests are combined without
-    /// branches, as noise makes them unpredictable.
-    fn at(&self, x: usize, y: usize) -> u8 {
+    /// Red over the larger of green and blue, summed over the 3 × 3 pixels about (`x`, `y`).
+    fn red_excess(&self, x: usize, y: usize) -> i32 {
+        let (r, g, b) = self.sums(x, y);
+        r - g.max(b)
+    }
+
+    /// The channels summed over the 3 × 3 pixels about (`x`, `y`).
+    fn sums(&self, x: usize, y: usize) -> (i32, i32, i32) {
         let stride = 3 * self.width;
         let (up, down) = (y.saturating_sub(1), (y + 1).min(self.height - 1));
         let sum3 = |c: usize| {
@@ -249,7 +277,13 @@ impl PixelClasses {
                 + i32::from(self.across[y * stride + i])
                 + i32::from(self.across[down * stride + i])
         };
-        let (r, g, b) = (sum3(0), sum3(1), sum3(2));
+        (sum3(0), sum3(1), sum3(2))
+    }
+
+    /// The class of the pixel at column `x`, row `y`. The tests are combined without
+    /// branches, as noise makes them unpredictable.
+    fn at(&self, x: usize, y: usize) -> u8 {
+        let (r, g, b) = self.sums(x, y);
         let sum = r + g + b;
         // redness > 0.25, as in `pixels::redness` (its 0.05 is 115 in sums of 9 × 255).
         let leaf = 4 * (r - g.max(b)) > sum + 115;

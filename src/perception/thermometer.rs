@@ -6,7 +6,7 @@
 //! the distance and bearing. The scale's ends are marked in blue beside the tube: 10 °C at the
 //! lower mark, 40 °C at the upper.
 //!
-//! 1. The column: the patch column of greatest summed redness (liquid and bulb), and the tube's
+//! 1. The column: the patch column of most clearly red pixels (liquid and bulb), and the tube's
 //!    axis through it — upright, unless the red rows' centroids lean by more than 1.5° (a camera
 //!    not level), when every band below follows the axis row by row. Per row, the red summed
 //!    over 4 px either side of the axis, and the blue over the 2–13 px left of it (where the
@@ -16,13 +16,16 @@
 //!    (it read 0.7 °C low there under 2 px of blur). (A blue measure blind to the liquid in
 //!    turn, blue over green, moved the marks less under blur but made dark noisy patches read up
 //!    to 2.5 °C off.)
-//! 2. The marks: the two strongest runs of blue rows give a first scale; with it, their centres
+//! 2. The marks: per row the blue beside the tube less its level around the row (a 7-row
+//!    top-hat, which takes away the steps JPEG leaves from one 8-row block to the next and the
+//!    level of a person's shirt across the band: the marks stand out of both by their few rows).
+//!    The two strongest runs of blue rows give a first scale; with it, their centres
 //!    y_lo, y_hi are the centroids of the background-free blueness over just the columns a mark
 //!    covers and a window 2 rows wider than each run (on a leaning board, moved along the mark to
 //!    the axis). Where two are not seen by their blue — JPEG's 4:2:0 chroma averages a 2-px mark
 //!    into a 16-px block and, beside the red bulb, cancels it — the lower mark is placed from the
 //!    upper one and the bulb's bottom edge in the luma (0.042 m below the mark); failing that,
-//!    the same search runs on the marks' ink (darkness against the board, less what warmth
+//!    the same two searches run on the marks' ink (darkness against the board, less what warmth
 //!    explains, `mark_ink`), which survives in the full-resolution luma.
 //! 3. The liquid's top: per row a share of liquid, 0 at the bare board's level and 1 at the
 //!    column's (the median of the red rows above the bulb), measured by a matched filter (the
@@ -61,7 +64,11 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let (w, h) = (planes.width, planes.height);
     let none = ThermometerReading { reading_c: f32::NAN, confidence: 0.0 };
     // 1. The column, and the per-row profiles beside it.
-    let column_red: Vec<f32> = (0..w).map(|x| (0..h).map(|y| redness(planes.at(x, y)).max(0.0)).sum::<f32>()).collect();
+    // Pixels count only where clearly red (redness over 0.1: the liquid's is 0.6, blurred 0.3):
+    // the beige wall (0.02) over a whole column, or its blurred edge against a person's purple
+    // shirt, outweighed a short blurred column in sum, and so did a dark patch's chroma noise.
+    let column_red: Vec<f32> =
+        (0..w).map(|x| (0..h).map(|y| (redness(planes.at(x, y)) - 0.1).max(0.0)).sum::<f32>()).collect();
     let Some(centre) = (0..w).max_by(|&a, &b| column_red[a].total_cmp(&column_red[b])) else { return none };
     // The tube's axis, x = a + b·y: upright unless the red column leans by more than 1.5°
     // (a camera that is not level), and then followed row by row so that the band beside it
@@ -74,15 +81,15 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let row_red: Vec<f32> = (0..h).map(|y| cols(y, -4, 4).map(|x| red_not_blue(planes.at(x, y))).sum()).collect();
     // 2. The marks: by their blue; where a compressed stream has smeared that away (4:2:0
     // chroma at JPEG quality 30 leaves a 2-px mark beside the red bulb grey), by their ink.
-    let Some((y_hi, y_lo, blue_peak)) = find_marks(planes, &cols, &blueness_linear, axis_b)
-        .or_else(|| upper_mark_and_bulb(planes, &cols, &row_red))
-        .or_else(|| {
-            let mut band: Vec<f32> =
-                (0..h).flat_map(|y| cols(y, -13, -2).map(move |x| luma(planes.at(x, y)))).collect();
-            let board_luma = quantile(&mut band, 0.9);
-            find_marks(planes, &cols, &|p| mark_ink(p, board_luma), axis_b)
-        })
-    else {
+    // Either way, both marks if they are seen, else the upper one and the bulb.
+    let marks = |measure: &dyn Fn([f32; 3]) -> f32| {
+        find_marks(planes, &cols, measure, axis_b).or_else(|| upper_mark_and_bulb(planes, &cols, measure, &row_red))
+    };
+    let Some((y_hi, y_lo, blue_peak)) = marks(&blueness_linear).or_else(|| {
+        let mut band: Vec<f32> = (0..h).flat_map(|y| cols(y, -13, -2).map(move |x| luma(planes.at(x, y)))).collect();
+        let board_luma = quantile(&mut band, 0.9);
+        marks(&|p| mark_ink(p, board_luma))
+    }) else {
         return none;
     };
     let span_px = y_lo - y_hi;
@@ -228,8 +235,9 @@ fn find_marks(planes: &Planes, cols: Cols, measure: &dyn Fn([f32; 3]) -> f32, ax
     let px_per_m = (mid(lower) - mid(upper)) / (TUBE_TOP_M - TUBE_BOTTOM_M);
     let (near, far) = ((MARK_X_M.0 + 0.003) * px_per_m, (MARK_X_M.1 - 0.003) * px_per_m);
     let (far_col, near_col) = (-(far.round() as isize), -(near.round().max(1.0) as isize));
-    let row_mark: Vec<f32> =
-        (0..h).map(|y| cols(y, far_col, near_col).map(|x| measure(planes.at(x, y))).sum()).collect();
+    let row_mark: Vec<f32> = top_hat(
+        &(0..h).map(|y| cols(y, far_col, near_col).map(|x| measure(planes.at(x, y))).sum::<f32>()).collect::<Vec<_>>(),
+    );
     let mut off_marks: Vec<f32> = (0..h)
         .filter(|y| ![upper, lower].iter().any(|&(a, b)| *y + 4 >= a && *y <= b + 4))
         .map(|y| row_mark[y])
@@ -248,13 +256,18 @@ fn find_marks(planes: &Planes, cols: Cols, measure: &dyn Fn([f32; 3]) -> f32, ax
     (15.0..=95.0).contains(&(y_lo - y_hi)).then_some((y_hi, y_lo, blue_peak))
 }
 
-/// The scale from the upper mark's blue and the bulb's bottom edge in the luma, for when the
-/// lower mark's colour is gone (beside the bulb, 4:2:0 chroma cancels it): the bulb's bottom lies
-/// 0.042 m below the lower mark, 0.131 of the scale's span. None unless the strongest blue run
-/// lies above the liquid.
-fn upper_mark_and_bulb(planes: &Planes, cols: Cols, row_red: &[f32]) -> Option<(f32, f32, f32)> {
+/// The scale from the upper mark (seen by `measure`) and the bulb's bottom edge in the luma, for
+/// when the lower mark is gone (beside the bulb, 4:2:0 chroma cancels its blue): the bulb's bottom
+/// lies 0.042 m below the lower mark, 0.131 of the scale's span. None unless the strongest run of
+/// `measure` lies above the liquid.
+fn upper_mark_and_bulb(
+    planes: &Planes,
+    cols: Cols,
+    measure: &dyn Fn([f32; 3]) -> f32,
+    row_red: &[f32],
+) -> Option<(f32, f32, f32)> {
     let h = planes.height;
-    let (row_blue, blue3) = blue_rows(planes, cols, &blueness_linear);
+    let (row_blue, blue3) = blue_rows(planes, cols, measure);
     let peak = blue3.iter().copied().fold(0.0, f32::max);
     let &(a, b) = runs_above(&blue3, 0.5 * peak)
         .iter()
@@ -292,14 +305,27 @@ fn mark_ink(p: [f32; 3], board_luma: f32) -> f32 {
 }
 
 /// Per row, `measure` summed over the 2–13 px left of the axis (where the marks are), clipped at
-/// zero so that the red bulb beside the lower mark does not cancel it; and the same summed over
-/// three rows.
+/// zero so that the red bulb beside the lower mark does not cancel it, less its level around the
+/// row (`top_hat`); and the same summed over three rows.
 fn blue_rows(planes: &Planes, cols: Cols, measure: &dyn Fn([f32; 3]) -> f32) -> (Vec<f32>, Vec<f32>) {
     let h = planes.height;
-    let row_blue: Vec<f32> =
-        (0..h).map(|y| cols(y, -13, -2).map(|x| measure(planes.at(x, y)).max(0.0)).sum()).collect();
+    let row_blue = top_hat(
+        &(0..h).map(|y| cols(y, -13, -2).map(|x| measure(planes.at(x, y)).max(0.0)).sum::<f32>()).collect::<Vec<_>>(),
+    );
     let blue3 = (0..h).map(|y| row_blue[y.saturating_sub(1)..=(y + 1).min(h - 1)].iter().sum()).collect();
     (row_blue, blue3)
+}
+
+/// `values` less their morphological opening over 7 rows (the white top-hat): what stands above
+/// its surroundings over fewer rows than that — a mark, whose 2.4 rows 2 px of blur spread to
+/// about 7 — with every wider level and step taken away. Such steps are JPEG's: each 8-row block
+/// has its mean luma off by its own quantisation error, which in a dark patch matches a mark's
+/// ink; and a blue shirt across the band has a level of its own.
+fn top_hat(values: &[f32]) -> Vec<f32> {
+    let n = values.len();
+    let window = |i: usize| i.saturating_sub(3)..=(i + 3).min(n - 1);
+    let eroded: Vec<f32> = (0..n).map(|i| values[window(i)].iter().copied().fold(f32::INFINITY, f32::min)).collect();
+    (0..n).map(|i| values[i] - eroded[window(i)].iter().copied().fold(f32::NEG_INFINITY, f32::max)).collect()
 }
 
 /// The red run down the column (liquid and bulb): the board's level of `row_red` (its 20 %

@@ -114,16 +114,51 @@ fn patches_changed_by_another_image_library_are_still_read() {
                 ObjectKind::Door | ObjectKind::AcSwitch => {
                     assert!(score.accuracy >= 0.99, "{transform} {kind:?}: {score:?}");
                 }
-                // JPEG at quality 30 with 4:2:0 chroma is held looser than the goal (1 %,
-                // 0.5 °C), which it misses narrowly (docs/METHOD.md, "Perception"); before the
-                // marks were looked for by their ink a fifth of the patches gave no reading.
-                ObjectKind::Thermometer if transform == "jpeg_q30" => {
-                    assert!(score.unread as f64 <= 0.03 * 300.0 && score.mae_read_c <= 0.6, "{transform}: {score:?}");
-                }
                 ObjectKind::Thermometer => {
                     assert!(score.unread as f64 <= 0.01 * 300.0 && score.mae_read_c <= 0.5, "{transform}: {score:?}");
                 }
             }
+        }
+    }
+}
+
+#[test]
+fn a_short_blurred_column_beside_a_person_is_still_found() {
+    use habitbot::perception::{Conditions, Occlusion, Shown, Viewpoint, render};
+    // A person's purple shirt down the patch's left edge, 2 px of blur: the blurred edge between
+    // shirt and beige wall is a little red in every row, more in sum than a column at 15 °C (the
+    // liquid 0.045 m tall) — the tube is where red is clear, not where it adds up.
+    let conditions = Conditions {
+        daylight: 0.0,
+        lamps_on: true,
+        noise_sigma: 0.003,
+        blur_px: 2.0,
+        occlusion: Some(Occlusion { from_left: true, width_share: 0.06 }),
+    };
+    let view = Viewpoint { distance_m: 1.06, bearing_rad: 13.6f32.to_radians(), offset_px: [2.7, 4.4] };
+    let patch = render(&Shown::Thermometer { reading_c: 15.1 }, &view, &conditions, &mut rng_for(3, Stream::Camera));
+    match classify(ObjectKind::Thermometer, &patch).unwrap() {
+        Percept::Thermometer { reading_c, .. } => assert!((reading_c - 15.1).abs() <= 1.0, "{reading_c}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_closed_door_blurred_by_two_pixels_reads_closed() {
+    use habitbot::perception::{Conditions, Shown, Viewpoint, render};
+    use habitbot::vocab::DoorState;
+    // Blur blends the leaf with the trim at both of the doorway's ends; counting only pixels
+    // clearly leaf there took the blend for an opening (24–29° on such patches).
+    let conditions = Conditions { daylight: 0.0, lamps_on: false, noise_sigma: 0.01, blur_px: 2.0, occlusion: None };
+    let mut rng = rng_for(5, Stream::Camera);
+    for (distance_m, bearing_deg) in [(1.28, 10.5), (1.22, 14.3), (1.17, 6.3), (1.21, 8.7)] {
+        let view = Viewpoint { distance_m, bearing_rad: f32::to_radians(bearing_deg), offset_px: [0.0, 0.0] };
+        let patch = render(&Shown::Door { angle_deg: 1.0 }, &view, &conditions, &mut rng);
+        match classify(ObjectKind::Door, &patch).unwrap() {
+            Percept::Door { state, angle_deg, .. } => {
+                assert_eq!(state, DoorState::Closed, "{angle_deg}° from {distance_m} m, {bearing_deg}°");
+            }
+            other => panic!("{other:?}"),
         }
     }
 }
