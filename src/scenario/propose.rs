@@ -263,6 +263,15 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
             .filter(|(pose, _)| {
                 objects.iter().all(|o| (o.pose.position() - pose.position()).length() >= OBJECT_SPACING_M)
             })
+            // The occupant comes in and goes out in front of the first door: no view there (in a
+            // 2 × 2 m room one 0.2 m from it was blocked whenever they arrived).
+            .filter(|(pose, view)| match objects.iter().find(|o| o.kind == ObjectKind::Door) {
+                Some(door) => (entrance_of(door.pose) - view.position()).length() >= PLACE_KEEP_OFF_M,
+                None if kind == ObjectKind::Door => {
+                    objects.iter().all(|o| (o.view.position() - entrance_of(*pose)).length() >= PLACE_KEEP_OFF_M)
+                }
+                None => true,
+            })
             .collect();
         let taken: Vec<Vector> = objects.iter().map(|o| o.pose.position()).chain([dock.position()]).collect();
         let chosen = if objects.is_empty() {
@@ -318,11 +327,13 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
             None => break,
         }
     }
-    let entrance = objects
-        .iter()
-        .find(|o| o.kind == ObjectKind::Door)
-        .map_or(places[0], |door| stand_point(door.pose.position(), door.pose.yaw_rad, PERSON_RADIUS_M));
+    let entrance = objects.iter().find(|o| o.kind == ObjectKind::Door).map_or(places[0], |door| entrance_of(door.pose));
     Ok(Layout { dock, dock_clearance_m, objects, places, entrance })
+}
+
+/// Where the occupant comes in and goes out by a door on the wall at `door`: in front of it.
+fn entrance_of(door: Pose) -> Vector {
+    stand_point(door.position(), door.yaw_rad, PERSON_RADIUS_M)
 }
 
 /// The dock: the cell of the robot's region with the most room nearest the region's centre

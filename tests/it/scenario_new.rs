@@ -91,3 +91,26 @@ fn scenario_new_refuses_to_overwrite_and_says_when_a_map_has_no_room() {
     assert!(stderr.contains("closet.yaml: cannot propose a scenario") && stderr.contains("objects[0]"), "{stderr}");
     assert!(!other.exists());
 }
+
+#[test]
+fn the_occupant_comes_in_away_from_every_view() {
+    // In tiny_rooms (2 × 2 m rooms) seed 2 once put a switch's view 0.18 m from the spot in front
+    // of the door where the occupant comes in: whenever they arrived the robot waited there 10 s
+    // and gave up (4 views missed a day, two of them in the first hour).
+    let dir = tempdir().unwrap();
+    for seed in 1..=6 {
+        let out = propose("tests/fixtures/maps/tiny_rooms.yaml", seed, dir.path(), &format!("tiny_{seed}"));
+        let scenario = Scenario::load(&out).unwrap();
+        let occupant = scenario.file.household.as_ref().and_then(|h| h.occupant.as_ref()).unwrap();
+        for object in &scenario.file.objects {
+            let view = object.view.pose();
+            let gap = ((view.x - occupant.entrance.x).powi(2) + (view.y - occupant.entrance.y).powi(2)).sqrt();
+            assert!(gap >= 0.6, "seed {seed}: {}'s view is {gap:.2} m from the entrance", object.name);
+        }
+        if seed == 2 {
+            let options = PatrolOptions { days: 1.0 / 24.0, progress: false, ..Default::default() };
+            let summary = run_patrol(&scenario, &options, &AtomicBool::new(false)).unwrap();
+            assert_eq!(summary.visits_reached, 2 * 4, "{:?}", summary.unreachable);
+        }
+    }
+}
