@@ -136,13 +136,31 @@ pub(crate) enum Command {
     /// the same weather and of weather never seen; every method and ablation, many seeds. Writes
     /// results.csv (one row per model and split), summary.csv (means and 95 % intervals) and
     /// report.json into the output folder.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Experiment {
+        #[command(subcommand)]
+        command: Option<ExperimentCommand>,
         /// The experiment (TOML, docs/FORMATS.md), e.g. assets/experiments/paper.toml.
+        #[arg(long, required = true)]
+        config: Option<PathBuf>,
+        /// The output folder (a shard's own folder with --shard).
+        #[arg(long, required_unless_present = "plan")]
+        out: Option<PathBuf>,
+        /// Run only shard I of N (I from 0): every N-th job from the I-th, a job being a habit
+        /// and a seed. Writes the jobs' logs, their results.csv and shard.json into OUT for
+        /// `experiment merge`; a shard OUT already holds, done, is skipped. Without it, a Slurm
+        /// array task (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) or a Kubernetes Indexed Job
+        /// (JOB_COMPLETION_INDEX, with --shards) runs its shard. docs/SWEEPS.md.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<habitbot::run::Shard>,
+        /// How many shards, for a scheduler that gives only the index (JOB_COMPLETION_INDEX),
+        /// and for --plan.
+        #[arg(long, value_name = "N")]
+        shards: Option<usize>,
+        /// Print the jobs and how the shards split them as JSON (counts, simulated days), and
+        /// run nothing.
         #[arg(long)]
-        config: PathBuf,
-        /// The output folder.
-        #[arg(long)]
-        out: PathBuf,
+        plan: bool,
         /// Read the runs' logs an earlier experiment left in OUT/runs instead of simulating them
         /// again (same scenario, habits, seeds and days; to learn and score anew).
         #[arg(long)]
@@ -359,6 +377,25 @@ impl KindArg {
             Self::Thermometer => ObjectKind::Thermometer,
         }
     }
+}
+
+#[cfg(feature = "sim")]
+#[derive(Subcommand)]
+pub(crate) enum ExperimentCommand {
+    /// Put an experiment's shards together: checks that they are of one experiment and binary,
+    /// none missing or given twice, and writes the results.csv, summary.csv, report.json,
+    /// experiment.rrd and figures the unsharded run writes.
+    Merge {
+        /// The output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shards' folders (each one `experiment --shard` wrote).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Send no layout with experiment.rrd (the viewer then lays it out by itself).
+        #[arg(long)]
+        no_blueprint: bool,
+    },
 }
 
 #[derive(Subcommand)]

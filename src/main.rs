@@ -117,8 +117,37 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         #[cfg(feature = "sim")]
         Command::Classify { kind, files } => classify(kind.kind(), &files),
         #[cfg(feature = "sim")]
-        Command::Experiment { config, out, reuse_runs, no_blueprint } => {
-            experiment(&config, &out, reuse_runs, !no_blueprint)
+        Command::Experiment { command: Some(cli::ExperimentCommand::Merge { out, shards, no_blueprint }), .. } => {
+            let started = std::time::Instant::now();
+            let run = habitbot::run::merge_shards(&shards, &out, !no_blueprint)?;
+            report_experiment(&run, &out, started)
+        }
+        #[cfg(feature = "sim")]
+        Command::Experiment { command: None, config, out, shard, shards, plan, reuse_runs, no_blueprint } => {
+            // clap requires both unless a subcommand is given (and --out unless --plan).
+            let config = config.unwrap_or_default();
+            if shards == Some(0) {
+                return Err(Error::Option { option: "shards", problem: "0: there must be at least one".into() });
+            }
+            let shard = match shard {
+                Some(shard) => Some(shard),
+                // A plan for N shards needs no index.
+                None if plan && shards.is_some() => None,
+                None => habitbot::run::Shard::from_environment(shards)
+                    .map_err(|problem| Error::Option { option: "shard", problem })?,
+            };
+            if plan {
+                let experiment = habitbot::run::read_experiment(&config)?;
+                let count = shard.map_or(shards.unwrap_or(1), |s| s.count);
+                print_line(&to_json(&habitbot::run::plan(&experiment, count))?);
+                return Ok(());
+            }
+            let out = out.unwrap_or_default();
+            let runs = if reuse_runs { habitbot::run::Runs::Reuse } else { habitbot::run::Runs::Simulate };
+            match shard {
+                Some(shard) => experiment_shard(&config, &out, shard, runs),
+                None => experiment(&config, &out, runs, !no_blueprint),
+            }
         }
         #[cfg(feature = "sim")]
         Command::PlotExperiment { summary, out } => {
@@ -192,11 +221,54 @@ fn learn(
 }
 
 #[cfg(feature = "sim")]
-fn experiment(config: &std::path::Path, out: &std::path::Path, reuse_runs: bool, blueprint: bool) -> Result<(), Error> {
+fn experiment(
+    config: &std::path::Path,
+    out: &std::path::Path,
+    runs: habitbot::run::Runs,
+    blueprint: bool,
+) -> Result<(), Error> {
     let started = std::time::Instant::now();
     let experiment = habitbot::run::read_experiment(config)?;
-    let runs = if reuse_runs { habitbot::run::Runs::Reuse } else { habitbot::run::Runs::Simulate };
     let run = habitbot::run::run_experiment(&experiment, out, runs, blueprint)?;
+    report_experiment(&run, out, started)
+}
+
+#[cfg(feature = "sim")]
+fn experiment_shard(
+    config: &std::path::Path,
+    out: &std::path::Path,
+    shard: habitbot::run::Shard,
+    runs: habitbot::run::Runs,
+) -> Result<(), Error> {
+    let started = std::time::Instant::now();
+    let experiment = habitbot::run::read_experiment(config)?;
+    let run = habitbot::run::run_shard(&experiment, out, shard, runs)?;
+    if run.skipped {
+        eprintln!(
+            "habitbot: shard {} ({} jobs) is already done in {}: not run again",
+            run.shard,
+            run.jobs,
+            out.display()
+        );
+    } else {
+        eprintln!(
+            "habitbot: shard {} ({} jobs) in {:.0} s: {}",
+            run.shard,
+            run.jobs,
+            started.elapsed().as_secs_f64(),
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+/// Prints what an experiment came to: its claims, and where the results are.
+#[cfg(feature = "sim")]
+fn report_experiment(
+    run: &habitbot::run::ExperimentRun,
+    out: &std::path::Path,
+    started: std::time::Instant,
+) -> Result<(), Error> {
     for c in &run.claims {
         print_line(&format!(
             "{} / {} vs {}: r_A on seen cues {} ({:+.3} ± {:.3}); r_D on new cues {} ({:+.3} ± {:.3})",

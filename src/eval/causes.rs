@@ -92,6 +92,11 @@ impl CauseCounts {
         self.counts
     }
 
+    /// Counts given in [`Cause::ALL`]'s order (as [`Self::values`] gives them).
+    pub fn from_values(counts: [usize; 9]) -> Self {
+        Self { counts }
+    }
+
     /// All of them.
     pub fn total(&self) -> usize {
         self.counts.iter().sum()

@@ -28,7 +28,7 @@ pub use score::{
     HabitScore, Judged, Mistake, ScoreError, judge, object_kinds, perceived_states, score_habit, score_judged,
     score_oracle_on_perception, score_robot_decisions,
 };
-pub use statistics::{ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, mean_ci, summarise};
+pub use statistics::{ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, mean_ci, read_results, summarise};
 
 #[cfg(feature = "sim")]
 pub use localisation::{ErrorSample, LOST_ABOVE_M, LocalisationScore, LocalisationSummary};

@@ -4,7 +4,7 @@
 use serde::ser::SerializeStruct;
 use serde::{Deserialize, Serialize};
 
-use super::causes::{ErrorCauses, MISDECIDED_COLUMNS, MISJUDGED_COLUMNS};
+use super::causes::{CauseCounts, ErrorCauses, MISDECIDED_COLUMNS, MISJUDGED_COLUMNS};
 use crate::habits::{LearnConfig, Method};
 
 /// The methods and ablations an experiment compares.
@@ -223,6 +223,71 @@ impl Serialize for ResultRow {
         serialize_causes(&mut row, &self.causes)?;
         row.end()
     }
+}
+
+/// Reads the rows of a results.csv [`ResultRow`]'s `Serialize` wrote, exactly: every number as
+/// it was (the CSV writer prints the shortest text that reads back to the same `f64`). An error
+/// names the row (1 = the header) and what is wrong.
+pub fn read_results(path: &std::path::Path) -> Result<Vec<ResultRow>, String> {
+    /// The columns before the causes', by name.
+    #[derive(Deserialize)]
+    struct Fixed {
+        habit: String,
+        objects: String,
+        split: Split,
+        method: Variant,
+        days: usize,
+        seed: u64,
+        samples: usize,
+        r_a: f64,
+        r_d: f64,
+        states: usize,
+        decision_points: usize,
+        balanced_a: f64,
+        decisions_right: usize,
+        decisions_wrong: usize,
+    }
+    let mut reader = csv::Reader::from_path(path).map_err(|e| e.to_string())?;
+    let headers = reader.headers().map_err(|e| e.to_string())?.clone();
+    if headers.is_empty() {
+        return Ok(Vec::new()); // no rows, so no header either (a shard with no jobs)
+    }
+    let column = |name: &str| headers.iter().position(|h| h == name).ok_or_else(|| format!("no column {name}"));
+    let misjudged: Vec<usize> = MISJUDGED_COLUMNS.iter().map(|n| column(n)).collect::<Result<_, _>>()?;
+    let misdecided: Vec<usize> = MISDECIDED_COLUMNS.iter().map(|n| column(n)).collect::<Result<_, _>>()?;
+    let mut rows = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let at = |e: String| format!("row {}: {e}", i + 2);
+        let record = record.map_err(|e| at(e.to_string()))?;
+        let fixed: Fixed = record.deserialize(Some(&headers)).map_err(|e| at(e.to_string()))?;
+        let counts = |columns: &[usize]| -> Result<CauseCounts, String> {
+            let mut values = [0usize; 9];
+            for (value, &c) in values.iter_mut().zip(columns) {
+                let text = record.get(c).unwrap_or("");
+                *value = text.parse().map_err(|_| at(format!("{}: {text:?} is not a count", &headers[c])))?;
+            }
+            Ok(CauseCounts::from_values(values))
+        };
+        let causes = ErrorCauses { misjudged: counts(&misjudged)?, misdecided: counts(&misdecided)? };
+        rows.push(ResultRow {
+            habit: fixed.habit,
+            objects: fixed.objects,
+            split: fixed.split,
+            method: fixed.method,
+            days: fixed.days,
+            seed: fixed.seed,
+            samples: fixed.samples,
+            r_a: fixed.r_a,
+            r_d: fixed.r_d,
+            states: fixed.states,
+            decision_points: fixed.decision_points,
+            balanced_a: fixed.balanced_a,
+            decisions_right: fixed.decisions_right,
+            decisions_wrong: fixed.decisions_wrong,
+            causes,
+        });
+    }
+    Ok(rows)
 }
 
 /// The cause columns of a results or summary row.

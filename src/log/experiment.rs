@@ -22,6 +22,8 @@ impl Recorder {
             let slots = plots.entry((group, row.days)).or_insert_with(|| vec![[f64::NAN; 3]; Variant::ALL.len()]);
             slots[m] = [row.r_a, row.r_d, row.balanced_a];
         }
+        // Each row is cut into a chunk of its own: the batcher flushes what is pending in an
+        // order of its own choosing, which made two recordings of the same curves differ.
         let mut styled = std::collections::BTreeSet::new();
         for ((group, days), slots) in &plots {
             self.stream.set_time_sequence("days_observed", *days as i64);
@@ -29,11 +31,13 @@ impl Recorder {
                 let path = format!("{group}/{metric}");
                 if styled.insert(path.clone()) {
                     self.stream.log_static(path.as_str(), &series_style()).map_err(|e| self.fail(e))?;
+                    self.cut()?;
                 }
                 // One series per method, in `series_style`'s order; a value no seed had (r_D
                 // without decision points, a method missing) is NaN, a gap in the line.
                 let values: Vec<f64> = slots.iter().map(|slot| slot[k]).collect();
                 self.log(&path, &rerun::Scalars::new(values))?;
+                self.cut()?;
             }
         }
         self.stream

@@ -25,8 +25,8 @@ pub use learning::{decide_from_log, learn_from_log, score_from_logs, score_on_lo
 pub use demo::{DemoArm, DemoReport, OBSERVE_DAYS, run_demo};
 #[cfg(feature = "sim")]
 pub use experiment::{
-    ExperimentConfig, ExperimentError, ExperimentRun, NotLearned, Runs, read_experiment, read_summary,
-    record_experiment, run_experiment, write_csv,
+    ExperimentConfig, ExperimentError, ExperimentRun, Job, NotLearned, Runs, Shard, ShardRun, jobs, merge_shards, plan,
+    read_experiment, read_summary, record_experiment, run_experiment, run_shard, write_csv,
 };
 #[cfg(feature = "sim")]
 pub use household::build_household;

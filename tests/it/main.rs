@@ -35,4 +35,6 @@ mod recording_content;
 #[cfg(feature = "sim")]
 mod scenario_new;
 #[cfg(feature = "sim")]
+mod shards;
+#[cfg(feature = "sim")]
 mod weather;

@@ -7,6 +7,7 @@
 //! parallel; everything after them is read from their logs.
 
 mod evaluate;
+mod shard;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -15,6 +16,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use self::evaluate::{Evaluated, evaluate};
+pub use self::shard::{Job, Shard, jobs, plan};
+use self::shard::{
+    JobDone, MANIFEST, Manifest, already_done, experiment_digest, file_sha256, gather, habit_name, write_manifest,
+};
 use super::patrol::{PatrolOptions, run_patrol};
 use crate::Error;
 use crate::eval::{
@@ -53,6 +58,9 @@ pub enum ExperimentError {
         /// Why.
         error: csv::Error,
     },
+    /// Shards that do not make one experiment (a message naming which).
+    #[error("experiment merge: {0}")]
+    Shards(String),
     /// A summary.csv row that is not one.
     #[error("{}: row {line}: {error}", path.display())]
     SummaryRow {
@@ -229,7 +237,7 @@ pub struct ExperimentRun {
 
 /// A model of the experiment that could not be learned, and why (too few days to see a
 /// footprint, say).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NotLearned {
     /// The habit.
     pub habit: String,
@@ -256,7 +264,94 @@ pub fn run_experiment(
     runs: Runs,
     blueprint: bool,
 ) -> Result<ExperimentRun, Error> {
-    let (rows, not_learned) = results(config, out, runs)?;
+    let (mut rows, mut not_learned) = (Vec::new(), Vec::new());
+    for evaluated in evaluate_jobs(config, out, runs, &jobs(config))? {
+        rows.extend(evaluated.rows);
+        not_learned.extend(evaluated.not_learned);
+    }
+    write_outputs(config, out, rows, not_learned, blueprint)
+}
+
+/// Runs shard `shard` of the experiment of `config` into `out`: its jobs' logs under
+/// `out/runs/`, their result rows in `out/results.csv` and, last, `out/shard.json` (the
+/// experiment's digest, the shard, its jobs). A shard `out` already holds, done and of the same
+/// experiment and binary, is not run again.
+pub fn run_shard(config: &ExperimentConfig, out: &Path, shard: Shard, runs: Runs) -> Result<ShardRun, Error> {
+    let digest = experiment_digest(config)?;
+    let mine: Vec<Job> = jobs(config).into_iter().filter(|job| shard.holds(job.index)).collect();
+    if already_done(out, &digest, shard) {
+        return Ok(ShardRun { shard, jobs: mine.len(), skipped: true });
+    }
+    if out.join(MANIFEST).exists() {
+        // Another shard's, or one of another experiment: replaced, as the run it came from is.
+        std::fs::remove_file(out.join(MANIFEST)).map_err(|error| Error::Write { path: out.join(MANIFEST), error })?;
+    }
+    let evaluated = evaluate_jobs(config, out, runs, &mine)?;
+    let mut rows = Vec::new();
+    let mut done = Vec::new();
+    for (job, evaluated) in mine.iter().zip(evaluated) {
+        done.push(JobDone {
+            index: job.index,
+            habit: habit_name(&config.habits[job.habit]),
+            seed: job.seed,
+            rows: evaluated.rows.len(),
+            not_learned: evaluated.not_learned,
+        });
+        rows.extend(evaluated.rows);
+    }
+    let results = out.join("results.csv");
+    write_csv(&results, &rows)?;
+    let manifest = Manifest {
+        digest,
+        version: env!("CARGO_PKG_VERSION").into(),
+        shard: shard.to_string(),
+        index: shard.index,
+        count: shard.count,
+        total_jobs: jobs(config).len(),
+        config: config.clone(),
+        jobs: done,
+        results_sha256: file_sha256(&results)?,
+    };
+    write_manifest(out, &manifest)?;
+    Ok(ShardRun { shard, jobs: mine.len(), skipped: false })
+}
+
+/// What a shard run did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShardRun {
+    /// Which shard.
+    pub shard: Shard,
+    /// Its jobs.
+    pub jobs: usize,
+    /// Whether it was already done, and so not run again.
+    pub skipped: bool,
+}
+
+/// Puts the shards in `folders` together into `out`: the same results.csv, summary.csv,
+/// report.json, experiment.rrd and figures as the unsharded run writes. Shards of another
+/// experiment or binary, shards given twice or missing are refused, naming which.
+pub fn merge_shards(folders: &[PathBuf], out: &Path, blueprint: bool) -> Result<ExperimentRun, Error> {
+    let target = absolute(out);
+    if let Some(folder) = folders.iter().find(|f| absolute(f) == target) {
+        return Err(ExperimentError::Shards(format!(
+            "--out {} is one of the shards: its results.csv would be written over",
+            folder.display()
+        ))
+        .into());
+    }
+    let (config, rows, not_learned) = gather(folders)?;
+    std::fs::create_dir_all(out).map_err(|error| Error::Write { path: out.to_path_buf(), error })?;
+    write_outputs(&config, out, rows, not_learned, blueprint)
+}
+
+/// Writes an experiment's results.csv, summary.csv, report.json, experiment.rrd and figures.
+fn write_outputs(
+    config: &ExperimentConfig,
+    out: &Path,
+    rows: Vec<ResultRow>,
+    not_learned: Vec<NotLearned>,
+    blueprint: bool,
+) -> Result<ExperimentRun, Error> {
     let summary = summarise(&rows);
     write_csv(&out.join("results.csv"), &rows)?;
     write_csv(&out.join("summary.csv"), &summary)?;
@@ -271,16 +366,13 @@ pub fn run_experiment(
     Ok(ExperimentRun { runs, rows, claims, figures, not_learned })
 }
 
-/// Every result row in a fixed order, and the models that could not be learned.
-fn results(config: &ExperimentConfig, out: &Path, runs: Runs) -> Result<(Vec<ResultRow>, Vec<NotLearned>), Error> {
+/// `jobs` simulated (their logs under `out/runs/`), learned from and scored, in parallel; in
+/// their order.
+fn evaluate_jobs(config: &ExperimentConfig, out: &Path, runs: Runs, jobs: &[Job]) -> Result<Vec<Evaluated>, Error> {
     let runs_folder = out.join("runs");
     std::fs::create_dir_all(&runs_folder).map_err(|error| Error::Write { path: runs_folder.clone(), error })?;
-    let jobs: Vec<(usize, u64)> = (0..config.habits.len())
-        .flat_map(|h| (config.first_seed..config.first_seed + config.seeds).map(move |s| (h, s)))
-        .collect();
-    let evaluated: Result<Vec<Evaluated>, Error> = jobs
-        .par_iter()
-        .map(|&(h, seed)| {
+    jobs.par_iter()
+        .map(|&Job { habit: h, seed, .. }| {
             let habit_path = &config.habits[h];
             let same = variant(config, habit_path, seed, Split::SameWeather)?;
             // `variant` puts the habit into the scenario's occupant, so it is there.
@@ -295,13 +387,7 @@ fn results(config: &ExperimentConfig, out: &Path, runs: Runs) -> Result<(Vec<Res
             let unseen = simulate(&new, config.test_days, &runs_folder, &format!("{name}_new"), runs)?;
             evaluate(config, &habit, seed, &seen, &unseen)
         })
-        .collect();
-    let (mut rows, mut not_learned) = (Vec::new(), Vec::new());
-    for evaluated in evaluated? {
-        rows.extend(evaluated.rows);
-        not_learned.extend(evaluated.not_learned);
-    }
-    Ok((rows, not_learned))
+        .collect()
 }
 
 /// Writes the experiment's curves and claims as a rerun recording at `path`, with its layout if
