@@ -135,7 +135,8 @@ pub(crate) enum Command {
     /// The paper's experiment: observe for N days, learn, score r_A and r_D on held-out days of
     /// the same weather and of weather never seen; every method and ablation, many seeds. Writes
     /// results.csv (one row per model and split), summary.csv (means and 95 % intervals) and
-    /// report.json into the output folder.
+    /// report.json into the output folder. In shards for a cluster: --shard, --plan and
+    /// `experiment merge` (docs/SWEEPS.md).
     #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Experiment {
         #[command(subcommand)]
@@ -149,7 +150,8 @@ pub(crate) enum Command {
         /// Run only shard I of N (I from 0): every N-th job from the I-th, a job being a habit
         /// and a seed. Writes the jobs' logs, their results.csv and shard.json into OUT for
         /// `experiment merge`; a shard OUT already holds, done, is skipped. Without it, a Slurm
-        /// array task (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) or a Kubernetes Indexed Job
+        /// array task (SLURM_ARRAY_TASK_ID; the count from --shards, or from
+        /// SLURM_ARRAY_TASK_COUNT for a whole array 0 … N − 1) or a Kubernetes Indexed Job
         /// (JOB_COMPLETION_INDEX, with --shards) runs its shard. docs/SWEEPS.md.
         #[arg(long, value_name = "I/N")]
         shard: Option<habitbot::run::Shard>,

@@ -126,21 +126,40 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         Command::Experiment { command: None, config, out, shard, shards, plan, reuse_runs, no_blueprint } => {
             // clap requires both unless a subcommand is given (and --out unless --plan).
             let config = config.unwrap_or_default();
-            if shards == Some(0) {
-                return Err(Error::Option { option: "shards", problem: "0: there must be at least one".into() });
+            match (shards, shard) {
+                (Some(0), _) => {
+                    return Err(Error::Option { option: "shards", problem: "0: there must be at least one".into() });
+                }
+                (Some(n), Some(s)) if n != s.count => {
+                    let problem = format!("{n}, but --shard {s} says {}", s.count);
+                    return Err(Error::Option { option: "shards", problem });
+                }
+                _ => {}
             }
             let shard = match shard {
                 Some(shard) => Some(shard),
-                // A plan for N shards needs no index.
-                None if plan && shards.is_some() => None,
                 None => habitbot::run::Shard::from_environment(shards)
                     .map_err(|problem| Error::Option { option: "shard", problem })?,
             };
+            if let (None, Some(n), false) = (shard, shards, plan) {
+                // A plan for N shards needs no index; a run does.
+                let problem = format!("{n} without a shard index: give --shard I/{n}, or run in a job array");
+                return Err(Error::Option { option: "shards", problem });
+            }
             if plan {
                 let experiment = habitbot::run::read_experiment(&config)?;
                 let count = shard.map_or(shards.unwrap_or(1), |s| s.count);
-                print_line(&to_json(&habitbot::run::plan(&experiment, count))?);
+                let jobs = habitbot::run::jobs(&experiment).len();
+                if count > jobs {
+                    let problem = format!("{count} shards for {jobs} jobs: {} of them would have none", count - jobs);
+                    return Err(Error::Option { option: "shards", problem });
+                }
+                print_line(&to_json(&habitbot::run::plan(&experiment, count, shard))?);
                 return Ok(());
+            }
+            if reuse_runs && shard.is_some() {
+                let problem = "a shard simulates its own runs (their logs are not checked against the experiment)";
+                return Err(Error::Option { option: "reuse-runs", problem: problem.into() });
             }
             let out = out.unwrap_or_default();
             let runs = if reuse_runs { habitbot::run::Runs::Reuse } else { habitbot::run::Runs::Simulate };

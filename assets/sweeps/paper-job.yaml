@@ -30,6 +30,9 @@ spec:
             - >-
               ./habitbot experiment --config assets/experiments/paper.toml --shards 4
               --out /results/paper-shards/shard-$(JOB_COMPLETION_INDEX)
+          env:
+            # rayon would take every core of the node, not the two requested.
+            - { name: RAYON_NUM_THREADS, value: "2" }
           resources:
             requests: { cpu: "2", memory: 2Gi }
           volumeMounts:

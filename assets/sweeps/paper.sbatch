@@ -6,9 +6,10 @@
 #
 #     mkdir -p out/paper-shards && sbatch assets/sweeps/paper.sbatch
 #
-# Each array task runs one shard: habitbot reads SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT
-# itself. A task that failed is resubmitted with `sbatch --array=<its index> ...`; shards already
-# done are skipped, so resubmitting the whole array is safe too.
+# Each array task runs one shard: habitbot takes SLURM_ARRAY_TASK_ID as its index, and --shards
+# says how many there are (so that a task resubmitted alone, `sbatch --array=<its index> ...`,
+# still runs its own shard). Shards already done are skipped: resubmitting the array is safe too.
+# After a resubmission, submit the merge again (an afterok merge never starts once a task failed).
 #SBATCH --job-name=habitbot-paper
 #SBATCH --array=0-3
 #SBATCH --cpus-per-task=2
@@ -20,7 +21,7 @@ HABITBOT=${HABITBOT:-target/release/habitbot}
 # rayon takes the cores Slurm gave the task.
 export RAYON_NUM_THREADS=${SLURM_CPUS_PER_TASK:-2}
 "$HABITBOT" experiment --config assets/experiments/paper.toml \
-    --out "out/paper-shards/shard-${SLURM_ARRAY_TASK_ID}"
+    --shards 4 --out "out/paper-shards/shard-${SLURM_ARRAY_TASK_ID}"
 
 # The merge is a job of its own, started when every task of the array has succeeded:
 #

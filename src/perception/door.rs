@@ -32,7 +32,8 @@ pub struct DoorReading {
     pub state: DoorState,
     /// Estimated opening angle \[deg\].
     pub angle_deg: f32,
-    /// The leaf's share of the doorway's columns.
+    /// The leaf's share of the doorway's columns (a little over 1 where blur spreads a closed
+    /// leaf past them).
     pub leaf_share: f32,
     /// The camera's distance \[m\] and bearing \[deg\] as the doorway's outline gives them.
     pub camera: [f32; 2],
@@ -95,6 +96,7 @@ pub fn read_door(image: &RgbImage, focal_px: f32) -> DoorReading {
     // The leaf's share, read along the doorway's middle rows: the camera is at the door's
     // middle height, so wherever the leaf hides a column it hides the middle of it (it may not
     // hide the ends: swung out, it is farther away and looks shorter than the doorway).
+    // (Columns beyond the doorway take the middle row of its edge: a wall column has none.)
     let middle_row = |x: usize| row_sum[x.clamp(first, last)] / seen[x.clamp(first, last)].max(1);
     let band = |x: usize| {
         let m = middle_row(x);
@@ -102,11 +104,11 @@ pub fn read_door(image: &RgbImage, focal_px: f32) -> DoorReading {
     };
     // Inside, a pixel counts if it is clearly leaf. Within 3 columns of the doorway's ends, where
     // the leaf meets the neutral trim, it counts by how much leaf it holds: its red excess
-    // (r − max(g, b): linear in a blend of leaf and trim) over the leaf's own (the median of the
-    // pixels clearly leaf), and 2 columns beyond the doorway add what blur spread past it.
-    // Counting only pixels clearly leaf there lost the blend on both sides and read a closed
-    // door under 2 px of blur as opened 24–29°; inside, JPEG's chroma bleeds the leaf's red
-    // into the sky beside it, which clear leaf does not count.
+    // (r − max(g, b): nearly linear in a blend of leaf and trim, the trim being neutral) over the
+    // leaf's own (the median of the pixels clearly leaf), and 2 columns beyond the doorway add
+    // what blur spread past it. Counting only pixels clearly leaf there lost the blend on both
+    // sides and read a closed door under 2 px of blur as opened 24–29°; inside, JPEG's chroma
+    // bleeds the leaf's red into the sky beside it, which clear leaf does not count.
     let mut leaf_excess: Vec<i32> = (first..=last)
         .flat_map(|x| band(x).map(move |y| (x, y)))
         .filter(|&(x, y)| classes.at(x, y) == LEAF)
@@ -261,7 +263,7 @@ impl PixelClasses {
         Self { width: w, height: h, across, bright }
     }
 
-    /// Red over the larger of green and blue, summed over the 3 × 3 pixels about (`x`, `y`).
+    /// Red less the larger of green and blue, summed over the 3 × 3 pixels about (`x`, `y`).
     fn red_excess(&self, x: usize, y: usize) -> i32 {
         let (r, g, b) = self.sums(x, y);
         r - g.max(b)

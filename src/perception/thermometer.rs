@@ -6,9 +6,9 @@
 //! the distance and bearing. The scale's ends are marked in blue beside the tube: 10 °C at the
 //! lower mark, 40 °C at the upper.
 //!
-//! 1. The column: the patch column of most clearly red pixels (liquid and bulb), and the tube's
-//!    axis through it — upright, unless the red rows' centroids lean by more than 1.5° (a camera
-//!    not level), when every band below follows the axis row by row. Per row, the red summed
+//! 1. The column: the patch column of greatest summed redness above 0.1 (liquid and bulb), and
+//!    the tube's axis through it — upright, unless the red rows' centroids lean by more than 1.5°
+//!    (a camera not level), when every band below follows the axis row by row. Per row, the red summed
 //!    over 4 px either side of the axis, and the blue over the 2–13 px left of it (where the
 //!    marks are). Both measures are linear in the channels (over brightness), so sensor noise
 //!    averages out and blur only spreads them; the red one is zero on the blue marks
@@ -64,9 +64,9 @@ pub fn read_thermometer(planes: &Planes) -> ThermometerReading {
     let (w, h) = (planes.width, planes.height);
     let none = ThermometerReading { reading_c: f32::NAN, confidence: 0.0 };
     // 1. The column, and the per-row profiles beside it.
-    // Pixels count only where clearly red (redness over 0.1: the liquid's is 0.6, blurred 0.3):
-    // the beige wall (0.02) over a whole column, or its blurred edge against a person's purple
-    // shirt, outweighed a short blurred column in sum, and so did a dark patch's chroma noise.
+    // Only redness above 0.1 is summed (the liquid's is 0.6, blurred 0.3): with all of it summed,
+    // the beige wall's (0.02) over a whole column, or its blurred edge against a person's purple
+    // shirt, outweighed a short blurred column, and so did a dark patch's chroma noise.
     let column_red: Vec<f32> =
         (0..w).map(|x| (0..h).map(|y| (redness(planes.at(x, y)) - 0.1).max(0.0)).sum::<f32>()).collect();
     let Some(centre) = (0..w).max_by(|&a, &b| column_red[a].total_cmp(&column_red[b])) else { return none };

@@ -264,7 +264,8 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
                 objects.iter().all(|o| (o.pose.position() - pose.position()).length() >= OBJECT_SPACING_M)
             })
             // The occupant comes in and goes out in front of the first door: no view there (in a
-            // 2 × 2 m room one 0.2 m from it was blocked whenever they arrived).
+            // 2 × 2 m room one 0.18 m from it was blocked whenever they arrived). The first door
+            // placed once views exist keeps its entrance off them in turn.
             .filter(|(pose, view)| match objects.iter().find(|o| o.kind == ObjectKind::Door) {
                 Some(door) => (entrance_of(door.pose) - view.position()).length() >= PLACE_KEEP_OFF_M,
                 None if kind == ObjectKind::Door => {

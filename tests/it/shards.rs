@@ -83,6 +83,15 @@ fn one_two_and_three_shards_merge_to_what_the_unsharded_run_writes() {
         }
         assert!(!dir.path().join("refused/results.csv").exists());
     };
+    // A folder holding another shard is kept, and the run refused.
+    let (code, stderr) = experiment(&["--config", TINY, "--out", path(&shards_of_two[1]), "--shard", "0/2"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("holds shard 1/2 of this experiment"), "{stderr}");
+    assert_eq!(std::fs::metadata(shards_of_two[1].join("results.csv")).unwrap().modified().unwrap(), before);
+    // The merge's output may not be a shard's folder.
+    let (code, stderr) = merge(&shards_of_two[0], &shards_of_two);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("is one of the shards"), "{stderr}");
     // A shard missing, a shard given twice.
     refused(&shards_of_two[..1], &["shard 1/2 missing"]);
     let copy = dir.path().join("copy-of-0");
@@ -124,8 +133,6 @@ fn plan(args: &[&str], env: &[(&str, &str)]) -> serde_json::Value {
     let out = habitbot()
         .args(["experiment", "--plan"])
         .args(args)
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("JOB_COMPLETION_INDEX")
         .envs(env.iter().copied())
         .current_dir(repo(""))
         .output()
@@ -154,18 +161,33 @@ fn the_study_plan_gives_every_job_to_one_shard_of_a_balanced_array() {
         assert_eq!(habits.len(), 4, "{}", shard["shard"]);
     }
     assert!(seen.iter().all(|&k| k == 1), "every job in exactly one shard");
-    // The count from a Slurm array task's environment (an array started at 1).
-    let slurm = plan(
-        &["--config", "assets/experiments/paper.toml"],
-        &[("SLURM_ARRAY_TASK_ID", "3"), ("SLURM_ARRAY_TASK_MIN", "1"), ("SLURM_ARRAY_TASK_COUNT", "8")],
-    );
-    assert_eq!(slurm["shard_count"].as_u64(), Some(8));
-    assert_eq!(slurm["shards"][2]["jobs"].as_u64(), Some(10));
+    // The shard from a Slurm array task's environment: the whole array 0-7 …
+    let array = [("SLURM_ARRAY_TASK_MIN", "0"), ("SLURM_ARRAY_TASK_MAX", "7"), ("SLURM_ARRAY_TASK_COUNT", "8")];
+    let slurm =
+        plan(&["--config", "assets/experiments/paper.toml"], &[&[("SLURM_ARRAY_TASK_ID", "3")], &array[..]].concat());
+    assert_eq!((slurm["shard_count"].as_u64(), slurm["this_shard"].as_str()), (Some(8), Some("3/8")));
+    assert_eq!(slurm["shards"][3]["jobs"].as_u64(), Some(10));
+    // … and task 2 resubmitted alone (`--array=2`: an array of one), which needs the count.
+    let alone = [
+        ("SLURM_ARRAY_TASK_ID", "2"),
+        ("SLURM_ARRAY_TASK_MIN", "2"),
+        ("SLURM_ARRAY_TASK_MAX", "2"),
+        ("SLURM_ARRAY_TASK_COUNT", "1"),
+    ];
+    let resubmitted = plan(&["--config", "assets/experiments/paper.toml", "--shards", "4"], &alone);
+    assert_eq!(resubmitted["this_shard"].as_str(), Some("2/4"));
+    let out = habitbot()
+        .args(["experiment", "--config", TINY, "--out", "out/never"])
+        .envs(alone)
+        .current_dir(repo(""))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("give --shards N"));
     // An Indexed Job's index alone says too little.
     let out = habitbot()
         .args(["experiment", "--config", TINY, "--out", "out/never"])
         .env("JOB_COMPLETION_INDEX", "1")
-        .env_remove("SLURM_ARRAY_TASK_ID")
         .current_dir(repo(""))
         .output()
         .unwrap();
@@ -180,6 +202,8 @@ fn the_sweep_scripts_hold_what_their_schedulers_need() {
     for needed in [
         "#SBATCH --array=0-3",
         "--config assets/experiments/paper.toml",
+        // A task resubmitted alone is an array of one: the count must come from the script.
+        "--shards 4",
         "shard-${SLURM_ARRAY_TASK_ID}",
         "--dependency=afterok:",
         "experiment merge --out out/paper out/paper-shards/shard-*",
@@ -203,5 +227,6 @@ fn the_sweep_scripts_hold_what_their_schedulers_need() {
         assert!(merge.contains(&format!("/results/paper-shards/shard-{i}")), "the merge lacks shard {i}");
     }
     let sweeps = read("docs/SWEEPS.md");
-    assert!(sweeps.contains("--shard {}/4 ::: 0 1 2 3") && sweeps.contains("--joblog") && sweeps.contains("--resume"));
+    assert!(sweeps.contains("--shard {}/4 ::: 0 1 2 3") && sweeps.contains("--joblog"));
+    assert!(sweeps.contains("--resume-failed"), "plain --resume would not run a failed shard again");
 }

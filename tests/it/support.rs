@@ -8,7 +8,18 @@ pub fn repo(path: &str) -> PathBuf {
 }
 
 pub fn habitbot() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_habitbot"))
+    let mut command = Command::new(env!("CARGO_BIN_EXE_habitbot"));
+    // A test run inside a job array must not turn every experiment into a shard of it.
+    for variable in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_MAX",
+        "SLURM_ARRAY_TASK_COUNT",
+        "JOB_COMPLETION_INDEX",
+    ] {
+        command.env_remove(variable);
+    }
+    command
 }
 
 /// A fresh folder under the system's temporary folder, removed when dropped. (Our own, not the

@@ -16,10 +16,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use self::evaluate::{Evaluated, evaluate};
-pub use self::shard::{Job, Shard, jobs, plan};
 use self::shard::{
-    JobDone, MANIFEST, Manifest, already_done, experiment_digest, file_sha256, gather, habit_name, write_manifest,
+    Found, JobDone, MANIFEST, Manifest, experiment_digest, file_sha256, found, gather, habit_name, write_manifest,
 };
+pub use self::shard::{Job, Shard, jobs, plan};
 use super::patrol::{PatrolOptions, run_patrol};
 use crate::Error;
 use crate::eval::{
@@ -278,12 +278,21 @@ pub fn run_experiment(
 /// experiment and binary, is not run again.
 pub fn run_shard(config: &ExperimentConfig, out: &Path, shard: Shard, runs: Runs) -> Result<ShardRun, Error> {
     let digest = experiment_digest(config)?;
-    let mine: Vec<Job> = jobs(config).into_iter().filter(|job| shard.holds(job.index)).collect();
-    if already_done(out, &digest, shard) {
-        return Ok(ShardRun { shard, jobs: mine.len(), skipped: true });
+    let all = jobs(config);
+    let mine: Vec<Job> = all.iter().copied().filter(|job| shard.holds(job.index)).collect();
+    match found(out, &digest, shard) {
+        Found::Done => return Ok(ShardRun { shard, jobs: mine.len(), skipped: true }),
+        Found::Other(what) => {
+            return Err(ExperimentError::Invalid {
+                path: out.join(MANIFEST),
+                problem: format!("holds {what}, kept: give each shard a folder of its own"),
+            }
+            .into());
+        }
+        Found::Nothing => {}
     }
     if out.join(MANIFEST).exists() {
-        // Another shard's, or one of another experiment: replaced, as the run it came from is.
+        // Cut short or unreadable: the shard it came from is run again.
         std::fs::remove_file(out.join(MANIFEST)).map_err(|error| Error::Write { path: out.join(MANIFEST), error })?;
     }
     let evaluated = evaluate_jobs(config, out, runs, &mine)?;
@@ -292,7 +301,7 @@ pub fn run_shard(config: &ExperimentConfig, out: &Path, shard: Shard, runs: Runs
     for (job, evaluated) in mine.iter().zip(evaluated) {
         done.push(JobDone {
             index: job.index,
-            habit: habit_name(&config.habits[job.habit]),
+            habit_file: habit_name(&config.habits[job.habit]),
             seed: job.seed,
             rows: evaluated.rows.len(),
             not_learned: evaluated.not_learned,
@@ -307,7 +316,7 @@ pub fn run_shard(config: &ExperimentConfig, out: &Path, shard: Shard, runs: Runs
         shard: shard.to_string(),
         index: shard.index,
         count: shard.count,
-        total_jobs: jobs(config).len(),
+        total_jobs: all.len(),
         config: config.clone(),
         jobs: done,
         results_sha256: file_sha256(&results)?,

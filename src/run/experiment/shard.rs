@@ -3,10 +3,11 @@
 //! slices of the experiment's jobs (one job: a habit and a seed, both of its simulations and
 //! everything learned from them) and writes their logs, their result rows and a manifest into
 //! its folder; `experiment merge` checks that the shards belong together and writes what the
-//! unsharded run writes, byte for byte. docs/SWEEPS.md shows the schedulers' side.
+//! unsharded run writes (byte for byte, the recording as `rerun rrd compare` judges it). docs/SWEEPS.md shows the schedulers' side.
 //!
 //! Job j (habits outermost, then seeds, as the unsharded run orders its rows) belongs to shard
-//! j mod N: the slices differ by at most one job, and every habit is spread over all of them.
+//! j mod N: the slices differ by at most one job, and (with no more shards than seeds) each holds
+//! jobs of every habit.
 
 use std::fmt;
 use std::io::Write;
@@ -31,9 +32,6 @@ pub struct Shard {
 }
 
 impl Shard {
-    /// The whole experiment as one shard.
-    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
-
     fn new(index: usize, count: usize) -> Result<Self, String> {
         if count == 0 || index >= count {
             return Err(format!("shard {index}/{count}: the index counts from 0 and must be below the count"));
@@ -47,34 +45,40 @@ impl Shard {
     }
 
     /// The shard a scheduler has started this process as, from its environment: a Slurm job
-    /// array's `SLURM_ARRAY_TASK_ID` (less `SLURM_ARRAY_TASK_MIN`, for arrays not starting at 0)
-    /// and `SLURM_ARRAY_TASK_COUNT`; else a Kubernetes Indexed Job's `JOB_COMPLETION_INDEX` with
-    /// `count` (its `completions`, which the pod is not told). None outside an array.
+    /// array task's `SLURM_ARRAY_TASK_ID` with `count`, or the array's size if it runs 0 … N − 1
+    /// (`SLURM_ARRAY_TASK_MIN` 0, `SLURM_ARRAY_TASK_MAX` N − 1: a task resubmitted alone, as
+    /// `--array=2`, is an array of one and needs `count`); else a Kubernetes Indexed Job's
+    /// `JOB_COMPLETION_INDEX` with `count` (its `completions`, which the pod is not told). None
+    /// outside an array.
     pub fn from_environment(count: Option<usize>) -> Result<Option<Shard>, String> {
         let var = |name: &str| std::env::var(name).ok().filter(|v| !v.trim().is_empty());
-        let number = |name: &str, text: String| {
-            text.trim().parse::<usize>().map_err(|_| format!("{name}={text:?} is not a whole number"))
+        let number = |name: &str| -> Result<Option<usize>, String> {
+            var(name)
+                .map(|text| text.trim().parse().map_err(|_| format!("{name}={text:?} is not a whole number")))
+                .transpose()
         };
-        if let (Some(id), Some(tasks)) = (var("SLURM_ARRAY_TASK_ID"), var("SLURM_ARRAY_TASK_COUNT")) {
-            let (id, tasks) = (number("SLURM_ARRAY_TASK_ID", id)?, number("SLURM_ARRAY_TASK_COUNT", tasks)?);
-            let min = var("SLURM_ARRAY_TASK_MIN").map(|m| number("SLURM_ARRAY_TASK_MIN", m)).transpose()?.unwrap_or(0);
-            let index = id
-                .checked_sub(min)
-                .ok_or_else(|| format!("SLURM_ARRAY_TASK_ID {id} is below SLURM_ARRAY_TASK_MIN {min}"))?;
-            let count = count.unwrap_or(tasks);
-            return Self::new(index, count).map(Some).map_err(|e| format!("from Slurm's array: {e}"));
+        if let Some(index) = number("SLURM_ARRAY_TASK_ID")? {
+            let range =
+                (number("SLURM_ARRAY_TASK_MIN")?, number("SLURM_ARRAY_TASK_MAX")?, number("SLURM_ARRAY_TASK_COUNT")?);
+            let whole_array = match range {
+                (Some(0), Some(max), Some(tasks)) if max + 1 == tasks => Some(tasks),
+                _ => None,
+            };
+            let count = count.or(whole_array).ok_or_else(|| {
+                "SLURM_ARRAY_TASK_ID is set, but the array does not run 0 … N − 1 (a task resubmitted alone?): \
+                 give --shards N"
+                    .to_string()
+            })?;
+            return Self::new(index, count).map(Some).map_err(|e| format!("from SLURM_ARRAY_TASK_ID: {e}"));
         }
-        match (var("JOB_COMPLETION_INDEX"), count) {
-            (Some(index), Some(count)) => Self::new(number("JOB_COMPLETION_INDEX", index)?, count)
-                .map(Some)
-                .map_err(|e| format!("from JOB_COMPLETION_INDEX: {e}")),
+        match (number("JOB_COMPLETION_INDEX")?, count) {
+            (Some(index), Some(count)) => {
+                Self::new(index, count).map(Some).map_err(|e| format!("from JOB_COMPLETION_INDEX: {e}"))
+            }
             (Some(_), None) => Err("JOB_COMPLETION_INDEX is set but not how many shards there are: give --shards N \
                  (the Job's completions)"
                 .into()),
-            (None, Some(count)) => {
-                Err(format!("--shards {count} without a shard index: give --shard I/{count}, or run in a job array"))
-            }
-            (None, None) => Ok(None),
+            (None, _) => Ok(None),
         }
     }
 }
@@ -121,8 +125,8 @@ pub fn jobs(config: &ExperimentConfig) -> Vec<Job> {
 pub struct JobDone {
     /// Its place in the experiment's order.
     pub index: usize,
-    /// The habit's file name.
-    pub habit: String,
+    /// The habit's file, by its stem.
+    pub habit_file: String,
     /// The seed.
     pub seed: u64,
     /// How many rows of the shard's results.csv are its own (they follow the jobs before it).
@@ -158,8 +162,8 @@ pub struct Manifest {
 /// The manifest's file in a shard's folder.
 pub const MANIFEST: &str = "shard.json";
 
-/// A digest of what decides an experiment's results, wherever its files lie: the binary's
-/// version, the config's settings, and the contents of every file it reads (the scenario, its
+/// A digest of what decides an experiment's results, wherever its files lie: the binary (its
+/// version and its executable's bytes), the config's settings, and the contents of every file it reads (the scenario, its
 /// map and weather, the habits, the new-cue weather).
 pub fn experiment_digest(config: &ExperimentConfig) -> Result<String, Error> {
     let scenario = Scenario::load(&config.scenario)?;
@@ -179,12 +183,22 @@ pub fn experiment_digest(config: &ExperimentConfig) -> Result<String, Error> {
     settings.new_cues.weather = PathBuf::new();
     let mut hash = Sha256::new();
     hash.update(format!("habitbot {}\n", env!("CARGO_PKG_VERSION")));
+    // The version alone changes too seldom (results change with the code between releases): the
+    // executable's own bytes stand for the build.
+    let exe =
+        std::env::current_exe().map_err(|error| ExperimentError::Read { path: PathBuf::from("habitbot"), error })?;
+    hash.update(file_sha256(&exe)?);
     hash.update(serde_json::to_vec(&settings).map_err(Error::Print)?);
     for file in &files {
         let bytes = std::fs::read(file).map_err(|error| ExperimentError::Read { path: file.clone(), error })?;
         hash.update(Sha256::digest(&bytes));
     }
     Ok(hex(&hash.finalize()))
+}
+
+/// The start of a digest, enough to tell two apart in a message.
+fn short(digest: &str) -> String {
+    digest.chars().take(12).collect()
 }
 
 fn hex(bytes: &[u8]) -> String {
@@ -210,6 +224,14 @@ pub fn read_manifest(folder: &Path) -> Result<Manifest, ExperimentError> {
         _ => ExperimentError::Read { path: path.clone(), error },
     })?;
     let manifest: Manifest = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let fits = manifest.count >= 1
+        && manifest.index < manifest.count
+        && manifest.shard == format!("{}/{}", manifest.index, manifest.count)
+        && manifest.total_jobs == jobs(&manifest.config).len()
+        && manifest.jobs.iter().all(|j| j.index < manifest.total_jobs && j.index % manifest.count == manifest.index);
+    if !fits {
+        return Err(bad(format!("shard {}: its index, count and jobs do not fit one another", manifest.shard)));
+    }
     let results = folder.join("results.csv");
     if file_sha256(&results)? != manifest.results_sha256 {
         return Err(ExperimentError::Invalid {
@@ -220,11 +242,24 @@ pub fn read_manifest(folder: &Path) -> Result<Manifest, ExperimentError> {
     Ok(manifest)
 }
 
-/// Whether `folder` already holds shard `shard` of the experiment with `digest`, done.
-pub fn already_done(folder: &Path, digest: &str, shard: Shard) -> bool {
-    read_manifest(folder).is_ok_and(|m| {
-        m.digest == digest && m.version == env!("CARGO_PKG_VERSION") && (m.index, m.count) == (shard.index, shard.count)
-    })
+/// What a shard's folder holds.
+pub enum Found {
+    /// Nothing finished (no manifest, or one cut short or unreadable): the shard is run.
+    Nothing,
+    /// That shard, done: it is not run again.
+    Done,
+    /// A finished shard of another index or experiment, named: it is kept, and the run refused.
+    Other(String),
+}
+
+/// What `folder` holds of shard `shard` of the experiment with `digest`.
+pub fn found(folder: &Path, digest: &str, shard: Shard) -> Found {
+    match read_manifest(folder) {
+        Err(_) => Found::Nothing,
+        Ok(m) if m.digest == digest && (m.index, m.count) == (shard.index, shard.count) => Found::Done,
+        Ok(m) if m.digest == digest => Found::Other(format!("shard {} of this experiment", m.shard)),
+        Ok(m) => Found::Other(format!("shard {} of another experiment or binary", m.shard)),
+    }
 }
 
 /// Writes the manifest: to a temporary file first, then renamed into place, so that a shard
@@ -259,10 +294,10 @@ pub fn gather(folders: &[PathBuf]) -> Result<(ExperimentConfig, Vec<ResultRow>, 
                 folder,
                 format!(
                     "a shard of another experiment or binary (digest {}…, habitbot {}) than {}'s (digest {}…, habitbot {})",
-                    &manifest.digest[..12.min(manifest.digest.len())],
+                    short(&manifest.digest),
                     manifest.version,
                     first_folder.display(),
-                    &first.digest[..12.min(first.digest.len())],
+                    short(&first.digest),
                     first.version
                 ),
             ));
@@ -279,6 +314,12 @@ pub fn gather(folders: &[PathBuf]) -> Result<(ExperimentConfig, Vec<ResultRow>, 
     }
     let mut by_index: Vec<Option<&PathBuf>> = vec![None; first.count];
     for (folder, manifest) in &shards {
+        if manifest.index >= manifest.count || manifest.total_jobs != first.total_jobs {
+            return Err(mismatch(
+                folder,
+                format!("shard {} does not fit {} of {} jobs", manifest.shard, first.shard, first.total_jobs),
+            ));
+        }
         if let Some(earlier) = by_index[manifest.index] {
             return Err(mismatch(
                 folder,
@@ -309,7 +350,7 @@ pub fn gather(folders: &[PathBuf]) -> Result<(ExperimentConfig, Vec<ResultRow>, 
         for job in &manifest.jobs {
             let own: Vec<ResultRow> = rows.by_ref().take(job.rows).collect();
             match done.get_mut(job.index) {
-                Some(slot) if own.len() == job.rows => *slot = Some((own, job.not_learned.clone())),
+                Some(slot @ None) if own.len() == job.rows => *slot = Some((own, job.not_learned.clone())),
                 _ => {
                     return Err(mismatch(
                         folder,
@@ -318,6 +359,9 @@ pub fn gather(folders: &[PathBuf]) -> Result<(ExperimentConfig, Vec<ResultRow>, 
                 }
             }
         }
+        if rows.next().is_some() {
+            return Err(mismatch(folder, "its results.csv has more rows than its jobs".into()));
+        }
     }
     let (mut rows, mut not_learned) = (Vec::new(), Vec::new());
     for (index, job) in done.into_iter().enumerate() {
@@ -325,13 +369,15 @@ pub fn gather(folders: &[PathBuf]) -> Result<(ExperimentConfig, Vec<ResultRow>, 
         rows.extend(own);
         not_learned.extend(failed);
     }
-    Ok((first.config.clone(), rows, not_learned))
+    // The config as shard 0 read it (its paths are that machine's), whatever the order given.
+    let zero = shards.iter().find(|(_, m)| m.index == 0).map_or(first, |(_, m)| m);
+    Ok((zero.config.clone(), rows, not_learned))
 }
 
 /// The experiment's jobs and how `count` shards split them, as JSON: counts and the simulated
 /// days (each job simulates the observed and same-weather test days, then the new-cue days), so
-/// that a user can size a job array.
-pub fn plan(config: &ExperimentConfig, count: usize) -> serde_json::Value {
+/// that a user can size a job array; `this`, the shard this process would run, if it knows.
+pub fn plan(config: &ExperimentConfig, count: usize, this: Option<Shard>) -> serde_json::Value {
     let all = jobs(config);
     let days_per_job = config.observe_days as f64 + 2.0 * config.test_days;
     let name = |job: &Job| habit_name(&config.habits[job.habit]);
@@ -357,6 +403,7 @@ pub fn plan(config: &ExperimentConfig, count: usize) -> serde_json::Value {
         "simulated_days_per_job": days_per_job,
         "simulated_days": all.len() as f64 * days_per_job,
         "shard_count": count.max(1),
+        "this_shard": this.map(|s| s.to_string()),
         "shards": shards,
     })
 }
