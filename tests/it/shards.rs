@@ -176,51 +176,55 @@ fn the_study_plan_gives_every_job_to_one_shard_of_a_balanced_array() {
     ];
     let resubmitted = plan(&["--config", "assets/experiments/paper.toml", "--shards", "4"], &alone);
     assert_eq!(resubmitted["this_shard"].as_str(), Some("2/4"));
-    let out = habitbot()
-        .args(["experiment", "--config", TINY, "--out", "out/never"])
-        .envs(alone)
-        .current_dir(repo(""))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("give --shards N"));
+    refused_in(&alone, "give --shards N");
     // An Indexed Job's index alone says too little.
+    refused_in(&[("JOB_COMPLETION_INDEX", "1")], "--shards N");
+}
+
+/// A run of the tiny experiment with `env` set is refused (exit 2) with `message`.
+fn refused_in(env: &[(&str, &str)], message: &str) {
     let out = habitbot()
         .args(["experiment", "--config", TINY, "--out", "out/never"])
-        .env("JOB_COMPLETION_INDEX", "1")
+        .envs(env.iter().copied())
         .current_dir(repo(""))
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--shards N"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains(message), "{env:?}");
 }
 
 #[test]
 fn the_sweep_scripts_hold_what_their_schedulers_need() {
     let read = |p: &str| std::fs::read_to_string(repo(p)).unwrap();
-    let slurm = read("assets/sweeps/paper.sbatch");
-    for needed in [
-        "#SBATCH --array=0-3",
-        "--config assets/experiments/paper.toml",
-        // A task resubmitted alone is an array of one: the count must come from the script.
-        "--shards 4",
-        "shard-${SLURM_ARRAY_TASK_ID}",
-        "--dependency=afterok:",
-        "experiment merge --out out/paper out/paper-shards/shard-*",
-    ] {
-        assert!(slurm.contains(needed), "paper.sbatch lacks {needed}");
-    }
-    let job = read("assets/sweeps/paper-job.yaml");
-    for needed in [
-        "kind: Job",
-        "completionMode: Indexed",
-        "completions: 4",
-        "--shards 4",
-        "shard-$(JOB_COMPLETION_INDEX)",
-        "--config assets/experiments/paper.toml",
-    ] {
-        assert!(job.contains(needed), "paper-job.yaml lacks {needed}");
-    }
+    let holds = |file: &str, needed: &[&str]| {
+        let text = read(file);
+        for needed in needed {
+            assert!(text.contains(needed), "{file} lacks {needed}");
+        }
+    };
+    holds(
+        "assets/sweeps/paper.sbatch",
+        &[
+            "#SBATCH --array=0-3",
+            "--config assets/experiments/paper.toml",
+            // A task resubmitted alone is an array of one: the count must come from the script.
+            "--shards 4",
+            "shard-${SLURM_ARRAY_TASK_ID}",
+            "--dependency=afterok:",
+            "experiment merge --out out/paper out/paper-shards/shard-*",
+        ],
+    );
+    holds(
+        "assets/sweeps/paper-job.yaml",
+        &[
+            "kind: Job",
+            "completionMode: Indexed",
+            "completions: 4",
+            "--shards 4",
+            "shard-$(JOB_COMPLETION_INDEX)",
+            "--config assets/experiments/paper.toml",
+        ],
+    );
     let merge = read("assets/sweeps/paper-merge.yaml");
     assert!(merge.contains("experiment merge --out /results/paper"));
     for i in 0..4 {
