@@ -161,7 +161,7 @@ pub(crate) enum Command {
         shards: Option<usize>,
         /// Print the jobs and how the shards split them as JSON (counts, simulated days), and
         /// run nothing.
-        #[arg(long)]
+        #[arg(long, conflicts_with_all = ["out", "reuse_runs", "no_blueprint"])]
         plan: bool,
         /// Read the runs' logs an earlier experiment left in OUT/runs instead of simulating them
         /// again (same scenario, habits, seeds and days; to learn and score anew).

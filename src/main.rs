@@ -161,6 +161,11 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
                 let problem = "a shard simulates its own runs (their logs are not checked against the experiment)";
                 return Err(Error::Option { option: "reuse-runs", problem: problem.into() });
             }
+            if no_blueprint && shard.is_some() {
+                // Ignoring it would leave the merged recording with a layout the user declined.
+                let problem = "a shard writes no experiment.rrd: give it to `experiment merge`";
+                return Err(Error::Option { option: "no-blueprint", problem: problem.into() });
+            }
             let out = out.unwrap_or_default();
             let runs = if reuse_runs { habitbot::run::Runs::Reuse } else { habitbot::run::Runs::Simulate };
             match shard {

@@ -167,7 +167,7 @@ impl std::fmt::Display for Split {
 }
 
 /// One learned model scored on one split.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct ResultRow {
     /// The habit's name.
     pub habit: String,
@@ -199,7 +199,8 @@ pub struct ResultRow {
     /// Decision points where it did not (r_D's numerator).
     pub decisions_wrong: usize,
     /// The causes of its wrong judgements and decisions (columns `misjudged_<cause>`,
-    /// `misdecided_<cause>`).
+    /// `misdecided_<cause>`; [`read_results`] reads them).
+    #[serde(skip)]
     pub causes: ErrorCauses,
 }
 
@@ -229,24 +230,6 @@ impl Serialize for ResultRow {
 /// it was (the CSV writer prints the shortest text that reads back to the same `f64`). An error
 /// names the row (1 = the header) and what is wrong.
 pub fn read_results(path: &std::path::Path) -> Result<Vec<ResultRow>, String> {
-    /// The columns before the causes', by name.
-    #[derive(Deserialize)]
-    struct Fixed {
-        habit: String,
-        objects: String,
-        split: Split,
-        method: Variant,
-        days: usize,
-        seed: u64,
-        samples: usize,
-        r_a: f64,
-        r_d: f64,
-        states: usize,
-        decision_points: usize,
-        balanced_a: f64,
-        decisions_right: usize,
-        decisions_wrong: usize,
-    }
     let mut reader = csv::Reader::from_path(path).map_err(|e| e.to_string())?;
     let headers = reader.headers().map_err(|e| e.to_string())?.clone();
     if headers.is_empty() {
@@ -259,7 +242,8 @@ pub fn read_results(path: &std::path::Path) -> Result<Vec<ResultRow>, String> {
     for (i, record) in reader.records().enumerate() {
         let at = |e: String| format!("row {}: {e}", i + 2);
         let record = record.map_err(|e| at(e.to_string()))?;
-        let fixed: Fixed = record.deserialize(Some(&headers)).map_err(|e| at(e.to_string()))?;
+        // The columns before the causes' by name; the causes' as the writer flattened them.
+        let mut row: ResultRow = record.deserialize(Some(&headers)).map_err(|e| at(e.to_string()))?;
         let counts = |columns: &[usize]| -> Result<CauseCounts, String> {
             let mut values = [0usize; 9];
             for (value, &c) in values.iter_mut().zip(columns) {
@@ -268,24 +252,8 @@ pub fn read_results(path: &std::path::Path) -> Result<Vec<ResultRow>, String> {
             }
             Ok(CauseCounts::from_values(values))
         };
-        let causes = ErrorCauses { misjudged: counts(&misjudged)?, misdecided: counts(&misdecided)? };
-        rows.push(ResultRow {
-            habit: fixed.habit,
-            objects: fixed.objects,
-            split: fixed.split,
-            method: fixed.method,
-            days: fixed.days,
-            seed: fixed.seed,
-            samples: fixed.samples,
-            r_a: fixed.r_a,
-            r_d: fixed.r_d,
-            states: fixed.states,
-            decision_points: fixed.decision_points,
-            balanced_a: fixed.balanced_a,
-            decisions_right: fixed.decisions_right,
-            decisions_wrong: fixed.decisions_wrong,
-            causes,
-        });
+        row.causes = ErrorCauses { misjudged: counts(&misjudged)?, misdecided: counts(&misdecided)? };
+        rows.push(row);
     }
     Ok(rows)
 }

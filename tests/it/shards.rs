@@ -88,6 +88,40 @@ fn one_two_and_three_shards_merge_to_what_the_unsharded_run_writes() {
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("holds shard 1/2 of this experiment"), "{stderr}");
     assert_eq!(std::fs::metadata(shards_of_two[1].join("results.csv")).unwrap().modified().unwrap(), before);
+    // A shard killed before its manifest (its claim and part of its rows left) is not another's
+    // to take over, and runs again to the same rows.
+    let crashed = dir.path().join("crashed-1");
+    copy_folder(&shards_of_two[1], &crashed);
+    std::fs::remove_file(crashed.join("shard.json")).unwrap();
+    std::fs::write(crashed.join("results.csv"), "habit,objects\ncut short").unwrap();
+    let (code, stderr) = experiment(&["--config", TINY, "--out", path(&crashed), "--shard", "0/2"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("is shard 1/2's"), "{stderr}");
+    let (code, stderr) = experiment(&["--config", TINY, "--out", path(&crashed), "--shard", "1/2"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(!stderr.contains("already done"), "{stderr}");
+    let rows = |folder: &Path| std::fs::read(folder.join("results.csv")).unwrap();
+    assert_eq!(rows(&crashed), rows(&shards_of_two[1]));
+    // Finished, it is refused to a config whose habit file was edited (a comment added), with
+    // what to do; a shard and an unsharded run do not share a folder either way.
+    let edited_habit = dir.path().join("edited/cool_and_airy.toml");
+    std::fs::create_dir_all(edited_habit.parent().unwrap()).unwrap();
+    let habit = std::fs::read_to_string(repo("assets/habits/cool_and_airy.toml")).unwrap();
+    std::fs::write(&edited_habit, format!("{habit}\n# edited\n")).unwrap();
+    let edited_config = dir.path().join("edited.toml");
+    let text = std::fs::read_to_string(repo(TINY)).unwrap();
+    let text = text.replace("\"../../../assets/habits/cool_and_airy.toml", &format!("\"{}", path(&edited_habit)));
+    std::fs::write(&edited_config, text.replace("\"../../../", &format!("\"{}/", repo("").display()))).unwrap();
+    let (code, stderr) = experiment(&["--config", path(&edited_config), "--out", path(&crashed), "--shard", "1/2"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("another experiment or binary") && stderr.contains("delete the folder"), "{stderr}");
+    let (code, stderr) = experiment(&["--config", TINY, "--out", path(&whole), "--shard", "0/2"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("summary.csv: is an unsharded experiment's"), "{stderr}");
+    let (code, stderr) = experiment(&["--config", TINY, "--out", path(&crashed)]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("shard.json: is a shard's"), "{stderr}");
+    assert_eq!(rows(&crashed), rows(&shards_of_two[1]));
     // The merge's output may not be a shard's folder.
     let (code, stderr) = merge(&shards_of_two[0], &shards_of_two);
     assert_eq!(code, Some(2), "{stderr}");
@@ -181,6 +215,22 @@ fn the_study_plan_gives_every_job_to_one_shard_of_a_balanced_array() {
     refused_in(&[("JOB_COMPLETION_INDEX", "1")], "--shards N");
 }
 
+#[test]
+fn options_a_run_would_ignore_are_refused() {
+    // A shard simulates its runs and writes no experiment.rrd …
+    for (option, message) in
+        [("--reuse-runs", "a shard simulates its own runs"), ("--no-blueprint", "give it to `experiment merge`")]
+    {
+        let (code, stderr) = experiment(&["--config", TINY, "--out", "out/never", "--shard", "0/2", option]);
+        assert_eq!(code, Some(2), "{option}: {stderr}");
+        assert!(stderr.contains(message), "{option}: {stderr}");
+    }
+    // … and a plan runs nothing.
+    let (code, stderr) = experiment(&["--config", TINY, "--plan", "--no-blueprint"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("cannot be used with"), "{stderr}");
+}
+
 /// A run of the tiny experiment with `env` set is refused (exit 2) with `message`.
 fn refused_in(env: &[(&str, &str)], message: &str) {
     let out = habitbot()
@@ -205,31 +255,68 @@ fn the_sweep_scripts_hold_what_their_schedulers_need() {
     holds(
         "assets/sweeps/paper.sbatch",
         &[
-            "#SBATCH --array=0-3",
-            "--config assets/experiments/paper.toml",
             // A task resubmitted alone is an array of one: the count must come from the script.
-            "--shards 4",
-            "shard-${SLURM_ARRAY_TASK_ID}",
+            "--shards \"$SHARDS\"",
+            "CONFIG=${CONFIG:-assets/experiments/paper.toml}",
+            "--out \"$OUT/shard-${SLURM_ARRAY_TASK_ID}\"",
+            "OUT=${OUT:-out/paper-shards}",
+            // The merge after every task, and cancelled (not left pending) if one fails.
             "--dependency=afterok:",
+            "--kill-on-invalid-dep=yes",
             "experiment merge --out out/paper out/paper-shards/shard-*",
         ],
     );
-    holds(
-        "assets/sweeps/paper-job.yaml",
-        &[
-            "kind: Job",
-            "completionMode: Indexed",
-            "completions: 4",
-            "--shards 4",
-            "shard-$(JOB_COMPLETION_INDEX)",
-            "--config assets/experiments/paper.toml",
-        ],
-    );
-    let merge = read("assets/sweeps/paper-merge.yaml");
-    assert!(merge.contains("experiment merge --out /results/paper"));
-    for i in 0..4 {
-        assert!(merge.contains(&format!("/results/paper-shards/shard-{i}")), "the merge lacks shard {i}");
+    // The array's range is the shards' count: 0 … SHARDS − 1.
+    let sbatch = read("assets/sweeps/paper.sbatch");
+    let value = |prefix: &str| {
+        let line = sbatch.lines().find(|l| l.starts_with(prefix)).unwrap_or_else(|| panic!("no {prefix}"));
+        line[prefix.len()..].trim_end_matches('}').to_string()
+    };
+    let shards: usize = value("SHARDS=${SHARDS:-").parse().unwrap();
+    assert_eq!(value("#SBATCH --array=0-").parse::<usize>().unwrap() + 1, shards);
+
+    // The Indexed Job: as many completions as --shards, each index into a folder of its own on
+    // the claim it defines, retried per index, one pod per index at a time.
+    let documents: Vec<serde_yaml_ng::Value> =
+        serde_yaml_ng::Deserializer::from_str(&read("assets/sweeps/paper-job.yaml"))
+            .map(|d| <serde_yaml_ng::Value as serde::Deserialize>::deserialize(d).unwrap())
+            .collect();
+    let kind = |k: &str| documents.iter().find(|d| d["kind"].as_str() == Some(k)).unwrap_or_else(|| panic!("no {k}"));
+    let (job, claim) = (&kind("Job")["spec"], kind("PersistentVolumeClaim"));
+    assert_eq!(job["completionMode"].as_str(), Some("Indexed"));
+    assert_eq!(job["podReplacementPolicy"].as_str(), Some("Failed"));
+    assert!(job["backoffLimitPerIndex"].as_u64().is_some_and(|n| n >= 1));
+    let pod = &job["template"]["spec"];
+    assert_eq!(pod["restartPolicy"].as_str(), Some("Never"), "backoffLimitPerIndex needs it");
+    let shard = &pod["containers"][0];
+    let command = shard["args"][0].as_str().unwrap();
+    let completions = job["completions"].as_u64().unwrap();
+    assert!(command.contains(&format!("--shards {completions} ")), "{command}");
+    assert!(command.contains("--config assets/experiments/paper.toml"), "{command}");
+    assert!(command.contains("--out /results/paper-shards/shard-$(JOB_COMPLETION_INDEX)"), "{command}");
+    assert_eq!(shard["volumeMounts"][0]["mountPath"].as_str(), Some("/results"));
+    let claim_name = claim["metadata"]["name"].as_str();
+    assert_eq!(pod["volumes"][0]["persistentVolumeClaim"]["claimName"].as_str(), claim_name);
+    assert_eq!(claim["spec"]["accessModes"][0].as_str(), Some("ReadWriteMany"), "every pod writes to it");
+
+    // The merge: every index's folder, on the same claim, not retried.
+    let merge: serde_yaml_ng::Value = serde_yaml_ng::from_str(&read("assets/sweeps/paper-merge.yaml")).unwrap();
+    assert_eq!(merge["spec"]["backoffLimit"].as_u64(), Some(0));
+    let merge_pod = &merge["spec"]["template"]["spec"];
+    let command = merge_pod["containers"][0]["args"][0].as_str().unwrap();
+    assert!(command.contains("experiment merge --out /results/paper"));
+    for i in 0..completions {
+        assert!(command.contains(&format!("/results/paper-shards/shard-{i}")), "the merge lacks shard {i}");
     }
+    assert_eq!(merge_pod["volumes"][0]["persistentVolumeClaim"]["claimName"].as_str(), claim_name);
+    // Both run the image the Dockerfile builds, from the folder it puts the binary in.
+    let workdir = shard["workingDir"].as_str().unwrap();
+    assert_eq!(merge_pod["containers"][0]["workingDir"].as_str(), Some(workdir));
+    holds(
+        "assets/sweeps/Dockerfile",
+        &[&format!("WORKDIR {workdir}\n"), "/release/habitbot habitbot\n", "COPY assets assets", "COPY maps maps"],
+    );
+
     let sweeps = read("docs/SWEEPS.md");
     assert!(sweeps.contains("--shard {}/4 ::: 0 1 2 3") && sweeps.contains("--joblog"));
     assert!(sweeps.contains("--resume-failed"), "plain --resume would not run a failed shard again");

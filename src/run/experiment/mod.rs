@@ -17,7 +17,8 @@ use serde::{Deserialize, Serialize};
 
 use self::evaluate::{Evaluated, evaluate};
 use self::shard::{
-    Found, JobDone, MANIFEST, Manifest, experiment_digest, file_sha256, found, gather, habit_name, write_manifest,
+    CLAIM, Found, JobDone, MANIFEST, Manifest, claim, experiment_digest, file_sha256, found, gather, habit_name,
+    write_manifest,
 };
 pub use self::shard::{Job, Shard, jobs, plan};
 use super::patrol::{PatrolOptions, run_patrol};
@@ -264,6 +265,9 @@ pub fn run_experiment(
     runs: Runs,
     blueprint: bool,
 ) -> Result<ExperimentRun, Error> {
+    for file in [MANIFEST, CLAIM] {
+        refuse_other_kind(out, file, "a shard")?;
+    }
     let (mut rows, mut not_learned) = (Vec::new(), Vec::new());
     for evaluated in evaluate_jobs(config, out, runs, &jobs(config))? {
         rows.extend(evaluated.rows);
@@ -280,19 +284,18 @@ pub fn run_shard(config: &ExperimentConfig, out: &Path, shard: Shard, runs: Runs
     let digest = experiment_digest(config)?;
     let all = jobs(config);
     let mine: Vec<Job> = all.iter().copied().filter(|job| shard.holds(job.index)).collect();
-    match found(out, &digest, shard) {
+    match found(out, &digest, shard)? {
         Found::Done => return Ok(ShardRun { shard, jobs: mine.len(), skipped: true }),
         Found::Other(what) => {
-            return Err(ExperimentError::Invalid {
-                path: out.join(MANIFEST),
-                problem: format!("holds {what}, kept: give each shard a folder of its own"),
-            }
-            .into());
+            return Err(ExperimentError::Invalid { path: out.join(MANIFEST), problem: format!("holds {what}") }.into());
         }
         Found::Nothing => {}
     }
+    refuse_other_kind(out, "summary.csv", "an unsharded experiment")?;
+    std::fs::create_dir_all(out).map_err(|error| Error::Write { path: out.to_path_buf(), error })?;
+    claim(out, shard)?;
     if out.join(MANIFEST).exists() {
-        // Cut short or unreadable: the shard it came from is run again.
+        // Cut short, or its results.csv changed since: the shard is run again.
         std::fs::remove_file(out.join(MANIFEST)).map_err(|error| Error::Write { path: out.join(MANIFEST), error })?;
     }
     let evaluated = evaluate_jobs(config, out, runs, &mine)?;
@@ -325,6 +328,16 @@ pub fn run_shard(config: &ExperimentConfig, out: &Path, shard: Shard, runs: Runs
     Ok(ShardRun { shard, jobs: mine.len(), skipped: false })
 }
 
+/// Refused if `out` holds `file`, the mark of another kind of run (`kind`): a shard and an
+/// unsharded run both write results.csv and runs/, so one would write over the other's.
+fn refuse_other_kind(out: &Path, file: &str, kind: &str) -> Result<(), Error> {
+    if out.join(file).exists() {
+        let problem = format!("is {kind}'s, kept: give this run a folder of its own");
+        return Err(ExperimentError::Invalid { path: out.join(file), problem }.into());
+    }
+    Ok(())
+}
+
 /// What a shard run did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ShardRun {
@@ -347,6 +360,9 @@ pub fn merge_shards(folders: &[PathBuf], out: &Path, blueprint: bool) -> Result<
             folder.display()
         ))
         .into());
+    }
+    for file in [MANIFEST, CLAIM] {
+        refuse_other_kind(out, file, "a shard")?;
     }
     let (config, rows, not_learned) = gather(folders)?;
     std::fs::create_dir_all(out).map_err(|error| Error::Write { path: out.to_path_buf(), error })?;

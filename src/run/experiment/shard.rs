@@ -214,16 +214,22 @@ pub fn file_sha256(path: &Path) -> Result<String, ExperimentError> {
 /// Reads the manifest in `folder` and checks that its results.csv is whole.
 pub fn read_manifest(folder: &Path) -> Result<Manifest, ExperimentError> {
     let path = folder.join(MANIFEST);
-    let bad = |problem: String| ExperimentError::Invalid { path: path.clone(), problem };
     let text = std::fs::read_to_string(&path).map_err(|error| match error.kind() {
-        std::io::ErrorKind::NotFound => {
-            bad("not there: this folder holds no finished shard (`experiment --shard I/N` \
-             writes it last)"
-                .into())
-        }
+        std::io::ErrorKind::NotFound => ExperimentError::Invalid {
+            path: path.clone(),
+            problem: "not there: this folder holds no finished shard (`experiment --shard I/N` writes it last)".into(),
+        },
         _ => ExperimentError::Read { path: path.clone(), error },
     })?;
-    let manifest: Manifest = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let manifest = parse_manifest(&path, &text)?;
+    check_results(folder, &manifest)?;
+    Ok(manifest)
+}
+
+/// The manifest `text` of the file `path`, if its index, count and jobs fit one another.
+fn parse_manifest(path: &Path, text: &str) -> Result<Manifest, ExperimentError> {
+    let bad = |problem: String| ExperimentError::Invalid { path: path.to_path_buf(), problem };
+    let manifest: Manifest = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
     let fits = manifest.count >= 1
         && manifest.index < manifest.count
         && manifest.shard == format!("{}/{}", manifest.index, manifest.count)
@@ -232,6 +238,11 @@ pub fn read_manifest(folder: &Path) -> Result<Manifest, ExperimentError> {
     if !fits {
         return Err(bad(format!("shard {}: its index, count and jobs do not fit one another", manifest.shard)));
     }
+    Ok(manifest)
+}
+
+/// Whether the results.csv in `folder` is the one `manifest`'s shard wrote.
+fn check_results(folder: &Path, manifest: &Manifest) -> Result<(), ExperimentError> {
     let results = folder.join("results.csv");
     if file_sha256(&results)? != manifest.results_sha256 {
         return Err(ExperimentError::Invalid {
@@ -239,26 +250,77 @@ pub fn read_manifest(folder: &Path) -> Result<Manifest, ExperimentError> {
             problem: "is not the file the shard wrote (its SHA-256 differs from shard.json's)".into(),
         });
     }
-    Ok(manifest)
+    Ok(())
 }
 
 /// What a shard's folder holds.
 pub enum Found {
-    /// Nothing finished (no manifest, or one cut short or unreadable): the shard is run.
+    /// Nothing finished (no manifest, one cut short, or this shard's with its results.csv
+    /// changed since): the shard is run.
     Nothing,
     /// That shard, done: it is not run again.
     Done,
-    /// A finished shard of another index or experiment, named: it is kept, and the run refused.
+    /// A finished shard of another index or experiment, and what to do: it is kept, and the
+    /// run refused.
     Other(String),
 }
 
-/// What `folder` holds of shard `shard` of the experiment with `digest`.
-pub fn found(folder: &Path, digest: &str, shard: Shard) -> Found {
-    match read_manifest(folder) {
-        Err(_) => Found::Nothing,
-        Ok(m) if m.digest == digest && (m.index, m.count) == (shard.index, shard.count) => Found::Done,
-        Ok(m) if m.digest == digest => Found::Other(format!("shard {} of this experiment", m.shard)),
-        Ok(m) => Found::Other(format!("shard {} of another experiment or binary", m.shard)),
+/// What `folder` holds of shard `shard` of the experiment with `digest`. A manifest that cannot
+/// be read (not one that is not there) is an error: the folder may hold a shard worth keeping.
+pub fn found(folder: &Path, digest: &str, shard: Shard) -> Result<Found, ExperimentError> {
+    let path = folder.join(MANIFEST);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(error) if error.kind() == std::io::ErrorKind::NotFound => return Ok(Found::Nothing),
+        Err(error) => return Err(ExperimentError::Read { path, error }),
+    };
+    // The manifest is renamed into place whole, so one that does not parse was not habitbot's.
+    let Ok(m) = parse_manifest(&path, &text) else { return Ok(Found::Nothing) };
+    let own_folder = "kept: give each shard a folder of its own";
+    Ok(match (m.digest == digest, (m.index, m.count) == (shard.index, shard.count)) {
+        // Its results.csv changed since: the shard's own folder, so it is run again.
+        (true, true) if check_results(folder, &m).is_err() => Found::Nothing,
+        (true, true) => Found::Done,
+        (true, false) => Found::Other(format!("shard {} of this experiment, {own_folder}", m.shard)),
+        (false, true) => Found::Other(format!(
+            "shard {} of another experiment or binary (rebuilt, or a file it reads edited since), kept: \
+             delete the folder to run the shard again",
+            m.shard
+        )),
+        (false, false) => Found::Other(format!("shard {} of another experiment or binary, {own_folder}", m.shard)),
+    })
+}
+
+/// The file a shard claims its folder with as it starts (its `I/N`), so that a second shard
+/// started in the same folder (two array tasks given one `--out`) is refused, not mixed in.
+pub const CLAIM: &str = "shard.claim";
+
+/// Claims `folder` (which must exist) for `shard`: refused if another shard has. The claim is
+/// written whole to a file of this process's own, then linked into place (which fails if a claim
+/// is there), so that no claim is ever seen half written.
+pub fn claim(folder: &Path, shard: Shard) -> Result<(), Error> {
+    let path = folder.join(CLAIM);
+    let mine = shard.to_string();
+    let own = folder.join(format!("{CLAIM}.{}", std::process::id()));
+    std::fs::write(&own, &mine).map_err(|error| Error::Write { path: own.clone(), error })?;
+    let linked = std::fs::hard_link(&own, &path);
+    // The link, if made, is the claim; this process's own name for it goes either way.
+    std::fs::remove_file(&own).map_err(|error| Error::Write { path: own.clone(), error })?;
+    match linked {
+        Ok(()) => Ok(()),
+        Err(error) if error.kind() == std::io::ErrorKind::AlreadyExists => {
+            let held =
+                std::fs::read_to_string(&path).map_err(|error| ExperimentError::Read { path: path.clone(), error })?;
+            if held.trim() == mine {
+                return Ok(()); // this shard's, from a run that did not finish
+            }
+            let problem = format!(
+                "the folder is shard {}'s (it ran or runs there): give each shard a folder of its own",
+                held.trim()
+            );
+            Err(ExperimentError::Invalid { path, problem }.into())
+        }
+        Err(error) => Err(Error::Write { path, error }),
     }
 }
 
