@@ -3,8 +3,8 @@
 //! step.
 //!
 //! [`Learner`] keeps every patrol it was given; [`Learner::observe`] adds more and the next
-//! [`Learner::learn`] re-solves with the old samples kept (clarabel has no warm start, and the
-//! filter and clusters must see all samples anyway).
+//! [`Learner::learn`] re-solves with the old samples kept (the filter and clusters must see all
+//! samples anyway).
 
 use serde::{Deserialize, Serialize};
 
@@ -13,7 +13,7 @@ use super::basis::{Basis, Coding, DiscountConfig};
 use super::behaviour::{Pairs, score_on_behaviour};
 use super::clusters::{Abstraction, ClusterConfig};
 use super::footprints::{Sample, samples};
-use super::irl::{IrlError, MarginSolution, Posed, max_margin_posed};
+use super::irl::{IrlError, MarginSolution, Posed, Solver, max_margin_with};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
 use super::state::{DerivedCues, Dimension, View, dimensions, missing, views};
@@ -77,6 +77,9 @@ pub struct LearnConfig {
     /// Hold only the settings the occupant changed to the margin, and those they left as they
     /// were (every setting of an agreeable sample) weakly: not worse than the alternative.
     pub weak_agreeable: bool,
+    /// How the max-margin program is solved (every solver gives its optimum; `clarabel` on
+    /// all comparisons is the reference, the default the fastest).
+    pub solver: Solver,
 }
 
 impl Default for LearnConfig {
@@ -92,6 +95,7 @@ impl Default for LearnConfig {
             count_repeats: false,
             coding: Coding::Bins,
             weak_agreeable: false,
+            solver: Solver::default(),
         }
     }
 }
@@ -503,7 +507,7 @@ fn fit_irl(
     let discount = config.discount.per_step(step_hours);
     let mut model = IrlHabit { abstraction, basis, transitions, discount, weights: Vec::new(), better_by: 0.0 };
     let (diffs, posed) = comparisons(&model, kept, config);
-    let solution = max_margin_posed(&diffs, &posed)?;
+    let solution = max_margin_with(&diffs, &posed, config.solver)?;
     model.weights.clone_from(&solution.weights);
     // Within rounding of t: the support vectors' own gains are t.
     model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);

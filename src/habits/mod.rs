@@ -31,7 +31,10 @@ pub mod tree;
 pub use behaviour::{ActScore, BehaviourScore, JudgeScore, Pairs, Reference, References, score_on_behaviour};
 pub use decide::{RowDecision, StateChange, decide_on_log};
 pub use files::LearnFileError;
-pub use irl::{IrlError, MarginSolution, Posed, max_margin, max_margin_posed, read_diffs};
+pub use irl::{
+    IrlError, MarginSolution, Posed, Solver, max_margin, max_margin_posed, max_margin_seeded, max_margin_with,
+    read_diffs,
+};
 pub use learn::{LearnConfig, LearnError, LearnReport, Learned, Learner, Method};
 pub use model::HabitModel;
 pub use state::{Dimension, DimensionKind, View};

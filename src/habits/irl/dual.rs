@@ -1,0 +1,373 @@
+//! The least-norm dual of [`super::problem`] solved by pairwise coordinate descent (SMO, as
+//! libsvm does; Platt 1998, Keerthi et al. 2001) on a working set of the comparisons.
+//!
+//! Every dual share α_k is in one of three places: **working** (free to move, with the Gram
+//! matrix of the working rows kept), **bound** (α_k = u_k, fixed: its u_k d_k summed into one
+//! vector) or **zero** (α_k = 0, fixed). A round solves the working rows exactly — at each step
+//! the pair that violates the optimality conditions most moves mass from the row of the larger
+//! gradient G_k = d_k·z to the one of the smaller (or a weakly held row's share moves alone) —
+//! then computes every comparison's gradient once (k·d) and checks them all: with θ the common
+//! gradient of the free shares, a zero row held to the margin must have G_k ≥ θ, a bound one
+//! G_k ≤ θ (weakly held rows: 0 in place of θ). Rows that break this join the working set;
+//! working rows far on the right side of θ leave it (a bound or zero share kept as it is). The
+//! objective falls at every round and no partition repeats, so the rounds end, at the optimum
+//! of the whole program. A row's Gram entries are computed only while it works: in the soft
+//! form most of the mass sits at its bounds (the comparisons inside the margin), and those rows
+//! cost one dot product a round.
+
+use super::problem::{Problem, dot};
+
+/// The optimum of the dual, and how it was reached.
+#[derive(Debug, Clone)]
+pub(super) struct Dual {
+    /// z = Σ α_k d_k (ω = z/‖z‖).
+    pub z: Vec<f64>,
+    /// Rounds of solve-and-check.
+    pub rounds: usize,
+    /// The largest working set.
+    pub largest_working_set: usize,
+    /// Rows that joined the working set after the first round's check.
+    pub rows_added: usize,
+    /// The rows whose share is positive: the comparisons at the margin or inside it.
+    pub support: Vec<usize>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Place {
+    Working,
+    Bound,
+    Zero,
+}
+
+/// Rounds before the working set stops shrinking (it then only grows, and the rounds must end).
+const SHRINK_ROUNDS: usize = 40;
+/// Rounds before giving up (the caller then solves with clarabel).
+const MAX_ROUNDS: usize = 200;
+
+/// Solves the dual of `problem` with share bounds `upper`, from the working set `first` (the
+/// rows with the smallest gradients at the weighted mean of the margin rows when `None`).
+/// `None` when the bounds leave no feasible share (Σ u over the margin rows < 1: the soft form's
+/// t is then unbounded) or the rounds do not end.
+pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>) -> Option<Dual> {
+    let k = problem.len();
+    let margin_mass: f64 = (0..k).filter(|&r| problem.margin[r]).map(|r| upper[r]).sum();
+    if margin_mass < 1.0 - 1e-12 {
+        return None;
+    }
+    let mut state = State::start(problem, upper, first);
+    // The gradients' scale: G = d·z with ‖z‖ ≤ the longest row (a convex combination, in the
+    // hard form plus weakly held rows that only shorten it).
+    let tol = 1e-13 * problem.scale();
+    let mut rows_added = 0;
+    for round in 1..=MAX_ROUNDS {
+        if !state.descend(tol) {
+            return None;
+        }
+        let z = state.z();
+        let gradients: Vec<f64> = (0..k).map(|r| dot(problem.row(r), &z)).collect();
+        let theta = state.theta(&gradients);
+        let mut violators: Vec<(f64, usize)> = (0..k)
+            .filter(|&r| state.place[r] != Place::Working)
+            .filter_map(|r| {
+                let floor = if problem.margin[r] { theta } else { 0.0 };
+                let wrong_side =
+                    if state.place[r] == Place::Bound { gradients[r] - floor } else { floor - gradients[r] };
+                (wrong_side > 2.0 * tol).then_some((wrong_side, r))
+            })
+            .collect();
+        if violators.is_empty() {
+            let support = (0..k).filter(|&r| state.alpha[r] > 0.0).collect();
+            return Some(Dual { z, rounds: round, largest_working_set: state.largest, rows_added, support });
+        }
+        if round < SHRINK_ROUNDS {
+            state.shrink(&gradients, theta, tol);
+        }
+        // The most violated first, at most as many as already work (the set at most doubles).
+        violators.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        violators.truncate(state.working.len().max(64));
+        rows_added += violators.len();
+        state.join(violators.iter().map(|v| v.1));
+    }
+    None
+}
+
+/// The shares, where each sits, and the working rows' Gram matrix.
+struct State<'a> {
+    problem: &'a Problem,
+    upper: &'a [f64],
+    alpha: Vec<f64>,
+    place: Vec<Place>,
+    /// The working rows, and `gram[a][b]` = d_{working[a]}·d_{working[b]}.
+    working: Vec<usize>,
+    gram: Vec<Vec<f64>>,
+    largest: usize,
+}
+
+impl<'a> State<'a> {
+    /// A feasible start. The margin rows ranked by their gradient at the weighted mean of them
+    /// all; in the soft form the lowest fill their bounds up to three quarters of the mass (they
+    /// are inside the margin), the next share the rest and work; in the hard form the lowest
+    /// work. Weakly held rows start at zero.
+    fn start(problem: &'a Problem, upper: &'a [f64], first: Option<&[usize]>) -> Self {
+        let k = problem.len();
+        let d = problem.d;
+        let mut state = Self {
+            problem,
+            upper,
+            alpha: vec![0.0; k],
+            place: vec![Place::Zero; k],
+            working: Vec::new(),
+            gram: Vec::new(),
+            largest: 0,
+        };
+        let margin_rows: Vec<usize> = (0..k).filter(|&r| problem.margin[r]).collect();
+        let weight: f64 = margin_rows.iter().map(|&r| problem.weight[r]).sum();
+        let mut mean = vec![0.0; d];
+        for &r in &margin_rows {
+            for (m, v) in mean.iter_mut().zip(problem.row(r)) {
+                *m += problem.weight[r] / weight * v;
+            }
+        }
+        let mut ranked: Vec<(f64, usize)> = margin_rows.iter().map(|&r| (dot(problem.row(r), &mean), r)).collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let soft = upper.iter().any(|u| u.is_finite());
+        let least = (d / 4).clamp(8, 256);
+        let mut chosen: Vec<usize> = first.map(<[usize]>::to_vec).unwrap_or_default();
+        let mut bound_mass = 0.0;
+        if first.is_none() && soft {
+            let mut ranked_rows = ranked.iter().map(|r| r.1).peekable();
+            while let Some(&r) = ranked_rows.peek() {
+                if bound_mass + upper[r] > 0.75 {
+                    break;
+                }
+                bound_mass += upper[r];
+                state.alpha[r] = upper[r];
+                state.place[r] = Place::Bound;
+                ranked_rows.next();
+            }
+            let mut room = 0.0;
+            for r in ranked_rows {
+                if room >= 2.0 * (1.0 - bound_mass) && chosen.len() >= least {
+                    break;
+                }
+                room += upper[r];
+                chosen.push(r);
+            }
+        } else if first.is_none() {
+            chosen.extend(ranked.iter().take(least).map(|r| r.1));
+        }
+        // A given first set too small to hold the margin's mass is filled up in rank order.
+        let room = |chosen: &[usize]| chosen.iter().filter(|&&r| problem.margin[r]).map(|&r| upper[r]).sum::<f64>();
+        for &(_, r) in &ranked {
+            if room(&chosen) >= 1.0 - bound_mass && chosen.iter().any(|&c| problem.margin[c]) {
+                break;
+            }
+            if state.place[r] == Place::Zero && !chosen.contains(&r) {
+                chosen.push(r);
+            }
+        }
+        let mass = 1.0 - bound_mass;
+        let held: Vec<usize> = chosen.iter().copied().filter(|&r| problem.margin[r]).collect();
+        if soft {
+            let room = room(&chosen);
+            for &r in &held {
+                state.alpha[r] = (mass * upper[r] / room).min(upper[r]);
+            }
+        } else {
+            for &r in &held {
+                state.alpha[r] = mass / held.len() as f64;
+            }
+        }
+        state.join(chosen.into_iter());
+        state
+    }
+
+    /// Rows join the working set, their shares as they are.
+    fn join(&mut self, rows: impl Iterator<Item = usize>) {
+        for r in rows {
+            if self.place[r] == Place::Working {
+                continue;
+            }
+            self.place[r] = Place::Working;
+            let row = self.problem.row(r);
+            let mut own: Vec<f64> = self.working.iter().map(|&other| dot(row, self.problem.row(other))).collect();
+            for (entries, &value) in self.gram.iter_mut().zip(&own) {
+                entries.push(value);
+            }
+            own.push(dot(row, row));
+            self.working.push(r);
+            self.gram.push(own);
+        }
+        self.largest = self.largest.max(self.working.len());
+    }
+
+    /// Working rows clearly on their side of θ leave the set: a share at its bound whose
+    /// gradient is well below θ (it is inside the margin), a zero share well above it.
+    fn shrink(&mut self, gradients: &[f64], theta: f64, tol: f64) {
+        let band = 0.05 * theta.abs() + 1e3 * tol;
+        let keep: Vec<bool> = self
+            .working
+            .iter()
+            .map(|&r| {
+                let floor = if self.problem.margin[r] { theta } else { 0.0 };
+                let bound = self.alpha[r] >= self.upper[r] && gradients[r] < floor - band;
+                let zero = self.alpha[r] <= 0.0 && gradients[r] > floor + band;
+                if bound {
+                    self.place[r] = Place::Bound;
+                } else if zero {
+                    self.place[r] = Place::Zero;
+                }
+                !(bound || zero)
+            })
+            .collect();
+        let mut a = 0;
+        self.working.retain(|_| {
+            a += 1;
+            keep[a - 1]
+        });
+        let mut a = 0;
+        self.gram.retain(|_| {
+            a += 1;
+            keep[a - 1]
+        });
+        for row in &mut self.gram {
+            let mut b = 0;
+            row.retain(|_| {
+                b += 1;
+                keep[b - 1]
+            });
+        }
+    }
+
+    /// Σ α_k d_k over the rows outside the working set (only bound shares are not zero).
+    fn fixed(&self) -> Vec<f64> {
+        let mut fixed = vec![0.0; self.problem.d];
+        for r in (0..self.problem.len()).filter(|&r| self.place[r] == Place::Bound) {
+            for (f, v) in fixed.iter_mut().zip(self.problem.row(r)) {
+                *f += self.alpha[r] * v;
+            }
+        }
+        fixed
+    }
+
+    /// z = Σ α_k d_k.
+    fn z(&self) -> Vec<f64> {
+        let mut z = self.fixed();
+        for &r in &self.working {
+            for (f, v) in z.iter_mut().zip(self.problem.row(r)) {
+                *f += self.alpha[r] * v;
+            }
+        }
+        z
+    }
+
+    /// The common gradient of the free margin shares: between the largest gradient of a share
+    /// that could give mass and the smallest of one that could take it (equal at the optimum).
+    fn theta(&self, gradients: &[f64]) -> f64 {
+        let held = || self.working.iter().copied().filter(|&r| self.problem.margin[r]);
+        let give = held().filter(|&r| self.alpha[r] > 0.0).map(|r| gradients[r]);
+        let take = held().filter(|&r| self.alpha[r] < self.upper[r]).map(|r| gradients[r]);
+        let low = give.fold(f64::NEG_INFINITY, f64::max);
+        let up = take.fold(f64::INFINITY, f64::min);
+        match (low.is_finite(), up.is_finite()) {
+            (true, true) => 0.5 * (low + up),
+            (true, false) => low,
+            (false, true) => up,
+            (false, false) => (0..self.problem.len())
+                .filter(|&r| self.problem.margin[r] && self.place[r] == Place::Bound)
+                .map(|r| gradients[r])
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// Pairwise steps on the working rows until no pair violates the optimality conditions by
+    /// more than `tol`. False if that takes too long (rounding, at a tolerance too tight).
+    fn descend(&mut self, tol: f64) -> bool {
+        let n = self.working.len();
+        let fixed = self.fixed();
+        let offset: Vec<f64> = self.working.iter().map(|&r| dot(self.problem.row(r), &fixed)).collect();
+        let alpha: Vec<f64> = self.working.iter().map(|&r| self.alpha[r]).collect();
+        let upper: Vec<f64> = self.working.iter().map(|&r| self.upper[r]).collect();
+        let margin: Vec<bool> = self.working.iter().map(|&r| self.problem.margin[r]).collect();
+        let mut alpha = alpha;
+        let exact = |alpha: &[f64]| -> Vec<f64> {
+            (0..n).map(|a| offset[a] + self.gram[a].iter().zip(alpha).map(|(q, x)| q * x).sum::<f64>()).collect()
+        };
+        let mut gradient = exact(&alpha);
+        let refresh = 4 * n + 100;
+        let limit = 2000 * n + 100_000;
+        let mut steps = 0;
+        let mut checked = false;
+        loop {
+            // The pair of margin rows: mass from the largest gradient (that has some) to the
+            // smallest (that has room).
+            let (mut take, mut give) = (usize::MAX, usize::MAX);
+            let (mut low, mut up) = (f64::NEG_INFINITY, f64::INFINITY);
+            let (mut weak, mut weak_violation) = (usize::MAX, 0.0);
+            for a in 0..n {
+                let g = gradient[a];
+                if margin[a] {
+                    if alpha[a] < upper[a] && g < up {
+                        (up, take) = (g, a);
+                    }
+                    if alpha[a] > 0.0 && g > low {
+                        (low, give) = (g, a);
+                    }
+                } else {
+                    let violation = if alpha[a] < upper[a] && g < 0.0 {
+                        -g
+                    } else if alpha[a] > 0.0 && g > 0.0 {
+                        g
+                    } else {
+                        0.0
+                    };
+                    if violation > weak_violation {
+                        (weak_violation, weak) = (violation, a);
+                    }
+                }
+            }
+            let pair_violation = if take != usize::MAX && give != usize::MAX && take != give { low - up } else { 0.0 };
+            if pair_violation.max(weak_violation) <= tol {
+                // Converged on running sums: confirm on exact gradients once.
+                if checked {
+                    break;
+                }
+                gradient = exact(&alpha);
+                checked = true;
+                continue;
+            }
+            checked = false;
+            if pair_violation >= weak_violation {
+                let (i, j) = (take, give);
+                let curvature = self.gram[i][i] + self.gram[j][j] - 2.0 * self.gram[i][j];
+                let best = if curvature > 0.0 { pair_violation / curvature } else { f64::INFINITY };
+                let step = best.min(upper[i] - alpha[i]).min(alpha[j]);
+                alpha[i] = if step == upper[i] - alpha[i] { upper[i] } else { alpha[i] + step };
+                alpha[j] = if step == alpha[j] { 0.0 } else { alpha[j] - step };
+                for (g, q) in gradient.iter_mut().zip(0..n) {
+                    *g += step * (self.gram[q][i] - self.gram[q][j]);
+                }
+            } else {
+                let a = weak;
+                let curvature = self.gram[a][a];
+                let target = (alpha[a] - gradient[a] / curvature).clamp(0.0, upper[a]);
+                let step = target - alpha[a];
+                alpha[a] = target;
+                for (g, q) in gradient.iter_mut().zip(0..n) {
+                    *g += step * self.gram[q][a];
+                }
+            }
+            steps += 1;
+            if steps % refresh == 0 {
+                gradient = exact(&alpha);
+            }
+            if steps > limit {
+                return false;
+            }
+        }
+        for (a, &r) in self.working.iter().enumerate() {
+            self.alpha[r] = alpha[a];
+        }
+        true
+    }
+}

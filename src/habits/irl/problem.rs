@@ -1,0 +1,245 @@
+//! The max-margin program as both solvers see it: the comparisons (deduplicated), which of them
+//! hold to the margin, the slack bounds of the soft form, and the checks that tell whether a
+//! candidate (ω, t) is the optimum of the whole program.
+//!
+//! Both forms have one dual (the Lagrangian of the primal in [`super`]): the point of least norm
+//!
+//!   min ½‖z‖²,  z = Σ_k α_k d_k,  subject to  Σ_{k held to the margin} α_k = 1,  0 ≤ α_k ≤ u_k,
+//!
+//! with u_k = ∞ in the hard form and u_k = c_k / (ν Σ c) in the soft form (a reduced convex
+//! hull; comparisons held only weakly, w·d_k ≥ 0, are outside the sum: a cone added to the hull).
+//! At the optimum ω = z/‖z‖; the hard form's margin is t = ‖z‖.
+
+use std::collections::HashMap;
+
+use super::{IrlError, Posed, SOFT_NU};
+
+/// The comparisons of one max-margin program, stored row after row.
+#[derive(Debug, Clone)]
+pub(super) struct Problem {
+    /// The number of basis functions.
+    pub d: usize,
+    /// Row k is `data[k·d .. (k+1)·d]`.
+    pub data: Vec<f64>,
+    /// Whether row k is held to the margin (w·d_k ≥ t) rather than weakly (w·d_k ≥ 0).
+    pub margin: Vec<bool>,
+    /// Its weight in the soft form's slack cost (rows merged into it add theirs).
+    pub weight: Vec<f64>,
+}
+
+impl Problem {
+    /// The program of `diffs` posed as `posed`, checked. With no comparison held to the margin,
+    /// every one is (else t is unbounded).
+    pub fn new(diffs: &[Vec<f64>], posed: &[Posed]) -> Result<Self, IrlError> {
+        if posed.len() != diffs.len() {
+            return Err(IrlError::Posed { posed: posed.len(), comparisons: diffs.len() });
+        }
+        let Some(first) = diffs.first() else { return Err(IrlError::Empty) };
+        let d = first.len();
+        for (row, diff) in diffs.iter().enumerate() {
+            if diff.len() != d {
+                return Err(IrlError::Ragged { row, got: diff.len(), expected: d });
+            }
+            if diff.iter().any(|v| !v.is_finite()) {
+                return Err(IrlError::NotFinite { row });
+            }
+        }
+        let any_margin = posed.iter().any(|p| p.margin);
+        Ok(Self {
+            d,
+            data: diffs.concat(),
+            margin: posed.iter().map(|p| p.margin || !any_margin).collect(),
+            weight: posed.iter().map(|p| p.weight).collect(),
+        })
+    }
+
+    /// The number of comparisons.
+    pub fn len(&self) -> usize {
+        self.margin.len()
+    }
+
+    /// Comparison `k`.
+    pub fn row(&self, k: usize) -> &[f64] {
+        &self.data[k * self.d..(k + 1) * self.d]
+    }
+
+    /// The comparisons as the cone program takes them, and how each is posed.
+    pub fn rows_posed(&self, rows: &[usize]) -> (Vec<&[f64]>, Vec<Posed>) {
+        let posed = rows.iter().map(|&k| Posed { weight: self.weight[k], margin: self.margin[k] }).collect();
+        (rows.iter().map(|&k| self.row(k)).collect(), posed)
+    }
+
+    /// The same program with each comparison posed once. Identical rows posed alike are one row
+    /// of their summed weight — exact in both forms (their slacks are equal at the optimum, and
+    /// so are their dual shares' bounds, summed). In the hard form, of the rows on one ray from
+    /// the origin (equal up to a positive scale) only the shortest held to the margin is kept:
+    /// with t > 0, w·d ≥ t implies w·(λd) ≥ λt ≥ t for λ ≥ 1, and w·(λd) ≥ 0 for any λ > 0. In
+    /// the soft form rows that are only scaled copies keep their own slacks and stay.
+    /// Also returns, for each row of `self`, the row of the merged program that stands for it.
+    pub fn merged(&self, soft: bool) -> (Self, Vec<usize>) {
+        let mut kept = Self { d: self.d, data: Vec::new(), margin: Vec::new(), weight: Vec::new() };
+        let mut stands_for = Vec::with_capacity(self.len());
+        // Key → kept row. Soft: the exact bits and how it is posed. Hard: the ray.
+        let mut index: HashMap<(Vec<u64>, bool), usize> = HashMap::new();
+        let mut norms: Vec<f64> = Vec::new();
+        for k in 0..self.len() {
+            let row = self.row(k);
+            let key = if soft { (exact_bits(row), self.margin[k]) } else { (ray(row), true) };
+            let norm = dot(row, row);
+            match index.get(&key) {
+                Some(&at) => {
+                    stands_for.push(at);
+                    kept.weight[at] += self.weight[k];
+                    // Hard form: a row held to the margin outranks a weak one, a shorter one a
+                    // longer one.
+                    let better = !soft
+                        && ((self.margin[k] && !kept.margin[at])
+                            || (self.margin[k] == kept.margin[at] && norm < norms[at]));
+                    if better {
+                        kept.data[at * self.d..(at + 1) * self.d].copy_from_slice(row);
+                        kept.margin[at] = self.margin[k];
+                        norms[at] = norm;
+                    }
+                }
+                None => {
+                    stands_for.push(kept.len());
+                    index.insert(key, kept.len());
+                    kept.data.extend_from_slice(row);
+                    kept.margin.push(self.margin[k]);
+                    kept.weight.push(self.weight[k]);
+                    norms.push(norm);
+                }
+            }
+        }
+        (kept, stands_for)
+    }
+
+    /// The bound u_k of each dual share: unbounded in the hard form, c_k / (ν Σ c) in the soft.
+    /// `total_weight` is the whole program's Σ c (merging does not change it).
+    pub fn upper(&self, soft: bool, total_weight: f64) -> Vec<f64> {
+        self.weight.iter().map(|c| if soft { c / (SOFT_NU * total_weight) } else { f64::INFINITY }).collect()
+    }
+
+    /// Whether some comparison held to the margin is posed negated too: then w·d ≥ t and
+    /// w·(−d) ≥ t (or ≥ 0) force t ≤ 0, the comparisons cannot be separated, and the hard form
+    /// need not be solved to find out. (The occupant's "don't care" states pose exactly this: the
+    /// door left open at a cue on one day and left closed at the same cue on another.)
+    pub fn contradicted(&self) -> bool {
+        let rows: std::collections::HashSet<Vec<u64>> = (0..self.len()).map(|k| exact_bits(self.row(k))).collect();
+        (0..self.len()).any(|k| {
+            let negated: Vec<f64> = self.row(k).iter().map(|v| -v).collect();
+            self.margin[k] && rows.contains(&exact_bits(&negated))
+        })
+    }
+
+    /// The soft form's margin for weights ω: the t that maximises t − Σ_k u_k max(0, t − ω·d_k)
+    /// over the rows held to the margin. Its slope, 1 − Σ_{ω·d_k < t} u_k, falls by u_k at each
+    /// ω·d_k; t is where it turns negative. Where it is 0 over an interval every t there is
+    /// optimal, and the middle is taken (an interior-point solver lands inside it too).
+    pub fn soft_margin_of(&self, weights: &[f64], upper: &[f64]) -> f64 {
+        let mut values: Vec<(f64, f64)> =
+            (0..self.len()).filter(|&k| self.margin[k]).map(|k| (dot(weights, self.row(k)), upper[k])).collect();
+        values.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut sum = 0.0;
+        for (i, &(value, u)) in values.iter().enumerate() {
+            sum += u;
+            if sum >= 1.0 - 1e-12 {
+                let flat = (sum - 1.0).abs() <= 1e-12;
+                return match values.get(i + 1) {
+                    Some(&(next, _)) if flat => 0.5 * (value + next),
+                    _ => value,
+                };
+            }
+        }
+        values.last().map_or(0.0, |v| v.0)
+    }
+
+    /// The rows among `rows` that (ω, t) does not satisfy: held to the margin and below t − tol,
+    /// or held weakly and below −tol. In the soft form these are the rows that would need a
+    /// slack they were not given.
+    pub fn violated(&self, weights: &[f64], margin: f64, tol: f64, rows: impl Iterator<Item = usize>) -> Vec<usize> {
+        rows.filter(|&k| {
+            let floor = if self.margin[k] { margin } else { 0.0 };
+            dot(weights, self.row(k)) < floor - tol
+        })
+        .collect()
+    }
+
+    /// The largest squared length of a comparison: the scale of every dual gradient.
+    pub fn scale(&self) -> f64 {
+        (0..self.len()).map(|k| dot(self.row(k), self.row(k))).fold(f64::MIN_POSITIVE, f64::max)
+    }
+}
+
+/// a·b, in four running sums (which the compiler keeps in vector registers).
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut sums = [0.0; 4];
+    let (a4, a_rest) = a.split_at(a.len() - a.len() % 4);
+    let (b4, b_rest) = b.split_at(a4.len());
+    for (x, y) in a4.chunks_exact(4).zip(b4.chunks_exact(4)) {
+        for i in 0..4 {
+            sums[i] += x[i] * y[i];
+        }
+    }
+    let rest: f64 = a_rest.iter().zip(b_rest).map(|(x, y)| x * y).sum();
+    (sums[0] + sums[1]) + (sums[2] + sums[3]) + rest
+}
+
+/// A row's values as bits, with −0 as +0 so that a zero's negation is itself.
+fn exact_bits(row: &[f64]) -> Vec<u64> {
+    row.iter().map(|v| (v + 0.0).to_bits()).collect()
+}
+
+/// A key shared by the rows on one ray from the origin: the row over its largest magnitude, each
+/// value's mantissa rounded to 40 bits (rows a scale apart differ in the last bits after the
+/// division; rows that differ by less than 10⁻¹² of their size would be taken as one).
+fn ray(row: &[f64]) -> Vec<u64> {
+    let largest = row.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if largest == 0.0 {
+        return exact_bits(row);
+    }
+    const DROP: u32 = 12;
+    row.iter()
+        .map(|v| {
+            let bits = (v / largest + 0.0).to_bits();
+            bits.wrapping_add(1 << (DROP - 1)) >> DROP
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem(rows: &[Vec<f64>], margin: &[bool]) -> Problem {
+        let posed: Vec<Posed> = margin.iter().map(|&m| Posed { weight: 1.0, margin: m }).collect();
+        Problem::new(rows, &posed).unwrap()
+    }
+
+    #[test]
+    fn rows_on_one_ray_keep_the_shortest_held_to_the_margin_in_the_hard_form_only() {
+        let p = problem(
+            &[vec![2.0, 4.0], vec![1.0, 2.0], vec![3.0, 6.0], vec![1.0, 2.0], vec![0.0, 1.0]],
+            &[true, true, false, true, true],
+        );
+        let (hard, stands_for) = p.merged(false);
+        assert_eq!(stands_for, vec![0, 0, 0, 0, 1]);
+        assert_eq!(hard.len(), 2);
+        assert_eq!(hard.row(0), &[1.0, 2.0]);
+        assert!(hard.margin[0]);
+        // The soft form merges only the identical pair (their weights summed).
+        let (soft, _) = p.merged(true);
+        assert_eq!(soft.len(), 4);
+        assert_eq!(soft.weight, vec![1.0, 2.0, 1.0, 1.0]);
+    }
+
+    #[test]
+    fn the_soft_margin_is_where_the_slacks_bounds_add_up_to_one() {
+        // Four rows held to the margin, bound 0.4 each; ω·d = 1, 2, 3, 4: 0.4 + 0.4 < 1, with the
+        // third the sum passes 1, so t = 3 (by hand).
+        let p = problem(&[vec![1.0], vec![2.0], vec![3.0], vec![4.0]], &[true; 4]);
+        assert_eq!(p.soft_margin_of(&[1.0], &[0.4; 4]), 3.0);
+        // Bound 0.5: the slope is 0 between the second and the third, the middle taken.
+        assert_eq!(p.soft_margin_of(&[1.0], &[0.5; 4]), 2.5);
+    }
+}
