@@ -175,7 +175,9 @@ fn log_of_days(days: i64) -> (Vec<String>, Vec<ObservationRecord>) {
 fn learning_at_scale(c: &mut Criterion) {
     let mut group = c.benchmark_group("learn");
     group.sample_size(10);
-    for days in [7, 30, 90, 365] {
+    // HABITBOT_BENCH_DAYS=90 (say) learns one size only, to profile it.
+    let only: Option<i64> = std::env::var("HABITBOT_BENCH_DAYS").ok().and_then(|d| d.parse().ok());
+    for days in [7, 30, 90, 365].into_iter().filter(|d| only.is_none_or(|o| o == *d)) {
         let (names, records) = log_of_days(days);
         let mut learner = Learner::new(&names);
         learner.observe(&records);
@@ -194,9 +196,24 @@ fn learning_at_scale(c: &mut Criterion) {
             report.soft_margin,
             report.solve_secs * 1e3
         );
-        group.bench_function(format!("irl_{days}_days_{}_rows", records.len()), |b| {
-            b.iter(|| learner.learn(Method::Irl, black_box(&config)))
-        });
+        // The reference beside it, in the same run: the same learn with clarabel on every
+        // comparison (the solver before issue 29); a year of it would take many minutes.
+        if days <= 90 && std::env::var_os("HABITBOT_BENCH_NO_REFERENCE").is_none() {
+            let reference = LearnConfig { solver: Solver::Clarabel, ..config };
+            let started = Instant::now();
+            let old = learner.learn(Method::Irl, &reference).unwrap();
+            let cosine: f64 = old.weights.iter().zip(&report.weights).map(|(a, b)| a * b).sum();
+            println!(
+                "learning {days} days with clarabel on every comparison: {:.3} s; margin {:.9} against {:.9}, cosine 1 − {:.1e}",
+                started.elapsed().as_secs_f64(),
+                old.margin,
+                report.margin,
+                1.0 - cosine
+            );
+            group.bench_function(format!("irl_{days}_days_{}_rows", records.len()), |b| {
+                b.iter(|| learner.learn(Method::Irl, black_box(&config)))
+            });
+        }
     }
     group.finish();
 }

@@ -298,12 +298,23 @@ fn soft_objective(rows: &[Vec<f64>], posed: &[Posed], weights: &[f64], t: f64) -
 /// the soft form's t is the margin of one row, so clarabel's ω, off by its tolerance of 10⁻⁸,
 /// moves its own t by more than 10⁻⁶ (seen at d = 40), and the objective says which is nearer
 /// the optimum.
-fn assert_soft_optimum(rows: &[Vec<f64>], posed: &[Posed], found: &MarginSolution, reference: &MarginSolution, what: &str) {
+fn assert_soft_optimum(
+    rows: &[Vec<f64>],
+    posed: &[Posed],
+    found: &MarginSolution,
+    reference: &MarginSolution,
+    what: &str,
+) {
     if (found.margin - reference.margin).abs() <= 1e-6 {
         return assert_same(found, &reference.weights, reference.margin, what);
     }
     assert_same(found, &reference.weights, found.margin, what);
     let ours = soft_objective(rows, posed, &found.weights, found.margin);
     let theirs = soft_objective(rows, posed, &reference.weights, reference.margin);
-    assert!(ours >= theirs - 1e-12, "{what}: t {} against {}, objective {ours} below {theirs}", found.margin, reference.margin);
+    assert!(
+        ours >= theirs - 1e-12,
+        "{what}: t {} against {}, objective {ours} below {theirs}",
+        found.margin,
+        reference.margin
+    );
 }

@@ -40,7 +40,7 @@ enum Place {
 }
 
 /// Rounds before the working set stops shrinking (it then only grows, and the rounds must end).
-const SHRINK_ROUNDS: usize = 40;
+const SHRINK_ROUNDS: usize = 10;
 /// Rounds before giving up (the caller then solves with clarabel).
 const MAX_ROUNDS: usize = 200;
 
@@ -57,7 +57,7 @@ pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>) -
     let mut state = State::start(problem, upper, first);
     // The gradients' scale: G = d·z with ‖z‖ ≤ the longest row (a convex combination, in the
     // hard form plus weakly held rows that only shorten it).
-    let tol = 1e-13 * problem.scale();
+    let tol = 1e-12 * problem.scale();
     let mut rows_added = 0;
     for round in 1..=MAX_ROUNDS {
         if !state.descend(tol) {
@@ -82,9 +82,9 @@ pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>) -
         if round < SHRINK_ROUNDS {
             state.shrink(&gradients, theta, tol);
         }
-        // The most violated first, at most as many as already work (the set at most doubles).
+        // The most violated first, at most twice as many as already work.
         violators.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        violators.truncate(state.working.len().max(64));
+        violators.truncate((2 * state.working.len()).max(256));
         rows_added += violators.len();
         state.join(violators.iter().map(|v| v.1));
     }
@@ -204,7 +204,7 @@ impl<'a> State<'a> {
     /// Working rows clearly on their side of θ leave the set: a share at its bound whose
     /// gradient is well below θ (it is inside the margin), a zero share well above it.
     fn shrink(&mut self, gradients: &[f64], theta: f64, tol: f64) {
-        let band = 0.05 * theta.abs() + 1e3 * tol;
+        let band = 0.25 * theta.abs() + 1e3 * tol;
         let keep: Vec<bool> = self
             .working
             .iter()
@@ -280,6 +280,61 @@ impl<'a> State<'a> {
         }
     }
 
+    /// The shares of the working rows strictly between their bounds solved for exactly, the
+    /// others held: at the optimum every such row's gradient is θ (0 if weakly held) and their
+    /// margin shares keep their sum — a linear system in those shares and θ,
+    ///   Σ_b Q_ab α_b − m_a θ = −h_a,   Σ_{b held to the margin} α_b = their sum now,
+    /// h_a the gradient the held shares and the bound rows outside give. The pairs' first-order
+    /// steps crawl near the optimum; once they have found which shares are free this lands on
+    /// it. `None` when the system is singular or its answer leaves the bounds (the pairs then
+    /// go on).
+    fn polish(&self, alpha: &[f64], offset: &[f64], margin: &[bool], upper: &[f64]) -> Option<Vec<f64>> {
+        let n = alpha.len();
+        let free: Vec<usize> = (0..n).filter(|&a| alpha[a] > 0.0 && alpha[a] < upper[a]).collect();
+        if free.is_empty() {
+            return None;
+        }
+        let is_free = {
+            let mut is_free = vec![false; n];
+            free.iter().for_each(|&a| is_free[a] = true);
+            is_free
+        };
+        let held_margin = free.iter().any(|&a| margin[a]);
+        let size = free.len() + usize::from(held_margin);
+        // The system, row-major, with its right-hand side as the last column.
+        let mut system = vec![0.0; size * (size + 1)];
+        let at = |r: usize, c: usize| r * (size + 1) + c;
+        for (r, &a) in free.iter().enumerate() {
+            for (c, &b) in free.iter().enumerate() {
+                system[at(r, c)] = self.gram[a][b];
+            }
+            let held: f64 = (0..n).filter(|&b| !is_free[b]).map(|b| self.gram[a][b] * alpha[b]).sum();
+            system[at(r, size)] = -(offset[a] + held);
+            if held_margin && margin[a] {
+                system[at(r, size - 1)] = -1.0;
+            }
+        }
+        if held_margin {
+            for (c, &b) in free.iter().enumerate() {
+                if margin[b] {
+                    system[at(size - 1, c)] = 1.0;
+                }
+            }
+            system[at(size - 1, size)] = free.iter().filter(|&&b| margin[b]).map(|&b| alpha[b]).sum();
+        }
+        let solved = gauss(&mut system, size)?;
+        let mut polished = alpha.to_vec();
+        for (c, &a) in free.iter().enumerate() {
+            let value = solved[c];
+            let slack = 1e-12 * (1.0 + upper[a].min(1.0));
+            if value < -slack || value > upper[a] + slack {
+                return None;
+            }
+            polished[a] = value.clamp(0.0, upper[a]);
+        }
+        Some(polished)
+    }
+
     /// Pairwise steps on the working rows until no pair violates the optimality conditions by
     /// more than `tol`. False if that takes too long (rounding, at a tolerance too tight).
     fn descend(&mut self, tol: f64) -> bool {
@@ -295,9 +350,11 @@ impl<'a> State<'a> {
         };
         let mut gradient = exact(&alpha);
         let refresh = 4 * n + 100;
-        let limit = 2000 * n + 100_000;
+        let limit = 5000 * n + 200_000;
         let mut steps = 0;
         let mut checked = false;
+        // Newton polish, tried now and then (the pairs find the free shares, it lands on them).
+        let (mut polishes, mut next_polish) = (0, 0);
         loop {
             // The pair of margin rows: mass from the largest gradient (that has some) to the
             // smallest (that has room).
@@ -327,7 +384,38 @@ impl<'a> State<'a> {
                 }
             }
             let pair_violation = if take != usize::MAX && give != usize::MAX && take != give { low - up } else { 0.0 };
-            if pair_violation.max(weak_violation) <= tol {
+            if pair_violation > tol {
+                // The row to give mass by the second-order rule (Fan, Chen & Lin 2005): of the
+                // rows whose gradient exceeds the taker's, the one whose pair step lowers the
+                // objective most, (G_j − G_i)² / η_ij — the first-order pair crawls where rows
+                // nearly repeat.
+                let i = take;
+                let mut best_gain = 0.0;
+                for a in 0..n {
+                    if margin[a] && alpha[a] > 0.0 && gradient[a] > up && a != i {
+                        let gap = gradient[a] - up;
+                        let curvature = (self.gram[i][i] + self.gram[a][a] - 2.0 * self.gram[i][a]).max(1e-12 * tol);
+                        let gain = gap * gap / curvature;
+                        if gain > best_gain {
+                            (best_gain, give) = (gain, a);
+                        }
+                    }
+                }
+            }
+            let violation = pair_violation.max(weak_violation);
+            if violation > tol && polishes < 64 && steps >= next_polish {
+                // A polish costs about f³/3 for f free shares, a step about n: one every
+                // f³/(3n) steps (at least n) keeps the two about even.
+                polishes += 1;
+                let free = (0..n).filter(|&a| alpha[a] > 0.0 && alpha[a] < upper[a]).count();
+                next_polish = steps + n.max(free * free * free / (3 * n.max(1)));
+                if let Some(polished) = self.polish(&alpha, &offset, &margin, &upper) {
+                    alpha = polished;
+                    gradient = exact(&alpha);
+                    continue;
+                }
+            }
+            if violation <= tol {
                 // Converged on running sums: confirm on exact gradients once.
                 if checked {
                     break;
@@ -340,7 +428,8 @@ impl<'a> State<'a> {
             if pair_violation >= weak_violation {
                 let (i, j) = (take, give);
                 let curvature = self.gram[i][i] + self.gram[j][j] - 2.0 * self.gram[i][j];
-                let best = if curvature > 0.0 { pair_violation / curvature } else { f64::INFINITY };
+                let gap = gradient[j] - gradient[i];
+                let best = if curvature > 0.0 { gap / curvature } else { f64::INFINITY };
                 let step = best.min(upper[i] - alpha[i]).min(alpha[j]);
                 alpha[i] = if step == upper[i] - alpha[i] { upper[i] } else { alpha[i] + step };
                 alpha[j] = if step == alpha[j] { 0.0 } else { alpha[j] - step };
@@ -370,4 +459,39 @@ impl<'a> State<'a> {
         }
         true
     }
+}
+
+/// Solves the `size` × `size` system whose augmented rows (the right-hand side last) are
+/// `system`, by Gaussian elimination with partial pivoting. `None` if a pivot is negligible.
+fn gauss(system: &mut [f64], size: usize) -> Option<Vec<f64>> {
+    let width = size + 1;
+    let largest = system.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for col in 0..size {
+        let pivot =
+            (col..size).max_by(|&a, &b| system[a * width + col].abs().total_cmp(&system[b * width + col].abs()))?;
+        if system[pivot * width + col].abs() <= 1e-13 * largest {
+            return None;
+        }
+        if pivot != col {
+            for c in 0..width {
+                system.swap(pivot * width + c, col * width + c);
+            }
+        }
+        let (above, below) = system.split_at_mut((col + 1) * width);
+        let pivot_row = &above[col * width..];
+        for row in below.chunks_exact_mut(width) {
+            let factor = row[col] / pivot_row[col];
+            if factor != 0.0 {
+                for c in col..width {
+                    row[c] -= factor * pivot_row[c];
+                }
+            }
+        }
+    }
+    let mut x = vec![0.0; size];
+    for r in (0..size).rev() {
+        let tail: f64 = (r + 1..size).map(|c| system[r * width + c] * x[c]).sum();
+        x[r] = (system[r * width + size] - tail) / system[r * width + r];
+    }
+    Some(x)
 }

@@ -323,14 +323,24 @@ fn solve_form(
                 return Ok(Found::from_cone(cone::full(problem, soft, total_weight)?, comparisons));
             };
             let norm = problem::dot(&found.z, &found.z).sqrt();
-            // The descent stops within 10⁻¹³·max‖d‖² of the least ½‖z‖², so a z shorter than
+            // The descent stops within 10⁻¹²·max‖d‖² of the least ½‖z‖², so a z shorter than
             // 10⁻⁶·max‖d‖ is the origin: the hull holds it, no direction beats another, and
             // the optimum is ω = 0, t = 0 (clarabel's answer too, to its accuracy).
             if norm <= 1e-6 * problem.scale().sqrt() {
                 let weights = vec![0.0; problem.d];
                 let (rounds, working_set, rows_added) = (found.rounds, found.largest_working_set, found.rows_added);
                 let support = found.support;
-                return Ok(Found { weights, margin: 0.0, solved: true, status: "Solved".into(), comparisons, rounds, working_set, rows_added, support });
+                return Ok(Found {
+                    weights,
+                    margin: 0.0,
+                    solved: true,
+                    status: "Solved".into(),
+                    comparisons,
+                    rounds,
+                    working_set,
+                    rows_added,
+                    support,
+                });
             }
             let weights: Vec<f64> = found.z.iter().map(|v| v / norm).collect();
             let margin = if soft { problem.soft_margin_of(&weights, &upper) } else { norm };
