@@ -78,7 +78,7 @@ pub struct LearnConfig {
     /// were (every setting of an agreeable sample) weakly: not worse than the alternative.
     pub weak_agreeable: bool,
     /// How the max-margin program is solved (every solver gives its optimum; `clarabel` on
-    /// all comparisons is the reference, the default the fastest).
+    /// all comparisons, the default, is the reference).
     pub solver: Solver,
 }
 

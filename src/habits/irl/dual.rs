@@ -4,8 +4,10 @@
 //! Every dual share α_k is in one of three places: **working** (free to move, with the Gram
 //! matrix of the working rows kept), **bound** (α_k = u_k, fixed: its u_k d_k summed into one
 //! vector) or **zero** (α_k = 0, fixed). A round solves the working rows exactly — at each step
-//! the pair that violates the optimality conditions most moves mass from the row of the larger
-//! gradient G_k = d_k·z to the one of the smaller (or a weakly held row's share moves alone) —
+//! a pair moves mass from the row of the larger gradient G_k = d_k·z to the one of the smaller
+//! (the taker of the smallest gradient, the giver by the second-order rule; or a weakly held
+//! row's share moves alone), and now and then the free shares are solved for exactly by their
+//! linear system (a Newton polish: the pairs find which shares are free, the polish lands) —
 //! then computes every comparison's gradient once (k·d) and checks them all: with θ the common
 //! gradient of the free shares, a zero row held to the margin must have G_k ≥ θ, a bound one
 //! G_k ≤ θ (weakly held rows: 0 in place of θ). Rows that break this join the working set;
@@ -157,19 +159,22 @@ impl<'a> State<'a> {
             chosen.extend(ranked.iter().take(least).map(|r| r.1));
         }
         // A given first set too small to hold the margin's mass is filled up in rank order.
-        let room = |chosen: &[usize]| chosen.iter().filter(|&&r| problem.margin[r]).map(|&r| upper[r]).sum::<f64>();
+        let mut taken = vec![false; k];
+        chosen.iter().for_each(|&r| taken[r] = true);
+        let mut room: f64 = chosen.iter().filter(|&&r| problem.margin[r]).map(|&r| upper[r]).sum();
         for &(_, r) in &ranked {
-            if room(&chosen) >= 1.0 - bound_mass && chosen.iter().any(|&c| problem.margin[c]) {
+            if room >= 1.0 - bound_mass {
                 break;
             }
-            if state.place[r] == Place::Zero && !chosen.contains(&r) {
+            if state.place[r] == Place::Zero && !taken[r] {
+                taken[r] = true;
+                room += upper[r];
                 chosen.push(r);
             }
         }
         let mass = 1.0 - bound_mass;
         let held: Vec<usize> = chosen.iter().copied().filter(|&r| problem.margin[r]).collect();
         if soft {
-            let room = room(&chosen);
             for &r in &held {
                 state.alpha[r] = (mass * upper[r] / room).min(upper[r]);
             }

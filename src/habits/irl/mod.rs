@@ -77,12 +77,16 @@ pub struct MarginSolution {
 pub enum Solver {
     /// Pairwise coordinate descent on the least-norm dual (SMO, as libsvm; Platt 1998) on a
     /// working set of the comparisons, checked against every comparison each round: linear in
-    /// the comparisons a round, the Gram matrix only of the working rows.
-    #[default]
+    /// the comparisons a round, the Gram matrix only of the working rows. 15× faster than
+    /// `clarabel` on a 90-day log, but its decisions in the paper's experiment differ from
+    /// clarabel's on a sixth of the rows, not yet explained (docs/PERFORMANCE.md): not the
+    /// default until they are.
     CoordinateDescent,
     /// Clarabel's interior-point method on a working set (cutting planes, Joachims 2006).
     ClarabelWorkingSet,
-    /// Clarabel on every comparison as posed: the reference (the solver before issue 29).
+    /// Clarabel on every comparison as posed: the reference, and the default (the solver
+    /// before issue 29, its answers bit for bit).
+    #[default]
     Clarabel,
 }
 
