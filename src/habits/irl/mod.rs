@@ -6,16 +6,17 @@
 //!
 //!   maximise t   subject to   w·d_k ≥ t for every k,   ‖w‖₂ ≤ 1.
 //!
-//! [`cone`] poses this as clarabel's second-order cone program; [`dual`] solves its dual, the
-//! point of least norm in the convex hull of the d_k ([`problem`]), by coordinate descent on a
-//! working set of the comparisons — the default, because a home's log poses thousands of dense
-//! comparisons of which a few hundred bind, and an interior-point step costs k·d² on all of them
-//! (docs/PERFORMANCE.md, issue 29). Both give the same optimum; [`Solver::Clarabel`] on every
-//! comparison is the reference the tests hold the others to.
+//! `cone.rs` poses this as clarabel's second-order cone program; `dual.rs` solves its dual, the
+//! point of least norm in the convex hull of the d_k (`problem.rs`), by coordinate descent on a
+//! working set of the comparisons — a home's log poses thousands of dense comparisons of which
+//! a few hundred bind, and an interior-point step costs k·d² on all of them (docs/PERFORMANCE.md,
+//! issue 29). They give the same optimum; [`Solver::Clarabel`] on every comparison is the
+//! reference the tests hold the others to, and the default.
 //!
 //! When the data cannot be separated the hard form's optimum is t ≤ 0 (clarabel may report
-//! success with t ≈ 0 and a meaningless w); then (t ≤ ε) the soft-margin form is solved instead, with a slack ξ_k ≥ 0 per
-//! comparison: maximise t − Σ ξ_k / (ν k) subject to w·d_k ≥ t − ξ_k, ‖w‖₂ ≤ 1 — the ν form of
+//! success with t ≈ 0 and a meaningless w); then (t ≤ ε) the soft-margin form is solved
+//! instead, with a slack ξ_k ≥ 0 per comparison: maximise t − Σ ξ_k / (ν k) subject to
+//! w·d_k ≥ t − ξ_k, ‖w‖₂ ≤ 1 — the ν form of
 //! the soft-margin SVM, in which at most a share ν of the comparisons ends up inside the margin
 //! (with a slack weight of 1 instead, a few contradictions are enough to make w = 0, t = 0 the
 //! optimum).
@@ -330,24 +331,13 @@ fn solve_form(
             // The descent stops within 10⁻¹²·max‖d‖² of the least ½‖z‖², so a z shorter than
             // 10⁻⁶·max‖d‖ is the origin: the hull holds it, no direction beats another, and
             // the optimum is ω = 0, t = 0 (clarabel's answer too, to its accuracy).
-            if norm <= 1e-6 * problem.scale().sqrt() {
-                let weights = vec![0.0; problem.d];
-                let (rounds, working_set, rows_added) = (found.rounds, found.largest_working_set, found.rows_added);
-                let support = found.support;
-                return Ok(Found {
-                    weights,
-                    margin: 0.0,
-                    solved: true,
-                    status: "Solved".into(),
-                    comparisons,
-                    rounds,
-                    working_set,
-                    rows_added,
-                    support,
-                });
-            }
-            let weights: Vec<f64> = found.z.iter().map(|v| v / norm).collect();
-            let margin = if soft { problem.soft_margin_of(&weights, &upper) } else { norm };
+            let (weights, margin) = if norm <= 1e-6 * problem.scale().sqrt() {
+                (vec![0.0; problem.d], 0.0)
+            } else {
+                let weights: Vec<f64> = found.z.iter().map(|v| v / norm).collect();
+                let margin = if soft { problem.soft_margin_of(&weights, &upper) } else { norm };
+                (weights, margin)
+            };
             Ok(Found {
                 weights,
                 margin,
