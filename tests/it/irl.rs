@@ -278,6 +278,26 @@ fn a_soft_hull_that_holds_the_origin_gives_no_direction() {
     }
 }
 
+#[test]
+fn where_the_optimum_is_a_face_every_solver_gives_clarabels_point_of_it() {
+    // (1, 0) and (−1, 0) average to the origin, and with four rows of one weight each bound is
+    // 1.25: the whole hull, so the optimum's value is 0. By hand the optimal set is t = 0 with
+    // every comparison at least 0: ω_x = 0 (from the first two), ω_y ≥ 0 (from the last two) —
+    // ω = (0, s) for any 0 ≤ s ≤ 1. ω = 0 never acts, a positive s does: the solvers must not
+    // differ in which one they return.
+    let diffs = vec![vec![1.0, 0.0], vec![-1.0, 0.0], vec![0.0, 1.0], vec![0.5, 1.0]];
+    let reference = max_margin_with(&diffs, &[Posed::default(); 4], Solver::Clarabel).unwrap();
+    assert!(reference.soft_margin && reference.margin.abs() < 1e-6, "{reference:?}");
+    assert!(reference.weights[0].abs() < 1e-6 && (1e-3..=1.0).contains(&reference.weights[1]), "{reference:?}");
+    for solver in [Solver::CoordinateDescent, Solver::ClarabelWorkingSet] {
+        let found = max_margin_with(&diffs, &[Posed::default(); 4], solver).unwrap();
+        assert!(found.soft_margin && found.margin.abs() < 1e-6, "{solver:?}: {found:?}");
+        for (a, b) in found.weights.iter().zip(&reference.weights) {
+            assert!((a - b).abs() < 1e-9, "{solver:?}: {:?} against clarabel's {:?}", found.weights, reference.weights);
+        }
+    }
+}
+
 /// The soft form's objective t − Σ c_k ξ_k / (ν Σ c) at (ω, t), each ξ_k the least it can be.
 fn soft_objective(rows: &[Vec<f64>], posed: &[Posed], weights: &[f64], t: f64) -> f64 {
     let total: f64 = posed.iter().map(|p| p.weight).sum();

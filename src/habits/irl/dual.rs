@@ -32,6 +32,8 @@ pub(super) struct Dual {
     pub rows_added: usize,
     /// The rows whose share is positive: the comparisons at the margin or inside it.
     pub support: Vec<usize>,
+    /// Whether the descent stopped at ‖z‖² ≤ `near_origin` rather than at the optimum.
+    pub near_origin: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,11 +48,24 @@ const SHRINK_ROUNDS: usize = 10;
 /// Rounds before giving up (the caller then solves with clarabel).
 const MAX_ROUNDS: usize = 200;
 
+/// How a round's descent ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Descent {
+    /// No pair of working rows violates the optimality conditions.
+    Converged,
+    /// ‖z‖² fell to `near_origin`: the least norm is below it too, which is all the caller
+    /// needs to know — and a descent towards the origin crawls (the gradients shrink with z,
+    /// and where the hull holds the origin the polish's system is singular).
+    NearOrigin,
+    /// The steps ran out.
+    TooLong,
+}
+
 /// Solves the dual of `problem` with share bounds `upper`, from the working set `first` (the
 /// rows with the smallest gradients at the weighted mean of the margin rows when `None`).
 /// `None` when the bounds leave no feasible share (Σ u over the margin rows < 1: the soft form's
-/// t is then unbounded) or the rounds do not end.
-pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>) -> Option<Dual> {
+/// t is then unbounded) or the rounds do not end. Stops early once ‖z‖² ≤ `near_origin`.
+pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin: f64) -> Option<Dual> {
     let k = problem.len();
     let margin_mass: f64 = (0..k).filter(|&r| problem.margin[r]).map(|r| upper[r]).sum();
     if margin_mass < 1.0 - 1e-12 {
@@ -62,10 +77,19 @@ pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>) -
     let tol = 1e-12 * problem.scale();
     let mut rows_added = 0;
     for round in 1..=MAX_ROUNDS {
-        if !state.descend(tol) {
+        let descent = state.descend(tol, near_origin);
+        if descent == Descent::TooLong {
             return None;
         }
         let z = state.z();
+        let near_origin = descent == Descent::NearOrigin;
+        let answer = |state: &State, z: Vec<f64>| {
+            let support = (0..k).filter(|&r| state.alpha[r] > 0.0).collect();
+            Some(Dual { z, rounds: round, largest_working_set: state.largest, rows_added, support, near_origin })
+        };
+        if near_origin {
+            return answer(&state, z);
+        }
         let gradients: Vec<f64> = (0..k).map(|r| dot(problem.row(r), &z)).collect();
         let theta = state.theta(&gradients);
         let mut violators: Vec<(f64, usize)> = (0..k)
@@ -78,8 +102,7 @@ pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>) -
             })
             .collect();
         if violators.is_empty() {
-            let support = (0..k).filter(|&r| state.alpha[r] > 0.0).collect();
-            return Some(Dual { z, rounds: round, largest_working_set: state.largest, rows_added, support });
+            return answer(&state, z);
         }
         if round < SHRINK_ROUNDS {
             state.shrink(&gradients, theta, tol);
@@ -341,10 +364,12 @@ impl<'a> State<'a> {
     }
 
     /// Pairwise steps on the working rows until no pair violates the optimality conditions by
-    /// more than `tol`. False if that takes too long (rounding, at a tolerance too tight).
-    fn descend(&mut self, tol: f64) -> bool {
+    /// more than `tol`, or ‖z‖² is at most `near_origin`; [`Descent::TooLong`] if that takes
+    /// too long (rounding, at a tolerance too tight).
+    fn descend(&mut self, tol: f64, near_origin: f64) -> Descent {
         let n = self.working.len();
         let fixed = self.fixed();
+        let fixed_norm = dot(&fixed, &fixed);
         let offset: Vec<f64> = self.working.iter().map(|&r| dot(self.problem.row(r), &fixed)).collect();
         let alpha: Vec<f64> = self.working.iter().map(|&r| self.alpha[r]).collect();
         let upper: Vec<f64> = self.working.iter().map(|&r| self.upper[r]).collect();
@@ -354,6 +379,10 @@ impl<'a> State<'a> {
             (0..n).map(|a| offset[a] + self.gram[a].iter().zip(alpha).map(|(q, x)| q * x).sum::<f64>()).collect()
         };
         let mut gradient = exact(&alpha);
+        // ‖z‖² = ‖fixed‖² + Σ_a α_a (d_a·fixed + G_a), G_a = d_a·z: no vector needed.
+        let norm = |alpha: &[f64], gradient: &[f64]| {
+            fixed_norm + (0..n).map(|a| alpha[a] * (offset[a] + gradient[a])).sum::<f64>()
+        };
         let refresh = 4 * n + 100;
         let limit = 5000 * n + 200_000;
         let mut steps = 0;
@@ -454,15 +483,24 @@ impl<'a> State<'a> {
             steps += 1;
             if steps % refresh == 0 {
                 gradient = exact(&alpha);
+                if norm(&alpha, &gradient) <= near_origin {
+                    self.keep(&alpha);
+                    return Descent::NearOrigin;
+                }
             }
             if steps > limit {
-                return false;
+                return Descent::TooLong;
             }
         }
+        self.keep(&alpha);
+        Descent::Converged
+    }
+
+    /// The working rows' shares written back.
+    fn keep(&mut self, alpha: &[f64]) {
         for (a, &r) in self.working.iter().enumerate() {
             self.alpha[r] = alpha[a];
         }
-        true
     }
 }
 

@@ -41,6 +41,15 @@ pub const SEPARABLE_ABOVE: f64 = 1e-6;
 /// ν of the soft-margin form: the largest share of comparisons allowed inside the margin.
 pub const SOFT_NU: f64 = 0.2;
 
+/// An optimum whose value (the margin t; in the soft form t less the slacks' cost, the least
+/// norm of the dual) is within this share of the longest comparison of 0 is left to clarabel on
+/// the program as posed. At 0 the optimum is not one point but a face of them (the origin in the
+/// reduced hull: ω = 0 among them, which never acts), the decisions depend on which point a
+/// solver returns, and the reference's — the interior-point method's central point of that
+/// face — is the one taken, so that every solver answers alike (docs/PERFORMANCE.md). Near 0 the
+/// coordinate descent crawls, and clarabel on these small values of t is the faster anyway.
+const NEAR_ORIGIN: f64 = 1e-3;
+
 /// What the max-margin problem gave.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct MarginSolution {
@@ -79,9 +88,8 @@ pub enum Solver {
     /// Pairwise coordinate descent on the least-norm dual (SMO, as libsvm; Platt 1998) on a
     /// working set of the comparisons, checked against every comparison each round: linear in
     /// the comparisons a round, the Gram matrix only of the working rows. 15× faster than
-    /// `clarabel` on a 90-day log, but its decisions in the paper's experiment differ from
-    /// clarabel's on a sixth of the rows, not yet explained (docs/PERFORMANCE.md): not the
-    /// default until they are.
+    /// `clarabel` on a 90-day log; in the paper's experiment its results differ from
+    /// clarabel's on 14 of 1,792 rows, each explained (docs/PERFORMANCE.md).
     CoordinateDescent,
     /// Clarabel's interior-point method on a working set (cutting planes, Joachims 2006).
     ClarabelWorkingSet,
@@ -206,7 +214,8 @@ pub fn max_margin_posed(diffs: &[Vec<f64>], posed: &[Posed]) -> Result<MarginSol
 /// identical and posed alike as one of their summed weight (exact in both forms), and in the
 /// hard form of the rows equal up to a positive scale only the shortest (the others then hold
 /// whenever it does). When the coordinate descent cannot finish (the soft form's bounds leave
-/// no dual point: t unbounded, or its rounds run out) clarabel solves the whole program.
+/// no dual point: t unbounded, or its rounds run out) clarabel solves the whole program, and so
+/// it does for either working-set solver when the optimum is near the origin (`NEAR_ORIGIN`).
 pub fn max_margin_with(diffs: &[Vec<f64>], posed: &[Posed], solver: Solver) -> Result<MarginSolution, IrlError> {
     max_margin_seeded(diffs, posed, solver, &[])
 }
@@ -232,15 +241,24 @@ pub fn max_margin_seeded(
         first.dedup();
         first
     };
+    // One form, by `solver` or, where it hands the program on, by the reference on the program
+    // as posed (near the origin its answer must be the reference's, NEAR_ORIGIN).
+    let solve = |soft: bool| -> Result<(Found, Vec<usize>), IrlError> {
+        let (posed_once, stands_for) = merged(soft);
+        let found = solve_form(&posed_once, soft, total_weight, solver, &first(&stands_for))?;
+        if found.to_reference {
+            let reference = cone::full(&problem, soft, total_weight)?;
+            return Ok((Found::from_cone(reference, problem.len()), (0..problem.len()).collect()));
+        }
+        Ok((found, stands_for))
+    };
     if !problem.contradicted() {
-        let (hard, stands_for) = merged(false);
-        let found = solve_form(&hard, false, total_weight, solver, &first(&stands_for))?;
+        let (found, stands_for) = solve(false)?;
         if found.margin > SEPARABLE_ABOVE && found.solved {
             return Ok(found.into_solution(false, solver, started, &stands_for));
         }
     }
-    let (soft, stands_for) = merged(true);
-    let found = solve_form(&soft, true, total_weight, solver, &first(&stands_for))?;
+    let (found, stands_for) = solve(true)?;
     let mut solution = found.into_solution(true, solver, started, &stands_for);
     for w in &mut solution.weights {
         if !w.is_finite() {
@@ -265,6 +283,9 @@ struct Found {
     rows_added: usize,
     /// Rows of the program solved with a positive dual share.
     support: Vec<usize>,
+    /// Whether the program is left to the reference: the optimum's value is within
+    /// [`NEAR_ORIGIN`] of 0, or the coordinate descent could not finish.
+    to_reference: bool,
 }
 
 impl Found {
@@ -304,6 +325,23 @@ impl Found {
             working_set: cone.working_set,
             rows_added: cone.rows_added,
             support: cone.support,
+            to_reference: false,
+        }
+    }
+
+    /// No answer: the reference is to solve the program.
+    fn to_reference() -> Self {
+        Self {
+            weights: Vec::new(),
+            margin: 0.0,
+            solved: false,
+            status: String::new(),
+            comparisons: 0,
+            rounds: 0,
+            working_set: 0,
+            rows_added: 0,
+            support: Vec::new(),
+            to_reference: true,
         }
     }
 }
@@ -317,27 +355,25 @@ fn solve_form(
     first: &[usize],
 ) -> Result<Found, IrlError> {
     let comparisons = problem.len();
+    let upper = problem.upper(soft, total_weight);
+    let near_origin = NEAR_ORIGIN * problem.scale().sqrt();
     match solver {
         Solver::Clarabel => Ok(Found::from_cone(cone::full(problem, soft, total_weight)?, comparisons)),
         Solver::ClarabelWorkingSet => {
-            Ok(Found::from_cone(cone::working_set(problem, soft, total_weight, first)?, comparisons))
+            let mut found = Found::from_cone(cone::working_set(problem, soft, total_weight, first)?, comparisons);
+            let value = if soft { problem.soft_value(&found.weights, found.margin, &upper) } else { found.margin };
+            found.to_reference = value <= near_origin;
+            Ok(found)
         }
         Solver::CoordinateDescent => {
-            let upper = problem.upper(soft, total_weight);
-            let Some(found) = dual::solve(problem, &upper, (!first.is_empty()).then_some(first)) else {
-                return Ok(Found::from_cone(cone::full(problem, soft, total_weight)?, comparisons));
+            let first = (!first.is_empty()).then_some(first);
+            let Some(found) = dual::solve(problem, &upper, first, near_origin * near_origin) else {
+                return Ok(Found::to_reference());
             };
+            // The least ‖z‖ is the optimum's value, ω = z/‖z‖ its direction.
             let norm = problem::dot(&found.z, &found.z).sqrt();
-            // The descent stops within 10⁻¹²·max‖d‖² of the least ½‖z‖², so a z shorter than
-            // 10⁻⁶·max‖d‖ is the origin: the hull holds it, no direction beats another, and
-            // the optimum is ω = 0, t = 0 (clarabel's answer too, to its accuracy).
-            let (weights, margin) = if norm <= 1e-6 * problem.scale().sqrt() {
-                (vec![0.0; problem.d], 0.0)
-            } else {
-                let weights: Vec<f64> = found.z.iter().map(|v| v / norm).collect();
-                let margin = if soft { problem.soft_margin_of(&weights, &upper) } else { norm };
-                (weights, margin)
-            };
+            let weights: Vec<f64> = found.z.iter().map(|v| v / norm.max(f64::MIN_POSITIVE)).collect();
+            let margin = if soft { problem.soft_margin_of(&weights, &upper) } else { norm };
             Ok(Found {
                 weights,
                 margin,
@@ -348,6 +384,7 @@ fn solve_form(
                 working_set: found.largest_working_set,
                 rows_added: found.rows_added,
                 support: found.support,
+                to_reference: found.near_origin || norm <= near_origin,
             })
         }
     }

@@ -154,6 +154,18 @@ impl Problem {
         values.last().map_or(0.0, |v| v.0)
     }
 
+    /// The soft form's objective at (ω, t): t − Σ_k u_k ξ_k, each slack ξ_k the least it can be
+    /// (t − ω·d_k for a row held to the margin, −ω·d_k for a weak one, if positive).
+    pub fn soft_value(&self, weights: &[f64], margin: f64, upper: &[f64]) -> f64 {
+        let slacks: f64 = (0..self.len())
+            .map(|k| {
+                let floor = if self.margin[k] { margin } else { 0.0 };
+                upper[k] * (floor - dot(weights, self.row(k))).max(0.0)
+            })
+            .sum();
+        margin - slacks
+    }
+
     /// The rows among `rows` that (ω, t) does not satisfy: held to the margin and below t − tol,
     /// or held weakly and below −tol. In the soft form these are the rows that would need a
     /// slack they were not given.
