@@ -8,12 +8,18 @@
 //! 12 · 1,024 — and a reward additive over them can still say "open the door when it is mild,
 //! dry and calm outside".
 //!
+//! Pairs cannot hold a conjunction ("open when it is mild *and* dry"); [`BasisKind::Grown`]
+//! adds, per setting cluster, indicators of cells of the cue space grown from the samples
+//! (`cells.rs`): φ_(s,l,cell)(S) = [s = l]·[cue ∈ cell].
+//!
 //! The feature expectation of taking settings σ at a cue is μ = Σ_{t<H} γ^t E[φ(S_t)]: the
 //! settings stay as chosen, and each cue cluster's bin moves by the robot's transition model
-//! ([`Transitions`]), from the bin it is in now.
+//! ([`Transitions`]), from the bin it is in now — independently of the other clusters, so a
+//! cell's probability at step t is the product of each cluster's probability of its range.
 
 use serde::{Deserialize, Serialize};
 
+use super::cells::Cell;
 use super::clusters::Abstraction;
 use super::transitions::Transitions;
 
@@ -74,7 +80,21 @@ pub enum Coding {
     Steps,
 }
 
-/// The basis: which index each (setting cluster, level, cue cluster, bin) has.
+/// Which basis functions a model has.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BasisKind {
+    /// (setting level, one cue cluster's bin) pairs: the paper's.
+    #[default]
+    Pairs,
+    /// The pairs and, per setting cluster, cells grown from the samples (`cells.rs`).
+    Grown,
+    /// The grown cells alone.
+    Cells,
+}
+
+/// The basis: which index each (setting cluster, level, cue cluster, bin) has, then each
+/// (setting cluster, level, cell).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Basis {
     /// Levels of each setting cluster.
@@ -84,6 +104,16 @@ pub struct Basis {
     /// How the bins are coded.
     #[serde(default)]
     pub coding: Coding,
+    /// Whether the pairs are functions of it.
+    #[serde(default = "yes")]
+    pub pairs: bool,
+    /// The cells of each setting cluster (none: no cell functions).
+    #[serde(default)]
+    pub cells: Vec<Vec<Cell>>,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Basis {
@@ -93,12 +123,26 @@ impl Basis {
             levels: abstraction.settings.iter().map(|s| s.levels).collect(),
             bins: abstraction.cue_bin_counts(),
             coding,
+            pairs: true,
+            cells: Vec::new(),
         }
     }
 
     /// The number of basis functions.
     pub fn len(&self) -> usize {
-        self.levels.iter().sum::<usize>() * self.bins.iter().sum::<usize>().max(1)
+        self.pairs_len() + self.cells.iter().zip(&self.levels).map(|(cells, l)| cells.len() * l).sum::<usize>()
+    }
+
+    /// The number of pair functions (they come first).
+    fn pairs_len(&self) -> usize {
+        if self.pairs { self.levels.iter().sum::<usize>() * self.bins.iter().sum::<usize>().max(1) } else { 0 }
+    }
+
+    /// The index of the first cell function of setting cluster `s` at level `l` (its cells
+    /// follow in order).
+    fn cell_start(&self, s: usize, l: usize) -> usize {
+        let before: usize = self.cells[..s].iter().zip(&self.levels).map(|(cells, l)| cells.len() * l).sum();
+        self.pairs_len() + before + l * self.cells[s].len()
     }
 
     /// Whether there are none (a home with nothing to set).
@@ -121,11 +165,17 @@ impl Basis {
     ) -> Vec<f64> {
         let mut mu = vec![0.0; self.len()];
         let per_setting: usize = self.bins.iter().sum();
+        // Each cue cluster's distribution at each step, kept only for the cells.
+        let keep = !self.cells.is_empty();
+        let mut steps: Vec<Vec<Vec<f64>>> = vec![Vec::new(); if keep { discount.horizon } else { 0 }];
         if per_setting == 0 {
             let total: f64 = (0..discount.horizon).map(|t| discount.gamma.powi(t as i32)).sum();
-            for (s, &l) in levels.iter().enumerate() {
-                mu[self.start(s, l)] = total;
+            if self.pairs {
+                for (s, &l) in levels.iter().enumerate() {
+                    mu[self.start(s, l)] = total;
+                }
             }
+            self.cell_expectations(&mut mu, &steps, discount, levels);
             return mu;
         }
         // The discounted occupancy of each cue cluster's bins, laid out as the pairs are.
@@ -143,6 +193,9 @@ impl Basis {
                 for (o, pb) in occupancy[offset..offset + n].iter_mut().zip(&p) {
                     *o += weight * pb;
                 }
+                if let Some(step) = steps.get_mut(t) {
+                    step.push(p.clone());
+                }
             }
             if self.coding == Coding::Steps {
                 // Entry 0 of the cluster: the constant (all the occupancy); entry k: the
@@ -156,17 +209,44 @@ impl Basis {
             }
             offset += n;
         }
-        for (s, &l) in levels.iter().enumerate() {
-            let start = self.start(s, l);
-            mu[start..start + per_setting].copy_from_slice(&occupancy);
+        if self.pairs {
+            for (s, &l) in levels.iter().enumerate() {
+                let start = self.start(s, l);
+                mu[start..start + per_setting].copy_from_slice(&occupancy);
+            }
         }
+        self.cell_expectations(&mut mu, &steps, discount, levels);
         mu
+    }
+
+    /// The cell functions' part of μ: Σ_t γ^t P(cue_t ∈ cell) for each cell of each setting's
+    /// chosen level, `steps[t][c]` cluster c's distribution at step t.
+    fn cell_expectations(&self, mu: &mut [f64], steps: &[Vec<Vec<f64>>], discount: &Discount, levels: &[usize]) {
+        for (s, &l) in levels.iter().enumerate().filter(|(s, _)| *s < self.cells.len()) {
+            let start = self.cell_start(s, l);
+            for (j, cell) in self.cells[s].iter().enumerate() {
+                let mut weight = 1.0;
+                let mut sum = 0.0;
+                for (t, p) in steps.iter().enumerate() {
+                    if t > 0 {
+                        weight *= discount.gamma;
+                    }
+                    sum += weight * cell.probability(p);
+                }
+                mu[start + j] = sum;
+            }
+        }
     }
 
     /// What each basis function is, in words: `front_door=open & outdoor_c bin 2 (21.7 … 24.4)`.
     pub fn describe(&self, abstraction: &Abstraction) -> Vec<String> {
         let mut names = Vec::with_capacity(self.len());
-        for (s, cluster) in abstraction.settings.iter().enumerate() {
+        let bin_range = |cue: &super::clusters::CueCluster, low: usize, high: usize| {
+            let from = if low == 0 { "−∞".to_string() } else { format!("{:.2}", cue.edges[low - 1]) };
+            let to = cue.edges.get(high).map_or("∞".to_string(), |e| format!("{e:.2}"));
+            format!("{} in ({from}, {to}]", abstraction.name(&cue.members))
+        };
+        for (s, cluster) in abstraction.settings.iter().enumerate().filter(|_| self.pairs) {
             let kind = abstraction.dims[cluster.members[0]].kind;
             for l in 0..self.levels[s] {
                 let setting = format!("{}={}", abstraction.name(&cluster.members), kind.level_name(l));
@@ -184,6 +264,21 @@ impl Basis {
                             Coding::Steps => format!("{setting} & {cue_name} > {low}"),
                         });
                     }
+                }
+            }
+        }
+        for (s, cells) in self.cells.iter().enumerate() {
+            let cluster = &abstraction.settings[s];
+            let kind = abstraction.dims[cluster.members[0]].kind;
+            for l in 0..self.levels[s] {
+                for cell in cells {
+                    let mut name = format!("{}={}", abstraction.name(&cluster.members), kind.level_name(l));
+                    for (c, cue) in abstraction.cues.iter().enumerate() {
+                        if cell.low[c] > 0 || cell.high[c] < cue.edges.len() {
+                            name.push_str(&format!(" & {}", bin_range(cue, cell.low[c], cell.high[c])));
+                        }
+                    }
+                    names.push(name);
                 }
             }
         }

@@ -178,6 +178,19 @@ impl Abstraction {
         self.cues.iter().map(|c| c.edges.iter().filter(|&&e| values[c.members[0]] > e).count()).collect()
     }
 
+    /// Adds `cuts[c]` to cue cluster c's bin edges (those within 10⁻⁹ of an edge it has are
+    /// that edge).
+    pub fn add_edges(&mut self, cuts: &[Vec<f64>]) {
+        for (cue, cuts) in self.cues.iter_mut().zip(cuts) {
+            for &cut in cuts {
+                if !cue.edges.iter().any(|e| (e - cut).abs() <= 1e-9 * (1.0 + e.abs())) {
+                    cue.edges.push(cut);
+                }
+            }
+            cue.edges.sort_by(f64::total_cmp);
+        }
+    }
+
     /// The level of each setting cluster for a state's `values`.
     pub fn setting_levels(&self, values: &[f64]) -> Vec<usize> {
         self.settings.iter().map(|c| (values[c.members[0]].max(0.0) as usize).min(c.levels - 1)).collect()

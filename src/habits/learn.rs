@@ -9,8 +9,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::baseline::{Match, Memory};
-use super::basis::{Basis, Coding, DiscountConfig};
+use super::basis::{Basis, BasisKind, Coding, DiscountConfig};
 use super::behaviour::{Pairs, score_on_behaviour};
+use super::cells::{CellConfig, grow, raw_cuts};
 use super::clusters::{Abstraction, ClusterConfig};
 use super::footprints::{Sample, samples};
 use super::irl::{IrlError, MarginSolution, Posed, Solver, max_margin_with};
@@ -74,6 +75,11 @@ pub struct LearnConfig {
     pub count_repeats: bool,
     /// How cue bins enter the basis functions: one indicator per bin, or threshold steps.
     pub coding: Coding,
+    /// Which basis functions: the pairs, the pairs and cells grown from the samples, or the
+    /// cells alone.
+    pub basis: BasisKind,
+    /// How the cells are grown (`basis` other than `pairs`).
+    pub cells: CellConfig,
     /// Hold only the settings the occupant changed to the margin, and those they left as they
     /// were (every setting of an agreeable sample) weakly: not worse than the alternative.
     pub weak_agreeable: bool,
@@ -94,6 +100,8 @@ impl Default for LearnConfig {
             decision: 1.0,
             count_repeats: false,
             coding: Coding::Bins,
+            basis: BasisKind::Pairs,
+            cells: CellConfig::default(),
             weak_agreeable: false,
             solver: Solver::default(),
         }
@@ -496,13 +504,20 @@ struct IrlFit {
 /// Fits the IRL reward on the kept samples: basis functions, the cue transitions, the feature
 /// expectations' comparisons and the max-margin weights.
 fn fit_irl(
-    abstraction: Abstraction,
+    mut abstraction: Abstraction,
     views: &[View],
     kept: &[&Sample],
     config: &LearnConfig,
     step_hours: f64,
 ) -> Result<(IrlHabit, IrlFit), LearnError> {
-    let basis = Basis::of(&abstraction, config.coding);
+    if config.basis != BasisKind::Pairs && config.cells.raw_cuts {
+        abstraction.add_edges(&raw_cuts(&abstraction, kept, &config.cells));
+    }
+    let mut basis = Basis::of(&abstraction, config.coding);
+    if config.basis != BasisKind::Pairs {
+        basis.cells = grow(&abstraction, kept, &config.cells);
+        basis.pairs = config.basis == BasisKind::Grown;
+    }
     let transitions = Transitions::fit(&abstraction, views, &config.transitions);
     let discount = config.discount.per_step(step_hours);
     let mut model = IrlHabit { abstraction, basis, transitions, discount, weights: Vec::new(), better_by: 0.0 };

@@ -16,6 +16,7 @@
 pub mod baseline;
 pub mod basis;
 pub mod behaviour;
+pub mod cells;
 pub mod clusters;
 pub mod decide;
 mod files;

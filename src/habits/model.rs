@@ -58,25 +58,37 @@ impl IrlHabit {
     }
 
     /// The best settings (one level per setting cluster) at `values`, and how much V they gain
-    /// over the settings as they are.
+    /// over the settings as they are. With grown cells that count their samples, a setting moves
+    /// only to a level some sample in the cue's cell chose.
     pub fn best_levels(&self, values: &[f64]) -> (Vec<usize>, f64) {
         let bins = self.abstraction.cue_bins(values);
         let now = self.abstraction.setting_levels(values);
+        let allowed = |s: usize, l: usize| {
+            l == now[s]
+                || self
+                    .basis
+                    .cells
+                    .get(s)
+                    .and_then(|cells| cells.iter().find(|c| c.holds(&bins)))
+                    .is_none_or(|c| c.allows(now[s], l))
+        };
         let current = self.value(&bins, &now);
         let mut best = (current, now.clone());
         let combos: usize = self.basis.levels.iter().product();
         if combos <= MAX_ENUMERATED {
             let mut levels = vec![0; now.len()];
             for _ in 0..combos {
-                let v = self.value(&bins, &levels);
-                if v > best.0 + TIE {
-                    best = (v, levels.clone());
+                if levels.iter().enumerate().all(|(s, &l)| allowed(s, l)) {
+                    let v = self.value(&bins, &levels);
+                    if v > best.0 + TIE {
+                        best = (v, levels.clone());
+                    }
                 }
                 advance(&mut levels, &self.basis.levels);
             }
         } else {
             for s in 0..now.len() {
-                for l in 0..self.basis.levels[s] {
+                for l in (0..self.basis.levels[s]).filter(|&l| allowed(s, l)) {
                     let mut levels = best.1.clone();
                     levels[s] = l;
                     let v = self.value(&bins, &levels);

@@ -2,7 +2,8 @@
 //! the regularity filter on injected irregular behaviour, clustering of duplicated dimensions,
 //! the baselines, and degenerate logs.
 
-use habitbot::habits::basis::{Basis, Coding, Discount, DiscountConfig};
+use habitbot::habits::basis::{Basis, BasisKind, Coding, Discount, DiscountConfig};
+use habitbot::habits::cells::Cell;
 use habitbot::habits::clusters::{Abstraction, ClusterConfig, CueCluster, EdgesAt};
 use habitbot::habits::footprints::Sample;
 use habitbot::habits::regularity::{RegularityConfig, filter};
@@ -172,9 +173,167 @@ fn a_planted_reward_is_recovered_well_enough_to_judge_and_act_on_new_states() {
     assert!(r_act >= 0.99, "planted best action chosen {r_act}");
 }
 
+/// An occupant whose door no reward additive over (door level, one cue's bin) pairs can follow:
+/// open when it is warm and dry, or cool and humid (a sultry day aired out), closed otherwise.
+/// By hand: an additive preference f(t) + g(h) for open would need f(warm) + g(dry) > 0 and
+/// f(cool) + g(humid) > 0, yet f(warm) + g(humid) < 0 and f(cool) + g(dry) < 0 — the same sum
+/// both positive and negative. Cues take three values each (the learner's quantile bins are then
+/// those values); wind and rain are noise.
+struct Sultry;
+
+impl Sultry {
+    const TEMPERATURE: [f32; 3] = [18.0, 24.0, 30.0];
+    const HUMIDITY: [f32; 3] = [40.0, 60.0, 90.0];
+
+    fn cue(rng: &mut ChaCha8Rng) -> [usize; 4] {
+        std::array::from_fn(|_| rng.random_range(0..3))
+    }
+
+    /// The door level the occupant wants at a cue: 2 (open) or 0 (closed).
+    fn wanted(cue: &[usize; 4]) -> usize {
+        let (warm, humid) = (cue[0] == 2, cue[1] == 2);
+        if warm != humid { 2 } else { 0 }
+    }
+
+    fn weather(cue: &[usize; 4]) -> [f32; 4] {
+        [Self::TEMPERATURE[cue[0]], Self::HUMIDITY[cue[1]], [2.0, 5.0, 9.0][cue[2]], [0.0, 0.0, 1.5][cue[3]]]
+    }
+
+    /// A log of `patrols`, each patrol's door the occupant's answer to the one before's cue.
+    fn log(patrols: usize, rng: &mut ChaCha8Rng) -> Vec<ObservationRecord> {
+        let mut level = 0;
+        (0..patrols)
+            .map(|k| {
+                let cue = Self::cue(rng);
+                let r = record(k as f64 * 1800.0, Self::weather(&cue), vec![("door", door(level))], true);
+                level = Self::wanted(&cue);
+                r
+            })
+            .collect()
+    }
+
+    /// The share of (cue, door) states on which `model` decides otherwise than the occupant:
+    /// judges the home wrongly, or changes the door to other than what they want.
+    fn decided_otherwise(model: &Learned, rng: &mut ChaCha8Rng, n: usize) -> f64 {
+        let mut wrong = 0;
+        for _ in 0..n {
+            let cue = Self::cue(rng);
+            let level = [0, 2][rng.random_range(0..2)];
+            let values: Vec<f64> = Self::weather(&cue).iter().map(|v| f64::from(*v)).chain([level as f64]).collect();
+            let wanted = Self::wanted(&cue);
+            let mut after = level;
+            for (_, l) in model.best_action(&values) {
+                after = l;
+            }
+            wrong += usize::from(model.agreeable(&values) != (level == wanted) || after != wanted);
+        }
+        wrong as f64 / n as f64
+    }
+}
+
+#[test]
+fn a_habit_no_pair_basis_can_express_is_learned_by_the_grown_basis() {
+    let mut rng = ChaCha8Rng::seed_from_u64(30);
+    let log = Sultry::log(1500, &mut rng);
+    let config = |basis| LearnConfig {
+        filter: false,
+        discount: DiscountConfig { gamma_per_hour: 0.81, horizon_hours: 0.5 },
+        basis,
+        ..LearnConfig::default()
+    };
+    let pairs = learn(&["door"], &log, Method::Irl, &config(BasisKind::Pairs));
+    let grown = learn(&["door"], &log, Method::Irl, &config(BasisKind::Grown));
+    let (pairs_wrong, grown_wrong) =
+        (Sultry::decided_otherwise(&pairs, &mut rng, 2000), Sultry::decided_otherwise(&grown, &mut rng, 2000));
+    println!("decided otherwise than the occupant: pairs {pairs_wrong:.3}, grown {grown_wrong:.3}");
+    // The pairs must get a sizeable share wrong (a quarter or more of the cue cells, by the
+    // argument above, at one door level or the other); the cells can hold every cell.
+    assert!(pairs_wrong > 0.10, "the pair basis cannot express this habit, yet decided otherwise only {pairs_wrong}");
+    assert!(grown_wrong <= 0.10, "the grown basis decided otherwise than the occupant at {grown_wrong}");
+}
+
+#[test]
+#[allow(clippy::needless_range_loop)] // the joint chain's states, indexed as written by hand
+fn cell_expectations_match_a_brute_force_roll_out_of_the_cue_model() {
+    // Two cue clusters (3 and 2 bins), one switch, transitions conditioned on it, random; the
+    // expectation of [cue ∈ cell] computed by rolling out the joint chain over all 6 cue states
+    // (the product of the clusters' matrices), independently of the per-cluster code.
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let bins = [3usize, 2];
+    let stochastic = |n: usize, rng: &mut ChaCha8Rng| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|_| {
+                let row: Vec<f64> = (0..n).map(|_| rng.random_range(0.05..1.0)).collect();
+                let total: f64 = row.iter().sum();
+                row.iter().map(|v| v / total).collect()
+            })
+            .collect()
+    };
+    let matrices: Vec<Vec<Vec<Vec<f64>>>> =
+        bins.iter().map(|&n| (0..2).map(|_| stochastic(n, &mut rng)).collect()).collect();
+    let transitions = Transitions { setting_levels: vec![2], conditioned: true, matrices: matrices.clone() };
+    let cells = vec![
+        Cell { low: vec![0, 0], high: vec![2, 1], moves: Vec::new() },
+        Cell { low: vec![1, 0], high: vec![2, 0], moves: Vec::new() },
+        Cell { low: vec![0, 1], high: vec![0, 1], moves: Vec::new() },
+    ];
+    let basis =
+        Basis { levels: vec![2], bins: bins.to_vec(), coding: Coding::Bins, pairs: true, cells: vec![cells.clone()] };
+    let discount = Discount { gamma: 0.8, horizon: 4, step_hours: 0.5 };
+    for start in [[0usize, 0], [2, 1], [1, 0]] {
+        for level in 0..2 {
+            let mu = basis.expectations(&transitions, &discount, &start, &[level]);
+            assert_eq!(mu.len(), 2 * 5 + 2 * 3);
+            // The joint chain: state (a, b), next (a′, b′) with P = M₀[a][a′]·M₁[b][b′].
+            let mut p = [[0.0f64; 2]; 3];
+            p[start[0]][start[1]] = 1.0;
+            let mut want_cells = [0.0; 3];
+            let mut want_pairs = [0.0; 5];
+            let mut weight = 1.0;
+            for t in 0..discount.horizon {
+                if t > 0 {
+                    let mut next = [[0.0f64; 2]; 3];
+                    for a in 0..3 {
+                        for b in 0..2 {
+                            for a2 in 0..3 {
+                                for b2 in 0..2 {
+                                    next[a2][b2] += p[a][b] * matrices[0][level][a][a2] * matrices[1][level][b][b2];
+                                }
+                            }
+                        }
+                    }
+                    p = next;
+                    weight *= discount.gamma;
+                }
+                for (j, cell) in cells.iter().enumerate() {
+                    for a in 0..3 {
+                        for b in 0..2 {
+                            if cell.holds(&[a, b]) {
+                                want_cells[j] += weight * p[a][b];
+                            }
+                        }
+                    }
+                }
+                for a in 0..3 {
+                    want_pairs[a] += weight * (p[a][0] + p[a][1]);
+                }
+                for b in 0..2 {
+                    want_pairs[3 + b] += weight * (p[0][b] + p[1][b] + p[2][b]);
+                }
+            }
+            // Layout: the pairs of level 0, of level 1, then the cells of level 0, of level 1.
+            let other = 1 - level;
+            assert_close(&mu[level * 5..level * 5 + 5], &want_pairs);
+            assert_close(&mu[other * 5..other * 5 + 5], &[0.0; 5]);
+            assert_close(&mu[10 + level * 3..10 + level * 3 + 3], &want_cells);
+            assert_close(&mu[10 + other * 3..10 + other * 3 + 3], &[0.0; 3]);
+        }
+    }
+}
+
 /// One cue cluster of two bins and one switch: a chain small enough to work out by hand.
 fn chain(matrices: Vec<Vec<Vec<f64>>>) -> (Basis, Transitions) {
-    let basis = Basis { levels: vec![2], bins: vec![2], coding: Coding::Bins };
+    let basis = Basis { levels: vec![2], bins: vec![2], coding: Coding::Bins, pairs: true, cells: Vec::new() };
     let conditioned = matrices.len() == 2;
     (basis, Transitions { setting_levels: vec![2], conditioned, matrices: vec![matrices] })
 }
@@ -205,7 +364,7 @@ fn feature_expectations_match_the_hand_computed_chain() {
     let discount = Discount { gamma: 0.9, horizon: 3, step_hours: 0.5 };
     assert_close(&steps.expectations(&transitions, &discount, &[0], &[1]), &[0.0, 0.0, 2.71, 1.0575]);
     // Three bins, one step ahead: in bin b the steps read [1, b ≥ 1, b ≥ 2].
-    let three = Basis { levels: vec![1], bins: vec![3], coding: Coding::Steps };
+    let three = Basis { levels: vec![1], bins: vec![3], coding: Coding::Steps, pairs: true, cells: Vec::new() };
     let stay = Transitions { setting_levels: vec![1], conditioned: false, matrices: vec![vec![vec![vec![1.0; 3]; 3]]] };
     let now = Discount { gamma: 0.9, horizon: 1, step_hours: 0.5 };
     for (bin, want) in [(0, [1.0, 0.0, 0.0]), (1, [1.0, 1.0, 0.0]), (2, [1.0, 1.0, 1.0])] {
