@@ -10,6 +10,11 @@
 //! regression tree's leaves the next basis; the reward over them is still found by max-margin
 //! IRL, with the cue model's look ahead, so a cell is a region of the cue space and not a memory
 //! of one cue: a cue never seen falls in the cell whose ranges hold its bins.
+//!
+//! Bins alone put the occupant's thresholds inside a bin (on the development split most wrong
+//! decisions were of that kind, docs/METHOD.md); with `raw_cuts` the same trees are first grown
+//! on the clusters' raw values and their cuts join the bin edges, so that a cell can end where
+//! the occupant's answer changes.
 
 use serde::{Deserialize, Serialize};
 
@@ -27,8 +32,9 @@ pub struct CellConfig {
     /// Cut the cue clusters at the raw values where the samples' answers change (added to their
     /// bin edges), not only between their bins.
     pub raw_cuts: bool,
-    /// The model sets a setting only to a level some sample in the cue's cell chose: no change
-    /// where the samples show nobody asked for it.
+    /// The model changes a setting from the level it is at only to a level some sample in the
+    /// cue's cell changed it to from there: no change where the samples show nobody asked for
+    /// it.
     pub supported_only: bool,
 }
 
@@ -216,7 +222,9 @@ impl Grower<'_> {
         let features = self.points.first().map_or(0, |p| p.features.len());
         let mut best: Option<(f64, usize, f64)> = None;
         for c in 0..features {
-            let mut values: Vec<f64> = members.iter().map(|&m| self.points[m].features[c]).collect();
+            // A value not known (not finite) is no place to cut; its sample goes to the high side.
+            let mut values: Vec<f64> =
+                members.iter().map(|&m| self.points[m].features[c]).filter(|v| v.is_finite()).collect();
             values.sort_by(f64::total_cmp);
             values.dedup();
             for pair in values.windows(2) {
