@@ -8,9 +8,11 @@
 //! 12 · 1,024 — and a reward additive over them can still say "open the door when it is mild,
 //! dry and calm outside".
 //!
-//! Pairs cannot hold a conjunction ("open when it is mild *and* dry"); [`BasisKind::Grown`]
-//! adds, per setting cluster, indicators of cells of the cue space grown from the samples
-//! (`cells.rs`): φ_(s,l,cell)(S) = [s = l]·[cue ∈ cell].
+//! What a sum over pairs cannot say is a preference that turns on how two cues combine: "open
+//! when it is warm and dry, or cool and humid" needs f(warm) + g(dry) and f(cool) + g(humid)
+//! above 0, f(warm) + g(humid) and f(cool) + g(dry) below, the same sum both ways.
+//! [`BasisKind::Grown`] adds, per setting cluster, indicators of cells of the cue space grown
+//! from the samples (`cells.rs`): φ_(s,l,cell)(S) = [s = l]·[cue ∈ cell].
 //!
 //! The feature expectation of taking settings σ at a cue is μ = Σ_{t<H} γ^t E[φ(S_t)]: the
 //! settings stay as chosen, and each cue cluster's bin moves by the robot's transition model

@@ -1,6 +1,6 @@
 //! Cells of the cue space grown from the samples: conjunctions of cue clusters' bin ranges, for
-//! the basis functions a reward additive over (setting, one cluster's bin) pairs cannot hold —
-//! "the door open when it is mild *and* dry".
+//! the preferences a reward additive over (setting, one cluster's bin) pairs cannot hold — "the
+//! door open when it is warm and dry, or cool and humid" (`basis.rs` says why).
 //!
 //! For each setting cluster the kept samples are split as a classification tree splits them
 //! (CART, Breiman et al. 1984): a cell is cut where one cue cluster's bin ≤ k parts the levels the
