@@ -11,6 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::basis::{Basis, Discount};
+use super::cells::Cell;
 use super::clusters::Abstraction;
 use super::transitions::Transitions;
 
@@ -63,15 +64,11 @@ impl IrlHabit {
     pub fn best_levels(&self, values: &[f64]) -> (Vec<usize>, f64) {
         let bins = self.abstraction.cue_bins(values);
         let now = self.abstraction.setting_levels(values);
-        let allowed = |s: usize, l: usize| {
-            l == now[s]
-                || self
-                    .basis
-                    .cells
-                    .get(s)
-                    .and_then(|cells| cells.iter().find(|c| c.holds(&bins)))
-                    .is_none_or(|c| c.allows(now[s], l))
-        };
+        // Each setting's cell at this cue (none without cells).
+        let cell: Vec<Option<&Cell>> = (0..now.len())
+            .map(|s| self.basis.cells.get(s).and_then(|cells| cells.iter().find(|c| c.holds(&bins))))
+            .collect();
+        let allowed = |s: usize, l: usize| l == now[s] || cell[s].is_none_or(|c| c.allows(now[s], l));
         let current = self.value(&bins, &now);
         let mut best = (current, now.clone());
         let combos: usize = self.basis.levels.iter().product();

@@ -245,12 +245,13 @@ pub fn max_margin_seeded(
     // as posed (near the origin its answer must be the reference's, NEAR_ORIGIN).
     let solve = |soft: bool| -> Result<(Found, Vec<usize>), IrlError> {
         let (posed_once, stands_for) = merged(soft);
-        let found = solve_form(&posed_once, soft, total_weight, solver, &first(&stands_for))?;
-        if found.to_reference {
-            let reference = cone::full(&problem, soft, total_weight)?;
-            return Ok((Found::from_cone(reference, problem.len()), (0..problem.len()).collect()));
+        match solve_form(&posed_once, soft, total_weight, solver, &first(&stands_for))? {
+            Some(found) => Ok((found, stands_for)),
+            None => {
+                let reference = cone::full(&problem, soft, total_weight)?;
+                Ok((Found::from_cone(reference, problem.len()), (0..problem.len()).collect()))
+            }
         }
-        Ok((found, stands_for))
     };
     if !problem.contradicted() {
         let (found, stands_for) = solve(false)?;
@@ -283,9 +284,6 @@ struct Found {
     rows_added: usize,
     /// Rows of the program solved with a positive dual share.
     support: Vec<usize>,
-    /// Whether the program is left to the reference: the optimum's value is within
-    /// [`NEAR_ORIGIN`] of 0, or the coordinate descent could not finish.
-    to_reference: bool,
 }
 
 impl Found {
@@ -325,56 +323,44 @@ impl Found {
             working_set: cone.working_set,
             rows_added: cone.rows_added,
             support: cone.support,
-            to_reference: false,
-        }
-    }
-
-    /// No answer: the reference is to solve the program.
-    fn to_reference() -> Self {
-        Self {
-            weights: Vec::new(),
-            margin: 0.0,
-            solved: false,
-            status: String::new(),
-            comparisons: 0,
-            rounds: 0,
-            working_set: 0,
-            rows_added: 0,
-            support: Vec::new(),
-            to_reference: true,
         }
     }
 }
 
-/// Solves one form of `problem` by `solver`.
+/// Solves one form of `problem` by `solver`; `None` where it leaves the program to the
+/// reference: the optimum's value within [`NEAR_ORIGIN`] of 0, or a descent that cannot finish.
 fn solve_form(
     problem: &Problem,
     soft: bool,
     total_weight: f64,
     solver: Solver,
     first: &[usize],
-) -> Result<Found, IrlError> {
+) -> Result<Option<Found>, IrlError> {
     let comparisons = problem.len();
-    let upper = problem.upper(soft, total_weight);
-    let near_origin = NEAR_ORIGIN * problem.scale().sqrt();
+    let near_origin = || NEAR_ORIGIN * problem.scale().sqrt();
     match solver {
-        Solver::Clarabel => Ok(Found::from_cone(cone::full(problem, soft, total_weight)?, comparisons)),
+        Solver::Clarabel => Ok(Some(Found::from_cone(cone::full(problem, soft, total_weight)?, comparisons))),
         Solver::ClarabelWorkingSet => {
-            let mut found = Found::from_cone(cone::working_set(problem, soft, total_weight, first)?, comparisons);
+            let upper = problem.upper(soft, total_weight);
+            let found = Found::from_cone(cone::working_set(problem, soft, total_weight, first)?, comparisons);
             let value = if soft { problem.soft_value(&found.weights, found.margin, &upper) } else { found.margin };
-            found.to_reference = value <= near_origin;
-            Ok(found)
+            Ok((value > near_origin()).then_some(found))
         }
         Solver::CoordinateDescent => {
+            let upper = problem.upper(soft, total_weight);
+            let near_origin = near_origin();
             let first = (!first.is_empty()).then_some(first);
             let Some(found) = dual::solve(problem, &upper, first, near_origin * near_origin) else {
-                return Ok(Found::to_reference());
+                return Ok(None);
             };
             // The least ‖z‖ is the optimum's value, ω = z/‖z‖ its direction.
             let norm = problem::dot(&found.z, &found.z).sqrt();
-            let weights: Vec<f64> = found.z.iter().map(|v| v / norm.max(f64::MIN_POSITIVE)).collect();
+            if found.near_origin || norm <= near_origin {
+                return Ok(None);
+            }
+            let weights: Vec<f64> = found.z.iter().map(|v| v / norm).collect();
             let margin = if soft { problem.soft_margin_of(&weights, &upper) } else { norm };
-            Ok(Found {
+            Ok(Some(Found {
                 weights,
                 margin,
                 solved: true,
@@ -384,8 +370,7 @@ fn solve_form(
                 working_set: found.largest_working_set,
                 rows_added: found.rows_added,
                 support: found.support,
-                to_reference: found.near_origin || norm <= near_origin,
-            })
+            }))
         }
     }
 }
