@@ -40,6 +40,17 @@ const OBJECT_SPACING_M: f32 = 0.6;
 const PLACES: usize = 4;
 /// How many candidates for a place are tried before the next best is given up.
 const CANDIDATE_TRIES: usize = 64;
+/// How far a straight wall's surface may stray from its fitted line \[m\]: a SLAM map's walls
+/// are ragged by a cell or two (two at the 0.05 m cells most maps have).
+const RAGGED_M: f32 = 0.1;
+/// The share of probes under an object that may miss its wall (a cell not drawn), meet it off
+/// the line or meet unknown space rather than an occupied cell.
+const WALL_GAPS: f32 = 0.15;
+/// The least half length of wall a line is fitted over \[m\]: over a switch's 0.2 m, a cell of
+/// raggedness turns the line by 15° and more.
+const FIT_HALF_M: f32 = 0.4;
+/// How far a wall may turn from its face's axis and still be fitted from it \[°\].
+const WALL_TILT_DEG: f32 = 30.0;
 /// The radius of the occupant a proposal plans for \[m\] (the scenario's default).
 const PERSON_RADIUS_M: f32 = 0.2;
 
@@ -70,6 +81,13 @@ pub struct Layout {
     /// Where the occupant comes in: in front of the first door, else the first place (the dock,
     /// unused, when no object is a door or switch: then there is no occupant and no place).
     pub entrance: Vector,
+}
+
+/// A straight stretch of wall: the point on it an object hangs at, and its normal into the room.
+#[derive(Debug, Clone, Copy)]
+struct Wall {
+    on_wall: Vector,
+    normal: Vector,
 }
 
 /// A wall cell whose face looks into free space: the cell and the outward direction in cells.
@@ -169,28 +187,76 @@ impl Ground<'_> {
         faces
     }
 
-    /// Whether the wall runs straight for `half_width_m` each side of `face`: wall cells along
-    /// it, free cells in front of them.
-    fn straight_for(&self, face: Face, half_width_m: f32) -> bool {
-        let along = (-face.normal.1, face.normal.0);
-        let cells = (half_width_m / self.grid.resolution_m()).ceil() as i32;
-        (1..=cells).all(|k| {
-            [k, -k].into_iter().all(|k| {
-                self.step(face.cell, along, k).is_some_and(|wall| {
-                    self.grid.value(wall) == OCCUPIED
-                        && self.step(wall, face.normal, 1).is_some_and(|front| self.is_free(front))
-                })
-            })
-        })
+    /// The wall at `face` as a straight line, if it is one where an object `half_width_m` wide
+    /// would hang: its surface probed straight in from the room at every half cell along it,
+    /// over [`FIT_HALF_M`] each side (a longer base than a switch's width, so that a cell of
+    /// raggedness does not turn the line), and a line fitted to where each probe first meets
+    /// anything not free. A SLAM map draws a wall at a slant as steps, a few cells thick and
+    /// ragged, with cells missing, and furniture stands against it; so the fit drops the probe
+    /// farthest from its line until every one left is within [`RAGGED_M`], and the wall counts
+    /// when half the base is left and, under the object itself, every probe met the line on an
+    /// occupied cell (the simulator's wall: unknown space is no wall to it) but [`WALL_GAPS`] of
+    /// them. A line turned more than [`WALL_TILT_DEG`] from the face's axis crosses a corner.
+    fn wall_at(&self, face: Face, half_width_m: f32) -> Option<Wall> {
+        let resolution = self.grid.resolution_m();
+        let n0 = Vector::new(face.normal.0 as f32, face.normal.1 as f32);
+        let t0 = Vector::new(-n0.y, n0.x);
+        let origin = self.grid.center_of(face.cell) + n0 * (resolution / 2.0);
+        let half_step = resolution / 2.0;
+        let halves = (half_width_m.max(FIT_HALF_M) / half_step).ceil() as i32;
+        let under = (half_width_m / half_step).ceil() as i32;
+        // From far enough out that a wall turned by the most allowed is still ahead of every
+        // probe, to as far behind the face.
+        let reach_m = RAGGED_M + resolution + halves as f32 * half_step * WALL_TILT_DEG.to_radians().tan();
+        let step = resolution / 4.0;
+        // (offset along the face, depth behind it, under the object).
+        let mut hits: Vec<(f32, f32, bool)> = Vec::new();
+        for k in -halves..=halves {
+            let s = k as f32 * half_step;
+            let start = origin + t0 * s + n0 * reach_m;
+            // A probe starting inside something met it in front of any line it could have.
+            if !self.grid.cell_at(start).is_some_and(|c| self.is_free(c)) {
+                continue;
+            }
+            let hit = (1..=(2.0 * reach_m / step).ceil() as i32).find_map(|j| {
+                let cell = self.grid.cell_at(start - n0 * (j as f32 * step))?;
+                // The probe runs along the grid's axis: it meets the cell at its face.
+                let met = self.grid.center_of(cell) + n0 * (resolution / 2.0);
+                (!self.is_free(cell)).then(|| ((origin - met).dot(n0), self.grid.value(cell) == OCCUPIED))
+            });
+            if let Some((depth, true)) = hit {
+                hits.push((s, depth, k.abs() <= under));
+            }
+        }
+        let (a, b) = loop {
+            let (a, b) = fit_line(&hits)?;
+            // Residuals across the fitted line, not along the face's axis.
+            let scale = (1.0 + b * b).sqrt();
+            let (worst, residual) = hits
+                .iter()
+                .enumerate()
+                .map(|(i, &(s, d, _))| (i, (d - a - b * s).abs() / scale))
+                .max_by(|x, y| x.1.total_cmp(&y.1))?;
+            if residual <= RAGGED_M {
+                break (a, b);
+            }
+            hits.swap_remove(worst);
+        };
+        let held_under = hits.iter().filter(|h| h.2).count();
+        let enough = 2 * hits.len() > (2 * halves + 1) as usize
+            && held_under as f32 >= (1.0 - WALL_GAPS) * (2 * under + 1) as f32;
+        if !enough || b.abs() > WALL_TILT_DEG.to_radians().tan() {
+            return None;
+        }
+        Some(Wall { on_wall: origin - n0 * a, normal: (n0 + t0 * b) / (1.0 + b * b).sqrt() })
     }
 
-    /// The object of `kind` hung on `face` and the pose to view it from, if there is one: the
+    /// The object of `kind` hung on `wall` and the pose to view it from, if there is one: the
     /// distance nearest the middle of the trained range whose pose the robot can reach and
     /// from which only free cells lie between.
-    fn object_on(&self, face: Face, kind: ObjectKind) -> Option<(Pose, Pose)> {
+    fn object_on(&self, wall: Wall, kind: ObjectKind) -> Option<(Pose, Pose)> {
         let resolution = self.grid.resolution_m();
-        let normal = Vector::new(face.normal.0 as f32, face.normal.1 as f32);
-        let on_wall = self.grid.center_of(face.cell) + normal * (resolution / 2.0);
+        let Wall { on_wall, normal } = wall;
         let facing = normal.y.atan2(normal.x);
         let (range, _) = trained_view(kind);
         let (near, far) = (range.start + RANGE_MARGIN_M, range.end - RANGE_MARGIN_M);
@@ -204,11 +270,13 @@ impl Ground<'_> {
         Some((Pose::new(on_wall.x, on_wall.y, facing), Pose::new(view.x, view.y, facing + std::f32::consts::PI)))
     }
 
-    /// Whether every cell from the wall's face out to `distance_m` along `normal` is free.
+    /// Whether every cell from the wall's face out to `distance_m` along `normal` is free (past
+    /// the wall's ragged band, where a cell of wall may stand in front of the fitted line).
     fn sight_is_free(&self, on_wall: Vector, normal: Vector, distance_m: f32) -> bool {
         let step = self.grid.resolution_m() / 2.0;
         let samples = (distance_m / step).ceil() as i32;
-        (1..=samples).all(|k| {
+        let first = (RAGGED_M / step).ceil() as i32 + 1;
+        (first..=samples).all(|k| {
             let point = on_wall + normal * (k as f32 * step).min(distance_m);
             self.grid.cell_at(point).is_some_and(|cell| self.is_free(cell))
         })
@@ -234,6 +302,8 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
                 inscribed_radius_m + ROUTE_MARGIN_M
             )
         })?;
+    // What the robot's centre can reach, for the errors that say a map has no room.
+    let region_m2 = region.iter().filter(|&&r| r).count() as f32 * grid.resolution_m().powi(2);
     let ground = Ground { grid, region, sealed: sealed.distance, inscribed_radius_m };
     let mut rng = rng_for(seed, Stream::Layout);
 
@@ -254,8 +324,8 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
         let half_width_m = if kind == ObjectKind::Door { 0.45 } else { 0.1 };
         let candidates: Vec<(Pose, Pose)> = faces
             .iter()
-            .filter(|&&face| ground.straight_for(face, half_width_m))
-            .filter_map(|&face| ground.object_on(face, kind))
+            .filter_map(|&face| ground.wall_at(face, half_width_m))
+            .filter_map(|wall| ground.object_on(wall, kind))
             .filter(|(pose, _)| {
                 kind == ObjectKind::Thermometer
                     || person_can_stand(stand_point(pose.position(), pose.yaw_rad, PERSON_RADIUS_M))
@@ -282,9 +352,10 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
         };
         let Some((pose, view)) = chosen else {
             return Err(format!(
-                "no straight wall facing the robot's region has room for objects[{i}] (a {kind:?} seen from {:.2}-{:.2} m, {OBJECT_SPACING_M} m from the others)",
+                "no straight wall facing the robot's region has room for objects[{i}] (a {kind:?} seen from {:.2}-{:.2} m, {OBJECT_SPACING_M} m from the others); the largest region the robot can reach is {region_m2:.2} m² (its centre {:.2} m from anything not known free)",
                 trained_view(kind).0.start + RANGE_MARGIN_M,
-                trained_view(kind).0.end - RANGE_MARGIN_M
+                trained_view(kind).0.end - RANGE_MARGIN_M,
+                inscribed_radius_m + ROUTE_MARGIN_M,
             ));
         };
         objects.push(PlacedObject { name: object_name(kinds, i), kind, pose, view });
@@ -305,7 +376,9 @@ pub fn propose_layout(map: &Map, kinds: &[ObjectKind], seed: u64) -> Result<Layo
         .filter(|&point| keep_off.iter().all(|&k| (k - point).length() >= PLACE_KEEP_OFF_M))
         .collect();
     if spots.is_empty() {
-        return Err(format!("no place in the robot's region where a person of radius {PERSON_RADIUS_M} m can stand"));
+        return Err(format!(
+            "no place in the robot's region where a person of radius {PERSON_RADIUS_M} m can stand; the largest region the robot can reach is {region_m2:.2} m²"
+        ));
     }
     // A person standing at a place must not cut the dock off from a view (a corridor, a
     // doorway): the robot would wait for them and give up.
@@ -360,6 +433,20 @@ fn propose_dock(ground: &Ground) -> (Pose, f32) {
 fn farthest<T: Copy>(candidates: &[T], position: impl Fn(&T) -> Vector, taken: &[Vector]) -> Option<T> {
     let distance = |c: &T| taken.iter().map(|&t| (position(c) - t).length()).fold(f32::INFINITY, f32::min);
     candidates.iter().copied().reduce(|best, c| if distance(&c) > distance(&best) { c } else { best })
+}
+
+/// The least-squares line d = a + b·s through the points (s, d, _), if they do not all share
+/// one s.
+fn fit_line(points: &[(f32, f32, bool)]) -> Option<(f32, f32)> {
+    let n = points.len() as f32;
+    let mean_s = points.iter().map(|p| p.0).sum::<f32>() / n;
+    let mean_d = points.iter().map(|p| p.1).sum::<f32>() / n;
+    let spread: f32 = points.iter().map(|p| (p.0 - mean_s).powi(2)).sum();
+    if spread <= 0.0 {
+        return None;
+    }
+    let b = points.iter().map(|p| (p.0 - mean_s) * (p.1 - mean_d)).sum::<f32>() / spread;
+    Some((mean_d - b * mean_s, b))
 }
 
 /// The kind's word (`door`, `ac_switch`, `thermometer`), numbered from 1 when the kind is asked
@@ -446,5 +533,89 @@ mod tests {
         );
         let error = propose_layout(&map, &[ObjectKind::Door], 1).unwrap_err();
         assert!(error.contains("objects[0] (a Door"), "{error}");
+        // The robot's centre keeps 0.105 + 0.1 m (plus the footprint padding) from the walls'
+        // faces at 0.05 and 1.25 m: a square of under 0.8 m a side, at most 0.64 m².
+        let area: f32 = error.split("can reach is ").nth(1).and_then(|r| r.split(' ').next()?.parse().ok()).unwrap();
+        assert!(area > 0.2 && area <= 0.64, "{error}");
+    }
+
+    /// A room of `w` × `h` m turned by `turn_deg` about its centre as a SLAM map draws it: walls
+    /// two cells thick in steps, their inner face ragged by a cell at random, one wall cell in
+    /// ten along the face missing, unknown outside. Returns the map and the inner face's
+    /// corners (counter-clockwise).
+    fn slam_room(w: f32, h: f32, turn_deg: f32, seed: u64) -> (Map, [Vector; 4]) {
+        let resolution = 0.05;
+        let side = ((w.max(h) * 1.5) / resolution) as u32;
+        let centre = Vector::splat(side as f32 * resolution / 2.0);
+        let (sin, cos) = turn_deg.to_radians().sin_cos();
+        // A point in the room's own frame: x along its width, from its centre.
+        let local = |p: Vector| {
+            let d = p - centre;
+            Vector::new(cos * d.x + sin * d.y, -sin * d.x + cos * d.y)
+        };
+        let world = |q: Vector| centre + Vector::new(cos * q.x - sin * q.y, sin * q.x + cos * q.y);
+        let mut rng = rng_for(seed, Stream::Layout);
+        let grid = OccupancyGrid::new(side, side, resolution, Vector::ZERO, vec![UNKNOWN; (side * side) as usize]);
+        let mut cells = vec![UNKNOWN; (side * side) as usize];
+        for row in 0..side {
+            for col in 0..side {
+                let q = local(grid.center_of(Cell { col, row }));
+                // How far inside the inner face: negative in the wall.
+                let inside = (w / 2.0 - q.x.abs()).min(h / 2.0 - q.y.abs());
+                let ragged = if rng.random_bool(0.3) { resolution } else { 0.0 };
+                let i = (row * side + col) as usize;
+                if inside > ragged {
+                    cells[i] = 0;
+                } else if inside > -2.0 * resolution && !rng.random_bool(0.1) {
+                    cells[i] = OCCUPIED;
+                } else if inside > -2.0 * resolution {
+                    cells[i] = 0;
+                }
+            }
+        }
+        let grid = OccupancyGrid::new(side, side, resolution, Vector::ZERO, cells);
+        let corners = [
+            world(Vector::new(-w / 2.0, -h / 2.0)),
+            world(Vector::new(w / 2.0, -h / 2.0)),
+            world(Vector::new(w / 2.0, h / 2.0)),
+            world(Vector::new(-w / 2.0, h / 2.0)),
+        ];
+        (Map::from_grid("slam_room.yaml".into(), room().metadata, grid), corners)
+    }
+
+    #[test]
+    fn on_a_slam_maps_slanted_ragged_walls_objects_hang_on_the_fitted_wall_facing_along_its_normal() {
+        let kinds = [ObjectKind::Door, ObjectKind::AcSwitch, ObjectKind::AcSwitch, ObjectKind::Thermometer];
+        for (turn_deg, seed) in [(7.0, 1), (-12.0, 2), (23.0, 3)] {
+            let (map, corners) = slam_room(4.0, 3.0, turn_deg, seed);
+            let layout = propose_layout(&map, &kinds, seed).unwrap_or_else(|e| panic!("turned {turn_deg}°: {e}"));
+            for object in &layout.objects {
+                let p = object.pose.position();
+                // The nearest of the room's four inner faces, as drawn before the steps and the
+                // ragging: the object lies within the ragged band of it, faces along its inward
+                // normal, and is viewed from in front.
+                let (gap, inward) = (0..4)
+                    .map(|k| {
+                        let (a, b) = (corners[k], corners[(k + 1) % 4]);
+                        let along = (b - a).normalize();
+                        let inward = Vector::new(-along.y, along.x);
+                        ((p - a).dot(inward).abs(), inward)
+                    })
+                    .min_by(|x, y| x.0.total_cmp(&y.0))
+                    .unwrap();
+                assert!(gap <= RAGGED_M + 0.03, "turned {turn_deg}°: {} is {gap:.3} m off its wall", object.name);
+                let facing = Vector::new(object.pose.yaw_rad.cos(), object.pose.yaw_rad.sin());
+                let off_deg = facing.dot(inward).clamp(-1.0, 1.0).acos().to_degrees();
+                // One cell of raggedness (0.05 m) across the shortest base a fit keeps (half
+                // of 2 × 0.4 m) turns a line by atan(0.05 / 0.4) = 7.1°.
+                assert!(
+                    off_deg <= 7.1,
+                    "turned {turn_deg}°: {} faces {off_deg:.1}° off its wall's normal",
+                    object.name
+                );
+                let to_view = object.view.position() - p;
+                assert!((to_view.normalize() - facing).length() < 1e-3);
+            }
+        }
     }
 }

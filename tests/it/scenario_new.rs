@@ -43,6 +43,58 @@ fn a_proposed_scenario_runs_and_reaches_every_view_without_touching_a_wall() {
     }
 }
 
+/// The real SLAM maps shipped in `maps/real/` (each folder one building: its YAML, image,
+/// source and licence).
+fn real_maps() -> Vec<std::path::PathBuf> {
+    let mut maps: Vec<_> = std::fs::read_dir("maps/real")
+        .unwrap()
+        .filter_map(|entry| {
+            let folder = entry.ok()?.path();
+            std::fs::read_dir(&folder)
+                .ok()?
+                .filter_map(|f| f.ok().map(|f| f.path()))
+                .find(|p| p.extension().is_some_and(|e| e == "yaml"))
+        })
+        .collect();
+    maps.sort();
+    maps
+}
+
+#[test]
+fn scenario_new_proposes_a_scenario_that_loads_on_every_real_slam_map() {
+    let dir = tempdir().unwrap();
+    let maps = real_maps();
+    assert_eq!(maps.len(), 7, "{maps:?}");
+    for map in &maps {
+        for seed in [1, 7] {
+            let name = format!("{}_{seed}", map.parent().unwrap().file_name().unwrap().to_str().unwrap());
+            let out = propose(map.to_str().unwrap(), seed, dir.path(), &name);
+            let scenario = Scenario::load(&out).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(scenario.file.objects.len(), 4, "{name}");
+            // Each object hangs on what the simulator has as a wall: an occupied cell within
+            // the ragged band (0.1 m) and a cell of the point it hangs at.
+            let grid = &scenario.map.grid;
+            for object in &scenario.file.objects {
+                let at = object.pose.pose().position();
+                let reach = (0.1 / grid.resolution_m()).ceil() as i64 + 1;
+                let centre = grid.cell_at(at).unwrap();
+                let on_wall = (-reach..=reach).any(|dr| {
+                    (-reach..=reach).any(|dc| {
+                        let (col, row) = (i64::from(centre.col) + dc, i64::from(centre.row) + dr);
+                        let cell = habitbot::map::Cell { col: col as u32, row: row as u32 };
+                        col >= 0
+                            && row >= 0
+                            && grid.cell_at(grid.center_of(cell)) == Some(cell)
+                            && grid.is_occupied(cell)
+                            && (grid.center_of(cell) - at).length() <= 0.1 + grid.resolution_m()
+                    })
+                });
+                assert!(on_wall, "{name}: {} at {at:?} is on no wall", object.name);
+            }
+        }
+    }
+}
+
 #[test]
 fn the_same_seed_writes_the_same_files_and_paths_are_relative_to_the_scenario() {
     let dir = tempdir().unwrap();
@@ -89,6 +141,15 @@ fn scenario_new_refuses_to_overwrite_and_says_when_a_map_has_no_room() {
     ]);
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("closet.yaml: cannot propose a scenario") && stderr.contains("objects[0]"), "{stderr}");
+    // … and how much room there is: the closet's 1.2 × 1.2 m less the robot's centre's
+    // clearance of 0.22 m all round leaves 0.76 m a side, a cell more counted whole: at most
+    // 0.81² = 0.66 m².
+    let area: f32 = stderr
+        .split("the largest region the robot can reach is ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next()?.parse().ok())
+        .unwrap_or_else(|| panic!("{stderr}"));
+    assert!(area > 0.0 && area <= 0.66, "{stderr}");
     assert!(!other.exists());
 }
 
