@@ -55,6 +55,18 @@ pub struct LocalisationConfig {
     pub sigma_lost_m: f32,
     /// Distance to the nearest wall beyond which an end point counts as this far \[m\].
     pub likelihood_max_dist_m: f32,
+    /// Skip the beams the map does not explain (Nav2's `do_beamskip`): a beam whose end point
+    /// lies within `beam_skip_distance_m` of a wall for no more than `beam_skip_threshold` of
+    /// the particles hit something not on the map — the occupant, a door leaf — and is left
+    /// out of the weights, unless more than `beam_skip_error_threshold` of the beams would be
+    /// (then the filter, not the world, is wrong).
+    pub beam_skip: bool,
+    /// … the distance \[m\] …
+    pub beam_skip_distance_m: f32,
+    /// … the share of particles …
+    pub beam_skip_threshold: f32,
+    /// … and the share of beams.
+    pub beam_skip_error_threshold: f32,
     /// KLD-sampling's bound on the error between the sample and the true posterior.
     pub kld_err: f32,
     /// KLD-sampling's confidence (the upper standard normal quantile is taken of it).
@@ -96,6 +108,13 @@ impl Default for LocalisationConfig {
             // Nav2's σ_hit: wide enough for a candidate decimetres from the truth to stand out.
             sigma_lost_m: 0.2,
             likelihood_max_dist_m: 2.0,
+            // Nav2 ships beam skipping off, its numbers on. On: the occupant standing 0.75 m
+            // from the robot in a corridor of the IPA apartment hid a sixth of the beams, the
+            // true pose scored worse than a place across the flat and the filter jumped there.
+            beam_skip: true,
+            beam_skip_distance_m: 0.5,
+            beam_skip_threshold: 0.3,
+            beam_skip_error_threshold: 0.9,
             kld_err: 0.05,
             kld_z: 0.99,
             update_min_d_m: 0.25,
@@ -144,6 +163,9 @@ impl LocalisationConfig {
         positive("sigma_hit_m", f64::from(self.sigma_hit_m))?;
         positive("sigma_lost_m", f64::from(self.sigma_lost_m))?;
         positive("likelihood_max_dist_m", f64::from(self.likelihood_max_dist_m))?;
+        positive("beam_skip_distance_m", f64::from(self.beam_skip_distance_m))?;
+        within("beam_skip_threshold", f64::from(self.beam_skip_threshold), 0.0, 1.0)?;
+        within("beam_skip_error_threshold", f64::from(self.beam_skip_error_threshold), 0.0, 1.0)?;
         within("kld_err", f64::from(self.kld_err), 1e-4, 1.0)?;
         within("kld_z", f64::from(self.kld_z), 0.5, 0.999_999)?;
         positive("update_min_d_m", f64::from(self.update_min_d_m))?;

@@ -25,6 +25,13 @@ pub struct LikelihoodField {
     /// Row-major, with a border of one cell all round holding ln p(z) of an end point off the
     /// map.
     log_likelihood: Vec<f32>,
+    /// Per map cell, row-major with a border of one cell all round (off the map: no), whether
+    /// its centre is within `beam_skip_distance_m` of a wall's surface — farther, the map does
+    /// not explain an end point (the log-likelihood cannot say: with σ_hit 0.05 m it is flat
+    /// from 0.3 m on).
+    near_wall: Vec<bool>,
+    /// The map's width and height in its own cells.
+    map_cells: (i32, i32),
     /// Centres of the cells a robot of the given radius fits on.
     free: Vec<Vector>,
 }
@@ -79,6 +86,8 @@ impl LikelihoodField {
             cell_m: resolution,
             origin_m: grid.origin_m(),
             log_likelihood,
+            near_wall: near_wall(map, config.beam_skip_distance_m),
+            map_cells: (grid.width() as i32, grid.height() as i32),
             free,
         }
     }
@@ -98,6 +107,16 @@ impl LikelihoodField {
         self.log_likelihood[(row * (self.width + 2) + col) as usize]
     }
 
+    /// Whether an end point at (x, y) lies within `beam_skip_distance_m` of a wall (to the
+    /// map's cell).
+    #[inline]
+    pub fn near_wall(&self, x: f32, y: f32) -> bool {
+        let (w, h) = self.map_cells;
+        let col = ((x - self.origin_m.x) / self.cell_m + 1.0).max(0.0) as i32;
+        let row = ((y - self.origin_m.y) / self.cell_m + 1.0).max(0.0) as i32;
+        self.near_wall[(row.min(h + 1) * (w + 2) + col.min(w + 1)) as usize]
+    }
+
     /// The centres of the cells a robot fits on.
     pub fn free_cells(&self) -> &[Vector] {
         &self.free
@@ -107,6 +126,18 @@ impl LikelihoodField {
     pub fn cell_m(&self) -> f32 {
         self.cell_m
     }
+}
+
+/// The cells of `map` within `distance_m` of a wall's surface, with a border of one cell.
+fn near_wall(map: &Map, distance_m: f32) -> Vec<bool> {
+    let grid = &map.grid;
+    let (w, h) = (grid.width() as usize, grid.height() as usize);
+    let resolution = grid.resolution_m();
+    let mut near = vec![false; (w + 2) * (h + 2)];
+    for (i, &cells) in map.distance.values().iter().enumerate() {
+        near[(i / w + 1) * (w + 2) + i % w + 1] = cells * resolution - resolution / 2.0 <= distance_m;
+    }
+    near
 }
 
 /// The centres of the free cells of `map` whose nearest wall surface is more than `radius_m`

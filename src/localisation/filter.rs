@@ -56,6 +56,8 @@ pub struct ParticleFilter {
     weighed: Estimate,
     /// Updates in a row that asked for more than `LOST_INJECTION` new particles.
     asking: u32,
+    /// Whether the last scan had too few beams to judge the filter by (see `WEAK_SCAN_SHARE`).
+    weak_scan: bool,
     /// Scratch: end points of the used beams in the robot frame.
     beams: Vec<(f32, f32)>,
     /// Scratch: each particle's x, y, cos and sin of its heading.
@@ -66,20 +68,18 @@ pub struct ParticleFilter {
 impl ParticleFilter {
     /// Particles drawn around `pose` with the config's initial σ.
     pub fn around(config: LocalisationConfig, pose: Pose, mut rng: ChaCha8Rng) -> Self {
-        let n = config.max_particles;
         let (sd, sd_yaw) = (config.initial_stddev_m, config.initial_stddev_deg.to_radians());
-        let particles = (0..n)
-            .map(|_| {
-                let mut normal = || rng.sample::<f32, _>(StandardNormal);
-                let p = Pose::new(
-                    pose.x + sd * normal(),
-                    pose.y + sd * normal(),
-                    wrap_angle(pose.yaw_rad + sd_yaw * normal()),
-                );
-                Particle { pose: p, weight: 1.0 / n as f32 }
-            })
-            .collect();
+        let particles = draw_around(config.max_particles, pose, sd, sd_yaw, &mut rng);
         Self::with(config, particles, rng)
+    }
+
+    /// Starts again from `pose` known only to `sd_m` and `sd_rad`, searching the scans meanwhile
+    /// (as after a global start): what a robot does that finds its estimate where it cannot
+    /// be. The likelihood's averages start afresh too: they were of the wrong place.
+    pub fn widen(&mut self, pose: Pose, sd_m: f32, sd_rad: f32) {
+        self.particles = draw_around(self.config.max_particles, pose, sd_m, sd_rad, &mut self.rng);
+        (self.w_slow, self.w_fast, self.asking) = (0.0, 0.0, 0);
+        self.searching = SEARCH_UPDATES;
     }
 
     /// Particles over all the free space of `field` (global localisation).
@@ -107,6 +107,7 @@ impl ParticleFilter {
             searching: 0,
             weighed: Estimate::default(),
             asking: 0,
+            weak_scan: false,
             beams: Vec::new(),
             frames: Vec::new(),
             log_weights: Vec::new(),
@@ -146,6 +147,9 @@ impl ParticleFilter {
             let (s, c) = p.pose.yaw_rad.sin_cos();
             [p.pose.x, p.pose.y, c, s]
         }));
+        if self.config.beam_skip {
+            self.skip_beams(field);
+        }
         weigh(&self.beams, &self.frames, field, &mut self.log_weights);
         let best = self.log_weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let mut total = 0.0f64;
@@ -163,6 +167,13 @@ impl ParticleFilter {
         // Judged on the weighed particles: after resampling, the new ones a search draws from
         // the scans would spread the cloud over every place alike.
         self.weighed = self.estimate();
+        // A scan that sees little of the map (the middle of a room wider than the lidar's
+        // reach) cannot tell a lost filter from a right one: a handful of beams fit many places
+        // alike, and new particles drawn on them would be drawn anywhere.
+        self.weak_scan = (self.beams.len() as f32) < WEAK_SCAN_SHARE * self.config.beams as f32;
+        if self.weak_scan {
+            return self.beams.len();
+        }
         if self.w_slow == 0.0 {
             self.w_slow = w_avg;
             self.w_fast = w_avg;
@@ -173,6 +184,30 @@ impl ParticleFilter {
         let asks = self.w_slow > 0.0 && 1.0 - self.w_fast / self.w_slow > LOST_INJECTION;
         self.asking = if asks { self.asking + 1 } else { 0 };
         self.beams.len()
+    }
+
+    /// Leaves out of `beams` those the map does not explain (see
+    /// [`LocalisationConfig::beam_skip`]), unless that would leave out too many. The beams
+    /// left stay for the scan's other use, drawing new particles.
+    fn skip_beams(&mut self, field: &LikelihoodField) {
+        let need = self.config.beam_skip_threshold * self.frames.len() as f32;
+        let explained: Vec<bool> = self
+            .beams
+            .iter()
+            .map(|&(bx, by)| {
+                let near = self
+                    .frames
+                    .iter()
+                    .filter(|&&[x0, y0, c, s]| field.near_wall(x0 + c * bx - s * by, y0 + s * bx + c * by))
+                    .count();
+                near as f32 > need
+            })
+            .collect();
+        let skipped = explained.iter().filter(|e| !**e).count();
+        if (skipped as f32) < self.config.beam_skip_error_threshold * self.beams.len() as f32 {
+            let mut keep = explained.into_iter();
+            self.beams.retain(|_| keep.next().unwrap_or(true));
+        }
     }
 
     /// The used beams' end points in the robot frame: `beams` of the scan, evenly spaced,
@@ -198,6 +233,8 @@ impl ParticleFilter {
             0.0
         } else if self.reset_pending {
             1.0
+        } else if self.weak_scan {
+            0.0
         } else {
             let asked = if self.w_slow > 0.0 { (1.0 - self.w_fast / self.w_slow).max(0.0) } else { 0.0 };
             if self.searching > 0 { asked.max(SEARCH_INJECTION) } else { asked }
@@ -364,6 +401,10 @@ fn weigh(beams: &[(f32, f32)], frames: &[[f32; 4]], field: &LikelihoodField, log
     }
 }
 
+/// A scan with fewer usable beams than this share of `beams` weighs the particles but neither
+/// moves the likelihood's averages nor draws new particles (a quarter: 15 of Nav2's 60).
+const WEAK_SCAN_SHARE: f32 = 0.25;
+
 /// Above this share of new particles asked for, the filter takes itself to be lost.
 const LOST_INJECTION: f64 = 0.2;
 
@@ -376,6 +417,22 @@ const SEARCH_UPDATES: u32 = 10;
 /// The least share of new particles drawn from the scans while searching.
 const SEARCH_INJECTION: f64 = 0.1;
 
+/// `n` equally weighted particles drawn around `pose` with σ `sd_m` in x and y and `sd_rad` in
+/// heading.
+fn draw_around(n: usize, pose: Pose, sd_m: f32, sd_rad: f32, rng: &mut ChaCha8Rng) -> Vec<Particle> {
+    (0..n)
+        .map(|_| {
+            let mut normal = || rng.sample::<f32, _>(StandardNormal);
+            let p = Pose::new(
+                pose.x + sd_m * normal(),
+                pose.y + sd_m * normal(),
+                wrap_angle(pose.yaw_rad + sd_rad * normal()),
+            );
+            Particle { pose: p, weight: 1.0 / n as f32 }
+        })
+        .collect()
+}
+
 /// A pose on a random free cell (anywhere within it), facing anywhere; there must be one.
 fn random_pose(field: &LikelihoodField, rng: &mut ChaCha8Rng) -> Pose {
     let free = field.free_cells();
@@ -386,4 +443,112 @@ fn random_pose(field: &LikelihoodField, rng: &mut ChaCha8Rng) -> Pose {
         centre.y + rng.random_range(-half..half),
         rng.random_range(-std::f32::consts::PI..std::f32::consts::PI),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+    use rapier2d::math::Vector;
+
+    use super::*;
+    use crate::map::{MapMetadata, OCCUPIED, OccupancyGrid};
+
+    /// A 4 × 4 m room of 0.05 m cells walled all round, one cell thick (the walls' inner faces
+    /// at 0.05 and 3.95 m), in a map a metre wider all round of unknown space: an end point a
+    /// little beyond a wall stays on the map.
+    fn room() -> crate::map::Map {
+        let n = 120u32;
+        let cells = (0..n * n)
+            .map(|i| {
+                let (col, row) = (i % n, i / n);
+                let wall = |k: u32| k == 20 || k == 99;
+                let inside = |k: u32| (20..=99).contains(&k);
+                if (wall(col) && inside(row)) || (wall(row) && inside(col)) {
+                    OCCUPIED
+                } else if inside(col) && inside(row) {
+                    0
+                } else {
+                    crate::map::UNKNOWN
+                }
+            })
+            .collect();
+        let grid = OccupancyGrid::new(n, n, 0.05, Vector::new(-1.0, -1.0), cells);
+        let yaml = "image: room.pgm\nresolution: 0.05\norigin: [-1.0, -1.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        let metadata = MapMetadata::from_yaml_str(yaml, std::path::Path::new("room.yaml")).unwrap();
+        crate::map::Map::from_grid("room.yaml".into(), metadata, grid)
+    }
+
+    /// The range from (x, y) along `angle` to the room's inner faces, by hand.
+    fn to_wall(x: f32, y: f32, angle: f32) -> f32 {
+        let (s, c) = angle.sin_cos();
+        let along = |p: f32, d: f32| {
+            if d > 1e-6 {
+                (3.95 - p) / d
+            } else if d < -1e-6 {
+                (0.05 - p) / d
+            } else {
+                f32::INFINITY
+            }
+        };
+        along(x, c).min(along(y, s))
+    }
+
+    /// 360 beams from `pose`; those less than `hidden_deg` from straight ahead end 0.5 m out,
+    /// on something the map does not have.
+    fn scan(pose: Pose, hidden_deg: f32) -> Scan {
+        let increment = 1f32.to_radians();
+        let ranges_m = (0..360)
+            .map(|i| {
+                let beam = i as f32 * increment;
+                let hidden = wrap_angle(beam).abs().to_degrees() < hidden_deg;
+                if hidden { 0.5 } else { to_wall(pose.x, pose.y, pose.yaw_rad + beam) }
+            })
+            .collect();
+        Scan { time_secs: 0.0, pose, angle_increment_rad: increment, ranges_m }
+    }
+
+    #[test]
+    fn beams_the_map_cannot_explain_are_skipped_unless_almost_all_are() {
+        let config = LocalisationConfig::default();
+        let map = room();
+        let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
+        let truth = Pose::new(1.5, 2.0, 0.0);
+        let mut filter = ParticleFilter::around(config, truth, ChaCha8Rng::seed_from_u64(1));
+        // The occupant 0.5 m ahead hides the beams within 31° of straight ahead: of the 60
+        // beams used (every sixth degree, 0°, 6°, … 354°), 0°…30° and 330°…354°, 11.
+        assert_eq!(filter.correct(&scan(truth, 31.0), &field), 60 - 11);
+        // The walls all 0.5 m off (a kidnap, or a map of another home): every beam is
+        // unexplained, so the filter, not the world, is wrong; none is skipped.
+        assert_eq!(filter.correct(&scan(truth, 181.0), &field), 60);
+        // Off, every beam counts.
+        let off = LocalisationConfig { beam_skip: false, ..config };
+        let mut filter = ParticleFilter::around(off, truth, ChaCha8Rng::seed_from_u64(1));
+        assert_eq!(filter.correct(&scan(truth, 31.0), &field), 60);
+    }
+
+    #[test]
+    fn a_scan_that_sees_too_little_of_the_map_neither_judges_the_filter_nor_draws_new_particles() {
+        let config = LocalisationConfig::default();
+        let map = room();
+        let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
+        let truth = Pose::new(2.0, 2.0, 0.0);
+        let mut filter = ParticleFilter::around(config, truth, ChaCha8Rng::seed_from_u64(2));
+        filter.correct(&scan(truth, 0.0), &field);
+        let (slow, fast) = (filter.w_slow, filter.w_fast);
+        // The filter as if it had been doing badly: it asks for new particles.
+        filter.w_fast = slow / 2.0;
+        assert!(filter.injection(&field) > 0.4);
+        // Only the beams within 20° of straight ahead return (0°, ±6°, ±12°, ±18°: 7 of the 60
+        // used, under 15).
+        let mut sparse = scan(truth, 0.0);
+        for (i, range) in sparse.ranges_m.iter_mut().enumerate() {
+            if wrap_angle((i as f32).to_radians()).abs().to_degrees() > 20.0 {
+                *range = f32::INFINITY;
+            }
+        }
+        assert_eq!(filter.correct(&sparse, &field), 7);
+        assert_eq!((filter.w_slow, filter.w_fast), (slow, slow / 2.0), "the averages stay");
+        assert_eq!(filter.injection(&field), 0.0);
+        assert!(fast > 0.0);
+    }
 }

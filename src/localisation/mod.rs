@@ -27,6 +27,12 @@ use crate::geometry::Pose;
 use crate::map::Map;
 use crate::sim::{MotionSplit, Scan, compose, relative};
 
+/// How widely [`Localiser::relocalise`] spreads the particles about the estimate: σ in x and y
+/// \[m\] …
+const RELOCALISE_M: f32 = 1.0;
+/// … and in heading \[°\].
+const RELOCALISE_DEG: f32 = 30.0;
+
 /// The localiser's work so far.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LocaliserStats {
@@ -128,6 +134,22 @@ impl Localiser {
         self.stats.particles += filter.particles().len() as u64;
         self.stats.update_secs += started.elapsed().as_secs_f64();
         true
+    }
+
+    /// Searches for the robot again around where it is believed to be, the odometry reading
+    /// `odometry`: particles spread [`RELOCALISE_M`] and [`RELOCALISE_DEG`] about the estimate,
+    /// and some drawn from the scans, until the filter settles. For a robot whose estimate
+    /// puts it where it cannot be (inside a wall): the error that put it there is most likely
+    /// small, and a search over the whole map would take longer and may settle on a place alike.
+    pub fn relocalise(&mut self, odometry: Pose) {
+        let believed = self.pose(odometry);
+        if let Some(filter) = self.filter.as_mut() {
+            filter.widen(believed, RELOCALISE_M, RELOCALISE_DEG.to_radians());
+            self.at_update = filter.estimate();
+            self.odometry_at_update = odometry;
+            // The next scan updates at once.
+            self.updated_once = false;
+        }
     }
 
     /// Where the robot believes it is now, the odometry reading `odometry`.

@@ -112,6 +112,12 @@ impl CostLayers {
         changed
     }
 
+    /// Forgets every mark (Nav2's `ClearEntireCostmap`): what the lidar sees next marks anew.
+    pub fn clear(&mut self) {
+        self.marks.clear();
+        self.combined.copy_from_slice(self.static_costs.costs());
+    }
+
     /// Recomputes the combined costs from the static costmap and the marks.
     fn rebuild(&mut self, map: &Map) {
         self.combined.copy_from_slice(self.static_costs.costs());

@@ -10,6 +10,7 @@ mod layers;
 mod navigator;
 mod patrol;
 mod planner;
+mod recovery;
 mod smoother;
 
 pub use controller::{ControllerConfig, PurePursuit};
@@ -17,4 +18,5 @@ pub use layers::{CostLayers, ObstacleLayerConfig};
 pub use navigator::{NavConfig, NavFailure, NavStats, NavStatus, Navigator};
 pub use patrol::{PatrolConfig, Waypoint};
 pub use planner::{GridPlanner, PlanError};
+pub use recovery::{RETRIES, Recovery, estimate_impossible, worth_recovering};
 pub use smoother::{path_length_m, smooth_path};

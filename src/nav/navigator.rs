@@ -408,10 +408,24 @@ impl Navigator {
 
     /// Back up slowly if the space behind is free, otherwise turn in place.
     fn recovery_command(&self, map: &Map, pose: Pose) -> Twist {
+        if self.free_behind(map, pose) { Twist::new(-0.05, 0.0) } else { Twist::new(0.0, 0.6) }
+    }
+
+    /// Whether the robot at `pose` may back up: the point 0.1 m behind its back is a cell its
+    /// centre may enter, by the costs it has sensed.
+    pub fn free_behind(&self, map: &Map, pose: Pose) -> bool {
         let behind = pose.position() - pose.heading() * (self.spec.radius_m + 0.1);
-        let free_behind =
-            map.grid.cell_at(behind).is_some_and(|cell| self.layers.costs()[map.grid.index(cell)] < INSCRIBED);
-        if free_behind { Twist::new(-0.05, 0.0) } else { Twist::new(0.0, 0.6) }
+        map.grid.cell_at(behind).is_some_and(|cell| self.layers.costs()[map.grid.index(cell)] < INSCRIBED)
+    }
+
+    /// Forgets what the lidar marked (a recovery).
+    pub fn clear_obstacles(&mut self) {
+        self.layers.clear();
+    }
+
+    /// Counts a recovery the caller ran (see [`super::Recovery`]).
+    pub fn count_recovery(&mut self) {
+        self.stats.recoveries += 1;
     }
 
     /// Distance from a point to the nearest map obstacle \[m\], from the distance field.

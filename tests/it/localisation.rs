@@ -104,3 +104,32 @@ fn trials_recover_a_kidnapped_robot_and_one_started_with_no_pose() {
         }
     }
 }
+
+#[test]
+fn a_robot_whose_estimate_is_put_inside_a_wall_recovers_and_makes_its_visits() {
+    // Told it starts on a wall cell 0.5 m or more from its true start (as a user's wrong
+    // initial pose would put it; nearer, the particles about it, σ 0.1 m, reach the truth and
+    // the first scan pulls the estimate out): the first plan starts in an obstacle. Without a recovery the robot never
+    // moves, its filter never updates, and every visit fails; recovering as Nav2 does, with a
+    // search about the estimate first, it finds itself and makes every visit.
+    let mut scenario = Scenario::load(&repo("tests/fixtures/scenarios/tiny_rooms.toml")).unwrap();
+    let start = scenario.file.robot.start;
+    let grid = &scenario.map.grid;
+    let wall = (0..grid.len())
+        .map(|i| grid.cell_of_index(i))
+        .filter(|&cell| grid.is_occupied(cell))
+        .map(|cell| grid.center_of(cell))
+        .map(|p| ((p.x - start.x).hypot(p.y - start.y), p))
+        .filter(|(d, _)| *d >= 0.5)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap()
+        .1;
+    scenario.file.localisation.initial_pose = Some(PoseSpec { x: wall.x, y: wall.y, ..start });
+    let summary = run(&scenario, 1.0 / 24.0);
+    assert_eq!(summary.visits_reached, summary.visits_planned, "{:?}", summary.unreachable);
+    assert!(summary.recoveries >= 1, "the first plan cannot have started in a wall without one");
+    assert_eq!(summary.wall_contacts, 0);
+    // Found: the estimate ends within the goal tolerance of the truth.
+    let dock = scenario.file.dock;
+    assert!((summary.end_pose[0] - dock.x).hypot(summary.end_pose[1] - dock.y) < 0.1, "{:?}", summary.end_pose);
+}

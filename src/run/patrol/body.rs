@@ -16,7 +16,7 @@ use crate::geometry::Pose;
 use crate::household::{Household, Occupant};
 use crate::localisation::Localiser;
 use crate::log::{LidarRecording, PatchRecording, Recorder, RecordingContent};
-use crate::nav::{NavStatus, Navigator, Waypoint};
+use crate::nav::{NavStatus, Navigator, RETRIES, Recovery, Waypoint, estimate_impossible, worth_recovering};
 use crate::obslog::{ObservationLog, Percept};
 use crate::run::household::build_household;
 use crate::run::observe::Eyes;
@@ -321,7 +321,61 @@ impl<'a> PatrolRun<'a> {
         Ok(trip)
     }
 
+    /// Drives to `waypoint`, and when the navigator gives up, recovers and tries again as Nav2
+    /// does ([`Recovery`]): a goal is given up only after [`RETRIES`] recoveries.
     fn drive_to(
+        &mut self,
+        waypoint: &Waypoint,
+        deadline_secs: f64,
+        interrupt: &AtomicBool,
+    ) -> Result<Option<Trip>, Error> {
+        for tries in 0.. {
+            let trip = self.try_drive_to(waypoint, deadline_secs, interrupt)?;
+            let Some(Trip::Failed(failure)) = trip else { return Ok(trip) };
+            if tries >= RETRIES || !worth_recovering(&failure) {
+                return Ok(trip);
+            }
+            if estimate_impossible(&failure) {
+                self.localiser.relocalise(self.odometry.pose());
+            }
+            let recovery = Recovery::nth(tries);
+            self.warn(&format!(
+                "{}: {failure}; recovery {} of {RETRIES}: {}",
+                waypoint.name,
+                tries + 1,
+                recovery.name()
+            ))?;
+            if !self.recover(recovery, deadline_secs, interrupt)? {
+                return Ok(if self.now_secs >= deadline_secs { None } else { Some(Trip::Interrupted) });
+            }
+        }
+        unreachable!("the loop returns")
+    }
+
+    /// Runs one recovery behaviour, sensing as it goes; false if the deadline or an interrupt
+    /// came first.
+    fn recover(&mut self, recovery: Recovery, deadline_secs: f64, interrupt: &AtomicBool) -> Result<bool, Error> {
+        self.nav.count_recovery();
+        if recovery == Recovery::ClearObstacles {
+            self.nav.clear_obstacles();
+        }
+        let (from, started) = (self.odometry.pose(), self.now_secs);
+        while self.now_secs - started < recovery.time_limit_secs() {
+            if interrupt.load(Ordering::Relaxed) || self.now_secs >= deadline_secs {
+                return Ok(false);
+            }
+            self.sense()?;
+            let free_behind = self.nav.free_behind(&self.scenario.map, self.estimate());
+            let Some(command) = recovery.command(from, self.odometry.pose(), self.now_secs - started, free_behind)
+            else {
+                break;
+            };
+            self.step(command);
+        }
+        Ok(true)
+    }
+
+    fn try_drive_to(
         &mut self,
         waypoint: &Waypoint,
         deadline_secs: f64,
