@@ -18,5 +18,5 @@ pub use layers::{CostLayers, ObstacleLayerConfig};
 pub use navigator::{NavConfig, NavFailure, NavStats, NavStatus, Navigator};
 pub use patrol::{PatrolConfig, Waypoint};
 pub use planner::{GridPlanner, PlanError};
-pub use recovery::{RETRIES, Recovery, estimate_impossible, worth_recovering};
+pub use recovery::{RETRIES, Recovery, estimate_impossible, retries_for};
 pub use smoother::{path_length_m, smooth_path};

@@ -408,14 +408,10 @@ impl Navigator {
 
     /// Back up slowly if the space behind is free, otherwise turn in place.
     fn recovery_command(&self, map: &Map, pose: Pose) -> Twist {
-        if self.free_behind(map, pose) { Twist::new(-0.05, 0.0) } else { Twist::new(0.0, 0.6) }
-    }
-
-    /// Whether the robot at `pose` may back up: the point 0.1 m behind its back is a cell its
-    /// centre may enter, by the costs it has sensed.
-    pub fn free_behind(&self, map: &Map, pose: Pose) -> bool {
         let behind = pose.position() - pose.heading() * (self.spec.radius_m + 0.1);
-        map.grid.cell_at(behind).is_some_and(|cell| self.layers.costs()[map.grid.index(cell)] < INSCRIBED)
+        let free_behind =
+            map.grid.cell_at(behind).is_some_and(|cell| self.layers.costs()[map.grid.index(cell)] < INSCRIBED);
+        if free_behind { Twist::new(-0.05, 0.0) } else { Twist::new(0.0, 0.6) }
     }
 
     /// Forgets what the lidar marked (a recovery).

@@ -4,7 +4,7 @@
 //! (clear the obstacle layer; spin a quarter turn; wait 5 s; back up 0.30 m at 0.05 m/s) and
 //! the goal again, up to 6 tries. One step Nav2 leaves to the operator comes first when the
 //! estimate puts the robot where it cannot be (inside a wall, off the map): the localiser
-//! searches the scans for where the robot is before anything else.
+//! searches again about its estimate while the robot turns on the spot, before anything else.
 //!
 //! The behaviours are the robot's own: each runs on its odometry (how far it has turned or
 //! backed up) and the costs it has sensed; the caller steps the world and senses meanwhile.
@@ -20,6 +20,9 @@ pub const RETRIES: usize = 6;
 /// One recovery behaviour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Recovery {
+    /// Turn on the spot until the localiser, searching again, has settled, for at most a
+    /// full turn: driving on an estimate still spread over metres touches walls.
+    Relocalise,
     /// Forget what the lidar marked (Nav2's `ClearEntireCostmap`).
     ClearObstacles,
     /// Turn on the spot by [`SPIN_RAD`] (new scans for the localiser).
@@ -54,6 +57,7 @@ impl Recovery {
     /// Its name, as the warnings say it.
     pub fn name(self) -> &'static str {
         match self {
+            Self::Relocalise => "relocalise",
             Self::ClearObstacles => "clear the obstacle layer",
             Self::Spin => "spin",
             Self::Wait => "wait",
@@ -65,6 +69,7 @@ impl Recovery {
     pub fn time_limit_secs(self) -> f64 {
         match self {
             Self::ClearObstacles => 0.0,
+            Self::Relocalise => f64::from(std::f32::consts::TAU / SPIN_RADPS) + ALLOWANCE_SECS,
             Self::Spin => f64::from(SPIN_RAD / SPIN_RADPS) + ALLOWANCE_SECS,
             Self::Wait => WAIT_SECS + ALLOWANCE_SECS,
             Self::BackUp => f64::from(BACK_UP_M / BACK_UP_MPS) + ALLOWANCE_SECS,
@@ -72,10 +77,16 @@ impl Recovery {
     }
 
     /// The command now, `from` the odometry's pose when it began and `now` the odometry's
-    /// pose; `None` when it is done. `free_behind` says whether the robot may back up.
-    pub fn command(self, from: Pose, now: Pose, elapsed_secs: f64, free_behind: bool) -> Option<Twist> {
+    /// pose; `None` when it is done. `free_behind` says whether the robot may back up, `settled`
+    /// whether the localiser has converged.
+    pub fn command(self, from: Pose, now: Pose, elapsed_secs: f64, free_behind: bool, settled: bool) -> Option<Twist> {
         match self {
             Self::ClearObstacles => None,
+            // Turned through, by the time it has spun a full turn at its rate.
+            Self::Relocalise => {
+                let full_turn_secs = f64::from(std::f32::consts::TAU / SPIN_RADPS);
+                (!settled && elapsed_secs < full_turn_secs).then_some(Twist::new(0.0, SPIN_RADPS))
+            }
             Self::Spin => {
                 // Unwrapped by the caller's steps being small: a quarter turn never wraps.
                 let turned = wrap_angle(now.yaw_rad - from.yaw_rad).abs();
@@ -96,9 +107,16 @@ pub fn estimate_impossible(failure: &NavFailure) -> bool {
     matches!(failure, NavFailure::Unreachable(PlanError::StartOccupied { .. } | PlanError::StartOffMap))
 }
 
-/// Whether trying again might help: not when the goal itself is off the map.
-pub fn worth_recovering(failure: &NavFailure) -> bool {
-    !matches!(failure, NavFailure::Unreachable(PlanError::GoalOffMap))
+/// How many recoveries a goal that failed so gets: none when the goal itself is off the map;
+/// one, the clearing, when the way was blocked — the navigator has already waited and turned on
+/// the spot ([`super::NavConfig::blocked_wait_secs`]), which is Nav2's wait and spin, and a
+/// leaf or a person that stays put would cost a minute of tries for nothing; [`RETRIES`] else.
+pub fn retries_for(failure: &NavFailure) -> usize {
+    match failure {
+        NavFailure::Unreachable(PlanError::GoalOffMap) => 0,
+        NavFailure::Blocked { .. } => 1,
+        _ => RETRIES,
+    }
 }
 
 #[cfg(test)]
@@ -112,19 +130,27 @@ mod tests {
         let start = Pose::new(1.0, 1.0, 3.0);
         // A spin goes on until a quarter turn (1.57 rad), across ±π.
         assert!(
-            Recovery::Spin.command(start, Pose::new(1.0, 1.0, 3.0 + 1.5 - std::f32::consts::TAU), 1.5, true).is_some()
+            Recovery::Spin
+                .command(start, Pose::new(1.0, 1.0, 3.0 + 1.5 - std::f32::consts::TAU), 1.5, true, true)
+                .is_some()
         );
         assert!(
-            Recovery::Spin.command(start, Pose::new(1.0, 1.0, 3.0 + 1.58 - std::f32::consts::TAU), 1.6, true).is_none()
+            Recovery::Spin
+                .command(start, Pose::new(1.0, 1.0, 3.0 + 1.58 - std::f32::consts::TAU), 1.6, true, true)
+                .is_none()
         );
         // Backing up: 0.30 m, and not into anything.
         let behind = Pose::new(1.0 - 0.29 * 3f32.cos(), 1.0 - 0.29 * 3f32.sin(), 3.0);
-        assert_eq!(Recovery::BackUp.command(start, behind, 5.8, true), Some(Twist::new(-0.05, 0.0)));
-        assert_eq!(Recovery::BackUp.command(start, behind, 5.8, false), None);
+        assert_eq!(Recovery::BackUp.command(start, behind, 5.8, true, true), Some(Twist::new(-0.05, 0.0)));
+        assert_eq!(Recovery::BackUp.command(start, behind, 5.8, false, true), None);
         let further = Pose::new(1.0 - 0.31 * 3f32.cos(), 1.0 - 0.31 * 3f32.sin(), 3.0);
-        assert_eq!(Recovery::BackUp.command(start, further, 6.2, true), None);
+        assert_eq!(Recovery::BackUp.command(start, further, 6.2, true, true), None);
+        // Relocalising: until settled, for a full turn at most (2π s at 1 rad/s).
+        assert!(Recovery::Relocalise.command(start, start, 6.0, true, false).is_some());
+        assert!(Recovery::Relocalise.command(start, start, 6.0, true, true).is_none());
+        assert!(Recovery::Relocalise.command(start, start, 6.3, true, false).is_none());
         // Waiting: 5 s.
-        assert!(Recovery::Wait.command(start, start, 4.9, true).is_some());
-        assert!(Recovery::Wait.command(start, start, 5.0, true).is_none());
+        assert!(Recovery::Wait.command(start, start, 4.9, true, true).is_some());
+        assert!(Recovery::Wait.command(start, start, 5.0, true, true).is_none());
     }
 }

@@ -12,11 +12,11 @@ use super::recording::{PoseBuffer, ScanBuffer};
 use crate::Error;
 use crate::act::{Servant, Trip};
 use crate::eval::LocalisationScore;
-use crate::geometry::Pose;
+use crate::geometry::{Pose, wrap_angle};
 use crate::household::{Household, Occupant};
 use crate::localisation::Localiser;
 use crate::log::{LidarRecording, PatchRecording, Recorder, RecordingContent};
-use crate::nav::{NavStatus, Navigator, RETRIES, Recovery, Waypoint, estimate_impossible, worth_recovering};
+use crate::nav::{NavStatus, Navigator, Recovery, Waypoint, estimate_impossible, retries_for};
 use crate::obslog::{ObservationLog, Percept};
 use crate::run::household::build_household;
 use crate::run::observe::Eyes;
@@ -29,6 +29,9 @@ use crate::sim::{BoxObstacle, Lidar, Odometry, Scan, Twist, WallCaster, World};
 /// each, some 2 MB a day: as much as a compact day's data). A viewer streamed to gets a cut
 /// after every patrol.
 const FILE_CHUNK_SECS: f64 = 6.0 * 3600.0;
+
+/// Room a recovery leaves behind the robot's back when it backs up \[m\].
+const BACK_UP_CLEARANCE_M: f32 = 0.1;
 
 /// What a look is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -79,6 +82,10 @@ pub(super) struct PatrolRun<'a> {
     pub scans: ScanBuffer,
     /// The habit the robot acts on, once learned.
     pub servant: Option<Servant>,
+    /// The nearest the last scan saw anything within 30° of straight behind the robot \[m\]:
+    /// whether it may back up, by its own sensor (a recovery backs up when the estimate may be
+    /// wrong, so the map cannot say).
+    clear_behind_m: f32,
 }
 
 impl<'a> PatrolRun<'a> {
@@ -197,6 +204,7 @@ impl<'a> PatrolRun<'a> {
             track: PoseBuffer::default(),
             scans: ScanBuffer::default(),
             servant: None,
+            clear_behind_m: 0.0,
         })
     }
 
@@ -322,7 +330,7 @@ impl<'a> PatrolRun<'a> {
     }
 
     /// Drives to `waypoint`, and when the navigator gives up, recovers and tries again as Nav2
-    /// does ([`Recovery`]): a goal is given up only after [`RETRIES`] recoveries.
+    /// does ([`Recovery`]): a goal is given up only after its recoveries ([`retries_for`]).
     fn drive_to(
         &mut self,
         waypoint: &Waypoint,
@@ -332,15 +340,18 @@ impl<'a> PatrolRun<'a> {
         for tries in 0.. {
             let trip = self.try_drive_to(waypoint, deadline_secs, interrupt)?;
             let Some(Trip::Failed(failure)) = trip else { return Ok(trip) };
-            if tries >= RETRIES || !worth_recovering(&failure) {
+            let allowed = retries_for(&failure);
+            if tries >= allowed {
                 return Ok(trip);
             }
-            if estimate_impossible(&failure) {
+            let recovery = if estimate_impossible(&failure) {
                 self.localiser.relocalise(self.odometry.pose());
-            }
-            let recovery = Recovery::nth(tries);
+                Recovery::Relocalise
+            } else {
+                Recovery::nth(tries)
+            };
             self.warn(&format!(
-                "{}: {failure}; recovery {} of {RETRIES}: {}",
+                "{}: {failure}; recovery {} of {allowed}: {}",
                 waypoint.name,
                 tries + 1,
                 recovery.name()
@@ -365,9 +376,10 @@ impl<'a> PatrolRun<'a> {
                 return Ok(false);
             }
             self.sense()?;
-            let free_behind = self.nav.free_behind(&self.scenario.map, self.estimate());
-            let Some(command) = recovery.command(from, self.odometry.pose(), self.now_secs - started, free_behind)
-            else {
+            let free_behind = self.clear_behind_m > self.world.spec().radius_m + BACK_UP_CLEARANCE_M;
+            let settled = self.localiser.last_estimate().converged();
+            let elapsed = self.now_secs - started;
+            let Some(command) = recovery.command(from, self.odometry.pose(), elapsed, free_behind, settled) else {
                 break;
             };
             self.step(command);
@@ -443,6 +455,11 @@ impl<'a> PatrolRun<'a> {
             recorder.log_localisation(&self.localiser.last_estimate(), self.localiser.particles())?;
             self.next_particles_log_secs = self.now_secs + self.scenario.file.log.particles_every_secs;
         }
+        self.clear_behind_m = (0..scan.ranges_m.len())
+            .filter(|&i| wrap_angle(scan.beam_angle_rad(i) - std::f32::consts::PI).abs() <= 30f32.to_radians())
+            // Too close to read (NaN) counts as touching.
+            .map(|i| if scan.ranges_m[i].is_nan() { 0.0 } else { scan.ranges_m[i] })
+            .fold(f32::INFINITY, f32::min);
         let believed = self.estimate();
         let converged = self.localiser.last_estimate().converged();
         let period = 1.0 / f64::from(self.lidar.spec().rate_hz);
