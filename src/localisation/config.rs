@@ -2,8 +2,8 @@
 //!
 //! Defaults are Nav2 AMCL's (nav2_params.yaml of nav2_bringup) or the issue's, except:
 //! beam skipping on; σ_hit (0.05 m, from the lidar's accuracy); the motion model's α, a few
-//! times the simulated odometry's own (Nav2's 0.2 suit a real robot whose odometry error nobody measured; here it is
-//! known); the recovery rates α_slow 0.001 and α_fast 0.1 (the issue's; Nav2 ships 0, recovery
+//! times the simulated odometry's own (Nav2's 0.2 suit a real robot whose odometry error nobody
+//! measured; here it is known); the recovery rates α_slow 0.001 and α_fast 0.1 (the issue's; Nav2 ships 0, recovery
 //! off); and `kld_z` is a confidence whose standard normal quantile KLD-sampling takes, as in
 //! Fox's paper (Nav2 puts 0.99 itself where the quantile belongs).
 

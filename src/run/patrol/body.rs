@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rapier2d::math::Vector;
 
 use super::PatrolOptions;
-use super::recording::{PoseBuffer, ScanBuffer};
+use super::recording::Recording;
 use crate::Error;
 use crate::act::{Servant, Trip};
 use crate::eval::LocalisationScore;
@@ -42,50 +42,53 @@ pub(super) enum LookFor {
     Confirmation,
 }
 
-/// The state of one run: world, sensors, navigator, clock and recording.
+/// The state of one run: the truth, the robot, the camera, the recording and the clock.
 pub(super) struct PatrolRun<'a> {
     pub scenario: &'a Scenario,
-    pub world: World,
-    /// Weather, climate, objects and occupant (ground truth), if the scenario has a household.
-    pub household: Option<Household>,
+    /// What only the simulation may read.
+    pub truth: Truth,
+    /// What the robot senses and decides with.
+    pub robot: Robot,
     /// Camera, person detector and observation log (and the truth that scores them).
     pub eyes: Eyes,
+    /// What goes on the recording, and when.
+    pub recording: Recording,
+    pub now_secs: f64,
+    next_scan_secs: f64,
+}
+
+/// The simulated home and sensors: the physics world (the true pose), the household (the true
+/// states), what casts the lidar's rays, and the estimate's score against the true pose. The
+/// robot reads none of it; the lidar's scans and the odometry are what reach it.
+pub(super) struct Truth {
+    pub world: World,
+    /// Weather, climate, objects and occupant, if the scenario has a household.
+    pub household: Option<Household>,
     caster: WallCaster,
     pub lidar: Lidar,
+    /// The estimate against the true pose (scoring only).
+    pub localisation_score: LocalisationScore,
+}
+
+/// The robot: its odometry, where it believes it is, how it drives, and the habit it acts on.
+pub(super) struct Robot {
     pub odometry: Odometry,
     /// Where the robot believes it is: everything it does runs from this.
     pub localiser: Localiser,
-    /// The estimate against the true pose (scoring only).
-    pub localisation_score: LocalisationScore,
     pub nav: Navigator,
-    pub recorder: Option<Recorder>,
-    /// Which scans and patches go on the recording.
-    content: RecordingContent,
-    /// With [`LidarRecording::Patrols`], the last scan, for the next look to record.
-    last_scan: ScanBuffer,
-    /// With [`PatchRecording::Changes`], each object's reading whose patch was recorded last.
-    recorded_readings: Vec<Option<Percept>>,
-    /// When the recording was last cut \[s\].
-    last_cut_secs: f64,
-    pub now_secs: f64,
-    next_scan_secs: f64,
-    next_pose_log_secs: f64,
-    next_scan_log_secs: f64,
-    next_particles_log_secs: f64,
-    /// Plans already on the recording.
-    pub logged_plans: u64,
-    /// Object changes already on the recording, and of them the occupant's.
-    pub logged_changes: super::recording::LoggedChanges,
-    /// Poses not yet logged (since the last cut).
-    pub track: PoseBuffer,
-    /// Scans not yet logged (since the last cut).
-    pub scans: ScanBuffer,
     /// The habit the robot acts on, once learned.
     pub servant: Option<Servant>,
     /// The nearest the last scan saw anything within 30° of straight behind the robot \[m\]:
     /// whether it may back up, by its own sensor (a recovery backs up when the estimate may be
     /// wrong, so the map cannot say).
     clear_behind_m: f32,
+}
+
+impl Robot {
+    /// Where the robot believes it is.
+    pub fn estimate(&self) -> Pose {
+        self.localiser.pose(self.odometry.pose())
+    }
 }
 
 impl<'a> PatrolRun<'a> {
@@ -180,42 +183,35 @@ impl<'a> PatrolRun<'a> {
         }
         Ok(Self {
             scenario,
-            world,
-            household,
+            truth: Truth {
+                world,
+                household,
+                caster: WallCaster::new(&scenario.map),
+                lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
+                localisation_score: LocalisationScore::default(),
+            },
+            robot: Robot {
+                odometry,
+                localiser,
+                nav: Navigator::new(&scenario.map, spec, file.nav),
+                servant: None,
+                clear_behind_m: 0.0,
+            },
             eyes: Eyes::new(rng_for(file.seed, Stream::Camera), file, log, truth),
-            caster: WallCaster::new(&scenario.map),
-            lidar: Lidar::new(file.lidar, rng_for(file.seed, Stream::Lidar)),
-            odometry,
-            localiser,
-            localisation_score: LocalisationScore::default(),
-            nav: Navigator::new(&scenario.map, spec, file.nav),
-            recorder,
-            content,
-            last_scan: ScanBuffer::default(),
-            recorded_readings: vec![None; file.objects.len()],
-            last_cut_secs: 0.0,
+            recording: Recording::new(recorder, content, file.objects.len()),
             now_secs: 0.0,
             next_scan_secs: 0.0,
-            next_pose_log_secs: 0.0,
-            next_scan_log_secs: 0.0,
-            next_particles_log_secs: 0.0,
-            logged_plans: 0,
-            logged_changes: super::recording::LoggedChanges::default(),
-            track: PoseBuffer::default(),
-            scans: ScanBuffer::default(),
-            servant: None,
-            clear_behind_m: 0.0,
         })
     }
 
     /// Brings the household up to now — the occupant's doings, the objects, the climate — puts
     /// the occupant's body where they are, and records what happened since the last call.
     pub fn update_household(&mut self) -> Result<(), Error> {
-        let Some(household) = &mut self.household else { return Ok(()) };
-        household.advance_to(self.now_secs, &mut self.world);
+        let Some(household) = &mut self.truth.household else { return Ok(()) };
+        household.advance_to(self.now_secs, &mut self.truth.world);
         household.update_climate(self.now_secs);
-        self.world.place_occupant(household.occupant_position(self.now_secs));
-        if let Some(recorder) = &self.recorder {
+        self.truth.world.place_occupant(household.occupant_position(self.now_secs));
+        if let Some(recorder) = &self.recording.recorder {
             recorder.set_time(self.now_secs);
             recorder.log_climate(&household.home().outdoor(self.now_secs), &household.home().indoor())?;
             // The day of the run the last sample fell in: at midnight, the day just ended (its
@@ -232,16 +228,16 @@ impl<'a> PatrolRun<'a> {
     /// goes to the logs and to the acting robot's belief, and the recording is cut when due (every
     /// [`FILE_CHUNK_SECS`] to a file, every patrol to a viewer).
     pub fn end_patrol(&mut self, patrol_start: f64) -> Result<(), Error> {
-        self.world.park();
-        self.eyes.end_patrol(patrol_start, &self.scenario.file.objects, self.household.as_ref())?;
+        self.truth.world.park();
+        self.eyes.end_patrol(patrol_start, &self.scenario.file.objects, self.truth.household.as_ref())?;
         self.believe_last_patrol();
-        let since_cut_secs = self.now_secs - self.last_cut_secs;
-        if self.recorder.as_ref().is_some_and(|r| r.is_live() || since_cut_secs >= FILE_CHUNK_SECS) {
+        let since_cut_secs = self.now_secs - self.recording.last_cut_secs;
+        if self.recording.recorder.as_ref().is_some_and(|r| r.is_live() || since_cut_secs >= FILE_CHUNK_SECS) {
             self.log_tracks()?;
-            if let Some(recorder) = &self.recorder {
+            if let Some(recorder) = &self.recording.recorder {
                 recorder.cut()?;
             }
-            self.last_cut_secs = self.now_secs;
+            self.recording.last_cut_secs = self.now_secs;
         }
         Ok(())
     }
@@ -250,17 +246,17 @@ impl<'a> PatrolRun<'a> {
     /// patch, kept for the observation log on a patrol's look, and returned.
     pub fn look(&mut self, index: usize, purpose: LookFor) -> Result<Percept, Error> {
         let spec = &self.scenario.file.objects[index];
-        let (camera, believed) = (self.world.robot_pose(), self.estimate());
-        let look = self.eyes.look(spec, camera, believed, self.household.as_ref(), self.now_secs);
+        let (camera, believed) = (self.truth.world.robot_pose(), self.estimate());
+        let look = self.eyes.look(spec, camera, believed, self.truth.household.as_ref(), self.now_secs);
         if purpose == LookFor::Patrol {
             self.eyes.keep(index, &look);
         }
-        if self.content.lidar == LidarRecording::Patrols {
-            self.scans.append(&mut self.last_scan);
+        if self.recording.content.lidar == LidarRecording::Patrols {
+            self.recording.scans.append(&mut self.recording.last_scan);
         }
-        if let Some(recorder) = &self.recorder {
-            let last = &mut self.recorded_readings[index];
-            let patch = match self.content.patches {
+        if let Some(recorder) = &self.recording.recorder {
+            let last = &mut self.recording.recorded_readings[index];
+            let patch = match self.recording.content.patches {
                 PatchRecording::Every => true,
                 PatchRecording::Changes => last.as_ref().is_none_or(|l| crate::log::reading_changed(l, &look.percept)),
                 PatchRecording::Off => false,
@@ -292,7 +288,7 @@ impl<'a> PatrolRun<'a> {
         let spec = &self.scenario.file.objects[index];
         let (object, view) = (spec.pose.pose().position(), spec.view.pose());
         let away = view.position() - object;
-        let nearest = self.world.spec().radius_m + 0.1;
+        let nearest = self.truth.world.spec().radius_m + 0.1;
         let closer = object + away * (0.6f32).max(nearest / away.length().max(1e-6)).min(1.0);
         let waypoint = Waypoint {
             name: format!("{} (closer)", spec.name),
@@ -345,7 +341,7 @@ impl<'a> PatrolRun<'a> {
                 return Ok(trip);
             }
             let recovery = if estimate_impossible(&failure) {
-                self.localiser.relocalise(self.odometry.pose());
+                self.robot.localiser.relocalise(self.robot.odometry.pose());
                 Recovery::Relocalise
             } else {
                 Recovery::nth(tries)
@@ -366,20 +362,21 @@ impl<'a> PatrolRun<'a> {
     /// Runs one recovery behaviour, sensing as it goes; false if the deadline or an interrupt
     /// came first.
     fn recover(&mut self, recovery: Recovery, deadline_secs: f64, interrupt: &AtomicBool) -> Result<bool, Error> {
-        self.nav.count_recovery();
+        self.robot.nav.count_recovery();
         if recovery == Recovery::ClearObstacles {
-            self.nav.clear_obstacles();
+            self.robot.nav.clear_obstacles();
         }
-        let (from, started) = (self.odometry.pose(), self.now_secs);
+        let (from, started) = (self.robot.odometry.pose(), self.now_secs);
         while self.now_secs - started < recovery.time_limit_secs() {
             if interrupt.load(Ordering::Relaxed) || self.now_secs >= deadline_secs {
                 return Ok(false);
             }
             self.sense()?;
-            let free_behind = self.clear_behind_m > self.world.spec().radius_m + BACK_UP_CLEARANCE_M;
-            let settled = self.localiser.last_estimate().converged();
+            let free_behind = self.robot.clear_behind_m > self.truth.world.spec().radius_m + BACK_UP_CLEARANCE_M;
+            let settled = self.robot.localiser.last_estimate().converged();
             let elapsed = self.now_secs - started;
-            let Some(command) = recovery.command(from, self.odometry.pose(), elapsed, free_behind, settled) else {
+            let Some(command) = recovery.command(from, self.robot.odometry.pose(), elapsed, free_behind, settled)
+            else {
                 break;
             };
             self.step(command);
@@ -397,7 +394,7 @@ impl<'a> PatrolRun<'a> {
         // until the filter has weighed one.
         self.sense()?;
         let map = &self.scenario.map;
-        if let Err(failure) = self.nav.start(map, waypoint.pose, self.estimate(), self.now_secs) {
+        if let Err(failure) = self.robot.nav.start(map, waypoint.pose, self.estimate(), self.now_secs) {
             return Ok(Some(Trip::Failed(failure)));
         }
         loop {
@@ -408,8 +405,8 @@ impl<'a> PatrolRun<'a> {
                 return Ok(None);
             }
             self.sense()?;
-            let (pose, twist) = (self.estimate(), self.odometry.twist());
-            let status = self.nav.update(&self.scenario.map, pose, twist, self.now_secs);
+            let (pose, twist) = (self.estimate(), self.robot.odometry.twist());
+            let status = self.robot.nav.update(&self.scenario.map, pose, twist, self.now_secs);
             self.log_path_if_new()?;
             match status {
                 NavStatus::Driving(command) => self.step(command),
@@ -431,7 +428,7 @@ impl<'a> PatrolRun<'a> {
 
     /// Where the robot believes it is.
     pub fn estimate(&self) -> Pose {
-        self.localiser.pose(self.odometry.pose())
+        self.robot.estimate()
     }
 
     /// Scans when a scan is due: the localiser takes it, then the navigator and the eyes, which
@@ -441,42 +438,51 @@ impl<'a> PatrolRun<'a> {
             return Ok(());
         }
         let map = &self.scenario.map;
-        let truth = self.world.robot_pose();
+        let truth = self.truth.world.robot_pose();
         // Cast from the true pose, the scan is placed where the odometry puts it before the robot
         // sees it: sensor data only.
-        let scan =
-            Scan { pose: self.odometry.pose(), ..self.lidar.scan(&self.caster, &self.world, truth, self.now_secs) };
-        let updated = self.localiser.on_scan(&scan, self.odometry.pose());
+        let scan = Scan {
+            pose: self.robot.odometry.pose(),
+            ..self.truth.lidar.scan(&self.truth.caster, &self.truth.world, truth, self.now_secs)
+        };
+        let updated = self.robot.localiser.on_scan(&scan, self.robot.odometry.pose());
         if updated
-            && let Some(recorder) = &self.recorder
-            && self.now_secs + 1e-9 >= self.next_particles_log_secs
+            && let Some(recorder) = &self.recording.recorder
+            && self.now_secs + 1e-9 >= self.recording.next_particles_log_secs
         {
             recorder.set_time(self.now_secs);
-            recorder.log_localisation(&self.localiser.last_estimate(), self.localiser.particles())?;
-            self.next_particles_log_secs = self.now_secs + self.scenario.file.log.particles_every_secs;
+            recorder.log_localisation(&self.robot.localiser.last_estimate(), self.robot.localiser.particles())?;
+            self.recording.next_particles_log_secs = self.now_secs + self.scenario.file.log.particles_every_secs;
         }
-        self.clear_behind_m = (0..scan.ranges_m.len())
+        self.robot.clear_behind_m = (0..scan.ranges_m.len())
             .filter(|&i| wrap_angle(scan.beam_angle_rad(i) - std::f32::consts::PI).abs() <= 30f32.to_radians())
             // Too close to read (NaN) counts as touching.
             .map(|i| if scan.ranges_m[i].is_nan() { 0.0 } else { scan.ranges_m[i] })
             .fold(f32::INFINITY, f32::min);
         let believed = self.estimate();
-        let converged = self.localiser.last_estimate().converged();
-        let period = 1.0 / f64::from(self.lidar.spec().rate_hz);
-        self.localisation_score.observe(self.now_secs, truth, believed, converged, period);
+        let converged = self.robot.localiser.last_estimate().converged();
+        let period = 1.0 / f64::from(self.truth.lidar.spec().rate_hz);
+        self.truth.localisation_score.observe(self.now_secs, truth, believed, converged, period);
         let scan = Scan { pose: believed, ..scan };
-        self.nav.observe(map, &scan, self.lidar.spec());
-        self.eyes.on_scan(map, &scan, truth, self.lidar.spec(), &self.caster, self.world.occupant_position());
+        self.robot.nav.observe(map, &scan, self.truth.lidar.spec());
+        self.eyes.on_scan(
+            map,
+            &scan,
+            truth,
+            self.truth.lidar.spec(),
+            &self.truth.caster,
+            self.truth.world.occupant_position(),
+        );
         self.next_scan_secs = self.now_secs + period;
-        match self.content.lidar {
-            _ if self.recorder.is_none() => {}
-            LidarRecording::Every if self.now_secs + 1e-9 >= self.next_scan_log_secs => {
-                self.scans.push(self.now_secs, Recorder::scan_points(&scan));
-                self.next_scan_log_secs = self.now_secs + self.scenario.file.log.lidar_every_secs;
+        match self.recording.content.lidar {
+            _ if self.recording.recorder.is_none() => {}
+            LidarRecording::Every if self.now_secs + 1e-9 >= self.recording.next_scan_log_secs => {
+                self.recording.scans.push(self.now_secs, Recorder::scan_points(&scan));
+                self.recording.next_scan_log_secs = self.now_secs + self.scenario.file.log.lidar_every_secs;
             }
             LidarRecording::Patrols => {
-                self.last_scan.clear();
-                self.last_scan.push(self.now_secs, Recorder::scan_points(&scan));
+                self.recording.last_scan.clear();
+                self.recording.last_scan.push(self.now_secs, Recorder::scan_points(&scan));
             }
             _ => {}
         }
@@ -486,24 +492,30 @@ impl<'a> PatrolRun<'a> {
     /// One physics step with `command`: the occupant gives way and moves, the world steps, the
     /// odometry integrates.
     pub(super) fn step(&mut self, command: Twist) {
-        let dt = self.world.dt_secs();
-        if let Some(household) = &mut self.household {
+        let dt = self.truth.world.dt_secs();
+        if let Some(household) = &mut self.truth.household {
             // The occupant lets the robot by, then everything moves on by one step together.
-            let robot = self.world.robot_pose().position();
-            let clearance_m = self.world.spec().radius_m + household.occupant().map_or(0.0, Occupant::radius_m) + 0.15;
+            let robot = self.truth.world.robot_pose().position();
+            let clearance_m =
+                self.truth.world.spec().radius_m + household.occupant().map_or(0.0, Occupant::radius_m) + 0.15;
             household.give_way(self.now_secs, f64::from(dt), robot, clearance_m);
             let next_secs = self.now_secs + f64::from(dt);
-            household.advance_to(next_secs, &mut self.world);
+            household.advance_to(next_secs, &mut self.truth.world);
             if let Some(position) = household.occupant_position(next_secs) {
-                self.world.move_occupant(position);
+                self.truth.world.move_occupant(position);
             }
         }
-        self.world.step(command);
-        self.odometry.update(self.world.robot_twist(), dt);
+        self.truth.world.step(command);
+        self.robot.odometry.update(self.truth.world.robot_twist(), dt);
         self.now_secs += f64::from(dt);
-        if self.recorder.is_some() && self.now_secs + 1e-9 >= self.next_pose_log_secs {
-            self.track.push(self.now_secs, self.world.robot_pose(), self.odometry.pose(), self.estimate());
-            self.next_pose_log_secs = self.now_secs + self.scenario.file.log.pose_every_secs;
+        if self.recording.recorder.is_some() && self.now_secs + 1e-9 >= self.recording.next_pose_log_secs {
+            self.recording.track.push(
+                self.now_secs,
+                self.truth.world.robot_pose(),
+                self.robot.odometry.pose(),
+                self.estimate(),
+            );
+            self.recording.next_pose_log_secs = self.now_secs + self.scenario.file.log.pose_every_secs;
         }
     }
 }

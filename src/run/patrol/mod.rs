@@ -146,15 +146,15 @@ pub fn run_patrol(
     let duration_secs = options.days * 86_400.0;
     let mut run = PatrolRun::open(scenario, options, duration_secs)?;
     if let Some(model) = &options.act_with {
-        run.servant = Some(Servant::new(model.clone()));
+        run.robot.servant = Some(Servant::new(model.clone()));
     }
     let tally = patrol_all(&mut run, options, duration_secs, interrupt);
     // What is buffered goes on the recording even if the run failed, as far as it still can.
-    let logged = run.log_tracks().and_then(|()| run.recorder.as_ref().map_or(Ok(()), |r| Ok(r.flush()?)));
+    let logged = run.log_tracks().and_then(|()| run.recording.recorder.as_ref().map_or(Ok(()), |r| Ok(r.flush()?)));
     let tally = tally?;
     logged?;
     if let Some(path) = &options.occupant_log {
-        super::experiment::write_csv(path, &occupant_changes(run.household.as_ref()))?;
+        super::experiment::write_csv(path, &occupant_changes(run.truth.household.as_ref()))?;
     }
     Ok(summarise(&run, &tally, duration_secs, wall_start))
 }
@@ -253,15 +253,15 @@ fn occupant_changes(household: Option<&Household>) -> Vec<OccupantChange> {
 /// The run's summary.
 fn summarise(run: &PatrolRun, tally: &Tally, duration_secs: f64, wall_start: Instant) -> PatrolSummary {
     let scenario = run.scenario;
-    let stats = run.world.stats();
-    let nav = run.nav.stats();
-    let truth = run.world.robot_pose().position();
-    let household = run.household.as_ref();
+    let stats = run.truth.world.stats();
+    let nav = run.robot.nav.stats();
+    let truth = run.truth.world.robot_pose().position();
+    let household = run.truth.household.as_ref();
     PatrolSummary {
         scenario: scenario.file.name.clone(),
         seed: scenario.file.seed,
         sim_seconds: if tally.interrupted { run.now_secs } else { duration_secs.max(run.now_secs) },
-        moving_sim_seconds: stats.physics_steps as f64 * f64::from(run.world.dt_secs()),
+        moving_sim_seconds: stats.physics_steps as f64 * f64::from(run.truth.world.dt_secs()),
         wall_seconds: wall_start.elapsed().as_secs_f64(),
         patrols: tally.patrols,
         visits_planned: tally.patrols * scenario.file.objects.len(),
@@ -271,14 +271,14 @@ fn summarise(run: &PatrolRun, tally: &Tally, duration_secs: f64, wall_start: Ins
         min_wall_clearance_m: stats.min_wall_clearance_m,
         distance_m: stats.distance_m,
         physics_steps: stats.physics_steps,
-        lidar_rays: run.lidar.rays_cast(),
+        lidar_rays: run.truth.lidar.rays_cast(),
         plans: nav.plans,
         replans: nav.replans,
         recoveries: nav.recoveries,
-        odometry_error_m: (run.odometry.pose().position() - truth).length(),
-        localisation: run.localisation_score.summary(&run.localiser.stats()),
+        odometry_error_m: (run.robot.odometry.pose().position() - truth).length(),
+        localisation: run.truth.localisation_score.summary(&run.robot.localiser.stats()),
         end_pose: {
-            let pose = run.world.robot_pose();
+            let pose = run.truth.world.robot_pose();
             [pose.x, pose.y, pose.yaw_rad.to_degrees()]
         },
         object_changes: household.map_or_else(Vec::new, |household| {
@@ -290,7 +290,7 @@ fn summarise(run: &PatrolRun, tally: &Tally, duration_secs: f64, wall_start: Ins
         occupant: household.and_then(Household::occupant).map(OccupantSummary::of),
         perception: run.eyes.truth.summary().clone(),
         habit: tally.habit.clone(),
-        actions: run.servant.as_ref().map(Servant::summary),
+        actions: run.robot.servant.as_ref().map(Servant::summary),
         comfort: household.filter(|h| h.occupant().is_some()).map(|h| ComfortSummary::of(h.comfort())),
         interrupted: tally.interrupted,
     }

@@ -7,7 +7,8 @@ use super::body::PatrolRun;
 use crate::Error;
 use crate::geometry::Pose;
 use crate::household::Actor;
-use crate::log::EventLevel;
+use crate::log::{EventLevel, Recorder, RecordingContent};
+use crate::obslog::Percept;
 
 /// Poses not yet logged (those since the recording's last cut), and where the current leg
 /// begins among them.
@@ -90,6 +91,51 @@ pub(super) enum Trail {
     None,
 }
 
+/// What goes on the recording, and when: the recorder, which scans and patches it takes, and
+/// what is buffered for it or already on it.
+pub(super) struct Recording {
+    pub recorder: Option<Recorder>,
+    /// Which scans and patches go on the recording.
+    pub content: RecordingContent,
+    /// With [`crate::log::LidarRecording::Patrols`], the last scan, for the next look to record.
+    pub last_scan: ScanBuffer,
+    /// With [`crate::log::PatchRecording::Changes`], each object's reading whose patch was recorded last.
+    pub recorded_readings: Vec<Option<Percept>>,
+    /// When the recording was last cut \[s\].
+    pub last_cut_secs: f64,
+    pub next_pose_log_secs: f64,
+    pub next_scan_log_secs: f64,
+    pub next_particles_log_secs: f64,
+    /// Plans already on the recording.
+    pub logged_plans: u64,
+    /// Object changes already on the recording, and of them the occupant's.
+    pub logged_changes: LoggedChanges,
+    /// Poses not yet logged (since the last cut).
+    pub track: PoseBuffer,
+    /// Scans not yet logged (since the last cut).
+    pub scans: ScanBuffer,
+}
+
+impl Recording {
+    /// Nothing recorded yet, to `recorder` (none: nothing is), of a home of `objects` objects.
+    pub fn new(recorder: Option<Recorder>, content: RecordingContent, objects: usize) -> Self {
+        Self {
+            recorder,
+            content,
+            last_scan: ScanBuffer::default(),
+            recorded_readings: vec![None; objects],
+            last_cut_secs: 0.0,
+            next_pose_log_secs: 0.0,
+            next_scan_log_secs: 0.0,
+            next_particles_log_secs: 0.0,
+            logged_plans: 0,
+            logged_changes: LoggedChanges::default(),
+            track: PoseBuffer::default(),
+            scans: ScanBuffer::default(),
+        }
+    }
+}
+
 impl PatrolRun<'_> {
     /// Puts a note on the event log.
     pub(super) fn note(&self, text: &str) -> Result<(), Error> {
@@ -102,7 +148,7 @@ impl PatrolRun<'_> {
     }
 
     fn event(&self, level: EventLevel, text: &str) -> Result<(), Error> {
-        if let Some(recorder) = &self.recorder {
+        if let Some(recorder) = &self.recording.recorder {
             recorder.set_time(self.now_secs);
             recorder.log_event(level, text)?;
         }
@@ -111,9 +157,9 @@ impl PatrolRun<'_> {
 
     /// Ends a leg: its trail goes on the recording if it was a drive.
     pub(super) fn end_leg(&mut self, trail: Trail) -> Result<(), Error> {
-        let track = &mut self.track;
+        let track = &mut self.recording.track;
         let leg = &track.truth[track.leg_start..];
-        if let Some(recorder) = &self.recorder
+        if let Some(recorder) = &self.recording.recorder
             && trail == Trail::Drawn
             && let Some(&end) = track.times_secs.last()
             && !leg.is_empty()
@@ -129,7 +175,7 @@ impl PatrolRun<'_> {
         }
         track.leg_start = track.truth.len();
         // A viewer watching live gets each leg as it ends; a file waits for the next cut.
-        if self.recorder.as_ref().is_some_and(|r| r.is_live()) {
+        if self.recording.recorder.as_ref().is_some_and(|r| r.is_live()) {
             self.log_tracks()?;
         }
         Ok(())
@@ -138,8 +184,8 @@ impl PatrolRun<'_> {
     /// Logs the buffered poses and scans as columns (a chunk per entity) and empties the
     /// buffers.
     pub(super) fn log_tracks(&mut self) -> Result<(), Error> {
-        let (track, scans) = (&mut self.track, &mut self.scans);
-        if let Some(recorder) = &self.recorder {
+        let (track, scans) = (&mut self.recording.track, &mut self.recording.scans);
+        if let Some(recorder) = &self.recording.recorder {
             recorder.log_pose_track(crate::log::paths::ROBOT, &track.times_secs, &track.truth)?;
             recorder.log_pose_track(crate::log::paths::ODOMETRY, &track.times_secs, &track.odometry)?;
             recorder.log_pose_track(crate::log::paths::ESTIMATE, &track.times_secs, &track.estimate)?;
@@ -151,12 +197,12 @@ impl PatrolRun<'_> {
     }
 
     pub(super) fn log_path_if_new(&mut self) -> Result<(), Error> {
-        let plans = self.nav.stats().plans;
-        if plans != self.logged_plans {
-            self.logged_plans = plans;
-            if let Some(recorder) = &self.recorder {
+        let plans = self.robot.nav.stats().plans;
+        if plans != self.recording.logged_plans {
+            self.recording.logged_plans = plans;
+            if let Some(recorder) = &self.recording.recorder {
                 recorder.set_time(self.now_secs);
-                recorder.log_path(self.nav.path())?;
+                recorder.log_path(self.robot.nav.path())?;
             }
         }
         Ok(())
@@ -165,14 +211,14 @@ impl PatrolRun<'_> {
     /// Records the object changes, the occupant's walks and their comings and goings since the
     /// last call.
     pub(super) fn log_household(&mut self) -> Result<(), Error> {
-        let Some(household) = &mut self.household else { return Ok(()) };
+        let Some(household) = &mut self.truth.household else { return Ok(()) };
         // The occupant's buffers are emptied recorded or not, so they never pile up.
         let (track, presence, paths, radius_m) = household
             .occupant_mut()
             .map(|o| (o.take_track(), o.take_presence(), o.take_paths(), o.radius_m()))
             .unwrap_or_default();
-        let Some(recorder) = &self.recorder else { return Ok(()) };
-        let logged = &mut self.logged_changes;
+        let Some(recorder) = &self.recording.recorder else { return Ok(()) };
+        let logged = &mut self.recording.logged_changes;
         let actions = household.occupant().map_or(&[][..], |o| o.actions());
         for event in &household.objects().events()[logged.events..] {
             let regular = (event.actor == Actor::Occupant).then(|| {

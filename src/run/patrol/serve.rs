@@ -37,7 +37,7 @@ impl PatrolRun<'_> {
                 if let Some(path) = plan.save_to.as_ref().filter(|_| learning == Learning::First) {
                     crate::write_json(path, report)?;
                 }
-                if let Some(recorder) = &self.recorder {
+                if let Some(recorder) = &self.recording.recorder {
                     recorder.set_time(self.now_secs);
                     recorder.log_learned(report)?;
                 }
@@ -49,8 +49,9 @@ impl PatrolRun<'_> {
                     };
                     self.note(&format!("robot: learned the habit ({method}) from {patrols} patrols; {text}"))?;
                     // What it has done so far stays counted.
-                    let summary = self.servant.take().map(|s| s.summary()).unwrap_or_default();
-                    self.servant = Some(Servant::after(report.model.clone(), &names, &self.eyes.records, summary));
+                    let summary = self.robot.servant.take().map(|s| s.summary()).unwrap_or_default();
+                    self.robot.servant =
+                        Some(Servant::after(report.model.clone(), &names, &self.eyes.records, summary));
                 }
             }
             Err(e) => self.warn(&format!("habit learning: {e}"))?,
@@ -61,7 +62,7 @@ impl PatrolRun<'_> {
     /// Adds the patrol just closed to the belief the robot acts on.
     pub(super) fn believe_last_patrol(&mut self) {
         let names = self.scenario.object_names();
-        if let (Some(servant), Some(record)) = (self.servant.as_mut(), self.eyes.records.last()) {
+        if let (Some(servant), Some(record)) = (self.robot.servant.as_mut(), self.eyes.records.last()) {
             servant.believe(&names, self.eyes.records.len() - 1, record);
         }
     }
@@ -69,9 +70,9 @@ impl PatrolRun<'_> {
     /// Acts on the habit after the looks of the patrol that started at `patrol_start`. Returns
     /// false if the run was interrupted.
     pub(super) fn serve(&mut self, patrol_start: f64, interrupt: &AtomicBool) -> Result<bool, Error> {
-        let Some(mut servant) = self.servant.take() else { return Ok(true) };
+        let Some(mut servant) = self.robot.servant.take() else { return Ok(true) };
         let names = self.scenario.object_names();
-        let record = self.eyes.record(patrol_start, &self.scenario.file.objects, self.household.as_ref());
+        let record = self.eyes.record(patrol_start, &self.scenario.file.objects, self.truth.household.as_ref());
         let mut go_on = true;
         let mut body = Serving { run: self, interrupt };
         for decision in servant.decide(&names, &record) {
@@ -89,7 +90,7 @@ impl PatrolRun<'_> {
                 break;
             }
         }
-        self.servant = Some(servant);
+        self.robot.servant = Some(servant);
         Ok(go_on)
     }
 }
@@ -119,9 +120,11 @@ impl Body for Serving<'_, '_> {
 
     fn set(&mut self, name: &str, state: ObjectState) -> Result<Result<(), ChangeError>, Error> {
         let run = &mut *self.run;
-        let robot = run.world.robot_pose().position();
-        let Some(household) = run.household.as_mut() else { return Ok(Err(ChangeError::Unknown(name.to_string()))) };
-        Ok(household.robot_change(name, state, robot, run.now_secs, &mut run.world))
+        let robot = run.truth.world.robot_pose().position();
+        let Some(household) = run.truth.household.as_mut() else {
+            return Ok(Err(ChangeError::Unknown(name.to_string())));
+        };
+        Ok(household.robot_change(name, state, robot, run.now_secs, &mut run.truth.world))
     }
 
     fn remember_change(&mut self, name: &str, state: &str) -> Result<(), Error> {

@@ -123,7 +123,7 @@ fn one_trial(scenario: &Scenario, global: bool, interrupt: &AtomicBool) -> Resul
     // Where the world may put the robot: free cells with 0.2 m to spare around its body, so it
     // lands clear of walls, and out of every door leaf's swing (a doorway cut into a wall is
     // free on the map; the leaf is not).
-    let spec = *run.world.spec();
+    let spec = *run.truth.world.spec();
     let mut cells = free_cells(&scenario.map, spec.radius_m + 0.2);
     cells.retain(|&c| {
         scenario
@@ -147,7 +147,7 @@ fn one_trial(scenario: &Scenario, global: bool, interrupt: &AtomicBool) -> Resul
     let mut kidnapped_at = None;
     run.update_household()?;
     if global {
-        run.world.teleport_robot(put);
+        run.truth.world.teleport_robot(put);
         kidnapped_at = Some(run.now_secs);
     }
     loop {
@@ -155,7 +155,9 @@ fn one_trial(scenario: &Scenario, global: bool, interrupt: &AtomicBool) -> Resul
             break;
         }
         let at = kidnapped_at.unwrap_or(f64::INFINITY);
-        if run.now_secs >= at + GIVE_UP_SECS + HOLD_SECS || recovery(run.localisation_score.samples(), at).is_some() {
+        if run.now_secs >= at + GIVE_UP_SECS + HOLD_SECS
+            || recovery(run.truth.localisation_score.samples(), at).is_some()
+        {
             break;
         }
         let before = run.now_secs;
@@ -172,12 +174,12 @@ fn one_trial(scenario: &Scenario, global: bool, interrupt: &AtomicBool) -> Resul
             _ => {}
         }
         if kidnapped_at.is_none() && run.now_secs >= drive_first_secs {
-            run.world.teleport_robot(put);
+            run.truth.world.teleport_robot(put);
             kidnapped_at = Some(run.now_secs);
         }
     }
     let at = kidnapped_at.unwrap_or(run.now_secs);
-    let samples = run.localisation_score.samples();
+    let samples = run.truth.localisation_score.samples();
     let recovery_secs = recovery(samples, at);
     // The trial ends when its recovery is confirmed (the leg being driven may go on longer), or
     // when it gives up.
