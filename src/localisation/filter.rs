@@ -58,6 +58,8 @@ pub struct ParticleFilter {
     asking: u32,
     /// Whether the last scan had too few beams to judge the filter by (see `WEAK_SCAN_SHARE`).
     weak_scan: bool,
+    /// How many beams the last scan was asked for (`beams` or `confident_beams`).
+    asked_beams: usize,
     /// Scratch: end points of the used beams in the robot frame.
     beams: Vec<(f32, f32)>,
     /// Scratch: each particle's x, y, cos and sin of its heading.
@@ -80,6 +82,7 @@ impl ParticleFilter {
         self.particles = draw_around(self.config.max_particles, pose, sd_m, sd_rad, &mut self.rng);
         (self.w_slow, self.w_fast, self.asking) = (0.0, 0.0, 0);
         self.searching = SEARCH_UPDATES;
+        self.weighed = self.estimate();
     }
 
     /// Particles over all the free space of `field` (global localisation).
@@ -97,7 +100,7 @@ impl ParticleFilter {
     }
 
     fn with(config: LocalisationConfig, particles: Vec<Particle>, rng: ChaCha8Rng) -> Self {
-        Self {
+        let mut filter = Self {
             config,
             particles,
             rng,
@@ -108,10 +111,14 @@ impl ParticleFilter {
             weighed: Estimate::default(),
             asking: 0,
             weak_scan: false,
+            asked_beams: 0,
             beams: Vec::new(),
             frames: Vec::new(),
             log_weights: Vec::new(),
-        }
+        };
+        // Weighed or not, the particles as they start are what the filter is sure of.
+        filter.weighed = filter.estimate();
+        filter
     }
 
     /// The particles.
@@ -170,7 +177,7 @@ impl ParticleFilter {
         // A scan that sees little of the map (the middle of a room wider than the lidar's
         // reach) cannot tell a lost filter from a right one: a handful of beams fit many places
         // alike, and new particles drawn on them would be drawn anywhere.
-        self.weak_scan = (self.beams.len() as f32) < WEAK_SCAN_SHARE * self.config.beams as f32;
+        self.weak_scan = (self.beams.len() as f32) < WEAK_SCAN_SHARE * self.asked_beams as f32;
         if self.weak_scan {
             return self.beams.len();
         }
@@ -220,7 +227,13 @@ impl ParticleFilter {
     fn select_beams(&mut self, scan: &Scan) {
         self.beams.clear();
         let count = scan.ranges_m.len();
-        let wanted = self.config.beams.min(count).max(1);
+        let confident = {
+            let c = &self.weighed.covariance;
+            c[0][0].max(c[1][1]).sqrt() < CONFIDENT_M && c[2][2].sqrt() < CONFIDENT_DEG.to_radians()
+        };
+        let beams = if confident { self.config.confident_beams } else { self.config.beams };
+        let wanted = beams.min(count).max(1);
+        self.asked_beams = wanted;
         for k in 0..wanted {
             let i = k * count / wanted;
             let range = scan.ranges_m[i];
@@ -412,8 +425,13 @@ fn weigh(beams: &[(f32, f32)], frames: &[[f32; 4]], field: &LikelihoodField, log
 /// error is then at most ±5 % for two in three scans.
 const SKIP_SAMPLE: usize = 100;
 
-/// A scan with fewer usable beams than this share of `beams` weighs the particles but neither
-/// moves the likelihood's averages nor draws new particles (a quarter: 15 of Nav2's 60).
+/// A filter whose last weighed estimate is tighter than this in x and y \[m\] …
+const CONFIDENT_M: f32 = 0.05;
+/// … and in heading \[°\] weighs the next scan on `confident_beams`.
+const CONFIDENT_DEG: f32 = 2.0;
+
+/// A scan with fewer usable beams than this share of those asked for weighs the particles but
+/// neither moves the likelihood's averages nor draws new particles (a quarter: 15 of Nav2's 60).
 const WEAK_SCAN_SHARE: f32 = 0.25;
 
 /// Above this share of new particles asked for, the filter takes itself to be lost.
@@ -520,7 +538,8 @@ mod tests {
 
     #[test]
     fn beams_the_map_cannot_explain_are_skipped_unless_almost_all_are() {
-        let config = LocalisationConfig::default();
+        // All 60 beams asked for however sure the filter is.
+        let config = LocalisationConfig { confident_beams: 60, ..LocalisationConfig::default() };
         let map = room();
         let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
         let truth = Pose::new(1.5, 2.0, 0.0);
@@ -539,7 +558,7 @@ mod tests {
 
     #[test]
     fn a_scan_that_sees_too_little_of_the_map_neither_judges_the_filter_nor_draws_new_particles() {
-        let config = LocalisationConfig::default();
+        let config = LocalisationConfig { confident_beams: 60, ..LocalisationConfig::default() };
         let map = room();
         let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
         let truth = Pose::new(2.0, 2.0, 0.0);
@@ -561,5 +580,23 @@ mod tests {
         assert_eq!((filter.w_slow, filter.w_fast), (slow, slow / 2.0), "the averages stay");
         assert_eq!(filter.injection(&field), 0.0);
         assert!(fast > 0.0);
+    }
+
+    #[test]
+    fn a_filter_sure_of_itself_weighs_on_the_confident_beams_and_one_that_is_not_on_all() {
+        let config = LocalisationConfig::default();
+        let map = room();
+        let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
+        let truth = Pose::new(2.0, 2.0, 0.3);
+        // Started σ 0.1 m and 5° about the truth: not sure (σ above 5 cm), every beam.
+        let mut filter = ParticleFilter::around(config, truth, ChaCha8Rng::seed_from_u64(3));
+        assert_eq!(filter.correct(&scan(truth, 0.0), &field), config.beams);
+        // Started within a millimetre and 0.1°: sure, the confident beams.
+        let tight = LocalisationConfig { initial_stddev_m: 0.001, initial_stddev_deg: 0.1, ..config };
+        let mut filter = ParticleFilter::around(tight, truth, ChaCha8Rng::seed_from_u64(3));
+        assert_eq!(filter.correct(&scan(truth, 0.0), &field), config.confident_beams);
+        // Told to search again about a pose: not sure any more.
+        filter.widen(truth, 1.0, 0.5);
+        assert_eq!(filter.correct(&scan(truth, 0.0), &field), config.beams);
     }
 }
