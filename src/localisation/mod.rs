@@ -137,7 +137,7 @@ impl Localiser {
     }
 
     /// Searches for the robot again around where it is believed to be, the odometry reading
-    /// `odometry`: particles spread [`RELOCALISE_M`] and [`RELOCALISE_DEG`] about the estimate,
+    /// `odometry`: particles spread σ 1 m and 30° (`RELOCALISE_M`, `RELOCALISE_DEG`) about the estimate,
     /// and some drawn from the scans, until the filter settles. For a robot whose estimate
     /// puts it where it cannot be (inside a wall): the error that put it there is most likely
     /// small, and a search over the whole map would take longer and may settle on a place alike.

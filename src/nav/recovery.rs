@@ -25,25 +25,25 @@ pub enum Recovery {
     Relocalise,
     /// Forget what the lidar marked (Nav2's `ClearEntireCostmap`).
     ClearObstacles,
-    /// Turn on the spot by [`SPIN_RAD`] (new scans for the localiser).
+    /// Turn on the spot by 1.57 rad (`SPIN_RAD`; new scans for the localiser).
     Spin,
-    /// Stand still for [`WAIT_SECS`] (a person in the way may walk on).
+    /// Stand still for 5 s (`WAIT_SECS`; a person in the way may walk on).
     Wait,
-    /// Drive backwards [`BACK_UP_M`] at [`BACK_UP_MPS`], stopping where the space behind is
-    /// not free.
+    /// Drive backwards 0.30 m at 0.05 m/s (`BACK_UP_M`, `BACK_UP_MPS`), stopping where the
+    /// space behind is not free.
     BackUp,
 }
 
 /// Nav2's `spin_dist` \[rad\].
-pub const SPIN_RAD: f32 = 1.57;
+const SPIN_RAD: f32 = 1.57;
 /// Nav2's spin rate cap (`max_rotational_vel`) \[rad/s\].
-pub const SPIN_RADPS: f32 = 1.0;
+const SPIN_RADPS: f32 = 1.0;
 /// Nav2's `wait_duration` \[s\].
-pub const WAIT_SECS: f64 = 5.0;
+const WAIT_SECS: f64 = 5.0;
 /// Nav2's `backup_dist` \[m\].
-pub const BACK_UP_M: f32 = 0.30;
+const BACK_UP_M: f32 = 0.30;
 /// Nav2's `backup_speed` \[m/s\].
-pub const BACK_UP_MPS: f32 = 0.05;
+const BACK_UP_MPS: f32 = 0.05;
 /// A behaviour that has not finished after its own time and this much more is ended \[s\]
 /// (Nav2's `time_allowance`, 10 s).
 const ALLOWANCE_SECS: f64 = 10.0;
