@@ -1,0 +1,125 @@
+//! The filter's beams: which it skips, which it asks for, and when a scan is too weak to judge by.
+
+use rand::SeedableRng;
+use rapier2d::math::Vector;
+
+use super::*;
+use crate::map::{MapMetadata, OCCUPIED, OccupancyGrid};
+
+/// A 4 × 4 m room of 0.05 m cells walled all round, one cell thick (the walls' inner faces
+/// at 0.05 and 3.95 m), in a map a metre wider all round of unknown space: an end point a
+/// little beyond a wall stays on the map.
+fn room() -> crate::map::Map {
+    let n = 120u32;
+    let cells = (0..n * n)
+        .map(|i| {
+            let (col, row) = (i % n, i / n);
+            let wall = |k: u32| k == 20 || k == 99;
+            let inside = |k: u32| (20..=99).contains(&k);
+            if (wall(col) && inside(row)) || (wall(row) && inside(col)) {
+                OCCUPIED
+            } else if inside(col) && inside(row) {
+                0
+            } else {
+                crate::map::UNKNOWN
+            }
+        })
+        .collect();
+    let grid = OccupancyGrid::new(n, n, 0.05, Vector::new(-1.0, -1.0), cells);
+    let yaml = "image: room.pgm\nresolution: 0.05\norigin: [-1.0, -1.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+    let metadata = MapMetadata::from_yaml_str(yaml, std::path::Path::new("room.yaml")).unwrap();
+    crate::map::Map::from_grid("room.yaml".into(), metadata, grid)
+}
+
+/// The range from (x, y) along `angle` to the room's inner faces, by hand.
+fn to_wall(x: f32, y: f32, angle: f32) -> f32 {
+    let (s, c) = angle.sin_cos();
+    let along = |p: f32, d: f32| {
+        if d > 1e-6 {
+            (3.95 - p) / d
+        } else if d < -1e-6 {
+            (0.05 - p) / d
+        } else {
+            f32::INFINITY
+        }
+    };
+    along(x, c).min(along(y, s))
+}
+
+/// 360 beams from `pose`; those less than `hidden_deg` from straight ahead end 0.5 m out,
+/// on something the map does not have.
+fn scan(pose: Pose, hidden_deg: f32) -> Scan {
+    let increment = 1f32.to_radians();
+    let ranges_m = (0..360)
+        .map(|i| {
+            let beam = i as f32 * increment;
+            let hidden = wrap_angle(beam).abs().to_degrees() < hidden_deg;
+            if hidden { 0.5 } else { to_wall(pose.x, pose.y, pose.yaw_rad + beam) }
+        })
+        .collect();
+    Scan { time_secs: 0.0, pose, angle_increment_rad: increment, ranges_m }
+}
+
+#[test]
+fn beams_the_map_cannot_explain_are_skipped_unless_almost_all_are() {
+    // All 60 beams asked for however sure the filter is.
+    let config = LocalisationConfig { confident_beams: 60, ..LocalisationConfig::default() };
+    let map = room();
+    let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
+    let truth = Pose::new(1.5, 2.0, 0.0);
+    let mut filter = ParticleFilter::around(config, truth, ChaCha8Rng::seed_from_u64(1));
+    // The occupant 0.5 m ahead hides the beams within 31° of straight ahead: of the 60
+    // beams used (every sixth degree, 0°, 6°, … 354°), 0°…30° and 330°…354°, 11.
+    assert_eq!(filter.correct(&scan(truth, 31.0), &field), 60 - 11);
+    // The walls all 0.5 m off (a kidnap, or a map of another home): every beam is
+    // unexplained, so the filter, not the world, is wrong; none is skipped.
+    assert_eq!(filter.correct(&scan(truth, 181.0), &field), 60);
+    // Off, every beam counts.
+    let off = LocalisationConfig { beam_skip: false, ..config };
+    let mut filter = ParticleFilter::around(off, truth, ChaCha8Rng::seed_from_u64(1));
+    assert_eq!(filter.correct(&scan(truth, 31.0), &field), 60);
+}
+
+#[test]
+fn a_scan_that_sees_too_little_of_the_map_neither_judges_the_filter_nor_draws_new_particles() {
+    let config = LocalisationConfig { confident_beams: 60, ..LocalisationConfig::default() };
+    let map = room();
+    let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
+    let truth = Pose::new(2.0, 2.0, 0.0);
+    let mut filter = ParticleFilter::around(config, truth, ChaCha8Rng::seed_from_u64(2));
+    filter.correct(&scan(truth, 0.0), &field);
+    let (slow, fast) = (filter.w_slow, filter.w_fast);
+    // The filter as if it had been doing badly: it asks for new particles.
+    filter.w_fast = slow / 2.0;
+    assert!(filter.injection(&field) > 0.4);
+    // Only the beams within 20° of straight ahead return (0°, ±6°, ±12°, ±18°: 7 of the 60
+    // used, under 15).
+    let mut sparse = scan(truth, 0.0);
+    for (i, range) in sparse.ranges_m.iter_mut().enumerate() {
+        if wrap_angle((i as f32).to_radians()).abs().to_degrees() > 20.0 {
+            *range = f32::INFINITY;
+        }
+    }
+    assert_eq!(filter.correct(&sparse, &field), 7);
+    assert_eq!((filter.w_slow, filter.w_fast), (slow, slow / 2.0), "the averages stay");
+    assert_eq!(filter.injection(&field), 0.0);
+    assert!(fast > 0.0);
+}
+
+#[test]
+fn a_filter_sure_of_itself_weighs_on_the_confident_beams_and_one_that_is_not_on_all() {
+    let config = LocalisationConfig::default();
+    let map = room();
+    let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
+    let truth = Pose::new(2.0, 2.0, 0.3);
+    // Started σ 0.1 m and 5° about the truth: not sure (σ above 5 cm), every beam.
+    let mut filter = ParticleFilter::around(config, truth, ChaCha8Rng::seed_from_u64(3));
+    assert_eq!(filter.correct(&scan(truth, 0.0), &field), config.beams);
+    // Started within a millimetre and 0.1°: sure, the confident beams.
+    let tight = LocalisationConfig { initial_stddev_m: 0.001, initial_stddev_deg: 0.1, ..config };
+    let mut filter = ParticleFilter::around(tight, truth, ChaCha8Rng::seed_from_u64(3));
+    assert_eq!(filter.correct(&scan(truth, 0.0), &field), config.confident_beams);
+    // Told to search again about a pose: not sure any more.
+    filter.widen(truth, 1.0, 0.5);
+    assert_eq!(filter.correct(&scan(truth, 0.0), &field), config.beams);
+}
