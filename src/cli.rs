@@ -77,6 +77,29 @@ pub(crate) enum Command {
         #[arg(long, conflicts_with_all = ["count", "robustness", "seed"])]
         fixtures: Option<PathBuf>,
     },
+    /// A home's own history (Home Assistant's CSV or JSON, or CASAS event lines) as an
+    /// observation log: rows every --every and at each change of an object, by a mapping file
+    /// (docs/FORMATS.md). With --suggest-mapping, print a mapping for the history's entities.
+    Import {
+        /// The history's format.
+        #[arg(long = "from", value_enum)]
+        from: FromArg,
+        /// Which entity is which object or column, and the home's time zone (TOML).
+        #[arg(long, required_unless_present = "suggest_mapping")]
+        mapping: Option<PathBuf>,
+        /// The grid of the rows (`30m`, `1h`, `90s`).
+        #[arg(long, default_value = "30m")]
+        every: String,
+        /// The observation log to write.
+        #[arg(long, required_unless_present = "suggest_mapping")]
+        out: Option<PathBuf>,
+        /// Print a mapping (TOML) from the entities and states of the history, and import nothing.
+        #[arg(long, conflicts_with_all = ["mapping", "out"])]
+        suggest_mapping: bool,
+        /// The history's files, read in this order.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
     /// Learn the occupant's habit from an observation log (from the simulator or a real home) and
     /// write the clusters, basis functions, ω, t, the solver status and the samples kept and
     /// dropped as JSON (the file is also the model `score` reads).
@@ -173,7 +196,8 @@ pub(crate) enum Command {
     },
     #[cfg(feature = "sim")]
     /// Draw an experiment's curves again from its summary.csv (PNG, one per habit, object set
-    /// and split).
+    /// and split), and write its tables (`tables/*.md`, the claims from the report.json beside
+    /// the summary).
     PlotExperiment {
         /// The summary.csv `experiment` wrote.
         #[arg(long)]
@@ -330,6 +354,15 @@ pub(crate) enum PatchArg {
     Changes,
     /// None.
     Off,
+}
+
+/// `import --from`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub(crate) enum FromArg {
+    /// Home Assistant's history: the panel's CSV download or the REST API's JSON.
+    HomeAssistant,
+    /// Smart-home event lines, `DATE TIME SENSOR VALUE` in the home's clock (CASAS).
+    Events,
 }
 
 /// A learning method on the command line.

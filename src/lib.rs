@@ -92,6 +92,9 @@ pub enum Error {
     /// An observation log cannot be read (or written).
     #[error(transparent)]
     ObservationLog(#[from] obslog::ObservationLogError),
+    /// A home's history cannot be imported (or its log written).
+    #[error(transparent)]
+    Import(#[from] obslog::import::ImportError),
     /// A file of habit learning (a learning configuration, a learned model) cannot be used.
     #[error(transparent)]
     LearnFile(#[from] habits::LearnFileError),
@@ -188,6 +191,7 @@ impl Error {
             #[cfg(feature = "sim")]
             Self::Fixture(_) | Self::Log(_) | Self::Plot(_) => false,
             Self::ObservationLog(error) => error.is_bad_input(),
+            Self::Import(error) => !matches!(error, obslog::import::ImportError::Write { .. }),
             Self::LearnFile(_)
             | Self::Learn { .. }
             | Self::Habit(_)

@@ -39,6 +39,45 @@ fn main() -> ExitCode {
     }
 }
 
+/// `habitbot import`: the log and its report (JSON), or with `suggest` a mapping (TOML).
+fn import(
+    from: cli::FromArg,
+    mapping: Option<&std::path::Path>,
+    every: &str,
+    out: Option<&std::path::Path>,
+    suggest: bool,
+    files: &[PathBuf],
+) -> Result<(), Error> {
+    use habitbot::obslog::import;
+    let format = match from {
+        cli::FromArg::HomeAssistant => import::HistoryFormat::HomeAssistant,
+        cli::FromArg::Events => import::HistoryFormat::Events,
+    };
+    let (Some(mapping), Some(out)) = (mapping, out) else {
+        // Event files' local times are read as UTC here: the suggestion needs only the states.
+        let changes = import::read_all(files, format, chrono_tz::UTC)?;
+        print!("{}", import::suggest(&changes));
+        return Ok(());
+    };
+    debug_assert!(!suggest);
+    let every_secs = import::parse_every(every)?;
+    let mapping = import::Mapping::load(mapping)?;
+    let changes = import::read_all(files, format, mapping.zone)?;
+    let report = import::import(files, &changes, &mapping, every_secs, out)?;
+    for object in report.objects.iter().filter(|o| o.between_grid_instants > 0) {
+        eprintln!(
+            "habitbot: {}: {} of its {} changes fall between two instants of the {every} grid (changed and changed back); \
+             rows at each change keep them (a grid of {:.0} s or finer would on its own)",
+            object.name,
+            object.between_grid_instants,
+            object.changes,
+            object.shortest_gap_secs.unwrap_or(0.0)
+        );
+    }
+    print_line(&to_json(&report)?);
+    Ok(())
+}
+
 /// A flag Ctrl-C sets, so that long runs end cleanly with their outputs readable.
 fn interrupt_flag() -> std::sync::Arc<AtomicBool> {
     let interrupt = std::sync::Arc::new(AtomicBool::new(false));
@@ -55,6 +94,9 @@ fn interrupt_flag() -> std::sync::Arc<AtomicBool> {
 fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
     match cli.command {
         Command::Learn { log, out, method, config, days } => learn(&log, &out, method.into(), config, days),
+        Command::Import { from, mapping, every, out, suggest_mapping, files } => {
+            import(from, mapping.as_deref(), &every, out.as_deref(), suggest_mapping, &files)
+        }
         Command::Score { model, log, truth, habit, from_day } => {
             habitbot::check_days("from-day", from_day)?;
             match truth.zip(habit) {
@@ -174,11 +216,24 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
             }
         }
         #[cfg(feature = "sim")]
-        Command::PlotExperiment { summary, out } => {
-            let summary = habitbot::run::read_summary(&summary)?;
+        Command::PlotExperiment { summary: summary_path, out } => {
+            let summary = habitbot::run::read_summary(&summary_path)?;
             std::fs::create_dir_all(&out).map_err(|error| Error::Write { path: out.clone(), error })?;
             for figure in habitbot::eval::plot_curves(&summary, &out)? {
                 eprintln!("habitbot: {}", figure.display());
+            }
+            // The tables are of the longest observation, as the experiment writes them; the
+            // claims are in the report beside the summary.
+            let days = summary.iter().map(|r| r.days).max().unwrap_or(0);
+            let report = summary_path.with_file_name("report.json");
+            let claims = if report.exists() {
+                habitbot::run::read_claims(&report)?
+            } else {
+                eprintln!("habitbot: warning: no {} beside the summary: claims.md lists no claims", report.display());
+                Vec::new()
+            };
+            for table in habitbot::eval::experiment_tables(&summary, &claims, days).write(&out.join("tables"))? {
+                eprintln!("habitbot: {}", table.display());
             }
             Ok(())
         }
@@ -341,6 +396,7 @@ fn demo(
     let out = PathBuf::from("out/demo");
     let report = habitbot::run::run_demo(&scenario, &PathBuf::from("out/demo.rrd"), content, &out, interrupt)?;
     print_line(&report.table());
+    print_line(habitbot::run::DemoReport::LEGEND);
     eprintln!(
         "habitbot: {:.0} s; recording of the IRL robot in out/demo.rrd (open it with `rerun out/demo.rrd`), \
          report and logs in out/demo/",

@@ -201,6 +201,46 @@ impl Point {
     }
 }
 
+/// Why a file's text is not a usable number.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NumberProblem {
+    /// Not a number at all (`broken`), or a number's name that is none (`NaN`, `inf`).
+    NotANumber,
+    /// A number, but beyond what the reader holds (`1e309` as 64 bits, `1e39` as 32).
+    OutOfRange {
+        /// The largest magnitude the reader holds.
+        largest: f64,
+    },
+}
+
+impl NumberProblem {
+    /// What is wrong with `text`, for an error message.
+    pub fn describe(self, text: &str) -> String {
+        match self {
+            Self::NotANumber => format!("\"{text}\" is not a number"),
+            Self::OutOfRange { largest } => {
+                format!("\"{text}\" is out of range (a number here lies within ±{largest:.1e})")
+            }
+        }
+    }
+}
+
+/// A finite number written as `text` (surrounding spaces allowed), whose magnitude is at most
+/// `largest` (`f64::MAX`, or `f32::MAX` for a reader that keeps 32 bits): numbers too large
+/// are told apart from text that is no number.
+pub fn read_number(text: &str, largest: f64) -> Result<f64, NumberProblem> {
+    let text = text.trim();
+    let value: f64 = text.parse().map_err(|_| NumberProblem::NotANumber)?;
+    let spelled_out = text.chars().any(|c| c.is_ascii_digit());
+    if value.is_nan() || (value.is_infinite() && !spelled_out) {
+        Err(NumberProblem::NotANumber)
+    } else if !value.is_finite() || value.abs() > largest {
+        Err(NumberProblem::OutOfRange { largest })
+    } else {
+        Ok(value)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -228,5 +268,23 @@ mod tests {
         assert_eq!(ObjectState::Switch { on: false }.text(), "off");
         assert_eq!(switch_from_text("on"), Some(true));
         assert_eq!(ObjectState::Thermometer { reading_c: 21.0 }.text(), "21.00");
+    }
+
+    #[test]
+    fn numbers_too_large_are_told_apart_from_text_that_is_none() {
+        assert_eq!(read_number(" 21.5 ", f64::MAX), Ok(21.5));
+        // 1e308 is below f64::MAX (1.797…e308), above f32::MAX (3.40…e38).
+        assert_eq!(read_number("1e308", f64::MAX), Ok(1e308));
+        assert_eq!(
+            read_number("1e308", f64::from(f32::MAX)),
+            Err(NumberProblem::OutOfRange { largest: f64::from(f32::MAX) })
+        );
+        assert_eq!(read_number("1e309", f64::MAX), Err(NumberProblem::OutOfRange { largest: f64::MAX }));
+        assert_eq!(read_number("-1e309", f64::MAX), Err(NumberProblem::OutOfRange { largest: f64::MAX }));
+        for none in ["broken", "", "NaN", "inf", "-infinity", "1,5"] {
+            assert_eq!(read_number(none, f64::MAX), Err(NumberProblem::NotANumber), "{none}");
+        }
+        assert_eq!(NumberProblem::NotANumber.describe("x"), "\"x\" is not a number");
+        assert!(NumberProblem::OutOfRange { largest: f64::from(f32::MAX) }.describe("1e308").contains("±3.4e38"));
     }
 }

@@ -3,13 +3,14 @@
 //!
 //! In: learned models and observation logs, the truth logs and the occupant's habit; with the
 //! simulator, a run's world. Out: r_A and r_D ([`score`]), means, intervals and the paper's
-//! claims ([`statistics`]); with the `sim` feature also the run summaries ([`summary`]), the
+//! claims ([`statistics`]) and their tables ([`tables`]); with the `sim` feature also the run summaries ([`summary`]), the
 //! perception scores ([`truth`], [`perception`]) and the figures ([`plots`]).
 
 pub mod causes;
 pub mod occupant_log;
 pub mod score;
 pub mod statistics;
+pub mod tables;
 
 #[cfg(feature = "sim")]
 pub mod localisation;
@@ -28,7 +29,10 @@ pub use score::{
     HabitScore, Judged, Mistake, ScoreError, judge, object_kinds, perceived_states, score_habit, score_judged,
     score_oracle_on_perception, score_robot_decisions,
 };
-pub use statistics::{ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, mean_ci, read_results, summarise};
+pub use statistics::{
+    ClaimRow, ResultRow, Split, SummaryRow, Variant, claims, mean_ci, read_results, read_summary_rows, summarise,
+};
+pub use tables::{ExperimentTables, experiment_tables};
 
 #[cfg(feature = "sim")]
 pub use localisation::{ErrorSample, LOST_ABOVE_M, LocalisationScore, LocalisationSummary};

@@ -230,29 +230,50 @@ impl Serialize for ResultRow {
 /// it was (the CSV writer prints the shortest text that reads back to the same `f64`). An error
 /// names the row (1 = the header) and what is wrong.
 pub fn read_results(path: &std::path::Path) -> Result<Vec<ResultRow>, String> {
+    read_rows(path, true, |row: &mut ResultRow, causes| row.causes = causes)
+}
+
+/// Reads a summary.csv an experiment wrote, its causes too (a summary written before they were
+/// counted has none: they read 0). Errors name the row.
+pub fn read_summary_rows(path: &std::path::Path) -> Result<Vec<SummaryRow>, String> {
+    read_rows(path, false, |row: &mut SummaryRow, causes| row.causes = causes)
+}
+
+/// The rows of a results or summary CSV: the columns before the causes' by name, the causes'
+/// as the writer flattened them (`misjudged_<cause>`, `misdecided_<cause>`), which must all be
+/// there if `causes_required`.
+fn read_rows<T: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+    causes_required: bool,
+    set_causes: impl Fn(&mut T, ErrorCauses),
+) -> Result<Vec<T>, String> {
     let mut reader = csv::Reader::from_path(path).map_err(|e| e.to_string())?;
     let headers = reader.headers().map_err(|e| e.to_string())?.clone();
     if headers.is_empty() {
         return Ok(Vec::new()); // no rows, so no header either (a shard with no jobs)
     }
-    let column = |name: &str| headers.iter().position(|h| h == name).ok_or_else(|| format!("no column {name}"));
-    let misjudged: Vec<usize> = MISJUDGED_COLUMNS.iter().map(|n| column(n)).collect::<Result<_, _>>()?;
-    let misdecided: Vec<usize> = MISDECIDED_COLUMNS.iter().map(|n| column(n)).collect::<Result<_, _>>()?;
+    let column = |name: &str| match headers.iter().position(|h| h == name) {
+        Some(c) => Ok(Some(c)),
+        None if causes_required => Err(format!("no column {name}")),
+        None => Ok(None),
+    };
+    let misjudged: Vec<Option<usize>> = MISJUDGED_COLUMNS.iter().map(|n| column(n)).collect::<Result<_, _>>()?;
+    let misdecided: Vec<Option<usize>> = MISDECIDED_COLUMNS.iter().map(|n| column(n)).collect::<Result<_, _>>()?;
     let mut rows = Vec::new();
     for (i, record) in reader.records().enumerate() {
         let at = |e: String| format!("row {}: {e}", i + 2);
         let record = record.map_err(|e| at(e.to_string()))?;
-        // The columns before the causes' by name; the causes' as the writer flattened them.
-        let mut row: ResultRow = record.deserialize(Some(&headers)).map_err(|e| at(e.to_string()))?;
-        let counts = |columns: &[usize]| -> Result<CauseCounts, String> {
+        let mut row: T = record.deserialize(Some(&headers)).map_err(|e| at(e.to_string()))?;
+        let counts = |columns: &[Option<usize>]| -> Result<CauseCounts, String> {
             let mut values = [0usize; 9];
             for (value, &c) in values.iter_mut().zip(columns) {
+                let Some(c) = c else { continue };
                 let text = record.get(c).unwrap_or("");
                 *value = text.parse().map_err(|_| at(format!("{}: {text:?} is not a count", &headers[c])))?;
             }
             Ok(CauseCounts::from_values(values))
         };
-        row.causes = ErrorCauses { misjudged: counts(&misjudged)?, misdecided: counts(&misdecided)? };
+        set_causes(&mut row, ErrorCauses { misjudged: counts(&misjudged)?, misdecided: counts(&misdecided)? });
         rows.push(row);
     }
     Ok(rows)
@@ -308,7 +329,7 @@ pub struct SummaryRow {
     #[serde(default)]
     pub decisions_wrong: usize,
     /// The causes of the wrong judgements and decisions, summed over the seeds (written as
-    /// `misjudged_<cause>`, `misdecided_<cause>`; not read back).
+    /// `misjudged_<cause>`, `misdecided_<cause>`; read back by [`read_summary_rows`]).
     #[serde(skip)]
     pub causes: ErrorCauses,
 }
@@ -411,7 +432,7 @@ fn t_975(df: usize) -> f64 {
 
 /// The paper's two claims, tested on one habit and object set after the full observation
 /// period, as paired differences over seeds (IRL minus the baseline, same seed).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ClaimRow {
     /// The habit.
     pub habit: String,

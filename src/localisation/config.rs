@@ -1,8 +1,8 @@
 //! The localiser's parameters, as the scenario's `[localisation]` section gives them.
 //!
 //! Defaults are Nav2 AMCL's (nav2_params.yaml of nav2_bringup) or the issue's, except:
-//! `min_particles` 200 and `confident_beams` 30 (the look-ups are most of an update, and a
-//! converged filter needs fewer); beam skipping on; σ_hit (0.05 m, from the lidar's accuracy); the motion model's α, a few
+//! `min_particles` 200, `confident_beams` 30 and `confident_particles` 100 (the look-ups are
+//! most of an update, and a converged filter needs fewer); beam skipping on; σ_hit (0.05 m, from the lidar's accuracy); the motion model's α, a few
 //! times the simulated odometry's own (Nav2's 0.2 suit a real robot whose odometry error nobody
 //! measured; here it is known); the recovery rates α_slow 0.001 and α_fast 0.1 (the issue's; Nav2 ships 0, recovery
 //! off); and `kld_z` is a confidence whose standard normal quantile KLD-sampling takes, as in
@@ -48,6 +48,9 @@ pub struct LocalisationConfig {
     /// Beams used of each scan once the filter is confident (its estimate within 5 cm and 2°):
     /// the look-ups are most of an update, and a converged cloud needs fewer to stay put.
     pub confident_beams: usize,
+    /// KLD-sampling's floor once the filter is confident (as for `confident_beams`): a cloud
+    /// a few centimetres wide fills one of KLD's bins, and the floor alone sets its size.
+    pub confident_particles: usize,
     /// Weight of the Gaussian hit term of the likelihood field.
     pub z_hit: f32,
     /// Weight of the uniform random term.
@@ -107,6 +110,7 @@ impl Default for LocalisationConfig {
             max_particles: 2000,
             beams: 60,
             confident_beams: 30,
+            confident_particles: 100,
             z_hit: 0.5,
             z_rand: 0.5,
             // Nav2's 0.2 m is 8 times the LDS-01's own σ at 1 m (2.5 %); with it the estimate
@@ -161,6 +165,7 @@ impl LocalisationConfig {
         within("max_particles", self.max_particles as f64, 1.0, 1e6)?;
         within("beams", self.beams as f64, 1.0, 1e5)?;
         within("confident_beams", self.confident_beams as f64, 1.0, 1e5)?;
+        within("confident_particles", self.confident_particles as f64, 1.0, self.max_particles as f64)?;
         within("z_hit", f64::from(self.z_hit), 0.0, 1.0)?;
         within("z_rand", f64::from(self.z_rand), 0.0, 1.0)?;
         if self.z_rand <= 0.0 {

@@ -2,6 +2,8 @@
 //! KLD-sampling with a low-variance draw, and inject random particles when the measurements
 //! turn worse than they have been (augmented MCL, *Probabilistic Robotics* table 8.3).
 
+use std::collections::HashMap;
+
 use rand::Rng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -22,10 +24,11 @@ pub struct Particle {
     pub weight: f32,
 }
 
-/// The filter's estimate: the weighted mean and covariance of its particles.
+/// The filter's estimate: the weighted mean of its heaviest hypothesis, and the spread of all its
+/// particles about it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Estimate {
-    /// The mean pose (the heading's circular mean).
+    /// The weighted mean of the particles near the heaviest place (the heading's circular mean).
     pub pose: Pose,
     /// Covariance of x, y and heading \[m², m·rad, rad²\], row-major.
     pub covariance: [[f32; 3]; 3],
@@ -62,6 +65,10 @@ pub struct ParticleFilter {
     asked_beams: usize,
     /// Scratch: end points of the used beams in the robot frame.
     beams: Vec<(f32, f32)>,
+    /// Scratch: those of the scan's usable beams that beam skipping left out of the weights.
+    skipped: Vec<(f32, f32)>,
+    /// Updates in a row that skipped more than `MISFIT_SHARE` of the usable beams.
+    misfits: u32,
     /// Scratch: each particle's x, y, cos and sin of its heading.
     frames: Vec<[f32; 4]>,
     log_weights: Vec<f32>,
@@ -80,7 +87,7 @@ impl ParticleFilter {
     /// be. The likelihood's averages start afresh too: they were of the wrong place.
     pub fn widen(&mut self, pose: Pose, sd_m: f32, sd_rad: f32) {
         self.particles = draw_around(self.config.max_particles, pose, sd_m, sd_rad, &mut self.rng);
-        (self.w_slow, self.w_fast, self.asking) = (0.0, 0.0, 0);
+        (self.w_slow, self.w_fast, self.asking, self.misfits) = (0.0, 0.0, 0, 0);
         self.searching = SEARCH_UPDATES;
         self.weighed = self.estimate();
     }
@@ -113,6 +120,8 @@ impl ParticleFilter {
             weak_scan: false,
             asked_beams: 0,
             beams: Vec::new(),
+            skipped: Vec::new(),
+            misfits: 0,
             frames: Vec::new(),
             log_weights: Vec::new(),
         };
@@ -154,10 +163,22 @@ impl ParticleFilter {
             let (s, c) = p.pose.yaw_rad.sin_cos();
             [p.pose.x, p.pose.y, c, s]
         }));
+        self.skipped.clear();
         if self.config.beam_skip {
             self.skip_beams(field);
         }
         weigh(&self.beams, &self.frames, field, &mut self.log_weights);
+        // A filter converged in the wrong place explains few of the beams: beam skipping leaves
+        // them out, and judged on the rest alone the filter would never find itself lost. The
+        // occupant in front of the lidar hides a sixth; more than `MISFIT_SHARE` of the usable
+        // beams skipped, `LOST_AFTER` scans in a row, is the filter lost.
+        // (Not on a scan too weak to judge by: a handful of beams, half of them skipped, is the
+        // middle of a wide room.)
+        let usable = self.beams.len() + self.skipped.len();
+        if usable as f32 >= WEAK_SCAN_SHARE * self.asked_beams as f32 {
+            let misfit = self.skipped.len() as f32 > MISFIT_SHARE * usable as f32;
+            self.misfits = if misfit { self.misfits + 1 } else { 0 };
+        }
         let best = self.log_weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let mut total = 0.0f64;
         for (particle, &lw) in self.particles.iter_mut().zip(&self.log_weights) {
@@ -201,7 +222,10 @@ impl ParticleFilter {
     /// set: it is a share, known to a few per cent from them, and counting it on all of them
     /// would double the update's look-ups.
     fn skip_beams(&mut self, field: &LikelihoodField) {
-        let stride = self.frames.len().div_ceil(SKIP_SAMPLE).max(1);
+        // A confident cloud is centimetres wide: its particles agree on every beam, and a few
+        // of them tell which beams the map explains.
+        let sample = if self.confident() { CONFIDENT_SKIP_SAMPLE } else { SKIP_SAMPLE };
+        let stride = self.frames.len().div_ceil(sample).max(1);
         let sample: Vec<[f32; 4]> = self.frames.iter().step_by(stride).copied().collect();
         let need = self.config.beam_skip_threshold * sample.len() as f32;
         let explained: Vec<bool> = self
@@ -218,8 +242,21 @@ impl ParticleFilter {
         let skipped = explained.iter().filter(|e| !**e).count();
         if (skipped as f32) < self.config.beam_skip_error_threshold * self.beams.len() as f32 {
             let mut keep = explained.into_iter();
-            self.beams.retain(|_| keep.next().unwrap_or(true));
+            let skipped_beams = &mut self.skipped;
+            self.beams.retain(|&beam| {
+                let kept = keep.next().unwrap_or(true);
+                if !kept {
+                    skipped_beams.push(beam);
+                }
+                kept
+            });
         }
+    }
+
+    /// Whether the last weighed estimate is within `CONFIDENT_M` and `CONFIDENT_DEG`.
+    fn confident(&self) -> bool {
+        let c = &self.weighed.covariance;
+        c[0][0].max(c[1][1]).sqrt() < CONFIDENT_M && c[2][2].sqrt() < CONFIDENT_DEG.to_radians()
     }
 
     /// The used beams' end points in the robot frame: `beams` of the scan, evenly spaced,
@@ -227,11 +264,7 @@ impl ParticleFilter {
     fn select_beams(&mut self, scan: &Scan) {
         self.beams.clear();
         let count = scan.ranges_m.len();
-        let confident = {
-            let c = &self.weighed.covariance;
-            c[0][0].max(c[1][1]).sqrt() < CONFIDENT_M && c[2][2].sqrt() < CONFIDENT_DEG.to_radians()
-        };
-        let beams = if confident { self.config.confident_beams } else { self.config.beams };
+        let beams = if self.confident() { self.config.confident_beams } else { self.config.beams };
         let wanted = beams.min(count).max(1);
         self.asked_beams = wanted;
         for k in 0..wanted {
@@ -259,10 +292,11 @@ impl ParticleFilter {
         }
     }
 
-    /// Whether the filter has asked for more than `LOST_INJECTION` new particles at the last
-    /// `LOST_AFTER` updates in a row (the occupant in front of the lidar dims one or two).
+    /// Whether the filter has asked for more than `LOST_INJECTION` new particles, or skipped
+    /// more than `MISFIT_SHARE` of the beams, at the last `LOST_AFTER` updates in a row (the
+    /// occupant in front of the lidar dims one or two).
     fn asks_much(&self) -> bool {
-        self.asking >= LOST_AFTER
+        self.asking >= LOST_AFTER || self.misfits >= LOST_AFTER
     }
 
     /// Draws the next generation: its size by KLD-sampling (between min and max particles), each
@@ -299,6 +333,11 @@ impl ParticleFilter {
         } else {
             (0..wanted).map(|_| random_pose(field, &mut self.rng)).collect()
         };
+        let floor = if self.confident() {
+            self.config.confident_particles.min(self.config.min_particles)
+        } else {
+            self.config.min_particles
+        };
         let mut bins = KldBins::default();
         let bound = KldBound::new(self.config.kld_err, self.config.kld_z);
         let mut next = Vec::with_capacity(max);
@@ -322,7 +361,7 @@ impl ParticleFilter {
             bins.add(pose);
             next.push(pose);
             let enough = bound.particles(bins.count());
-            if next.len() >= self.config.min_particles && next.len() >= enough {
+            if next.len() >= floor && next.len() >= enough {
                 break;
             }
         }
@@ -358,7 +397,9 @@ impl ParticleFilter {
             })
             .collect();
         let mut log_weights = Vec::new();
-        weigh(&self.beams, &frames, broad, &mut log_weights);
+        // Every usable beam: those skipped were skipped for fitting the cloud's place badly.
+        let beams: Vec<(f32, f32)> = self.beams.iter().chain(&self.skipped).copied().collect();
+        weigh(&beams, &frames, broad, &mut log_weights);
         let best = log_weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let weights: Vec<f64> = log_weights.iter().map(|&lw| f64::from(lw - best).exp()).collect();
         let total: f64 = weights.iter().sum();
@@ -381,30 +422,74 @@ impl ParticleFilter {
         self.weighed
     }
 
-    /// The weighted mean and covariance of the particles.
+    /// The weighted mean of the particles and their covariance about it while they are one
+    /// hypothesis (the mean's spread is converged); else the weighted mean of the particles within
+    /// `CLUSTER_M` and `CLUSTER_DEG` of the heaviest place, and the covariance of all of them
+    /// about it. As AMCL reports its heaviest cluster: a search spreads particles over places
+    /// alike, and the mean of two places 20 m apart is neither (the spread about the one chosen
+    /// still says the filter is unsure).
     pub fn estimate(&self) -> Estimate {
-        let (mut x, mut y, mut s, mut c) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        for p in &self.particles {
-            let w = f64::from(p.weight);
-            x += w * f64::from(p.pose.x);
-            y += w * f64::from(p.pose.y);
-            s += w * f64::from(p.pose.yaw_rad.sin());
-            c += w * f64::from(p.pose.yaw_rad.cos());
+        let whole = spread_about(&self.particles, weighted_mean(self.particles.iter()));
+        if whole.converged() {
+            return whole;
         }
-        let yaw = s.atan2(c);
-        let mut cov = [[0.0f64; 3]; 3];
+        let mut bins: HashMap<(i32, i32, i32), f64> = HashMap::new();
+        let sector = std::f32::consts::TAU / HEADING_SECTORS as f32;
+        let bin = |p: &Pose| {
+            let k = ((p.yaw_rad + std::f32::consts::PI) / sector).floor() as i32;
+            ((p.x / CLUSTER_M).floor() as i32, (p.y / CLUSTER_M).floor() as i32, k.rem_euclid(HEADING_SECTORS))
+        };
         for p in &self.particles {
-            let w = f64::from(p.weight);
-            let d =
-                [f64::from(p.pose.x) - x, f64::from(p.pose.y) - y, f64::from(wrap_angle(p.pose.yaw_rad - yaw as f32))];
-            for (r, row) in cov.iter_mut().enumerate() {
-                for (k, cell) in row.iter_mut().enumerate() {
-                    *cell += w * d[r] * d[k];
-                }
+            *bins.entry(bin(&p.pose)).or_default() += f64::from(p.weight);
+        }
+        // The heaviest bin; ties go to the smallest key, so the result never depends on the
+        // map's iteration order.
+        let heaviest = bins.into_iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0))).map(|(key, _)| key);
+        let mut centre = weighted_mean(self.particles.iter().filter(|p| Some(bin(&p.pose)) == heaviest));
+        // Twice about the bin's mean: a hypothesis cut by a bin's edge is gathered whole.
+        for _ in 0..2 {
+            let near = |p: &&Particle| {
+                (p.pose.position() - centre.position()).length() <= CLUSTER_M
+                    && wrap_angle(p.pose.yaw_rad - centre.yaw_rad).abs() <= CLUSTER_DEG.to_radians()
+            };
+            centre = weighted_mean(self.particles.iter().filter(near));
+        }
+        spread_about(&self.particles, centre)
+    }
+}
+
+/// `centre`, and the weighted covariance of `particles` about it.
+fn spread_about(particles: &[Particle], centre: Pose) -> Estimate {
+    let (x, y) = (f64::from(centre.x), f64::from(centre.y));
+    let mut cov = [[0.0f64; 3]; 3];
+    for p in particles {
+        let w = f64::from(p.weight);
+        let d =
+            [f64::from(p.pose.x) - x, f64::from(p.pose.y) - y, f64::from(wrap_angle(p.pose.yaw_rad - centre.yaw_rad))];
+        for (r, row) in cov.iter_mut().enumerate() {
+            for (k, cell) in row.iter_mut().enumerate() {
+                *cell += w * d[r] * d[k];
             }
         }
-        Estimate { pose: Pose::new(x as f32, y as f32, yaw as f32), covariance: cov.map(|row| row.map(|v| v as f32)) }
     }
+    Estimate { pose: centre, covariance: cov.map(|row| row.map(|v| v as f32)) }
+}
+
+/// The weighted mean pose of `particles` (the heading's circular mean); the origin if none.
+fn weighted_mean<'a>(particles: impl Iterator<Item = &'a Particle>) -> Pose {
+    let (mut x, mut y, mut s, mut c, mut total) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for p in particles {
+        let w = f64::from(p.weight);
+        x += w * f64::from(p.pose.x);
+        y += w * f64::from(p.pose.y);
+        s += w * f64::from(p.pose.yaw_rad.sin());
+        c += w * f64::from(p.pose.yaw_rad.cos());
+        total += w;
+    }
+    if total <= 0.0 {
+        return Pose::default();
+    }
+    Pose::new((x / total) as f32, (y / total) as f32, s.atan2(c) as f32)
 }
 
 /// Adds to `log_weights` (resized to one per frame, zeroed) the log-likelihood of `beams` (end
@@ -421,13 +506,24 @@ fn weigh(beams: &[(f32, f32)], frames: &[[f32; 4]], field: &LikelihoodField, log
     }
 }
 
+/// The estimate's hypothesis: the particles within this distance \[m\] …
+const CLUSTER_M: f32 = 1.0;
+/// … and this heading \[°\] of the heaviest place (the filter's bins, coarser: `HEADING_SECTORS`).
+const CLUSTER_DEG: f32 = 45.0;
+/// Heading sectors of the bins the heaviest place is found in.
+const HEADING_SECTORS: i32 = 8;
+
 /// The most particles the share that explains a beam is counted on (see `skip_beams`): its
 /// error is then at most ±5 % for two in three scans.
 const SKIP_SAMPLE: usize = 100;
 
+/// … and on this many once the filter is confident.
+const CONFIDENT_SKIP_SAMPLE: usize = 20;
+
 /// A filter whose last weighed estimate is tighter than this in x and y \[m\] …
 const CONFIDENT_M: f32 = 0.05;
-/// … and in heading \[°\] weighs the next scan on `confident_beams`.
+/// … and in heading \[°\] weighs the next scan on `confident_beams` and keeps at least
+/// `confident_particles`.
 const CONFIDENT_DEG: f32 = 2.0;
 
 /// A scan with fewer usable beams than this share of those asked for weighs the particles but
@@ -436,6 +532,10 @@ const WEAK_SCAN_SHARE: f32 = 0.25;
 
 /// Above this share of new particles asked for, the filter takes itself to be lost.
 const LOST_INJECTION: f64 = 0.2;
+
+/// Above this share of the usable beams skipped, the scan does not fit the filter's place (the
+/// occupant hides a sixth of them, a wrong place half).
+const MISFIT_SHARE: f32 = 0.4;
 
 /// Updates in a row asking for many new particles before the filter takes itself to be lost.
 const LOST_AFTER: u32 = 3;

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use chrono::NaiveDateTime;
 
 use super::{ObservationLogError, ObservationRecord, Percept, Weather};
-use crate::vocab::{DERIVED_CUES, DoorState, Point, switch_from_text};
+use crate::vocab::{DERIVED_CUES, DoorState, NumberProblem, Point, read_number, switch_from_text};
 
 /// The column after the fixed ones, before the objects': the robot's own changes. Logs written
 /// before the robot could act lack it.
@@ -207,25 +207,39 @@ impl Columns<'_> {
         }
     }
 
-    /// A finite number, or none for an empty (or absent) cell.
+    fn out_of_range(&self, c: usize, range: String) -> ObservationLogError {
+        ObservationLogError::OutOfRange {
+            path: self.path.to_path_buf(),
+            line: self.line,
+            column: self.header[c].clone(),
+            value: self.cell(c).to_string(),
+            range,
+        }
+    }
+
+    /// The number in column `c` within ±`largest`: a number too large for it is out of range,
+    /// text that is no number is not `expected`.
+    fn finite(&self, c: usize, largest: f64, expected: &'static str) -> Result<f64, ObservationLogError> {
+        read_number(self.cell(c), largest).map_err(|problem| match problem {
+            NumberProblem::NotANumber => self.bad(c, expected),
+            NumberProblem::OutOfRange { largest } => {
+                self.out_of_range(c, format!("a number here lies within ±{largest:.1e}"))
+            }
+        })
+    }
+
+    /// A finite number (32 bits), or none for an empty (or absent) cell.
     fn number(&self, c: Option<usize>) -> Result<Option<f32>, ObservationLogError> {
         let Some(c) = c else { return Ok(None) };
-        let cell = self.cell(c);
-        if cell.is_empty() {
+        if self.cell(c).is_empty() {
             return Ok(None);
         }
-        match cell.parse::<f32>() {
-            Ok(v) if v.is_finite() => Ok(Some(v)),
-            _ => Err(self.bad(c, "a number")),
-        }
+        Ok(Some(self.finite(c, f64::from(f32::MAX), "a number")? as f32))
     }
 
     fn record(&self, layout: &Layout) -> Result<ObservationRecord, ObservationLogError> {
         let at = |k: usize| layout.fixed[k];
-        let time_secs: f64 = match self.cell(0).parse::<f64>() {
-            Ok(t) if t.is_finite() => t,
-            _ => return Err(self.bad(0, "a number")),
-        };
+        let time_secs = self.finite(0, f64::MAX, "a number")?;
         let local_time = match at(1).map(|c| (c, self.cell(c))) {
             None | Some((_, "")) => None,
             Some((c, text)) => {
@@ -255,6 +269,9 @@ impl Columns<'_> {
         let mut objects = Vec::with_capacity(layout.objects.len());
         for (name, c) in &layout.objects {
             let confidence = self.number(Some(c + 1))?.unwrap_or(0.0);
+            if !(0.0..=1.0).contains(&confidence) {
+                return Err(self.out_of_range(c + 1, "a confidence lies in 0–1".into()));
+            }
             objects.push((name.clone(), self.percept(*c, confidence)?));
         }
         let mut cues = Vec::with_capacity(layout.cues.len());
@@ -286,9 +303,7 @@ impl Columns<'_> {
         if let Some(on) = switch_from_text(text) {
             return Ok(Some(Percept::Switch { on, confidence }));
         }
-        match text.parse::<f32>() {
-            Ok(reading_c) if reading_c.is_finite() => Ok(Some(Percept::Thermometer { reading_c, confidence })),
-            _ => Err(self.bad(c, "a door, switch or thermometer reading")),
-        }
+        let reading_c = self.finite(c, f64::from(f32::MAX), "a door, switch or thermometer reading")? as f32;
+        Ok(Some(Percept::Thermometer { reading_c, confidence }))
     }
 }

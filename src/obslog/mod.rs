@@ -4,9 +4,11 @@
 //! same format (docs/FORMATS.md) is learned from the same way.
 //!
 //! In: records, from the simulator's patrols or from a CSV file. Out: records, and the CSV file
-//! (`csv_file.rs`). Depends on [`crate::vocab`] only, so it builds without the simulator.
+//! (`csv_file.rs`); a home's own history imported as such a log ([`import`]). Depends on
+//! [`crate::vocab`] only, so it builds without the simulator.
 
 mod csv_file;
+pub mod import;
 
 use std::path::PathBuf;
 
@@ -254,6 +256,20 @@ pub enum ObservationLogError {
         value: String,
         /// What the column holds.
         expected: &'static str,
+    },
+    /// A number outside what its column can hold.
+    #[error("{}: row {line}, column {column}: {value} is out of range: {range}", path.display())]
+    OutOfRange {
+        /// The file.
+        path: PathBuf,
+        /// The line of the file, 1 = the header.
+        line: usize,
+        /// The column's name.
+        column: String,
+        /// The value as written.
+        value: String,
+        /// What the column can hold.
+        range: String,
     },
     /// The file could not be created or written.
     #[error("{}: cannot write: {error}", path.display())]

@@ -161,6 +161,7 @@ pub fn run_demo(
         irl: score_arm(habit, out, irl_name, Method::Irl, &irl)?,
     };
     crate::write_json(&out.join("report.json"), &report)?;
+    crate::write_text(&out.join("table.txt"), &report.table())?;
     let series = [
         ("no robot", report.comfort_without_robot_by_day.clone()),
         ("baseline robot", report.baseline.comfort_by_day.clone()),
@@ -171,7 +172,8 @@ pub fn run_demo(
 }
 
 impl DemoReport {
-    /// The results as a short table.
+    /// The results as a short table: what `habitbot demo` prints, and writes to `table.txt`
+    /// beside the report (the README's demo table is that file; CI compares them).
     pub fn table(&self) -> String {
         let share = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1} %", 100.0 * v));
         let count = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
@@ -216,9 +218,11 @@ impl DemoReport {
                 arm.min_occupant_gap_m.map_or("-".to_string(), |g| format!("{g:.2} m"))
             ));
         }
-        lines.push("r_A: patrols where the robot did something exactly when the occupant would; r_D: their decisions it made otherwise (lower is better); comfort: their time at home in agreeable states; undone: its changes they reverted by the next patrol.".into());
         lines.join("\n")
     }
+
+    /// What the columns of [`DemoReport::table`] mean.
+    pub const LEGEND: &str = "r_A: patrols where the robot did something exactly when the occupant would; r_D: their decisions it made otherwise (lower is better); comfort: their time at home in agreeable states; undone: its changes they reverted by the next patrol.";
 }
 
 /// Where an arm's first habit is saved.

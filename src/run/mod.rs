@@ -26,7 +26,7 @@ pub use demo::{DemoArm, DemoReport, OBSERVE_DAYS, run_demo};
 #[cfg(feature = "sim")]
 pub use experiment::{
     ExperimentConfig, ExperimentError, ExperimentRun, Job, NotLearned, Runs, Shard, ShardRun, jobs, merge_shards, plan,
-    read_experiment, read_summary, record_experiment, run_experiment, run_shard, write_csv,
+    read_claims, read_experiment, read_summary, record_experiment, run_experiment, run_shard, write_csv,
 };
 #[cfg(feature = "sim")]
 pub use household::build_household;

@@ -91,6 +91,14 @@ fn the_same_experiment_gives_the_same_csv() {
             assert_eq!((image.width(), image.height()), (1500, 420), "{}", png.display());
         }
     }
+    // The tables the README shows, written by the command: one row per method of the summary,
+    // one per habit × object set in the claims and the causes.
+    let tables = |name: &str| std::fs::read_to_string(a.path().join("tables").join(name)).unwrap();
+    assert_eq!(tables("methods.md").lines().count(), 2 + methods.len());
+    assert!(tables("methods.md").contains("| irl | "));
+    assert_eq!(tables("claims.md").lines().count(), 2 + 2);
+    assert!(tables("claims.md").contains("| cool_and_airy / no thermometer | "));
+    assert_eq!(tables("errors.md").lines().count(), 2 + 1);
     // The runs' logs are kept.
     assert!(a.path().join("runs/cool_and_airy_seed1_new_observations.csv").exists());
     // The recording holds every curve and the claims, and rerun reads it.
@@ -181,4 +189,23 @@ fn reused_runs_are_read_and_a_learn_table_applies_to_every_method() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("with_filter.toml") && stderr.contains("filters"), "{stderr}");
+}
+
+#[test]
+fn the_committed_tables_are_what_plot_experiment_writes_from_the_committed_summary() {
+    // The README's experiment tables are these files (CI's .ci/check-readme compares them); here
+    // the files are made again from the summary and report beside them, so none is typed.
+    let out = crate::support::tempdir().unwrap();
+    let status = habitbot()
+        .args(["plot-experiment", "--summary", "docs/results/paper/summary.csv", "--out"])
+        .arg(out.path())
+        .current_dir(repo(""))
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for name in ["methods.md", "claims.md", "errors.md"] {
+        let made = std::fs::read_to_string(out.path().join("tables").join(name)).unwrap();
+        let committed = std::fs::read_to_string(repo("docs/results/paper/tables").join(name)).unwrap();
+        assert_eq!(made, committed, "docs/results/paper/tables/{name}: run the plot-experiment command again");
+    }
 }

@@ -74,8 +74,9 @@ fn a_day_in_the_small_house_runs_from_the_estimate_within_3_cm() {
     assert_eq!(summary.visits_reached, summary.visits_planned, "{:?}", summary.unreachable);
     assert_eq!(summary.wall_contacts, 0);
     assert!(l.ate_rmse_m <= 0.03 && l.heading_rmse_deg <= 1.0 && l.lost_secs == 0.0, "{l:?}");
-    // KLD-sampling shrinks a converged filter from 2,000 towards its minimum.
-    let least = scenario.file.localisation.min_particles as f64;
+    // KLD-sampling shrinks a converged filter from 2,000 towards its minimum (the floor of a
+    // confident filter).
+    let least = scenario.file.localisation.confident_particles as f64;
     assert!(l.mean_particles >= least && l.mean_particles < 1500.0, "{l:?}");
     assert!(summary.perception.agreeing == summary.perception.observations, "{:?}", summary.perception);
 }

@@ -1,9 +1,10 @@
 //! Integration tests: one binary, one module per concern. Without the `sim` feature only the
-//! learner's (`habits`, `irl`, `learning_cli`, `layering`, `real_homes`) are built.
+//! learner's (`habits`, `import`, `irl`, `learning_cli`, `layering`, `real_homes`) are built.
 #![allow(clippy::unwrap_used, reason = "tests fail loudly on unexpected errors")]
 
 mod causes;
 mod habits;
+mod import;
 mod irl;
 mod layering;
 mod learning_cli;

@@ -134,3 +134,45 @@ fn an_unsure_reading_sends_the_robot_closer_for_a_second_look() {
     assert!(summary.unreachable.is_empty(), "{:?}", summary.unreachable);
     assert_eq!(summary.wall_contacts, 0);
 }
+
+#[test]
+fn a_confidence_outside_0_to_1_and_a_number_too_large_are_refused_by_name() {
+    let dir = crate::support::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("tests/fixtures/observations/two_days.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    // The log with the second row's (line 3's) field `name` set to `value`.
+    let read_with = |name: &str, value: &str| {
+        let lines: Vec<String> = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| {
+                let mut fields: Vec<&str> = l.split(',').collect();
+                if i == 2 {
+                    fields[column(name)] = value;
+                }
+                fields.join(",")
+            })
+            .collect();
+        let path = dir.path().join("log.csv");
+        std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+        read_observations(&path).map(|_| ()).map_err(|e| e.to_string())
+    };
+    assert_eq!(read_with("front_door_confidence", "0.5"), Ok(()));
+    let err = read_with("front_door_confidence", "7").unwrap_err();
+    assert!(
+        err.ends_with("log.csv: row 3, column front_door_confidence: 7 is out of range: a confidence lies in 0–1"),
+        "{err}"
+    );
+    assert!(read_with("thermometer_confidence", "-0.1").is_err());
+    // 1e308 is a number, too large for the 32 bits the log's values are read into; "warm" is none.
+    let err = read_with("outdoor_c", "1e308").unwrap_err();
+    assert!(
+        err.ends_with("row 3, column outdoor_c: 1e308 is out of range: a number here lies within ±3.4e38"),
+        "{err}"
+    );
+    let err = read_with("outdoor_c", "warm").unwrap_err();
+    assert!(err.ends_with("row 3, column outdoor_c: \"warm\" is not a number"), "{err}");
+    let err = read_with("thermometer", "1e39").unwrap_err();
+    assert!(err.contains("column thermometer: 1e39 is out of range"), "{err}");
+}

@@ -39,11 +39,13 @@ fn one_two_and_three_shards_merge_to_what_the_unsharded_run_writes() {
     let whole = dir.path().join("whole");
     let (code, stderr) = experiment(&["--config", TINY, "--out", path(&whole)]);
     assert_eq!(code, Some(0), "{stderr}");
-    let written: Vec<String> = std::fs::read_dir(&whole)
+    let mut written: Vec<String> = std::fs::read_dir(&whole)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .filter(|name| name != "runs" && name != "experiment.rrd")
+        .filter(|name| name != "runs" && name != "experiment.rrd" && name != "tables")
         .collect();
+    // The tables too, in their folder.
+    written.extend(["tables/methods.md", "tables/claims.md", "tables/errors.md"].map(String::from));
     assert!(written.iter().any(|n| n.ends_with(".png")) && written.contains(&"report.json".to_string()));
     let mut shards_of_two = Vec::new();
     for n in 1..=3 {

@@ -61,42 +61,110 @@ pub fn run(args: &[&str]) -> (Option<i32>, String) {
     (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
 }
 
-/// rerun's own CLI, which reads recordings independently of our writer. `.ci/run` installs it
-/// into `.venv-rerun`; `HABITBOT_RERUN` may point elsewhere.
+/// The version of rerun's SDK we write with (Cargo.toml pins the crate to it): the CLI that
+/// checks our recordings must be the same.
+#[cfg(feature = "sim")]
+const RERUN_VERSION: &str = "0.36.3";
+
+/// rerun's own CLI, which reads recordings independently of our writer: `HABITBOT_RERUN` if
+/// set, else the one in the tests' own virtual environment (see [`tools_venv`]).
 #[cfg(feature = "sim")]
 pub fn rerun_cli() -> Command {
-    let candidates = [
-        std::env::var_os("HABITBOT_RERUN").map(PathBuf::from),
-        Some(repo(".venv-rerun/bin/rerun")),
-        Some(PathBuf::from("rerun")),
-    ];
-    for candidate in candidates.into_iter().flatten() {
-        if Command::new(&candidate).arg("--version").output().is_ok_and(|o| o.status.success()) {
-            return Command::new(candidate);
-        }
+    let cli = std::env::var_os("HABITBOT_RERUN").map_or_else(|| tools_venv().join("bin/rerun"), PathBuf::from);
+    if !Command::new(&cli).arg("--version").output().is_ok_and(|o| o.status.success()) {
+        panic!(
+            "rerun's CLI {} does not run (HABITBOT_RERUN names it, or the tests' virtual environment)",
+            cli.display()
+        );
     }
-    panic!(
-        "rerun's CLI is needed to check recordings: python3 -m venv .venv-rerun && \
-         .venv-rerun/bin/pip install rerun-sdk==0.36.3 (or set HABITBOT_RERUN)"
-    );
+    Command::new(cli)
 }
 
-/// A Python with Pillow, for image transforms made by another library than ours: the one in
-/// rerun's virtual environment (`rerun-sdk` needs Pillow; `.ci/run` makes sure of it), or
-/// `HABITBOT_PYTHON`.
+/// A Python with Pillow, for image transforms made by another library than ours:
+/// `HABITBOT_PYTHON` if set, else the one beside `HABITBOT_RERUN` if it has Pillow, else the
+/// tests' own virtual environment's.
 #[cfg(feature = "sim")]
 pub fn pillow_python() -> Command {
-    let beside_rerun = std::env::var_os("HABITBOT_RERUN").map(|r| PathBuf::from(r).with_file_name("python"));
-    let candidates = [
-        std::env::var_os("HABITBOT_PYTHON").map(PathBuf::from),
-        beside_rerun,
-        Some(repo(".venv-rerun/bin/python")),
-        Some(PathBuf::from("python3")),
-    ];
-    for candidate in candidates.into_iter().flatten() {
-        if Command::new(&candidate).args(["-c", "import PIL"]).output().is_ok_and(|o| o.status.success()) {
-            return Command::new(candidate);
-        }
+    let has_pillow =
+        |python: &Path| Command::new(python).args(["-c", "import PIL"]).output().is_ok_and(|o| o.status.success());
+    let python = if let Some(named) = std::env::var_os("HABITBOT_PYTHON") {
+        PathBuf::from(named)
+    } else {
+        let beside_rerun = std::env::var_os("HABITBOT_RERUN").map(|r| PathBuf::from(r).with_file_name("python"));
+        beside_rerun.filter(|p| has_pillow(p)).unwrap_or_else(|| tools_venv().join("bin/python"))
+    };
+    if !has_pillow(&python) {
+        panic!(
+            "{} cannot import Pillow (HABITBOT_PYTHON names it, or the tests' virtual environment)",
+            python.display()
+        );
     }
-    panic!("a Python with Pillow is needed: .venv-rerun/bin/pip install pillow (or set HABITBOT_PYTHON)");
+    Command::new(python)
+}
+
+/// The tests' virtual environment, with rerun's CLI at the SDK's version and Pillow, made on
+/// first use under the build folder (`target/tmp`; `cargo clean` removes it) so that
+/// `cargo test` needs no step before it. A lock file keeps test processes run side by side from
+/// making it twice; a marker written last tells a whole one from one cut short, which is made
+/// again. Panics, saying what is missing, if Python 3 or the package registry is not there.
+#[cfg(feature = "sim")]
+fn tools_venv() -> &'static Path {
+    static VENV: std::sync::OnceLock<Result<PathBuf, String>> = std::sync::OnceLock::new();
+    match VENV.get_or_init(make_tools_venv) {
+        Ok(path) => path,
+        Err(problem) => panic!("{problem}"),
+    }
+}
+
+#[cfg(feature = "sim")]
+fn make_tools_venv() -> Result<PathBuf, String> {
+    let build = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let venv = build.join(format!("venv-rerun-{RERUN_VERSION}"));
+    let ready = venv.join("habitbot-ready");
+    if ready.exists() {
+        return Ok(venv);
+    }
+    let io =
+        |what: &str, e: std::io::Error| format!("the tests' virtual environment in {}: {what}: {e}", build.display());
+    std::fs::create_dir_all(build).map_err(|e| io("cannot make the folder", e))?;
+    let lock = std::fs::File::create(build.join(format!("venv-rerun-{RERUN_VERSION}.lock")))
+        .map_err(|e| io("cannot make the lock file", e))?;
+    lock.lock().map_err(|e| io("cannot take the lock", e))?;
+    if ready.exists() {
+        return Ok(venv);
+    }
+    let _ = std::fs::remove_dir_all(&venv);
+    eprintln!("making {} (rerun-sdk {RERUN_VERSION} and Pillow, once) …", venv.display());
+    let made = Command::new("python3").args(["-m", "venv"]).arg(&venv).output();
+    match made {
+        Err(e) => {
+            return Err(format!(
+                "Python 3 is needed to check recordings with rerun's own CLI (python3: {e}); install it, \
+                 or set HABITBOT_RERUN to a rerun {RERUN_VERSION} CLI and HABITBOT_PYTHON to a Python with Pillow"
+            ));
+        }
+        Ok(out) if !out.status.success() => {
+            return Err(format!(
+                "python3 -m venv {} failed (on Debian and Ubuntu the venv module is the package python3-venv): {}",
+                venv.display(),
+                String::from_utf8_lossy(&out.stderr).trim()
+            ));
+        }
+        Ok(_) => {}
+    }
+    let pip = Command::new(venv.join("bin/pip"))
+        .args(["install", "--quiet", "--disable-pip-version-check"])
+        .arg(format!("rerun-sdk=={RERUN_VERSION}"))
+        .arg("pillow")
+        .output()
+        .map_err(|e| io("cannot run its pip", e))?;
+    if !pip.status.success() {
+        return Err(format!(
+            "could not install rerun-sdk=={RERUN_VERSION} and Pillow from the package registry into {}: {}",
+            venv.display(),
+            String::from_utf8_lossy(&pip.stderr).trim()
+        ));
+    }
+    std::fs::write(&ready, RERUN_VERSION).map_err(|e| io("cannot write its marker", e))?;
+    Ok(venv)
 }

@@ -236,3 +236,57 @@ fn weather_info_prints_the_period_and_missing_values() {
     assert_eq!(json["missing"]["rain"], 183 * 24 + 8);
     assert!(Path::new(json["file"].as_str().unwrap()).ends_with("tampa_tmy3.epw"));
 }
+
+/// A copy of `source` in a fresh folder with its line `line` (1 = the first) replaced by what
+/// `edit` makes of it; the folder goes when the guard is dropped.
+fn edited(source: &str, line: usize, edit: impl Fn(&str) -> String) -> (crate::support::TempDir, String) {
+    let dir = crate::support::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo(source)).unwrap();
+    let lines: Vec<String> =
+        text.lines().enumerate().map(|(i, l)| if i + 1 == line { edit(l) } else { l.to_string() }).collect();
+    let name = std::path::Path::new(source).file_name().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let path = path.to_str().unwrap().to_string();
+    (dir, path)
+}
+
+/// Field `index` (0-based) of a comma-separated line set to `value`.
+fn with_field(line: &str, index: usize, value: &str) -> String {
+    let mut fields: Vec<&str> = line.split(',').collect();
+    fields[index] = value;
+    fields.join(",")
+}
+
+#[test]
+fn an_epw_data_line_with_other_than_35_fields_is_refused() {
+    // Line 10 is the second hour's row; cut to 6 fields it is no EPW record, not one of
+    // missing values.
+    let (_dir, path) = edited("assets/weather/tampa_tmy3.epw", 10, |_| "1986,7,1,1,60,broken".into());
+    assert_weather_error(&[&path], &["tampa_tmy3.epw: row 10: 6 fields, where an EPW data line has 35"]);
+    // One field too many is refused as well.
+    let (_dir, path) = edited("assets/weather/tampa_tmy3.epw", 12, |l| format!("{l},0"));
+    assert_weather_error(&[&path], &["tampa_tmy3.epw: row 12: 36 fields"]);
+}
+
+#[test]
+fn an_epw_value_outside_its_unit_s_range_is_refused() {
+    // Field 8 is the relative humidity [%]; 500 is below its missing code (999) and no humidity.
+    let (_dir, path) = edited("assets/weather/tampa_tmy3.epw", 11, |l| with_field(l, 8, "500"));
+    assert_weather_error(&[&path], &["row 11", "relative humidity", "500.00 % is outside 0..100 %"]);
+}
+
+#[test]
+fn a_number_too_large_is_told_apart_from_text_that_is_no_number() {
+    // bad_number.csv's row 4 holds "warm" in `temp` (°F); rows 2 and 3 are good.
+    let (_dir, path) = edited("tests/fixtures/weather/bad_number.csv", 3, |l| with_field(l, 5, "1e309"));
+    assert_weather_error(&[&path], &["row 3", "column temp", "\"1e309\" is out of range"]);
+    // 1e308 is a number (f64 holds it), but no temperature: refused by its unit's range. In °F
+    // its conversion, (1e308 − 32)·5/9, passes f64's largest on the way (1e308·5); in °C
+    // (the humidity's percent) it is quoted.
+    let (_dir, path) = edited("tests/fixtures/weather/bad_number.csv", 3, |l| with_field(l, 5, "1e308"));
+    assert_weather_error(&[&path], &["row 3", "column temp", "out of range once converted to °C"]);
+    let (_dir, path) = edited("tests/fixtures/weather/bad_number.csv", 3, |l| with_field(l, 7, "1e308"));
+    assert_weather_error(&[&path], &["row 3", "column humid", "1.000e308 % is outside 0..100 %"]);
+    assert_weather_error(&["tests/fixtures/weather/bad_number.csv"], &["row 4", "\"warm\" is not a number"]);
+}

@@ -6,6 +6,7 @@ use chrono::{NaiveDate, NaiveDateTime};
 use serde::{Deserialize, Serialize};
 
 use crate::toml_error::describe_toml_error;
+use crate::vocab::read_number;
 
 use super::units::{DepthUnit, HumidityUnit, SpeedUnit, TemperatureUnit};
 use super::{Quantity, WeatherError, WeatherRecord};
@@ -286,11 +287,7 @@ pub fn read_csv(path: &Path, mapping: &CsvMapping) -> Result<Vec<WeatherRecord>,
             if mapping.missing.iter().any(|m| m == text) {
                 return Ok(None);
             }
-            text.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .map(Some)
-                .ok_or_else(|| bad(i, format!("\"{text}\" is not a number")))
+            read_number(text, f64::MAX).map(Some).map_err(|problem| bad(i, problem.describe(text)))
         };
         let time = match time {
             TimeIndex::Timestamp(i) => parse_timestamp(cell(i))

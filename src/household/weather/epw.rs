@@ -12,8 +12,11 @@ use std::path::Path;
 use chrono::{Datelike, NaiveDate, TimeDelta};
 
 use super::{Quantity, WeatherError, WeatherRecord};
+use crate::vocab::read_number;
 
 const HEADER_LINES: usize = 8;
+/// The fields of a data line (the manual's N1 … N35): a line with fewer or more is not one.
+const FIELDS: usize = 35;
 /// The year of spliced typical-year rows: not a leap year, like a typical year.
 const NOMINAL_YEAR: i32 = 2001;
 
@@ -33,6 +36,9 @@ pub fn read_epw(path: &Path) -> Result<Vec<WeatherRecord>, WeatherError> {
             continue;
         }
         let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != FIELDS {
+            return Err(WeatherError::FieldCount { file, row, found: fields.len(), wanted: FIELDS });
+        }
         let bad = |column: &str, problem: String| WeatherError::Value {
             file: file.clone(),
             row,
@@ -41,7 +47,7 @@ pub fn read_epw(path: &Path) -> Result<Vec<WeatherRecord>, WeatherError> {
         };
         let field = |i: usize, name: &str| -> Result<f64, WeatherError> {
             let text = fields.get(i).map(|s| s.trim()).unwrap_or("");
-            text.parse::<f64>().map_err(|_| bad(name, format!("\"{text}\" is not a number")))
+            read_number(text, f64::MAX).map_err(|problem| bad(name, problem.describe(text)))
         };
         let whole = |i: usize, name: &str| -> Result<u32, WeatherError> {
             let value = field(i, name)?;
@@ -61,9 +67,6 @@ pub fn read_epw(path: &Path) -> Result<Vec<WeatherRecord>, WeatherError> {
             .map(|midnight| midnight + TimeDelta::hours(i64::from(hour)))
             .ok_or_else(|| bad("hour", format!("month {month}, day {day}, hour {hour} is not a valid time")))?;
         let value = |i: usize, name: &str, missing_at: f64, quantity: Quantity| -> Result<Option<f64>, WeatherError> {
-            if fields.len() <= i {
-                return Ok(None);
-            }
             let v = field(i, name)?;
             (v < missing_at).then(|| quantity.check(v).map_err(|problem| bad(name, problem))).transpose()
         };

@@ -78,6 +78,18 @@ pub enum WeatherError {
         /// The CSV file.
         file: PathBuf,
     },
+    /// An EPW data line with other than its 35 fields.
+    #[error("{}: row {row}: {found} fields, where an EPW data line has {wanted}", file.display())]
+    FieldCount {
+        /// The file.
+        file: PathBuf,
+        /// Its line (1 = the first).
+        row: usize,
+        /// The fields it has.
+        found: usize,
+        /// The fields it should have.
+        wanted: usize,
+    },
     /// A value could not be read.
     #[error("{}: row {row}, column {column}: {problem}", file.display())]
     Value {
@@ -172,12 +184,20 @@ impl Quantity {
     /// `value` if it lies in the range, else what is wrong (a unit or a sensor fault).
     pub fn check(self, value: f64) -> Result<f64, String> {
         let (low, high, unit) = self.range();
-        if (low..=high).contains(&value) {
+        if value.is_infinite() {
+            // A huge reading (1e308 °F) that the unit's conversion took past any number.
+            Err(format!("out of range once converted to {unit} (beyond ±{:.1e})", f64::MAX))
+        } else if (low..=high).contains(&value) {
             Ok(value)
         } else {
-            Err(format!("{value:.2} {unit} is outside {low}..{high} {unit}"))
+            Err(format!("{} {unit} is outside {low}..{high} {unit}", short_number(value)))
         }
     }
+}
+
+/// `value` to two places, or in scientific notation where that would run to many digits (1e308).
+fn short_number(value: f64) -> String {
+    if value.abs() < 1e6 { format!("{value:.2}") } else { format!("{value:.3e}") }
 }
 
 /// One row as read, in simulation units; `None` where the file says the value is missing.

@@ -1,4 +1,5 @@
-//! The filter's beams: which it skips, which it asks for, and when a scan is too weak to judge by.
+//! The filter's beams (which it skips, which it asks for, when a scan is too weak to judge by), when
+//! it finds itself lost, and which of its hypotheses it reports.
 
 use rand::SeedableRng;
 use rapier2d::math::Vector;
@@ -122,4 +123,54 @@ fn a_filter_sure_of_itself_weighs_on_the_confident_beams_and_one_that_is_not_on_
     // Told to search again about a pose: not sure any more.
     filter.widen(truth, 1.0, 0.5);
     assert_eq!(filter.correct(&scan(truth, 0.0), &field), config.beams);
+}
+
+#[test]
+fn a_filter_sure_of_the_wrong_place_finds_itself_lost_although_beam_skipping_hides_the_misfit() {
+    let config = LocalisationConfig { confident_beams: 60, ..LocalisationConfig::default() };
+    let map = room();
+    let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
+    let believed = Pose::new(1.5, 2.0, 0.0);
+    let mut filter = ParticleFilter::around(config, believed, ChaCha8Rng::seed_from_u64(4));
+    for _ in 0..5 {
+        filter.correct(&scan(believed, 0.0), &field);
+    }
+    assert!(!filter.asks_much());
+    // The robot is 1 m further along x than the filter believes. Seen from where it believes,
+    // the beams that end on the walls along x still end on them, 1 m along; those that end on
+    // the walls across x end 1 m off a wall, more than beam skipping's 0.5 m, and are skipped.
+    let truth = Pose::new(2.5, 2.0, 0.0);
+    let kept = filter.correct(&scan(truth, 0.0), &field);
+    assert!(kept > 6 && kept < 60, "some beams, not almost all, skipped: {kept} kept");
+    // The kept beams fit as well as ever: judged by their likelihood alone the filter would
+    // stay sure. More than 40 % of the usable beams skipped, three scans in a row, it is lost.
+    assert!(kept < 36, "{kept} of 60 kept: more than 40 % skipped");
+    assert!(!filter.asks_much(), "one scan is not yet lost");
+    for _ in 0..2 {
+        filter.correct(&scan(truth, 0.0), &field);
+    }
+    assert!(filter.asks_much(), "asked for {:.3}", filter.injection(&field));
+}
+
+#[test]
+fn the_estimate_is_the_heaviest_hypothesis_and_its_spread_says_there_are_two() {
+    let config = LocalisationConfig::default();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    // 70 % of the weight about (1, 1) facing along x, on a bin's corner (the bins are 1 m),
+    // 30 % about (11, 1) facing the other way: places alike, 10 m apart.
+    let near = Pose::new(1.0, 1.0, 0.0);
+    let far = Pose::new(11.0, 1.0, std::f32::consts::PI);
+    let mut particles = draw_around(140, near, 0.05, 0.02, &mut rng);
+    particles.extend(draw_around(60, far, 0.05, 0.02, &mut rng));
+    for (k, p) in particles.iter_mut().enumerate() {
+        p.weight = if k < 140 { 0.7 / 140.0 } else { 0.3 / 60.0 };
+    }
+    let filter = ParticleFilter::with(config, particles, rng);
+    let estimate = filter.estimate();
+    // The mean of the whole cloud would be x = 0.7·1 + 0.3·11 = 4 m; the heavier hypothesis's
+    // mean is within a few σ/√140 ≈ 4 mm of (1, 1).
+    assert!((estimate.pose.position() - near.position()).length() < 0.02, "{:?}", estimate.pose);
+    assert!(estimate.pose.yaw_rad.abs() < 0.01);
+    // About it, the other hypothesis spreads x by 0.3·10² = 30 m²: not converged.
+    assert!(estimate.covariance[0][0] > 25.0 && !estimate.converged());
 }

@@ -24,7 +24,8 @@ pub use self::shard::{Job, Shard, jobs, plan};
 use super::patrol::{PatrolOptions, run_patrol};
 use crate::Error;
 use crate::eval::{
-    ClaimRow, OccupantChange, ResultRow, Split, SummaryRow, Variant, claims, plot_curves, read_occupant_log, summarise,
+    ClaimRow, OccupantChange, ResultRow, Split, SummaryRow, Variant, claims, experiment_tables, plot_curves,
+    read_occupant_log, read_summary_rows, summarise,
 };
 use crate::habits::LearnConfig;
 use crate::household::Habit;
@@ -51,27 +52,9 @@ pub enum ExperimentError {
         /// Where and what, as `line 6 (`repeats = 3`): unknown field ...`.
         problem: String,
     },
-    /// A CSV file that could not be opened.
-    #[error("{}: cannot read: {error}", path.display())]
-    ReadCsv {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        error: csv::Error,
-    },
     /// Shards that do not make one experiment (a message naming which).
     #[error("experiment merge: {0}")]
     Shards(String),
-    /// A summary.csv row that is not one.
-    #[error("{}: row {line}: {error}", path.display())]
-    SummaryRow {
-        /// The file.
-        path: PathBuf,
-        /// The line, 1 = the header.
-        line: usize,
-        /// Why.
-        error: csv::Error,
-    },
 }
 
 /// An experiment (TOML; paths relative to the file).
@@ -369,7 +352,8 @@ pub fn merge_shards(folders: &[PathBuf], out: &Path, blueprint: bool) -> Result<
     write_outputs(&config, out, rows, not_learned, blueprint)
 }
 
-/// Writes an experiment's results.csv, summary.csv, report.json, experiment.rrd and figures.
+/// Writes an experiment's results.csv, summary.csv, report.json, experiment.rrd, figures and
+/// tables (`tables/*.md`).
 fn write_outputs(
     config: &ExperimentConfig,
     out: &Path,
@@ -387,6 +371,7 @@ fn write_outputs(
     crate::write_json(&out.join("report.json"), &report)?;
     record_experiment(config, &summary, &claims, &out.join("experiment.rrd"), blueprint)?;
     let figures = plot_curves(&summary, out)?;
+    experiment_tables(&summary, &claims, config.observe_days).write(&out.join("tables"))?;
     let runs = config.habits.len() as u64 * config.seeds * 2;
     Ok(ExperimentRun { runs, rows, claims, figures, not_learned })
 }
@@ -432,13 +417,20 @@ pub fn record_experiment(
 
 /// Reads a `summary.csv` an experiment wrote.
 pub fn read_summary(path: &Path) -> Result<Vec<SummaryRow>, ExperimentError> {
-    let file = || path.to_path_buf();
-    let mut reader = csv::Reader::from_path(path).map_err(|error| ExperimentError::ReadCsv { path: file(), error })?;
-    reader
-        .deserialize()
-        .enumerate()
-        .map(|(i, row)| row.map_err(|error| ExperimentError::SummaryRow { path: file(), line: i + 2, error }))
-        .collect()
+    read_summary_rows(path).map_err(|problem| ExperimentError::Invalid { path: path.to_path_buf(), problem })
+}
+
+/// The claims of the `report.json` an experiment wrote.
+pub fn read_claims(path: &Path) -> Result<Vec<ClaimRow>, ExperimentError> {
+    let invalid = |problem: String| ExperimentError::Invalid { path: path.to_path_buf(), problem };
+    let text =
+        std::fs::read_to_string(path).map_err(|error| ExperimentError::Read { path: path.to_path_buf(), error })?;
+    #[derive(Deserialize)]
+    struct Report {
+        claims: Vec<ClaimRow>,
+    }
+    let report: Report = serde_json::from_str(&text).map_err(|e| invalid(format!("`claims`: {e}")))?;
+    Ok(report.claims)
 }
 
 /// Writes `rows` as CSV to `path`.
