@@ -297,3 +297,140 @@ fn the_commented_example_mapping_loads() {
         ]
     );
 }
+
+/// Writes `records` (a log's rows, objects named `objects`) as a Home Assistant history CSV: each
+/// column an entity, a line wherever its value changes, at the row's local time in New York as
+/// UTC; an empty cell is `unavailable`.
+#[cfg(feature = "sim")]
+fn as_home_assistant(objects: &[String], records: &[habitbot::obslog::ObservationRecord], path: &std::path::Path) {
+    use chrono::TimeZone;
+    let mut last: HashMap<String, String> = HashMap::new();
+    let mut lines = vec!["entity_id,state,last_changed".to_string()];
+    for record in records {
+        let local = record.local_time.unwrap();
+        let utc =
+            chrono_tz::America::New_York.from_local_datetime(&local).single().unwrap().with_timezone(&chrono::Utc);
+        let number = |v: Option<f32>| v.map_or("unavailable".to_string(), |v| format!("{v}"));
+        let mut states: Vec<(String, String)> = habitbot::obslog::Weather::COLUMNS
+            .iter()
+            .enumerate()
+            .map(|(i, name)| (format!("sensor.{name}"), number(record.weather.value(i))))
+            .collect();
+        states.push(("person.occupant".into(), if record.occupant.is_some() { "home" } else { "not_home" }.into()));
+        for (name, percept) in &record.objects {
+            debug_assert!(objects.contains(name));
+            let state = percept.as_ref().map_or("unavailable".to_string(), |p| p.text());
+            states.push((
+                format!("{}.{name}", if state.parse::<f32>().is_ok() { "sensor" } else { "input_select" }),
+                state,
+            ));
+        }
+        for (entity, state) in states {
+            if last.get(&entity) != Some(&state) {
+                lines.push(format!("{entity},{state},{}", utc.format("%Y-%m-%dT%H:%M:%S%.3fZ")));
+                last.insert(entity, state);
+            }
+        }
+    }
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+}
+
+#[cfg(feature = "sim")]
+#[test]
+fn a_simulated_home_written_as_a_home_assistant_history_imports_back_to_its_own_log_and_habit() {
+    use habitbot::{PatrolOptions, Scenario, run_patrol};
+    let dir = tempdir().unwrap();
+    let truth = dir.path().join("truth.csv");
+    let scenario = Scenario::load(&repo("assets/scenarios/small_house.toml")).unwrap();
+    let options =
+        PatrolOptions { days: 3.0, recording: None, progress: false, truth: Some(truth.clone()), ..Default::default() };
+    run_patrol(&scenario, &options, &std::sync::atomic::AtomicBool::new(false)).unwrap();
+    let (objects, records) = read_observations(&truth).unwrap();
+    let history = dir.path().join("history.csv");
+    as_home_assistant(&objects, &records, &history);
+    // The door's states are the log's own words (an input_select); the thermometer a sensor.
+    let mut mapping = String::from("time_zone = \"America/New_York\"\n[objects]\n");
+    for name in &objects {
+        let (domain, kind) = if name == "thermometer" {
+            ("sensor", "thermometer")
+        } else if name.contains("door") {
+            ("input_select", "door")
+        } else {
+            ("input_select", "switch")
+        };
+        mapping.push_str(&format!("{name} = {{ entity = \"{domain}.{name}\", kind = \"{kind}\" }}\n"));
+    }
+    mapping.push_str("[columns]\noccupant_seen = \"person.occupant\"\n");
+    for name in habitbot::obslog::Weather::COLUMNS {
+        mapping.push_str(&format!("{name} = \"sensor.{name}\"\n"));
+    }
+    let mapping_path = dir.path().join("mapping.toml");
+    std::fs::write(&mapping_path, mapping).unwrap();
+    let imported = dir.path().join("imported.csv");
+    let (code, _, stderr) = import(&[
+        "--from",
+        "home-assistant",
+        "--mapping",
+        mapping_path.to_str().unwrap(),
+        "--every",
+        "30m",
+        "--out",
+        imported.to_str().unwrap(),
+        history.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let (imported_objects, back) = read_observations(&imported).unwrap();
+    let mut sorted = objects.clone();
+    sorted.sort();
+    assert_eq!(imported_objects, sorted);
+    // The patrols start every 30 minutes on the home's clock, so the grid is theirs: row for row
+    // the same times, states and weather (the history changes only at a row, so no row of its
+    // own). Only the occupant's place is not in a history: seen, place unknown.
+    assert_eq!(back.len(), records.len(), "the grid's rows against the patrols'");
+    for (a, b) in records.iter().zip(&back) {
+        assert_eq!(a.local_time, b.local_time);
+        assert_eq!(a.time_secs - records[0].time_secs, b.time_secs);
+        assert_eq!(a.weather, b.weather, "{:?}", a.local_time);
+        assert_eq!(a.occupant.is_some(), b.occupant.is_some(), "{:?}", a.local_time);
+        for (name, percept) in &a.objects {
+            let other = b.objects.iter().find(|(n, _)| n == name).unwrap();
+            assert_eq!(
+                percept.as_ref().map(|p| p.text()),
+                other.1.as_ref().map(|p| p.text()),
+                "{name} at {:?}",
+                a.local_time
+            );
+        }
+    }
+    // Learned from either, the habit decides the same at every row of the last day.
+    let decide = |log: &std::path::Path, name: &str| -> String {
+        let model = dir.path().join(format!("{name}.json"));
+        let out =
+            habitbot().args(["learn", "--log"]).arg(log).args(["--days", "2", "--out"]).arg(&model).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let out = habitbot()
+            .args(["decide", "--model"])
+            .arg(&model)
+            .arg("--log")
+            .arg(log)
+            .args(["--from-day", "2"])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let (own, from_history) = (decide(&truth, "own"), decide(&imported, "imported"));
+    assert!(own.lines().count() >= 40, "{own}");
+    assert_eq!(own.lines().count(), from_history.lines().count());
+    // The same decisions; the gains to the solver's rounding (the logs' columns come in another
+    // order, so its sums run in another order).
+    for (a, b) in own.lines().zip(from_history.lines()) {
+        let (a, b): (serde_json::Value, serde_json::Value) =
+            (serde_json::from_str(a).unwrap(), serde_json::from_str(b).unwrap());
+        assert_eq!(
+            (&a["time_secs"], &a["agreeable"], &a["changes"]),
+            (&b["time_secs"], &b["agreeable"], &b["changes"])
+        );
+        assert!((a["gain"].as_f64().unwrap() - b["gain"].as_f64().unwrap()).abs() < 1e-6, "{a} against {b}");
+    }
+}

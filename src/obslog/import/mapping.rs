@@ -210,10 +210,11 @@ fn read_text(source: &Source, target: &Target, text: &str) -> Result<Reading, St
     match target {
         Target::Object(Kind::Door) => match lower.as_str() {
             "open" | "on" | "opening" | "unlocked" => Ok(Reading::Object(ObjectState::Door(DoorState::Open))),
+            "half_open" => Ok(Reading::Object(ObjectState::Door(DoorState::HalfOpen))),
             "closed" | "close" | "off" | "closing" | "locked" => {
                 Ok(Reading::Object(ObjectState::Door(DoorState::Closed)))
             }
-            _ => Err(format!("state \"{text}\" is not one a door reads (open/closed, on/off)")),
+            _ => Err(format!("state \"{text}\" is not one a door reads (open/half_open/closed, on/off)")),
         },
         Target::Object(Kind::Switch) => match lower.as_str() {
             "off" => Ok(Reading::Object(ObjectState::Switch { on: false })),
