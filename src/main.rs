@@ -53,13 +53,16 @@ fn import(
         cli::FromArg::HomeAssistant => import::HistoryFormat::HomeAssistant,
         cli::FromArg::Events => import::HistoryFormat::Events,
     };
-    let (Some(mapping), Some(out)) = (mapping, out) else {
+    if suggest {
         // Event files' local times are read as UTC here: the suggestion needs only the states.
         let changes = import::read_all(files, format, chrono_tz::UTC)?;
         print!("{}", import::suggest(&changes));
         return Ok(());
+    }
+    // clap asks for both unless --suggest-mapping is given.
+    let (Some(mapping), Some(out)) = (mapping, out) else {
+        return Err(Error::Option { option: "mapping", problem: "--mapping and --out are needed to import".into() });
     };
-    debug_assert!(!suggest);
     let every_secs = import::parse_every(every)?;
     let mapping = import::Mapping::load(mapping)?;
     let changes = import::read_all(files, format, mapping.zone)?;
@@ -67,7 +70,7 @@ fn import(
     for object in report.objects.iter().filter(|o| o.between_grid_instants > 0) {
         eprintln!(
             "habitbot: {}: {} of its {} changes fall between two instants of the {every} grid (changed and changed back); \
-             rows at each change keep them (a grid of {:.0} s or finer would on its own)",
+             rows at those changes keep them (a grid of {:.0} s or finer would on its own)",
             object.name,
             object.between_grid_instants,
             object.changes,

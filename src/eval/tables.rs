@@ -75,6 +75,8 @@ fn methods_table(summary: &[SummaryRow], days: usize) -> String {
             .min_by(f64::total_cmp)
             .map(|best| format!("{best:.2}"))
     };
+    let (best_same, best_new) = (best_r_d(Split::SameWeather), best_r_d(Split::NewCues));
+    let best = |split: Split| if split == Split::SameWeather { &best_same } else { &best_new };
     let mut out = String::from(
         "| method | same weather r_A | balanced | r_D (right of points) | new cues r_A | balanced | r_D (right of points) |\n\
          |---|---|---|---|---|---|---|\n",
@@ -93,7 +95,7 @@ fn methods_table(summary: &[SummaryRow], days: usize) -> String {
             let points: usize = rows.iter().map(|r| r.decision_points).sum();
             let r_d = r_d(&rows).map_or("-".to_string(), |v| {
                 let text = format!("{v:.2}");
-                if Variant::LEARNED.contains(&variant) && Some(&text) == best_r_d(split).as_ref() {
+                if Variant::LEARNED.contains(&variant) && Some(&text) == best(split).as_ref() {
                     format!("**{text}**")
                 } else {
                     text

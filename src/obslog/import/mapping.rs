@@ -186,14 +186,15 @@ impl Mapping {
 /// source names), with `unavailable` and `unknown` missing. None: the change says nothing of
 /// the attribute (the JSON history's `minimal_response` gives attributes only at the ends).
 pub fn read(source: &Source, target: &Target, change: &Change) -> Result<Option<Reading>, String> {
-    let text = match source.attribute() {
-        None => change.state.clone(),
+    // Borrowed where it can be: a year's history is a million states.
+    let text: std::borrow::Cow<str> = match source.attribute() {
+        None => (&change.state).into(),
         Some(attribute) => match &change.attributes {
             None => return Ok(None),
             Some(attributes) => match attributes.get(attribute) {
                 None | Some(serde_json::Value::Null) => return Ok(Some(Reading::Missing)),
-                Some(serde_json::Value::String(s)) => s.clone(),
-                Some(other) => other.to_string(),
+                Some(serde_json::Value::String(s)) => s.into(),
+                Some(other) => other.to_string().into(),
             },
         },
     };
