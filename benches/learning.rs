@@ -10,7 +10,7 @@ use std::time::Instant;
 use criterion::{Criterion, criterion_group, criterion_main};
 use habitbot::habits::{LearnConfig, Learner, Method, Posed, Solver, max_margin_with};
 use habitbot::household::{Cues, Habit, HomeState};
-use habitbot::obslog::{ObservationRecord, Percept};
+use habitbot::obslog::{ObservationLog, ObservationRecord, Percept};
 use habitbot::seed::{Stream, rng_for};
 use habitbot::vocab::{DoorState, ObjectKind, ObjectState, OutdoorState};
 use rand::Rng;
@@ -182,6 +182,11 @@ fn learning_at_scale(c: &mut Criterion) {
     let only: Option<i64> = std::env::var("HABITBOT_BENCH_DAYS").ok().and_then(|d| d.parse().ok());
     for days in [7, 30, 90, 365].into_iter().filter(|d| only.is_none_or(|o| o == *d)) {
         let (names, records) = log_of_days(days);
+        // HABITBOT_BENCH_LOGS=DIR writes each log out too, to profile `habitbot learn` on it.
+        if let Some(dir) = std::env::var_os("HABITBOT_BENCH_LOGS") {
+            let mut log = ObservationLog::create(&Path::new(&dir).join(format!("{days}_days.csv")), &names).unwrap();
+            records.iter().for_each(|r| log.append(r).unwrap());
+        }
         let mut learner = Learner::new(&names);
         learner.observe(&records);
         // The working-set solver (the default, clarabel, is the reference below).

@@ -17,6 +17,8 @@
 //! form most of the mass sits at its bounds (the comparisons inside the margin), and those rows
 //! cost one dot product a round.
 
+use nalgebra::DMatrix;
+
 use super::problem::{Problem, dot};
 
 /// The optimum of the dual, and how it was reached.
@@ -43,6 +45,8 @@ enum Place {
     Zero,
 }
 
+/// Tries of a polish, each with the shares the last would have taken past a bound held.
+const POLISH_ATTEMPTS: usize = 4;
 /// Rounds before the working set stops shrinking (it then only grows, and the rounds must end).
 const SHRINK_ROUNDS: usize = 10;
 /// Rounds before giving up (the caller then solves with clarabel).
@@ -76,8 +80,11 @@ pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>, n
     // hard form plus weakly held rows that only shorten it).
     let tol = 1e-12 * problem.scale();
     let mut rows_added = 0;
+    // Early rounds descend only as far as the rows outside say is worth it: a tenth of the
+    // largest violation the last check found (the last round, at `tol`, decides).
+    let mut round_tol = 1e-6 * problem.scale();
     for round in 1..=MAX_ROUNDS {
-        let descent = state.descend(tol, near_origin);
+        let descent = state.descend(round_tol, near_origin);
         if descent == Descent::TooLong {
             return None;
         }
@@ -102,8 +109,13 @@ pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>, n
             })
             .collect();
         if violators.is_empty() {
-            return answer(&state, z);
+            if round_tol <= tol {
+                return answer(&state, z);
+            }
+            round_tol = tol;
+            continue;
         }
+        round_tol = (0.1 * violators.iter().map(|v| v.0).fold(0.0, f64::max)).clamp(tol, round_tol);
         if round < SHRINK_ROUNDS {
             state.shrink(&gradients, theta, tol);
         }
@@ -212,19 +224,27 @@ impl<'a> State<'a> {
 
     /// Rows join the working set, their shares as they are.
     fn join(&mut self, rows: impl Iterator<Item = usize>) {
+        let d = self.problem.d;
+        let before = self.working.len();
         for r in rows {
-            if self.place[r] == Place::Working {
-                continue;
+            if self.place[r] != Place::Working {
+                self.place[r] = Place::Working;
+                self.working.push(r);
             }
-            self.place[r] = Place::Working;
-            let row = self.problem.row(r);
-            let mut own: Vec<f64> = self.working.iter().map(|&other| dot(row, self.problem.row(other))).collect();
-            for (entries, &value) in self.gram.iter_mut().zip(&own) {
-                entries.push(value);
+        }
+        let joined = self.working.len() - before;
+        if joined > 0 {
+            // The new rows against every working row in one blocked matrix product (row by row,
+            // each new row would stream all working rows through the cache).
+            let all = DMatrix::from_fn(self.working.len(), d, |a, c| self.problem.row(self.working[a])[c]);
+            let new = DMatrix::from_fn(d, joined, |c, b| self.problem.row(self.working[before + b])[c]);
+            let products = all * new;
+            for (a, entries) in self.gram.iter_mut().enumerate() {
+                entries.extend((0..joined).map(|b| products[(a, b)]));
             }
-            own.push(dot(row, row));
-            self.working.push(r);
-            self.gram.push(own);
+            for b in 0..joined {
+                self.gram.push(products.column(b).iter().copied().collect());
+            }
         }
         self.largest = self.largest.max(self.working.len());
     }
@@ -308,59 +328,108 @@ impl<'a> State<'a> {
         }
     }
 
-    /// The shares of the working rows strictly between their bounds solved for exactly, the
-    /// others held: at the optimum every such row's gradient is θ (0 if weakly held) and their
-    /// margin shares keep their sum — a linear system in those shares and θ,
-    ///   Σ_b Q_ab α_b − m_a θ = −h_a,   Σ_{b held to the margin} α_b = their sum now,
-    /// h_a the gradient the held shares and the bound rows outside give. The pairs' first-order
-    /// steps crawl near the optimum; once they have found which shares are free this lands on
-    /// it. `None` when the system is singular or its answer leaves the bounds (the pairs then
-    /// go on).
-    fn polish(&self, alpha: &[f64], offset: &[f64], margin: &[bool], upper: &[f64]) -> Option<Vec<f64>> {
+    /// The shares of the working rows strictly between their bounds moved, the others held,
+    /// towards the least ‖z‖ that moving them can reach: the point where every moved row's
+    /// gradient is θ (0 if weakly held) and their margin shares keep their sum. The pairs'
+    /// first-order steps crawl near the optimum; once they have found which shares are free this
+    /// lands on it. A move that would take shares past their bounds is tried again with those
+    /// held: where more shares are free than the rows have dimensions the optimum's z is one
+    /// point but its shares are not, and the others can make up for them. Failing that the move
+    /// goes only as far as the first bound (the objective falls all along it). `None` when no
+    /// share moves.
+    fn polish(&self, alpha: &[f64], gradient: &[f64], margin: &[bool], upper: &[f64]) -> Option<Vec<f64>> {
         let n = alpha.len();
-        let free: Vec<usize> = (0..n).filter(|&a| alpha[a] > 0.0 && alpha[a] < upper[a]).collect();
-        if free.is_empty() {
-            return None;
-        }
-        let is_free = {
-            let mut is_free = vec![false; n];
-            free.iter().for_each(|&a| is_free[a] = true);
-            is_free
-        };
-        let held_margin = free.iter().any(|&a| margin[a]);
-        let size = free.len() + usize::from(held_margin);
-        // The system, row-major, with its right-hand side as the last column.
-        let mut system = vec![0.0; size * (size + 1)];
-        let at = |r: usize, c: usize| r * (size + 1) + c;
-        for (r, &a) in free.iter().enumerate() {
-            for (c, &b) in free.iter().enumerate() {
-                system[at(r, c)] = self.gram[a][b];
-            }
-            let held: f64 = (0..n).filter(|&b| !is_free[b]).map(|b| self.gram[a][b] * alpha[b]).sum();
-            system[at(r, size)] = -(offset[a] + held);
-            if held_margin && margin[a] {
-                system[at(r, size - 1)] = -1.0;
-            }
-        }
-        if held_margin {
-            for (c, &b) in free.iter().enumerate() {
-                if margin[b] {
-                    system[at(size - 1, c)] = 1.0;
-                }
-            }
-            system[at(size - 1, size)] = free.iter().filter(|&&b| margin[b]).map(|&b| alpha[b]).sum();
-        }
-        let solved = gauss(&mut system, size)?;
-        let mut polished = alpha.to_vec();
-        for (c, &a) in free.iter().enumerate() {
-            let value = solved[c];
-            let slack = 1e-12 * (1.0 + upper[a].min(1.0));
-            if value < -slack || value > upper[a] + slack {
+        let mut moving: Vec<usize> = (0..n).filter(|&a| alpha[a] > 0.0 && alpha[a] < upper[a]).collect();
+        for attempt in 1..=POLISH_ATTEMPTS {
+            if moving.is_empty() {
                 return None;
             }
-            polished[a] = value.clamp(0.0, upper[a]);
+            let moves = self.moves(&moving, gradient, margin);
+            let inside = |(&a, &m): (&usize, &f64)| (0.0..=upper[a]).contains(&(alpha[a] + m));
+            if attempt < POLISH_ATTEMPTS && !moving.iter().zip(&moves).all(inside) {
+                let keep: Vec<bool> = moving.iter().zip(&moves).map(inside).collect();
+                let mut kept = keep.iter();
+                moving.retain(|_| kept.next() == Some(&true));
+                continue;
+            }
+            // As far as the first bound.
+            let mut reach = 1.0;
+            let mut blocking = None;
+            for (&a, &m) in moving.iter().zip(&moves) {
+                let room = if m > 0.0 {
+                    (upper[a] - alpha[a]) / m
+                } else if m < 0.0 {
+                    alpha[a] / -m
+                } else {
+                    f64::INFINITY
+                };
+                if room < reach {
+                    (reach, blocking) = (room, Some((a, m > 0.0)));
+                }
+            }
+            if reach <= 0.0 || moves.iter().all(|&m| m == 0.0) {
+                return None;
+            }
+            let mut polished = alpha.to_vec();
+            for (&a, &m) in moving.iter().zip(&moves) {
+                polished[a] = (alpha[a] + reach * m).clamp(0.0, upper[a]);
+            }
+            if let Some((a, up)) = blocking {
+                polished[a] = if up { upper[a] } else { 0.0 };
+            }
+            return Some(polished);
         }
-        Some(polished)
+        None
+    }
+
+    /// The moves Δ of the shares `moving` (working rows), the others held, to the least ‖z‖²
+    /// they can reach keeping their margin shares' sum: minimise ½ΔᵀQΔ + GᵀΔ subject to
+    /// Σ_{b held to the margin} Δ_b = 0. The constraint is taken out by letting the first
+    /// margin row r make up for the others, Δ = Z y (Δ_r = −Σ y_b over the other margin rows):
+    /// then H y = −Zᵀ G with H = ZᵀQZ positive semidefinite, solved by Cholesky with diagonal
+    /// pivoting. H is singular when more rows move than they have dimensions; the system is
+    /// consistent all the same (the objective is bounded below), and the moves beyond its
+    /// numerical rank are 0.
+    fn moves(&self, moving: &[usize], gradient: &[f64], margin: &[bool]) -> Vec<f64> {
+        let f = moving.len();
+        // The row that makes up for the others (index into `moving`), if any is held to the margin.
+        let reference = moving.iter().position(|&a| margin[a]);
+        let q = |i: usize, j: usize| self.gram[moving[i]][moving[j]];
+        // Column j of Z is e_j, less e_r for a margin row j ≠ r; the reference's own column is
+        // dropped (its y is 0).
+        let columns: Vec<usize> = (0..f).filter(|&j| Some(j) != reference).collect();
+        let is_margin = |j: usize| margin[moving[j]];
+        let m = columns.len();
+        let mut h = vec![0.0; m * m];
+        let mut rhs = vec![0.0; m];
+        for (x, &i) in columns.iter().enumerate() {
+            let ri = reference.filter(|_| is_margin(i));
+            rhs[x] = -(gradient[moving[i]] - ri.map_or(0.0, |r| gradient[moving[r]]));
+            for (y, &j) in columns.iter().enumerate().skip(x) {
+                let rj = reference.filter(|_| is_margin(j));
+                let mut value = q(i, j);
+                if let Some(r) = rj {
+                    value -= q(i, r);
+                }
+                if let Some(r) = ri {
+                    value -= q(r, j);
+                }
+                if let (Some(r), Some(_)) = (ri, rj) {
+                    value += q(r, r);
+                }
+                h[x * m + y] = value;
+                h[y * m + x] = value;
+            }
+        }
+        let y = solve_semidefinite(&mut h, &rhs, m);
+        let mut moves = vec![0.0; f];
+        for (x, &j) in columns.iter().enumerate() {
+            moves[j] = y[x];
+            if let Some(r) = reference.filter(|_| is_margin(j)) {
+                moves[r] -= y[x];
+            }
+        }
+        moves
     }
 
     /// Pairwise steps on the working rows until no pair violates the optimality conditions by
@@ -375,9 +444,8 @@ impl<'a> State<'a> {
         let upper: Vec<f64> = self.working.iter().map(|&r| self.upper[r]).collect();
         let margin: Vec<bool> = self.working.iter().map(|&r| self.problem.margin[r]).collect();
         let mut alpha = alpha;
-        let exact = |alpha: &[f64]| -> Vec<f64> {
-            (0..n).map(|a| offset[a] + self.gram[a].iter().zip(alpha).map(|(q, x)| q * x).sum::<f64>()).collect()
-        };
+        let diagonal: Vec<f64> = (0..n).map(|a| self.gram[a][a]).collect();
+        let exact = |alpha: &[f64]| -> Vec<f64> { (0..n).map(|a| offset[a] + dot(&self.gram[a], alpha)).collect() };
         let mut gradient = exact(&alpha);
         // ‖z‖² = ‖fixed‖² + Σ_a α_a (d_a·fixed + G_a), G_a = d_a·z: no vector needed.
         let norm = |alpha: &[f64], gradient: &[f64]| {
@@ -425,10 +493,10 @@ impl<'a> State<'a> {
                 // nearly repeat.
                 let i = take;
                 let mut best_gain = 0.0;
-                for a in 0..n {
+                for (a, &qia) in self.gram[i].iter().enumerate() {
                     if margin[a] && alpha[a] > 0.0 && gradient[a] > up && a != i {
                         let gap = gradient[a] - up;
-                        let curvature = (self.gram[i][i] + self.gram[a][a] - 2.0 * self.gram[i][a]).max(1e-12 * tol);
+                        let curvature = (diagonal[i] + diagonal[a] - 2.0 * qia).max(1e-12 * tol);
                         let gain = gap * gap / curvature;
                         if gain > best_gain {
                             (best_gain, give) = (gain, a);
@@ -438,15 +506,20 @@ impl<'a> State<'a> {
             }
             let violation = pair_violation.max(weak_violation);
             if violation > tol && polishes < 64 && steps >= next_polish {
-                // A polish costs about f³/3 for f free shares, a step about n: one every
-                // f³/(3n) steps (at least n) keeps the two about even.
+                // A polish costs about f³/6 for f free shares, a step about n: one every
+                // f³/(6n) steps (at least n) keeps the two about even.
                 polishes += 1;
                 let free = (0..n).filter(|&a| alpha[a] > 0.0 && alpha[a] < upper[a]).count();
-                next_polish = steps + n.max(free * free * free / (3 * n.max(1)));
-                if let Some(polished) = self.polish(&alpha, &offset, &margin, &upper) {
-                    alpha = polished;
-                    gradient = exact(&alpha);
-                    continue;
+                next_polish = steps + n.max(free * free * free / (6 * n.max(1)));
+                if let Some(polished) = self.polish(&alpha, &gradient, &margin, &upper) {
+                    let polished_gradient = exact(&polished);
+                    // Kept only if it lowers ‖z‖² (rounding in a near-singular system can
+                    // make a move that does not).
+                    if norm(&polished, &polished_gradient) <= norm(&alpha, &gradient) {
+                        alpha = polished;
+                        gradient = polished_gradient;
+                        continue;
+                    }
                 }
             }
             if violation <= tol {
@@ -467,8 +540,9 @@ impl<'a> State<'a> {
                 let step = best.min(upper[i] - alpha[i]).min(alpha[j]);
                 alpha[i] = if step == upper[i] - alpha[i] { upper[i] } else { alpha[i] + step };
                 alpha[j] = if step == alpha[j] { 0.0 } else { alpha[j] - step };
-                for (g, q) in gradient.iter_mut().zip(0..n) {
-                    *g += step * (self.gram[q][i] - self.gram[q][j]);
+                // Q is symmetric: row i and row j are contiguous, columns i and j are not.
+                for ((g, qi), qj) in gradient.iter_mut().zip(&self.gram[i]).zip(&self.gram[j]) {
+                    *g += step * (qi - qj);
                 }
             } else {
                 let a = weak;
@@ -476,8 +550,8 @@ impl<'a> State<'a> {
                 let target = (alpha[a] - gradient[a] / curvature).clamp(0.0, upper[a]);
                 let step = target - alpha[a];
                 alpha[a] = target;
-                for (g, q) in gradient.iter_mut().zip(0..n) {
-                    *g += step * self.gram[q][a];
+                for (g, q) in gradient.iter_mut().zip(&self.gram[a]) {
+                    *g += step * q;
                 }
             }
             steps += 1;
@@ -504,37 +578,68 @@ impl<'a> State<'a> {
     }
 }
 
-/// Solves the `size` × `size` system whose augmented rows (the right-hand side last) are
-/// `system`, by Gaussian elimination with partial pivoting. `None` if a pivot is negligible.
-fn gauss(system: &mut [f64], size: usize) -> Option<Vec<f64>> {
-    let width = size + 1;
-    let largest = system.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    for col in 0..size {
-        let pivot =
-            (col..size).max_by(|&a, &b| system[a * width + col].abs().total_cmp(&system[b * width + col].abs()))?;
-        if system[pivot * width + col].abs() <= 1e-13 * largest {
-            return None;
+/// Solves H x = b for a positive semidefinite `m` × `m` H (row-major, overwritten) and b in its
+/// range, by Cholesky factorisation with diagonal pivoting: the pivots are taken largest first
+/// and stop once the largest left is negligible, the unknowns beyond that numerical rank 0 — a
+/// basic solution (the leading block holds H's whole rank, and b lies in H's range).
+fn solve_semidefinite(h: &mut [f64], b: &[f64], m: usize) -> Vec<f64> {
+    let largest = (0..m).map(|i| h[i * m + i]).fold(0.0f64, f64::max);
+    let negligible = 1e-12 * largest;
+    // order[k]: the unknown pivoted k-th. After step k, row k of h (columns k..) holds L's
+    // column k, scaled: L_kk at (k, k) and L_jk at (k, j) in the pivoted order.
+    let mut order: Vec<usize> = (0..m).collect();
+    let mut rank = 0;
+    for k in 0..m {
+        let Some(p) = (k..m).max_by(|&a, &c| h[a * m + a].total_cmp(&h[c * m + c])) else { break };
+        if h[p * m + p] <= negligible {
+            break;
         }
-        if pivot != col {
-            for c in 0..width {
-                system.swap(pivot * width + c, col * width + c);
+        if p != k {
+            // Symmetric swap of unknowns k and p.
+            for c in 0..m {
+                h.swap(k * m + c, p * m + c);
             }
+            for r in 0..m {
+                h.swap(r * m + k, r * m + p);
+            }
+            order.swap(k, p);
         }
-        let (above, below) = system.split_at_mut((col + 1) * width);
-        let pivot_row = &above[col * width..];
-        for row in below.chunks_exact_mut(width) {
-            let factor = row[col] / pivot_row[col];
-            if factor != 0.0 {
-                for c in col..width {
-                    row[c] -= factor * pivot_row[c];
+        let pivot = h[k * m + k].sqrt();
+        h[k * m + k] = pivot;
+        for j in k + 1..m {
+            h[k * m + j] /= pivot;
+        }
+        // The trailing block less the outer product of row k's tail (upper triangle is enough,
+        // but the swaps above read whole rows and columns, so both halves are kept).
+        let (head, tail) = h.split_at_mut((k + 1) * m);
+        let row_k = &head[k * m..];
+        for (offset, row) in tail.chunks_exact_mut(m).enumerate() {
+            let i = k + 1 + offset;
+            let lik = row_k[i];
+            if lik != 0.0 {
+                for j in k + 1..m {
+                    row[j] -= lik * row_k[j];
                 }
             }
+            row[k] = 0.0;
+        }
+        rank += 1;
+    }
+    // Lᵀ x = L⁻¹ b on the leading `rank` unknowns (L's columns are h's rows).
+    let mut x: Vec<f64> = order.iter().take(rank).map(|&u| b[u]).collect();
+    for k in 0..rank {
+        x[k] /= h[k * m + k];
+        for j in k + 1..rank {
+            x[j] -= h[k * m + j] * x[k];
         }
     }
-    let mut x = vec![0.0; size];
-    for r in (0..size).rev() {
-        let tail: f64 = (r + 1..size).map(|c| system[r * width + c] * x[c]).sum();
-        x[r] = (system[r * width + size] - tail) / system[r * width + r];
+    for k in (0..rank).rev() {
+        let tail: f64 = (k + 1..rank).map(|j| h[k * m + j] * x[j]).sum();
+        x[k] = (x[k] - tail) / h[k * m + k];
     }
-    Some(x)
+    let mut solution = vec![0.0; m];
+    for (k, &u) in order.iter().take(rank).enumerate() {
+        solution[u] = x[k];
+    }
+    solution
 }
