@@ -10,7 +10,9 @@ use serde::{Deserialize, Serialize};
 
 use super::baseline::{Match, Memory};
 use super::basis::{Basis, BasisKind, Coding, DiscountConfig};
-use super::behaviour::{Pairs, score_on_behaviour};
+use rayon::prelude::*;
+
+use super::behaviour::{BehaviourScore, Pairs, score_on_behaviour};
 use super::cells::{CellConfig, grow, raw_cuts};
 use super::clusters::{Abstraction, ClusterConfig};
 use super::footprints::{Sample, samples};
@@ -353,18 +355,28 @@ impl Learner {
                 candidates.push(with(clock_on, presence_on));
             }
         }
+        // A choice the log cannot tell from one tried (no local time, say) is not learned again.
+        let mut tried: Vec<Vec<Dimension>> = Vec::new();
+        candidates.retain(|candidate| {
+            let dims = dimensions(&fit.names, &fit.records, &candidate.cues);
+            let new = !tried.contains(&dims);
+            tried.push(dims);
+            new
+        });
+        // Each choice learned apart, side by side; judged in order, as one after the other would.
+        let scored: Vec<Option<(LearnReport, BehaviourScore)>> = candidates
+            .par_iter()
+            .map(|candidate| {
+                let report = fit.learn_configured(method, candidate).ok()?;
+                let score = score_on_behaviour(&report.model, &self.names, &self.records, split, Pairs::OccupantSeen);
+                Some((report, score))
+            })
+            .collect();
         let mut choices = Vec::new();
         let mut best: Option<(f64, LearnConfig)> = None;
-        let mut tried: Vec<Vec<Dimension>> = Vec::new();
-        for candidate in candidates {
-            // A choice the log cannot tell from one tried (no local time, say) is not learned again.
-            let dims = dimensions(&fit.names, &fit.records, &candidate.cues);
-            if tried.contains(&dims) {
-                continue;
-            }
-            tried.push(dims);
-            let Ok(report) = fit.learn_configured(method, &candidate) else { continue };
-            let score = score_on_behaviour(&report.model, &self.names, &self.records, split, Pairs::OccupantSeen).judge;
+        for (candidate, scored) in candidates.into_iter().zip(scored) {
+            let Some((report, score)) = scored else { continue };
+            let score = score.judge;
             if score.changes < MIN_HELD_OUT_CHANGES {
                 return (none, Vec::new());
             }
@@ -538,30 +550,57 @@ fn fit_irl(
 /// changed is held to the margin; the settings they left as they were are held weakly (not
 /// worse than the alternative).
 pub fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConfig) -> (Vec<Vec<f64>>, Vec<Posed>) {
+    use std::collections::HashMap;
+    type Map<K, V> = HashMap<K, V, foldhash::fast::FixedState>;
+    // A comparison by what poses it: the cue bins, the settings chosen, the setting changed,
+    // its other level and whether it is held to the margin.
+    type Asked = (Vec<usize>, Vec<usize>, usize, usize, bool);
     let mut diffs: Vec<Vec<f64>> = Vec::new();
     let mut posed: Vec<Posed> = Vec::new();
-    let mut seen: std::collections::HashMap<(Vec<u64>, bool), usize> = std::collections::HashMap::new();
+    let mut seen: Map<(Vec<u64>, bool), usize> = Map::default();
+    // Samples at one cue bin with one choice pose the same comparisons: each (cue bins,
+    // settings) is rolled out once, and each comparison it poses is found again by that key
+    // rather than by its values.
+    let mut expectations: Map<(Vec<usize>, Vec<usize>), Vec<f64>> = Map::default();
+    let mut posed_by: Map<Asked, usize> = Map::default();
+    let mut mu_of = |bins: &[usize], levels: &[usize]| -> Vec<f64> {
+        expectations
+            .entry((bins.to_vec(), levels.to_vec()))
+            .or_insert_with(|| model.basis.expectations(&model.transitions, &model.discount, bins, levels))
+            .clone()
+    };
     for sample in kept {
         let bins = model.abstraction.cue_bins(&sample.cue);
         let chosen = model.abstraction.setting_levels(&sample.chosen());
         let met = model.abstraction.setting_levels(&sample.cue);
-        let mu = model.basis.expectations(&model.transitions, &model.discount, &bins, &chosen);
+        let mut mu = None;
         for s in 0..chosen.len() {
             for l in (0..model.basis.levels[s]).filter(|&l| l != chosen[s]) {
-                let mut other = chosen.clone();
-                other[s] = l;
-                let alt = model.basis.expectations(&model.transitions, &model.discount, &bins, &other);
-                let diff: Vec<f64> = mu.iter().zip(&alt).map(|(a, b)| a - b).collect();
                 let margin = !config.weak_agreeable || chosen[s] != met[s];
-                let key = (diff.iter().map(|v| v.to_bits()).collect::<Vec<u64>>(), margin);
-                if let Some(&k) = seen.get(&key) {
-                    if config.count_repeats {
-                        posed[k].weight += 1.0;
+                let key = (bins.clone(), chosen.clone(), s, l, margin);
+                let k = match posed_by.get(&key) {
+                    Some(&k) => Some(k),
+                    None => {
+                        let mu = mu.get_or_insert_with(|| mu_of(&bins, &chosen));
+                        let mut other = chosen.clone();
+                        other[s] = l;
+                        let alt = mu_of(&bins, &other);
+                        let diff: Vec<f64> = mu.iter().zip(&alt).map(|(a, b)| a - b).collect();
+                        let bits = (diff.iter().map(|v| v.to_bits()).collect::<Vec<u64>>(), margin);
+                        let k = seen.get(&bits).copied();
+                        if k.is_none() {
+                            seen.insert(bits, diffs.len());
+                            posed_by.insert(key, diffs.len());
+                            diffs.push(diff);
+                            posed.push(Posed { weight: 1.0, margin });
+                        } else if let Some(k) = k {
+                            posed_by.insert(key, k);
+                        }
+                        k
                     }
-                } else {
-                    seen.insert(key, diffs.len());
-                    diffs.push(diff);
-                    posed.push(Posed { weight: 1.0, margin });
+                };
+                if let (Some(k), true) = (k, config.count_repeats) {
+                    posed[k].weight += 1.0;
                 }
             }
         }

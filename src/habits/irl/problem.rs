@@ -10,7 +10,9 @@
 //! hull; comparisons held only weakly, w·d_k ≥ 0, are outside the sum: a cone added to the hull).
 //! At the optimum ω = z/‖z‖; the hard form's margin is t = ‖z‖.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
+
+use foldhash::fast::FixedState;
 
 use super::{IrlError, Posed, SOFT_NU};
 
@@ -80,7 +82,7 @@ impl Problem {
         let mut kept = Self { d: self.d, data: Vec::new(), margin: Vec::new(), weight: Vec::new() };
         let mut stands_for = Vec::with_capacity(self.len());
         // Key → kept row. Soft: the exact bits and how it is posed. Hard: the ray.
-        let mut index: HashMap<(Vec<u64>, bool), usize> = HashMap::new();
+        let mut index: HashMap<(Vec<u64>, bool), usize, FixedState> = HashMap::default();
         let mut norms: Vec<f64> = Vec::new();
         for k in 0..self.len() {
             let row = self.row(k);
@@ -125,7 +127,7 @@ impl Problem {
     /// need not be solved to find out. (The occupant's "don't care" states pose exactly this: the
     /// door left open at a cue on one day and left closed at the same cue on another.)
     pub fn contradicted(&self) -> bool {
-        let rows: std::collections::HashSet<Vec<u64>> = (0..self.len()).map(|k| exact_bits(self.row(k))).collect();
+        let rows: HashSet<Vec<u64>, FixedState> = (0..self.len()).map(|k| exact_bits(self.row(k))).collect();
         (0..self.len()).any(|k| {
             let negated: Vec<f64> = self.row(k).iter().map(|v| -v).collect();
             self.margin[k] && rows.contains(&exact_bits(&negated))
