@@ -15,6 +15,10 @@ use habitbot::seed::{Stream, rng_for};
 use habitbot::vocab::{DoorState, ObjectKind, ObjectState, OutdoorState};
 use rand::Rng;
 
+/// The allocator `habitbot` runs with (src/main.rs), so that the learn times are the command's.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The max-margin problem at the size habit learning will pose: 64 basis functions, 1,000
 /// comparisons (goal: no slower than libsvm at its default tolerance, in the same run).
 fn irl(c: &mut Criterion) {

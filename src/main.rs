@@ -21,6 +21,12 @@ use cli::{MapCommand, PatrolArgs, ScenarioCommand, WeatherCommand};
 #[cfg(feature = "sim")]
 use habitbot::{Map, PatrolOptions, Scenario, log::RecordingTarget, run_patrol};
 
+/// mimalloc rather than the system's allocator: learning allocates and frees matrices of a few
+/// megabytes in a loop, which glibc maps and unmaps each time — a 90-day learn spent a third of
+/// its time in page faults, two learns side by side most of theirs (docs/PERFORMANCE.md).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let interrupt = interrupt_flag();

@@ -360,18 +360,34 @@ impl Learner {
         candidates.retain(|candidate| {
             let dims = dimensions(&fit.names, &fit.records, &candidate.cues);
             let new = !tried.contains(&dims);
-            tried.push(dims);
+            if new {
+                tried.push(dims);
+            }
             new
         });
-        // Each choice learned apart, side by side; judged in order, as one after the other would.
-        let scored: Vec<Option<(LearnReport, BehaviourScore)>> = candidates
+        // Each choice learned apart, two at a time; judged in order, as one after the other
+        // would. The larger (more cues) learn longer: the largest is paired with the smallest,
+        // the next two together, so that the two halves rayon splits the list into take about
+        // as long.
+        let mut order: Vec<usize> = (0..candidates.len()).collect();
+        order.sort_by_key(|&c| std::cmp::Reverse(tried[c].len()));
+        if let [a, b, c, d] = order[..] {
+            order = vec![a, d, b, c];
+        }
+        let mut scored: Vec<(usize, Option<(LearnReport, BehaviourScore)>)> = order
             .par_iter()
-            .map(|candidate| {
-                let report = fit.learn_configured(method, candidate).ok()?;
-                let score = score_on_behaviour(&report.model, &self.names, &self.records, split, Pairs::OccupantSeen);
-                Some((report, score))
+            .with_max_len(1)
+            .map(|&c| {
+                let learned = fit.learn_configured(method, &candidates[c]).ok().map(|report| {
+                    let score =
+                        score_on_behaviour(&report.model, &self.names, &self.records, split, Pairs::OccupantSeen);
+                    (report, score)
+                });
+                (c, learned)
             })
             .collect();
+        scored.sort_by_key(|s| s.0);
+        let scored = scored.into_iter().map(|s| s.1);
         let mut choices = Vec::new();
         let mut best: Option<(f64, LearnConfig)> = None;
         for (candidate, scored) in candidates.into_iter().zip(scored) {

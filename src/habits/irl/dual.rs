@@ -48,7 +48,7 @@ enum Place {
 /// Tries of a polish, each with the shares the last would have taken past a bound held.
 const POLISH_ATTEMPTS: usize = 4;
 /// Rounds before the working set stops shrinking (it then only grows, and the rounds must end).
-const SHRINK_ROUNDS: usize = 10;
+const SHRINK_ROUNDS: usize = 30;
 /// Rounds before giving up (the caller then solves with clarabel).
 const MAX_ROUNDS: usize = 200;
 
@@ -252,7 +252,7 @@ impl<'a> State<'a> {
     /// Working rows clearly on their side of θ leave the set: a share at its bound whose
     /// gradient is well below θ (it is inside the margin), a zero share well above it.
     fn shrink(&mut self, gradients: &[f64], theta: f64, tol: f64) {
-        let band = 0.25 * theta.abs() + 1e3 * tol;
+        let band = 0.1 * theta.abs() + 1e3 * tol;
         let keep: Vec<bool> = self
             .working
             .iter()

@@ -28,6 +28,7 @@ mod cone;
 mod dual;
 mod problem;
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -232,8 +233,12 @@ pub fn max_margin_seeded(
     let problem = Problem::new(diffs, posed)?;
     let total_weight: f64 = problem.weight.iter().sum();
     let started = Instant::now();
-    let merged = |soft: bool| {
-        if solver == Solver::Clarabel { (problem.clone(), (0..problem.len()).collect()) } else { problem.merged(soft) }
+    let merged = |soft: bool| -> (Cow<'_, Problem>, Vec<usize>) {
+        let as_posed = || (Cow::Borrowed(&problem), (0..problem.len()).collect());
+        match solver {
+            Solver::Clarabel => as_posed(),
+            _ => problem.merged(soft).map_or_else(as_posed, |(merged, stands_for)| (Cow::Owned(merged), stands_for)),
+        }
     };
     let first = |stands_for: &[usize]| {
         let mut first: Vec<usize> = seed.iter().filter_map(|&k| stands_for.get(k).copied()).collect();

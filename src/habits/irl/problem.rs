@@ -77,13 +77,14 @@ impl Problem {
     /// the origin (equal up to a positive scale) only the shortest held to the margin is kept:
     /// with t > 0, w·d ≥ t implies w·(λd) ≥ λt ≥ t for λ ≥ 1, and w·(λd) ≥ 0 for any λ > 0. In
     /// the soft form rows that are only scaled copies keep their own slacks and stay.
-    /// Also returns, for each row of `self`, the row of the merged program that stands for it.
-    pub fn merged(&self, soft: bool) -> (Self, Vec<usize>) {
-        let mut kept = Self { d: self.d, data: Vec::new(), margin: Vec::new(), weight: Vec::new() };
+    /// Also returns, for each row of `self`, the row of the merged program that stands for it;
+    /// `None` when no two rows merge (the program is its own, and is not copied).
+    pub fn merged(&self, soft: bool) -> Option<(Self, Vec<usize>)> {
         let mut stands_for = Vec::with_capacity(self.len());
         // Key → kept row. Soft: the exact bits and how it is posed. Hard: the ray.
         let mut index: HashMap<(Vec<u64>, bool), usize, FixedState> = HashMap::default();
-        let mut norms: Vec<f64> = Vec::new();
+        // Each kept row: the row of `self` it is, how it is posed, its weight and squared length.
+        let mut kept: Vec<(usize, bool, f64, f64)> = Vec::new();
         for k in 0..self.len() {
             let row = self.row(k);
             let key = if soft { (exact_bits(row), self.margin[k]) } else { (ray(row), true) };
@@ -91,29 +92,35 @@ impl Problem {
             match index.get(&key) {
                 Some(&at) => {
                     stands_for.push(at);
-                    kept.weight[at] += self.weight[k];
+                    let (rep, margin, weight, shortest) = &mut kept[at];
+                    *weight += self.weight[k];
                     // Hard form: a row held to the margin outranks a weak one, a shorter one a
                     // longer one.
-                    let better = !soft
-                        && ((self.margin[k] && !kept.margin[at])
-                            || (self.margin[k] == kept.margin[at] && norm < norms[at]));
+                    let better =
+                        !soft && ((self.margin[k] && !*margin) || (self.margin[k] == *margin && norm < *shortest));
                     if better {
-                        kept.data[at * self.d..(at + 1) * self.d].copy_from_slice(row);
-                        kept.margin[at] = self.margin[k];
-                        norms[at] = norm;
+                        (*rep, *margin, *shortest) = (k, self.margin[k], norm);
                     }
                 }
                 None => {
                     stands_for.push(kept.len());
                     index.insert(key, kept.len());
-                    kept.data.extend_from_slice(row);
-                    kept.margin.push(self.margin[k]);
-                    kept.weight.push(self.weight[k]);
-                    norms.push(norm);
+                    kept.push((k, self.margin[k], self.weight[k], norm));
                 }
             }
         }
-        (kept, stands_for)
+        if kept.len() == self.len() {
+            return None;
+        }
+        let mut data = Vec::with_capacity(kept.len() * self.d);
+        kept.iter().for_each(|&(rep, ..)| data.extend_from_slice(self.row(rep)));
+        let merged = Self {
+            d: self.d,
+            data,
+            margin: kept.iter().map(|k| k.1).collect(),
+            weight: kept.iter().map(|k| k.2).collect(),
+        };
+        Some((merged, stands_for))
     }
 
     /// The bound u_k of each dual share: unbounded in the hard form, c_k / (ν Σ c) in the soft.
@@ -236,13 +243,13 @@ mod tests {
             &[vec![2.0, 4.0], vec![1.0, 2.0], vec![3.0, 6.0], vec![1.0, 2.0], vec![0.0, 1.0]],
             &[true, true, false, true, true],
         );
-        let (hard, stands_for) = p.merged(false);
+        let (hard, stands_for) = p.merged(false).unwrap();
         assert_eq!(stands_for, vec![0, 0, 0, 0, 1]);
         assert_eq!(hard.len(), 2);
         assert_eq!(hard.row(0), &[1.0, 2.0]);
         assert!(hard.margin[0]);
         // The soft form merges only the identical pair (their weights summed).
-        let (soft, _) = p.merged(true);
+        let (soft, _) = p.merged(true).unwrap();
         assert_eq!(soft.len(), 4);
         assert_eq!(soft.weight, vec![1.0, 2.0, 1.0, 1.0]);
     }
