@@ -31,10 +31,10 @@ fn irl(c: &mut Criterion) {
             diffs.push(d);
         }
     }
-    // The default (clarabel on every comparison), and the working-set solvers beside it.
+    // The default (the coordinate descent on a working set), and the other two beside it.
     c.bench_function("irl/max_margin_d64_k1000", |b| b.iter(|| habitbot::habits::max_margin(black_box(&diffs))));
     let posed = vec![Posed::default(); diffs.len()];
-    for solver in [Solver::CoordinateDescent, Solver::ClarabelWorkingSet] {
+    for solver in [Solver::Clarabel, Solver::ClarabelWorkingSet] {
         c.bench_function(&format!("irl/max_margin_d64_k1000_{}", solver.name()), |b| {
             b.iter(|| max_margin_with(black_box(&diffs), &posed, solver))
         });
@@ -177,7 +177,7 @@ fn log_of_days(days: i64) -> (Vec<String>, Vec<ObservationRecord>) {
 }
 
 /// A whole learn (the derived-cue choice's four models and the chosen one) of a week, a month,
-/// a quarter and a year of patrols, by the coordinate descent, with clarabel (the default) in
+/// a quarter and a year of patrols, by the coordinate descent (the default), with clarabel in
 /// the same run up to 90 days. Goals: 90 days ≤ 1 s, 365 days ≤ 5 s.
 fn learning_at_scale(c: &mut Criterion) {
     let mut group = c.benchmark_group("learn");
@@ -193,7 +193,7 @@ fn learning_at_scale(c: &mut Criterion) {
         }
         let mut learner = Learner::new(&names);
         learner.observe(&records);
-        // The working-set solver (the default, clarabel, is the reference below).
+        // The default solver, the coordinate descent (clarabel is the reference below).
         let config = LearnConfig { solver: Solver::CoordinateDescent, ..LearnConfig::default() };
         let started = Instant::now();
         let report = learner.learn(Method::Irl, &config).unwrap();
@@ -212,7 +212,7 @@ fn learning_at_scale(c: &mut Criterion) {
         // The reference beside it, in the same run: the same learn with clarabel on every
         // comparison (the solver before issue 29); a year of it would take many minutes.
         if days <= 90 && std::env::var_os("HABITBOT_BENCH_NO_REFERENCE").is_none() {
-            let reference = LearnConfig::default();
+            let reference = LearnConfig { solver: Solver::Clarabel, ..LearnConfig::default() };
             let started = Instant::now();
             let old = learner.learn(Method::Irl, &reference).unwrap();
             let cosine: f64 = old.weights.iter().zip(&report.weights).map(|(a, b)| a * b).sum();

@@ -121,7 +121,7 @@ pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>, n
         }
         // The most violated first, at most twice as many as already work.
         violators.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        violators.truncate((2 * state.working.len()).max(256));
+        violators.truncate((state.working.len() / 2).max(256));
         rows_added += violators.len();
         state.join(violators.iter().map(|v| v.1));
     }
@@ -505,7 +505,7 @@ impl<'a> State<'a> {
                 }
             }
             let violation = pair_violation.max(weak_violation);
-            if violation > tol && polishes < 64 && steps >= next_polish {
+            if violation > tol && polishes < 256 && steps >= next_polish {
                 // A polish costs about f³/6 for f free shares, a step about n: one every
                 // f³/(6n) steps (at least n) keeps the two about even.
                 polishes += 1;

@@ -11,7 +11,7 @@
 //! working set of the comparisons — a home's log poses thousands of dense comparisons of which
 //! a few hundred bind, and an interior-point step costs k·d² on all of them (docs/PERFORMANCE.md,
 //! issue 29). They give the same optimum; [`Solver::Clarabel`] on every comparison is the
-//! reference the tests hold the others to, and the default.
+//! reference the tests hold the others to, the coordinate descent the default.
 //!
 //! When the data cannot be separated the hard form's optimum is t ≤ 0 (clarabel may report
 //! success with t ≈ 0 and a meaningless w); then (t ≤ ε) the soft-margin form is solved
@@ -88,15 +88,15 @@ pub struct MarginSolution {
 pub enum Solver {
     /// Pairwise coordinate descent on the least-norm dual (SMO, as libsvm; Platt 1998) on a
     /// working set of the comparisons, checked against every comparison each round: linear in
-    /// the comparisons a round, the Gram matrix only of the working rows. 15× faster than
-    /// `clarabel` on a 90-day log; in the paper's experiment its results differ from
-    /// clarabel's on 14 of 1,792 rows, each explained (docs/PERFORMANCE.md).
+    /// the comparisons a round, the Gram matrix only of the working rows. The default: 70×
+    /// faster than `clarabel` on a 90-day log; in the paper's experiment its results differ
+    /// from clarabel's on 14 of 1,792 rows, each explained (docs/PERFORMANCE.md).
+    #[default]
     CoordinateDescent,
     /// Clarabel's interior-point method on a working set (cutting planes, Joachims 2006).
     ClarabelWorkingSet,
-    /// Clarabel on every comparison as posed: the reference, and the default (the solver
-    /// before issue 29, its answers bit for bit).
-    #[default]
+    /// Clarabel on every comparison as posed: the reference the tests hold the others to (the
+    /// solver before issue 29, its answers bit for bit).
     Clarabel,
 }
 
