@@ -119,7 +119,9 @@ pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>, n
         if round < SHRINK_ROUNDS {
             state.shrink(&gradients, theta, tol);
         }
-        // The most violated first, at most twice as many as already work.
+        // The most violated first, at most half as many as already work (a year's learn: the
+        // largest working set, and its Gram matrix, two thirds and under half of what twice
+        // as many gave).
         violators.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         violators.truncate((state.working.len() / 2).max(256));
         rows_added += violators.len();
