@@ -6,12 +6,11 @@
 //! [`Learner::learn`] re-solves with the old samples kept (the filter and clusters must see all
 //! samples anyway).
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::baseline::{Match, Memory};
 use super::basis::{Basis, BasisKind, Coding, DiscountConfig};
-use rayon::prelude::*;
-
 use super::behaviour::{BehaviourScore, Pairs, score_on_behaviour};
 use super::cells::{CellConfig, grow, raw_cuts};
 use super::clusters::{Abstraction, ClusterConfig};
@@ -603,16 +602,14 @@ pub fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConfig) -> 
                         let alt = mu_of(&bins, &other);
                         let diff: Vec<f64> = mu.iter().zip(&alt).map(|(a, b)| a - b).collect();
                         let bits = (diff.iter().map(|v| v.to_bits()).collect::<Vec<u64>>(), margin);
-                        let k = seen.get(&bits).copied();
-                        if k.is_none() {
+                        let found = seen.get(&bits).copied();
+                        posed_by.insert(key, found.unwrap_or(diffs.len()));
+                        if found.is_none() {
                             seen.insert(bits, diffs.len());
-                            posed_by.insert(key, diffs.len());
                             diffs.push(diff);
                             posed.push(Posed { weight: 1.0, margin });
-                        } else if let Some(k) = k {
-                            posed_by.insert(key, k);
                         }
-                        k
+                        found
                     }
                 };
                 if let (Some(k), true) = (k, config.count_repeats) {

@@ -459,34 +459,12 @@ impl<'a> State<'a> {
         let mut checked = false;
         // Newton polish, tried now and then (the pairs find the free shares, it lands on them).
         let (mut polishes, mut next_polish) = (0, 0);
+        // The next step's pick, found while the last one updated the gradients (one pass
+        // over the working rows fewer a step); `None` after the gradients were recomputed.
+        let mut picked: Option<Pick> = None;
         loop {
-            // The pair of margin rows: mass from the largest gradient (that has some) to the
-            // smallest (that has room).
-            let (mut take, mut give) = (usize::MAX, usize::MAX);
-            let (mut low, mut up) = (f64::NEG_INFINITY, f64::INFINITY);
-            let (mut weak, mut weak_violation) = (usize::MAX, 0.0);
-            for a in 0..n {
-                let g = gradient[a];
-                if margin[a] {
-                    if alpha[a] < upper[a] && g < up {
-                        (up, take) = (g, a);
-                    }
-                    if alpha[a] > 0.0 && g > low {
-                        (low, give) = (g, a);
-                    }
-                } else {
-                    let violation = if alpha[a] < upper[a] && g < 0.0 {
-                        -g
-                    } else if alpha[a] > 0.0 && g > 0.0 {
-                        g
-                    } else {
-                        0.0
-                    };
-                    if violation > weak_violation {
-                        (weak_violation, weak) = (violation, a);
-                    }
-                }
-            }
+            let Pick { take, up, mut give, low, weak, weak_violation } =
+                picked.take().unwrap_or_else(|| Pick::of(&gradient, &alpha, &upper, &margin));
             let pair_violation = if take != usize::MAX && give != usize::MAX && take != give { low - up } else { 0.0 };
             if pair_violation > tol {
                 // The row to give mass by the second-order rule (Fan, Chen & Lin 2005): of the
@@ -543,22 +521,29 @@ impl<'a> State<'a> {
                 alpha[i] = if step == upper[i] - alpha[i] { upper[i] } else { alpha[i] + step };
                 alpha[j] = if step == alpha[j] { 0.0 } else { alpha[j] - step };
                 // Q is symmetric: row i and row j are contiguous, columns i and j are not.
-                for ((g, qi), qj) in gradient.iter_mut().zip(&self.gram[i]).zip(&self.gram[j]) {
+                let mut next = Pick::none();
+                for (q, ((g, qi), qj)) in gradient.iter_mut().zip(&self.gram[i]).zip(&self.gram[j]).enumerate() {
                     *g += step * (qi - qj);
+                    next.consider(q, *g, alpha[q], upper[q], margin[q]);
                 }
+                picked = Some(next);
             } else {
                 let a = weak;
                 let curvature = self.gram[a][a];
                 let target = (alpha[a] - gradient[a] / curvature).clamp(0.0, upper[a]);
                 let step = target - alpha[a];
                 alpha[a] = target;
-                for (g, q) in gradient.iter_mut().zip(&self.gram[a]) {
-                    *g += step * q;
+                let mut next = Pick::none();
+                for (q, (g, qa)) in gradient.iter_mut().zip(&self.gram[a]).enumerate() {
+                    *g += step * qa;
+                    next.consider(q, *g, alpha[q], upper[q], margin[q]);
                 }
+                picked = Some(next);
             }
             steps += 1;
             if steps % refresh == 0 {
                 gradient = exact(&alpha);
+                picked = None;
                 if norm(&alpha, &gradient) <= near_origin {
                     self.keep(&alpha);
                     return Descent::NearOrigin;
@@ -576,6 +561,66 @@ impl<'a> State<'a> {
     fn keep(&mut self, alpha: &[f64]) {
         for (a, &r) in self.working.iter().enumerate() {
             self.alpha[r] = alpha[a];
+        }
+    }
+}
+
+/// What a step of the descent works on, found in one pass over the working rows: the margin
+/// row of the smallest gradient with room to take mass (`take`, its gradient `up`), the one of
+/// the largest with mass to give (`give`, `low`), and the weakly held row that most violates
+/// its condition (`weak`, by `weak_violation`). Ties go to the first row.
+#[derive(Debug, Clone, Copy)]
+struct Pick {
+    take: usize,
+    up: f64,
+    give: usize,
+    low: f64,
+    weak: usize,
+    weak_violation: f64,
+}
+
+impl Pick {
+    /// Nothing picked yet.
+    fn none() -> Self {
+        Self {
+            take: usize::MAX,
+            up: f64::INFINITY,
+            give: usize::MAX,
+            low: f64::NEG_INFINITY,
+            weak: usize::MAX,
+            weak_violation: 0.0,
+        }
+    }
+
+    /// Every working row considered.
+    fn of(gradient: &[f64], alpha: &[f64], upper: &[f64], margin: &[bool]) -> Self {
+        let mut pick = Self::none();
+        for (a, &g) in gradient.iter().enumerate() {
+            pick.consider(a, g, alpha[a], upper[a], margin[a]);
+        }
+        pick
+    }
+
+    /// Row `a`, of gradient `g`, share `alpha` and bound `upper`, considered.
+    fn consider(&mut self, a: usize, g: f64, alpha: f64, upper: f64, margin: bool) {
+        if margin {
+            if alpha < upper && g < self.up {
+                (self.up, self.take) = (g, a);
+            }
+            if alpha > 0.0 && g > self.low {
+                (self.low, self.give) = (g, a);
+            }
+        } else {
+            let violation = if alpha < upper && g < 0.0 {
+                -g
+            } else if alpha > 0.0 && g > 0.0 {
+                g
+            } else {
+                0.0
+            };
+            if violation > self.weak_violation {
+                (self.weak_violation, self.weak) = (violation, a);
+            }
         }
     }
 }
