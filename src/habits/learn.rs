@@ -14,8 +14,9 @@ use super::basis::{Basis, BasisKind, Coding, DiscountConfig};
 use super::behaviour::{BehaviourScore, Pairs, score_on_behaviour};
 use super::cells::{CellConfig, grow, raw_cuts};
 use super::clusters::{Abstraction, ClusterConfig};
+use super::comparisons::comparisons;
 use super::footprints::{Sample, samples};
-use super::irl::{IrlError, MarginSolution, Posed, Solver, max_margin_with};
+use super::irl::{IrlError, MarginSolution, Solver, max_margin_with};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
 use super::state::{DerivedCues, Dimension, View, dimensions, missing, views};
@@ -555,70 +556,6 @@ fn fit_irl(
     model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);
     let basis = model.basis.describe(&model.abstraction);
     Ok((model, IrlFit { solution, comparisons: diffs.len(), basis }))
-}
-
-/// The comparisons of the max-margin problem: at each kept sample's cue, the settings the
-/// occupant chose against each setting of one cluster changed to another level — the paper's
-/// α1 (agreeable with the habit) against α2 (the disagreeable alternatives). Identical
-/// comparisons constrain ω identically and are posed once — weighing, with `count_repeats`, as
-/// many as the samples that posed them. With `weak_agreeable`, only a setting the occupant
-/// changed is held to the margin; the settings they left as they were are held weakly (not
-/// worse than the alternative).
-pub fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConfig) -> (Vec<Vec<f64>>, Vec<Posed>) {
-    use std::collections::HashMap;
-    type Map<K, V> = HashMap<K, V, foldhash::fast::FixedState>;
-    // A comparison by what poses it: the cue bins, the settings chosen, the setting changed,
-    // its other level and whether it is held to the margin.
-    type Asked = (Vec<usize>, Vec<usize>, usize, usize, bool);
-    let mut diffs: Vec<Vec<f64>> = Vec::new();
-    let mut posed: Vec<Posed> = Vec::new();
-    let mut seen: Map<(Vec<u64>, bool), usize> = Map::default();
-    // Samples at one cue bin with one choice pose the same comparisons: each (cue bins,
-    // settings) is rolled out once, and each comparison it poses is found again by that key
-    // rather than by its values.
-    let mut expectations: Map<(Vec<usize>, Vec<usize>), Vec<f64>> = Map::default();
-    let mut posed_by: Map<Asked, usize> = Map::default();
-    let mut mu_of = |bins: &[usize], levels: &[usize]| -> Vec<f64> {
-        expectations
-            .entry((bins.to_vec(), levels.to_vec()))
-            .or_insert_with(|| model.basis.expectations(&model.transitions, &model.discount, bins, levels))
-            .clone()
-    };
-    for sample in kept {
-        let bins = model.abstraction.cue_bins(&sample.cue);
-        let chosen = model.abstraction.setting_levels(&sample.chosen());
-        let met = model.abstraction.setting_levels(&sample.cue);
-        let mut mu = None;
-        for s in 0..chosen.len() {
-            for l in (0..model.basis.levels[s]).filter(|&l| l != chosen[s]) {
-                let margin = !config.weak_agreeable || chosen[s] != met[s];
-                let key = (bins.clone(), chosen.clone(), s, l, margin);
-                let k = match posed_by.get(&key) {
-                    Some(&k) => Some(k),
-                    None => {
-                        let mu = mu.get_or_insert_with(|| mu_of(&bins, &chosen));
-                        let mut other = chosen.clone();
-                        other[s] = l;
-                        let alt = mu_of(&bins, &other);
-                        let diff: Vec<f64> = mu.iter().zip(&alt).map(|(a, b)| a - b).collect();
-                        let bits = (diff.iter().map(|v| v.to_bits()).collect::<Vec<u64>>(), margin);
-                        let found = seen.get(&bits).copied();
-                        posed_by.insert(key, found.unwrap_or(diffs.len()));
-                        if found.is_none() {
-                            seen.insert(bits, diffs.len());
-                            diffs.push(diff);
-                            posed.push(Posed { weight: 1.0, margin });
-                        }
-                        found
-                    }
-                };
-                if let (Some(k), true) = (k, config.count_repeats) {
-                    posed[k].weight += 1.0;
-                }
-            }
-        }
-    }
-    (diffs, posed)
 }
 
 /// The log's step: the median spacing of its consecutive rows \[h\] (0 for fewer than two).

@@ -18,6 +18,7 @@ pub mod basis;
 pub mod behaviour;
 pub mod cells;
 pub mod clusters;
+pub mod comparisons;
 pub mod decide;
 mod files;
 pub mod footprints;

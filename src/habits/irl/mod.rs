@@ -6,7 +6,7 @@
 //!
 //!   maximise t   subject to   w·d_k ≥ t for every k,   ‖w‖₂ ≤ 1.
 //!
-//! `cone.rs` poses this as clarabel's second-order cone program; `dual.rs` solves its dual, the
+//! `cone.rs` poses this as clarabel's second-order cone program; `dual/` solves its dual, the
 //! point of least norm in the convex hull of the d_k (`problem.rs`), by coordinate descent on a
 //! working set of the comparisons — a home's log poses thousands of dense comparisons of which
 //! a few hundred bind, and an interior-point step costs k·d² on all of them (docs/PERFORMANCE.md,
