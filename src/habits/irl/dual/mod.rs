@@ -17,11 +17,14 @@
 //! form most of the mass sits at its bounds (the comparisons inside the margin), and those rows
 //! cost one dot product a round.
 
-use nalgebra::DMatrix;
+use std::cell::RefCell;
 
+mod gram;
 mod polish;
+mod wolfe;
 
 use super::problem::{Problem, dot};
+use gram::Gram;
 
 /// The optimum of the dual, and how it was reached.
 #[derive(Debug, Clone)]
@@ -65,16 +68,24 @@ enum Descent {
     TooLong,
 }
 
-/// Solves the dual of `problem` with share bounds `upper`, from the working set `first` (the
-/// rows with the smallest gradients at the weighted mean of the margin rows when `None`).
-/// `None` when the bounds leave no feasible share (Σ u over the margin rows < 1: the soft form's
-/// t is then unbounded) or the rounds do not end. Stops early once ‖z‖² ≤ `near_origin`.
+/// Solves the dual of `problem` with share bounds `upper`: the hard form (no bound finite) by
+/// Wolfe's algorithm, and where rounding stalls that, or in the soft form, by the pairs from the
+/// working set `first` (the rows with the smallest gradients at the weighted mean of the margin
+/// rows when `None`; Wolfe's corral starts from one row whatever the seed). `None` when the
+/// bounds leave no feasible share (Σ u over the margin rows < 1: the soft form's t is then
+/// unbounded) or the rounds do not end. Stops early once ‖z‖² ≤ `near_origin`.
 pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin: f64) -> Option<Dual> {
-    let k = problem.len();
-    let margin_mass: f64 = (0..k).filter(|&r| problem.margin[r]).map(|r| upper[r]).sum();
+    let margin_mass: f64 = (0..problem.len()).filter(|&r| problem.margin[r]).map(|r| upper[r]).sum();
     if margin_mass < 1.0 - 1e-12 {
         return None;
     }
+    let hard = upper.iter().all(|u| u.is_infinite());
+    hard.then(|| wolfe::solve(problem, near_origin)).flatten().or_else(|| pairs(problem, upper, first, near_origin))
+}
+
+/// [`solve`] by pairwise descent on a working set.
+fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin: f64) -> Option<Dual> {
+    let k = problem.len();
     let mut state = State::start(problem, upper, first);
     // The gradients' scale: G = d·z with ‖z‖ ≤ the longest row (a convex combination, in the
     // hard form plus weakly held rows that only shorten it).
@@ -138,8 +149,10 @@ struct State<'a> {
     place: Vec<Place>,
     /// The working rows, and `gram[a][b]` = d_{working[a]}·d_{working[b]}.
     working: Vec<usize>,
-    gram: Vec<Vec<f64>>,
+    gram: Gram,
     largest: usize,
+    /// The polish's system, kept from one polish to the next.
+    scratch: RefCell<Vec<f64>>,
 }
 
 impl<'a> State<'a> {
@@ -156,8 +169,9 @@ impl<'a> State<'a> {
             alpha: vec![0.0; k],
             place: vec![Place::Zero; k],
             working: Vec::new(),
-            gram: Vec::new(),
+            gram: Gram::new(problem.d),
             largest: 0,
+            scratch: RefCell::new(Vec::new()),
         };
         let margin_rows: Vec<usize> = (0..k).filter(|&r| problem.margin[r]).collect();
         let weight: f64 = margin_rows.iter().map(|&r| problem.weight[r]).sum();
@@ -226,7 +240,6 @@ impl<'a> State<'a> {
 
     /// Rows join the working set, their shares as they are.
     fn join(&mut self, rows: impl Iterator<Item = usize>) {
-        let d = self.problem.d;
         let before = self.working.len();
         for r in rows {
             if self.place[r] != Place::Working {
@@ -234,20 +247,7 @@ impl<'a> State<'a> {
                 self.working.push(r);
             }
         }
-        let joined = self.working.len() - before;
-        if joined > 0 {
-            // The new rows against every working row in one blocked matrix product (row by row,
-            // each new row would stream all working rows through the cache).
-            let all = DMatrix::from_fn(self.working.len(), d, |a, c| self.problem.row(self.working[a])[c]);
-            let new = DMatrix::from_fn(d, joined, |c, b| self.problem.row(self.working[before + b])[c]);
-            let products = all * new;
-            for (a, entries) in self.gram.iter_mut().enumerate() {
-                entries.extend((0..joined).map(|b| products[(a, b)]));
-            }
-            for b in 0..joined {
-                self.gram.push(products.column(b).iter().copied().collect());
-            }
-        }
+        self.gram.join(self.problem, &self.working[before..]);
         self.largest = self.largest.max(self.working.len());
     }
 
@@ -275,18 +275,7 @@ impl<'a> State<'a> {
             a += 1;
             keep[a - 1]
         });
-        let mut a = 0;
-        self.gram.retain(|_| {
-            a += 1;
-            keep[a - 1]
-        });
-        for row in &mut self.gram {
-            let mut b = 0;
-            row.retain(|_| {
-                b += 1;
-                keep[b - 1]
-            });
-        }
+        self.gram.retain(&keep);
     }
 
     /// Σ α_k d_k over the rows outside the working set (only bound shares are not zero).
@@ -387,7 +376,8 @@ impl<'a> State<'a> {
                 polishes += 1;
                 let free = (0..n).filter(|&a| alpha[a] > 0.0 && alpha[a] < upper[a]).count();
                 next_polish = steps + n.max(free * free * free / (6 * n.max(1)));
-                if let Some(polished) = self.polish(&alpha, &gradient, &margin, &upper) {
+                if let Some(polished) = self.polish(&alpha, &gradient, &margin, &upper, &mut self.scratch.borrow_mut())
+                {
                     let polished_gradient = exact(&polished);
                     // Kept only if it lowers ‖z‖² (rounding in a near-singular system can
                     // make a move that does not).

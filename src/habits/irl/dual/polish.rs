@@ -15,15 +15,23 @@ impl State<'_> {
     /// held: where more shares are free than the rows have dimensions the optimum's z is one
     /// point but its shares are not, and the others can make up for them. Failing that the move
     /// goes only as far as the first bound (the objective falls all along it). `None` when no
-    /// share moves.
-    pub(super) fn polish(&self, alpha: &[f64], gradient: &[f64], margin: &[bool], upper: &[f64]) -> Option<Vec<f64>> {
+    /// share moves. `scratch` holds the system between polishes (megabytes in a year's learn,
+    /// which the allocator would hand back to the kernel and have zeroed again each time).
+    pub(super) fn polish(
+        &self,
+        alpha: &[f64],
+        gradient: &[f64],
+        margin: &[bool],
+        upper: &[f64],
+        scratch: &mut Vec<f64>,
+    ) -> Option<Vec<f64>> {
         let n = alpha.len();
         let mut moving: Vec<usize> = (0..n).filter(|&a| alpha[a] > 0.0 && alpha[a] < upper[a]).collect();
         for attempt in 1..=POLISH_ATTEMPTS {
             if moving.is_empty() {
                 return None;
             }
-            let moves = self.moves(&moving, gradient, margin);
+            let moves = self.moves(&moving, gradient, margin, scratch);
             let inside = |(&a, &m): (&usize, &f64)| (0.0..=upper[a]).contains(&(alpha[a] + m));
             if attempt < POLISH_ATTEMPTS && !moving.iter().zip(&moves).all(inside) {
                 let keep: Vec<bool> = moving.iter().zip(&moves).map(inside).collect();
@@ -69,7 +77,7 @@ impl State<'_> {
     /// pivoting. H is singular when more rows move than they have dimensions; the system is
     /// consistent all the same (the objective is bounded below), and the moves beyond its
     /// numerical rank are 0.
-    fn moves(&self, moving: &[usize], gradient: &[f64], margin: &[bool]) -> Vec<f64> {
+    fn moves(&self, moving: &[usize], gradient: &[f64], margin: &[bool], h: &mut Vec<f64>) -> Vec<f64> {
         let f = moving.len();
         // The row that makes up for the others (index into `moving`), if any is held to the margin.
         let reference = moving.iter().position(|&a| margin[a]);
@@ -79,7 +87,8 @@ impl State<'_> {
         let columns: Vec<usize> = (0..f).filter(|&j| Some(j) != reference).collect();
         let is_margin = |j: usize| margin[moving[j]];
         let m = columns.len();
-        let mut h = vec![0.0; m * m];
+        h.clear();
+        h.resize(m * m, 0.0);
         let mut rhs = vec![0.0; m];
         for (x, &i) in columns.iter().enumerate() {
             let ri = reference.filter(|_| is_margin(i));
@@ -100,7 +109,7 @@ impl State<'_> {
                 h[y * m + x] = value;
             }
         }
-        let y = solve_semidefinite(&mut h, &rhs, m);
+        let y = solve_semidefinite(h, &rhs, m);
         let mut moves = vec![0.0; f];
         for (x, &j) in columns.iter().enumerate() {
             moves[j] = y[x];

@@ -1,0 +1,96 @@
+//! The working rows' Gram matrix, kept in two buffers that grow by doubling and shrink in
+//! place: the rows themselves packed side by side, and their products. A year's learn joins
+//! and drops thousands of rows over forty rounds; fresh matrices each round (and rows that
+//! each grew on their own) had the kernel zeroing pages for a third of its time.
+
+use std::ops::Index;
+
+use nalgebra::{DMatrix, DMatrixView};
+
+use super::super::problem::Problem;
+
+/// `self[a][b]` = d_a·d_b over the working rows, in the order they joined.
+pub(super) struct Gram {
+    /// Rows held.
+    n: usize,
+    /// Entries from one row of products to the next (≥ n).
+    stride: usize,
+    /// Row a's products at `products[a * stride..a * stride + n]`.
+    products: Vec<f64>,
+    /// The rows' comparisons, row a at `rows[a * d..(a + 1) * d]`.
+    rows: Vec<f64>,
+    d: usize,
+    /// The last join's products, kept for the next.
+    buffer: Vec<f64>,
+}
+
+impl Gram {
+    pub(super) fn new(d: usize) -> Self {
+        Self { n: 0, stride: 0, products: Vec::new(), rows: Vec::new(), d, buffer: Vec::new() }
+    }
+
+    /// Rows of `problem` join, their products with every row held found by one blocked matrix
+    /// product (row by row, each new row would stream all the held rows through the cache).
+    pub(super) fn join(&mut self, problem: &Problem, joining: &[usize]) {
+        let (d, before, joined) = (self.d, self.n, joining.len());
+        if joined == 0 {
+            return;
+        }
+        for &r in joining {
+            self.rows.extend_from_slice(problem.row(r));
+        }
+        let n = before + joined;
+        if n > self.stride {
+            let stride = n.max(2 * self.stride);
+            let mut products = vec![0.0; stride * stride];
+            for a in 0..before {
+                products[a * stride..a * stride + before].copy_from_slice(&self.products[a * self.stride..][..before]);
+            }
+            (self.products, self.stride) = (products, stride);
+        }
+        // The new rows' block (joined × d) times every row held read as columns (`rows` is d × n
+        // column-major): column a of the product is row a against each new row. Only plain
+        // column-major operands (nalgebra's fallback for small sizes misreads strided views).
+        let all = DMatrixView::from_slice(&self.rows, d, n);
+        let new = DMatrix::from_fn(joined, d, |b, c| self.rows[(before + b) * d + c]);
+        let mut buffer = std::mem::take(&mut self.buffer);
+        buffer.clear();
+        buffer.resize(joined * n, 0.0);
+        let mut products = DMatrix::from_vec(joined, n, buffer);
+        products.gemm(1.0, &new, &all, 0.0);
+        let stride = self.stride;
+        for (a, column) in products.column_iter().enumerate() {
+            self.products[a * stride + before..][..joined].copy_from_slice(column.as_slice());
+        }
+        // The new rows' products with the rows held before them, by symmetry.
+        for b in before..n {
+            for a in 0..before {
+                self.products[b * stride + a] = self.products[a * stride + b];
+            }
+        }
+        self.buffer = products.data.into();
+        self.n = n;
+    }
+
+    /// Keeps the rows whose `keep` is true, in order.
+    pub(super) fn retain(&mut self, keep: &[bool]) {
+        let (d, stride) = (self.d, self.stride);
+        let kept: Vec<usize> = (0..self.n).filter(|&a| keep[a]).collect();
+        for (to, &from) in kept.iter().enumerate() {
+            self.rows.copy_within(from * d..(from + 1) * d, to * d);
+            for (column, &b) in kept.iter().enumerate() {
+                self.products[to * stride + column] = self.products[from * stride + b];
+            }
+        }
+        self.n = kept.len();
+        self.rows.truncate(self.n * d);
+    }
+}
+
+impl Index<usize> for Gram {
+    type Output = [f64];
+
+    fn index(&self, a: usize) -> &[f64] {
+        &self.products[a * self.stride..a * self.stride + self.n]
+    }
+}
