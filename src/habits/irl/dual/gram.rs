@@ -62,10 +62,16 @@ impl Gram {
         for (a, column) in products.column_iter().enumerate() {
             self.products[a * stride + before..][..joined].copy_from_slice(column.as_slice());
         }
-        // The new rows' products with the rows held before them, by symmetry.
-        for b in before..n {
-            for a in 0..before {
-                self.products[b * stride + a] = self.products[a * stride + b];
+        // The new rows' products with the rows held before them, by symmetry, in tiles (a
+        // column read whole would touch a cache line per entry).
+        const TILE: usize = 64;
+        for b0 in (before..n).step_by(TILE) {
+            for a0 in (0..before).step_by(TILE) {
+                for b in b0..(b0 + TILE).min(n) {
+                    for a in a0..(a0 + TILE).min(before) {
+                        self.products[b * stride + a] = self.products[a * stride + b];
+                    }
+                }
             }
         }
         self.buffer = products.data.into();
