@@ -78,8 +78,15 @@ impl World {
             physics.insert_collider(collider, Some(wall_body));
         }
 
+        // The robot never sleeps: rapier2d 0.36.1 loses track of a sleeping island's members
+        // after a teleport (`IslandManager::extract_sleeping_sub_island` asserts, the kidnap
+        // trial of seed 3035), and a body that is the only dynamic one gains nothing by it.
         let (robot_body, _) = physics.insert(
-            RigidBodyBuilder::dynamic().translation(start.position()).rotation(start.yaw_rad).ccd_enabled(true),
+            RigidBodyBuilder::dynamic()
+                .translation(start.position())
+                .rotation(start.yaw_rad)
+                .ccd_enabled(true)
+                .can_sleep(false),
             ColliderBuilder::ball(spec.radius_m).mass(spec.mass_kg).friction(0.0),
         );
 

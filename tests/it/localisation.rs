@@ -108,6 +108,20 @@ fn trials_recover_a_kidnapped_robot_and_one_started_with_no_pose() {
 }
 
 #[test]
+fn the_kidnap_that_once_broke_the_physics_runs_to_its_end() {
+    // Seed 3035's trial teleports the robot while rapier2d 0.36.1 had it asleep; the island
+    // bookkeeping then failed an assertion (`extract_sleeping_sub_island`) and the command
+    // panicked. The robot's body no longer sleeps: the trial ends, with a result.
+    use habitbot::run::{TrialOptions, run_localisation_trials};
+    let interrupt = AtomicBool::new(false);
+    let house = Scenario::load(&repo("assets/scenarios/small_house.toml")).unwrap();
+    let options = TrialOptions { trials: 1, seed: Some(3035), global: false };
+    let summary = run_localisation_trials(&house, &options, &interrupt).unwrap();
+    assert_eq!((summary.trials, summary.runs.len()), (1, 1), "{summary:?}");
+    assert_eq!(summary.runs[0].seed, 3035);
+}
+
+#[test]
 fn a_robot_whose_estimate_is_put_inside_a_wall_recovers_and_makes_its_visits() {
     // Told it starts on a wall cell 0.5 m or more from its true start (as a user's wrong
     // initial pose would put it; nearer, the particles about it, σ 0.1 m, reach the truth and
