@@ -88,7 +88,8 @@ pub struct MarginSolution {
 pub enum Solver {
     /// Pairwise coordinate descent on the least-norm dual (SMO, as libsvm; Platt 1998) on a
     /// working set of the comparisons, checked against every comparison each round: linear in
-    /// the comparisons a round, the Gram matrix only of the working rows. The default: 70×
+    /// the comparisons a round, the Gram matrix only of the working rows; the hard form by
+    /// Wolfe's least-norm-point algorithm first (an exact active set). The default: 70×
     /// faster than `clarabel` on a 90-day log; in the paper's experiment its results differ
     /// from clarabel's on 14 of 1,792 rows, each explained (docs/PERFORMANCE.md).
     #[default]
