@@ -151,7 +151,20 @@ fn a_bad_experiment_file_is_named_with_its_field() {
 #[test]
 fn reused_runs_are_read_and_a_learn_table_applies_to_every_method() {
     let dir = crate::support::tempdir().unwrap();
-    run(dir.path());
+    let rows_of = |csv_text: &str| -> Vec<Vec<String>> {
+        let mut reader = csv::Reader::from_reader(csv_text.as_bytes());
+        reader.records().map(|r| r.unwrap().iter().map(String::from).collect()).collect()
+    };
+    // By default `irl` learns without the filter and `irl-filter` with it, and on these runs the
+    // filter drops samples (column 6): the two differ, so their equality below says that the
+    // [learn] table reached `irl`, not that the filter does nothing here.
+    let default_rows = rows_of(&run(dir.path()));
+    let samples = |method: &str| -> Vec<usize> {
+        default_rows.iter().filter(|r| r[3] == method).map(|r| r[6].parse().unwrap()).collect()
+    };
+    let (plain, filtered) = (samples("irl"), samples("irl-filter"));
+    assert!(!plain.is_empty() && plain.len() == filtered.len());
+    assert!(plain.iter().zip(&filtered).any(|(p, f)| f < p), "the filter drops nothing: {plain:?} {filtered:?}");
     // The same experiment with the regularity filter on for every method, on the runs just
     // simulated: `irl` is then `irl-filter`, row for row.
     let config = dir.path().join("with_filter.toml");
@@ -169,8 +182,7 @@ fn reused_runs_are_read_and_a_learn_table_applies_to_every_method() {
     };
     let out = again(&config);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let mut reader = csv::Reader::from_path(dir.path().join("results.csv")).unwrap();
-    let rows: Vec<Vec<String>> = reader.records().map(|r| r.unwrap().iter().map(String::from).collect()).collect();
+    let rows = rows_of(&std::fs::read_to_string(dir.path().join("results.csv")).unwrap());
     let pick = |method: &str| -> Vec<Vec<String>> {
         rows.iter().filter(|r| r[3] == method).map(|r| [&r[..3], &r[4..]].concat()).collect()
     };
