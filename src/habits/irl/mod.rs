@@ -69,13 +69,13 @@ pub struct MarginSolution {
     /// Distinct comparisons in the program solved (rows equal up to a positive scale posed
     /// once, [`max_margin_with`]).
     pub comparisons: usize,
-    /// Rounds of solve-and-check on a working set (1 for the full solve), in the form whose
-    /// solution this is.
+    /// Rounds of solve-and-check on a working set (1 for the full solve; the hard form's
+    /// Wolfe steps), in the form whose solution this is.
     pub rounds: usize,
-    /// The largest working set.
+    /// The largest working set (the hard form's: Wolfe's largest corral).
     pub working_set: usize,
     /// Comparisons that joined the working set after its first round: the ones the first set
-    /// missed.
+    /// missed (the hard form's: every join of Wolfe's corral).
     pub rows_added: usize,
     /// The comparisons (indices into those given) at the margin or inside it: the ones that
     /// bind. The rest could be dropped without changing the optimum.

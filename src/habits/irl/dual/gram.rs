@@ -1,5 +1,5 @@
-//! The working rows' Gram matrix, kept in two buffers that grow by doubling and shrink in
-//! place: the rows themselves packed side by side, and their products. A year's learn joins
+//! The working rows' Gram matrix, kept in buffers that grow and shrink in place: the rows
+//! themselves packed side by side, their products, and the last join's block of products. A year's learn joins
 //! and drops thousands of rows over forty rounds; fresh matrices each round (and rows that
 //! each grew on their own) had the kernel zeroing pages for a third of its time.
 
@@ -41,7 +41,7 @@ impl Gram {
         }
         let n = before + joined;
         if n > self.stride {
-            let stride = n.max(2 * self.stride);
+            let stride = n.max(self.stride + self.stride / 2);
             let mut products = vec![0.0; stride * stride];
             for a in 0..before {
                 products[a * stride..a * stride + before].copy_from_slice(&self.products[a * self.stride..][..before]);
@@ -50,7 +50,8 @@ impl Gram {
         }
         // The new rows' block (joined × d) times every row held read as columns (`rows` is d × n
         // column-major): column a of the product is row a against each new row. Only plain
-        // column-major operands (nalgebra's fallback for small sizes misreads strided views).
+        // column-major operands: nalgebra 0.35's path for small sizes (gemv, then axcpy) walks a
+        // strided view's slice by its length and ran past its end here.
         let all = DMatrixView::from_slice(&self.rows, d, n);
         let new = DMatrix::from_fn(joined, d, |b, c| self.rows[(before + b) * d + c]);
         let mut buffer = std::mem::take(&mut self.buffer);
@@ -97,6 +98,7 @@ impl Index<usize> for Gram {
     type Output = [f64];
 
     fn index(&self, a: usize) -> &[f64] {
+        debug_assert!(a < self.n, "row {a} of {}", self.n);
         &self.products[a * self.stride..a * self.stride + self.n]
     }
 }

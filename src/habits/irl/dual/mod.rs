@@ -1,5 +1,7 @@
 //! The least-norm dual of [`super::problem`] solved by pairwise coordinate descent (SMO, as
-//! libsvm does; Platt 1998, Keerthi et al. 2001) on a working set of the comparisons.
+//! libsvm does; Platt 1998, Keerthi et al. 2001) on a working set of the comparisons; the hard
+//! form, where every support row is free and the pairs crawl, by Wolfe's algorithm first
+//! (`wolfe.rs`). The working rows' Gram matrix is kept in `gram.rs`, the polish in `polish.rs`.
 //!
 //! Every dual share α_k is in one of three places: **working** (free to move, with the Gram
 //! matrix of the working rows kept), **bound** (α_k = u_k, fixed: its u_k d_k summed into one
@@ -31,11 +33,12 @@ use gram::Gram;
 pub(super) struct Dual {
     /// z = Σ α_k d_k (ω = z/‖z‖).
     pub z: Vec<f64>,
-    /// Rounds of solve-and-check.
+    /// Rounds of solve-and-check (Wolfe's algorithm: its major steps).
     pub rounds: usize,
-    /// The largest working set.
+    /// The largest working set (Wolfe's: the largest corral).
     pub largest_working_set: usize,
-    /// Rows that joined the working set after the first round's check.
+    /// Rows that joined the working set after the first round's check (Wolfe's: rows that
+    /// joined the corral, each time they did).
     pub rows_added: usize,
     /// The rows whose share is positive: the comparisons at the margin or inside it.
     pub support: Vec<usize>,

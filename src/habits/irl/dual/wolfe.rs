@@ -17,31 +17,41 @@
 use super::super::problem::{Problem, dot};
 use super::Dual;
 
-/// Major steps allowed per comparison before giving up (they are about as many as the support).
-const MAJOR_STEPS_PER_ROW: usize = 4;
+/// Major steps allowed per dimension before giving up: the corral holds at most d + 1 rows,
+/// and the major steps are about as many as its rows were at the end (122 for d = 64 on the
+/// solver bench).
+const MAJOR_STEPS_PER_DIMENSION: usize = 10;
 
 /// The hard form's least ‖z‖ over z = Σ α_k d_k, α ≥ 0, the margin rows' shares summing to 1.
 /// Stops early once ‖z‖² ≤ `near_origin`.
 pub(super) fn solve(problem: &Problem, near_origin: f64) -> Option<Dual> {
     let k = problem.len();
-    let lift = |r: usize| if problem.margin[r] { 1.0 } else { 0.0 };
+    // The lift's length is the rows' scale, so that it weighs in R as much as the rows do
+    // (R = G + μccᵀ still gives α ∝ R⁻¹c: Rα = (λ + μ)c).
+    let mu = problem.scale();
+    let lift = |r: usize| if problem.margin[r] { mu.sqrt() } else { 0.0 };
     // The first corral: the shortest margin row.
     let first = (0..k).filter(|&r| problem.margin[r]).min_by(|&a, &b| {
         dot(problem.row(a), problem.row(a)).total_cmp(&dot(problem.row(b), problem.row(b))).then(a.cmp(&b))
     })?;
     let mut corral = Corral { rows: vec![first], alpha: vec![1.0], factor: Vec::new() };
-    corral.factor.push(vec![(dot(problem.row(first), problem.row(first)) + 1.0).sqrt()]);
-    let tol = 2e-12 * problem.scale();
+    corral.factor.push(vec![(dot(problem.row(first), problem.row(first)) + mu).sqrt()]);
+    let tol = 2e-12 * mu;
+    let most_majors = MAJOR_STEPS_PER_DIMENSION * (problem.d + 1) + 100;
+    // ‖z‖² falls at every major step (by less than it can show, near the end); where it rises,
+    // rounding has rows cycling in and out.
+    let mut last_norm = f64::INFINITY;
     let (mut majors, mut added, mut largest) = (0, 0, 1);
     let mut in_corral = vec![false; k];
     in_corral[first] = true;
     loop {
         majors += 1;
-        if majors > MAJOR_STEPS_PER_ROW * k + 100 {
-            return None;
-        }
         let z = corral.point(problem);
         let norm = dot(&z, &z);
+        if majors > most_majors || norm > last_norm {
+            return None;
+        }
+        last_norm = norm;
         let finish = |corral: &Corral, z: Vec<f64>, near_origin: bool| {
             let mut support: Vec<usize> = corral.rows.clone();
             support.sort_unstable();
@@ -54,7 +64,8 @@ pub(super) fn solve(problem: &Problem, near_origin: f64) -> Option<Dual> {
         let mut entering = None;
         let mut worst = tol;
         for r in (0..k).filter(|&r| !in_corral[r]) {
-            let violation = lift(r) * norm - dot(problem.row(r), &z);
+            let floor = if problem.margin[r] { norm } else { 0.0 };
+            let violation = floor - dot(problem.row(r), &z);
             if violation > worst {
                 (worst, entering) = (violation, Some(r));
             }
@@ -160,9 +171,9 @@ impl Corral {
         }
     }
 
-    /// The shares of the least-norm point of the corral's affine span: α ∝ R⁻¹c, scaled so
-    /// that cᵀα = 1 (R's lifted column makes the constraint's multiplier fall out). `None` if
-    /// rounding leaves cᵀR⁻¹c ≤ 0.
+    /// The shares of the least-norm point of the corral's affine span: α ∝ R⁻¹c (c the margin
+    /// rows' indicator), scaled so that cᵀα = 1 (R's lifted part makes the constraint's
+    /// multiplier fall out). `None` if the corral holds no margin row.
     fn affine_minimum(&self, problem: &Problem) -> Option<Vec<f64>> {
         let s = self.rows.len();
         let mut v: Vec<f64> = self.rows.iter().map(|&r| if problem.margin[r] { 1.0 } else { 0.0 }).collect();
@@ -246,8 +257,8 @@ mod tests {
             }
             let problem = problem(&rows, &margin);
             let wolfe = solve(&problem, 0.0).unwrap();
-            // z is in the set (its shares are the corral's, positive) and no row is on the wrong
-            // side of the plane through it: the conditions that make it the least-norm point.
+            // No row on the wrong side of the plane through z, and the corral's on it: with z
+            // in the set, the conditions that make it the least-norm point.
             let norm = dot(&wolfe.z, &wolfe.z);
             for (r, row) in rows.iter().enumerate() {
                 let floor = if margin[r] { norm } else { 0.0 };
@@ -259,10 +270,20 @@ mod tests {
             }
             // The pairs end on the smaller ones (on the largest they run out of steps, the
             // reason Wolfe's algorithm solves the hard form).
+            // Also from a first working set of rows far beyond the margin only, which the pairs'
+            // rounds must leave for the binding ones.
             if d < 64 {
-                let pairs = super::super::pairs(&problem, &vec![f64::INFINITY; k], None, 0.0).unwrap();
-                let difference: f64 = wolfe.z.iter().zip(&pairs.z).map(|(a, b)| (a - b) * (a - b)).sum();
-                assert!(difference.sqrt() <= 1e-9 * norm.sqrt(), "d {d}, k {k}: {wolfe:?} against {pairs:?}");
+                let mut beyond: Vec<(f64, usize)> = (0..k).map(|r| (-dot(&rows[r], &wolfe.z), r)).collect();
+                beyond.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let outside = |r: usize| margin[r] && !wolfe.support.contains(&r);
+                let seed: Vec<usize> =
+                    beyond.iter().filter(|b| outside(b.1)).take(10.min(k / 2)).map(|b| b.1).collect();
+                for first in [None, Some(&seed[..])] {
+                    let pairs = super::super::pairs(&problem, &vec![f64::INFINITY; k], first, 0.0).unwrap();
+                    let difference: f64 = wolfe.z.iter().zip(&pairs.z).map(|(a, b)| (a - b) * (a - b)).sum();
+                    assert!(difference.sqrt() <= 1e-9 * norm.sqrt(), "d {d}, k {k}: {wolfe:?} against {pairs:?}");
+                    assert!(first.is_none() || pairs.rows_added > 0, "d {d}: the seed held the binding rows");
+                }
             }
         }
     }
