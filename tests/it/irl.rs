@@ -202,6 +202,26 @@ fn the_soft_form_on_a_working_set_is_clarabels_on_every_comparison() {
     }
 }
 
+/// The descent keeps its largest buffers on the thread for the next solve (their pages are
+/// not zeroed again): what a larger program left in them must not reach a smaller one's answer.
+#[test]
+fn a_solve_after_a_larger_one_answers_as_on_a_fresh_thread() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2907);
+    let (large, large_posed) = noisy_problem(&mut rng, 64, 1500, 0.0);
+    let (small, small_posed) = noisy_problem(&mut rng, 20, 500, 0.3);
+    let fresh = {
+        let (small, small_posed) = (small.clone(), small_posed.clone());
+        std::thread::spawn(move || max_margin_with(&small, &small_posed, Solver::CoordinateDescent).unwrap())
+            .join()
+            .unwrap()
+    };
+    max_margin_with(&large, &large_posed, Solver::CoordinateDescent).unwrap();
+    let after = max_margin_with(&small, &small_posed, Solver::CoordinateDescent).unwrap();
+    assert_eq!(after.weights, fresh.weights);
+    assert_eq!(after.margin.to_bits(), fresh.margin.to_bits());
+    assert_eq!((after.rounds, after.working_set), (fresh.rounds, fresh.working_set));
+}
+
 #[test]
 fn a_first_working_set_that_misses_the_binding_comparisons_still_ends_at_the_optimum() {
     let mut rng = ChaCha8Rng::seed_from_u64(2907);

@@ -3,6 +3,7 @@
 //! and drops thousands of rows over forty rounds; fresh matrices each round (and rows that
 //! each grew on their own) had the kernel zeroing pages for a third of its time.
 
+use std::cell::RefCell;
 use std::ops::Index;
 
 use nalgebra::{DMatrix, DMatrixView};
@@ -24,9 +25,33 @@ pub(super) struct Gram {
     buffer: Vec<f64>,
 }
 
+/// A dropped matrix's buffers, which the next one on the thread starts from.
+struct Spare {
+    stride: usize,
+    products: Vec<f64>,
+    rows: Vec<f64>,
+    buffer: Vec<f64>,
+}
+
+thread_local! {
+    /// The largest buffers a Gram matrix on this thread left. A learn solves several programs
+    /// one after another on each thread; freed, their hundreds of megabytes went back to the
+    /// kernel and came back zeroed page by page at the next solve — a year's learn spent more
+    /// time in the kernel than in the solver. Every entry read is written first (rows and
+    /// columns beyond `n` are never read), so what a buffer held before does not matter.
+    static SPARE: RefCell<Option<Spare>> = const { RefCell::new(None) };
+}
+
 impl Gram {
     pub(super) fn new(d: usize) -> Self {
-        Self { n: 0, stride: 0, products: Vec::new(), rows: Vec::new(), d, buffer: Vec::new() }
+        let Spare { stride, products, mut rows, buffer } = SPARE.with_borrow_mut(Option::take).unwrap_or(Spare {
+            stride: 0,
+            products: Vec::new(),
+            rows: Vec::new(),
+            buffer: Vec::new(),
+        });
+        rows.clear();
+        Self { n: 0, stride, products, rows, d, buffer }
     }
 
     /// Rows of `problem` join, their products with every row held found by one blocked matrix
@@ -91,6 +116,18 @@ impl Gram {
         }
         self.n = kept.len();
         self.rows.truncate(self.n * d);
+    }
+}
+
+impl Drop for Gram {
+    fn drop(&mut self) {
+        let products = std::mem::take(&mut self.products);
+        let (rows, buffer) = (std::mem::take(&mut self.rows), std::mem::take(&mut self.buffer));
+        SPARE.with_borrow_mut(|spare| {
+            if spare.as_ref().is_none_or(|s| s.products.len() <= products.len()) {
+                *spare = Some(Spare { stride: self.stride, products, rows, buffer });
+            }
+        });
     }
 }
 

@@ -98,11 +98,13 @@ fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin:
     // largest violation the last check found (the last round, at `tol`, decides).
     let mut round_tol = 1e-6 * problem.scale();
     for round in 1..=MAX_ROUNDS {
-        let descent = state.descend(round_tol, near_origin);
+        // The bound rows' sum, which neither the descent nor z changes (one pass over k rows).
+        let fixed = state.fixed();
+        let descent = state.descend(&fixed, round_tol, near_origin);
         if descent == Descent::TooLong {
             return None;
         }
-        let z = state.z();
+        let z = state.z(&fixed);
         let near_origin = descent == Descent::NearOrigin;
         let answer = |state: &State, z: Vec<f64>| {
             let support = (0..k).filter(|&r| state.alpha[r] > 0.0).collect();
@@ -292,9 +294,9 @@ impl<'a> State<'a> {
         fixed
     }
 
-    /// z = Σ α_k d_k.
-    fn z(&self) -> Vec<f64> {
-        let mut z = self.fixed();
+    /// z = Σ α_k d_k, from the bound rows' sum `fixed`.
+    fn z(&self, fixed: &[f64]) -> Vec<f64> {
+        let mut z = fixed.to_vec();
         for &r in &self.working {
             for (f, v) in z.iter_mut().zip(self.problem.row(r)) {
                 *f += self.alpha[r] * v;
@@ -325,11 +327,10 @@ impl<'a> State<'a> {
     /// Pairwise steps on the working rows until no pair violates the optimality conditions by
     /// more than `tol`, or ‖z‖² is at most `near_origin`; [`Descent::TooLong`] if that takes
     /// too long (rounding, at a tolerance too tight).
-    fn descend(&mut self, tol: f64, near_origin: f64) -> Descent {
+    fn descend(&mut self, fixed: &[f64], tol: f64, near_origin: f64) -> Descent {
         let n = self.working.len();
-        let fixed = self.fixed();
-        let fixed_norm = dot(&fixed, &fixed);
-        let offset: Vec<f64> = self.working.iter().map(|&r| dot(self.problem.row(r), &fixed)).collect();
+        let fixed_norm = dot(fixed, fixed);
+        let offset: Vec<f64> = self.working.iter().map(|&r| dot(self.problem.row(r), fixed)).collect();
         let alpha: Vec<f64> = self.working.iter().map(|&r| self.alpha[r]).collect();
         let upper: Vec<f64> = self.working.iter().map(|&r| self.upper[r]).collect();
         let margin: Vec<bool> = self.working.iter().map(|&r| self.problem.margin[r]).collect();

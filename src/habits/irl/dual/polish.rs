@@ -106,7 +106,6 @@ impl State<'_> {
                     value += q(r, r);
                 }
                 h[x * m + y] = value;
-                h[y * m + x] = value;
             }
         }
         let y = solve_semidefinite(h, &rhs, m);
@@ -121,15 +120,17 @@ impl State<'_> {
     }
 }
 
-/// Solves H x = b for a positive semidefinite `m` × `m` H (row-major, overwritten) and b in its
-/// range, by Cholesky factorisation with diagonal pivoting: the pivots are taken largest first
-/// and stop once the largest left is negligible, the unknowns beyond that numerical rank 0 — a
-/// basic solution (the leading block holds H's whole rank, and b lies in H's range).
+/// Solves H x = b for a positive semidefinite `m` × `m` H (row-major, its upper triangle read
+/// and overwritten) and b in its range, by Cholesky factorisation with diagonal pivoting: the
+/// pivots are taken largest first and stop once the largest left is negligible, the unknowns
+/// beyond that numerical rank 0 — a basic solution (the leading block holds H's whole rank, and
+/// b lies in H's range).
 fn solve_semidefinite(h: &mut [f64], b: &[f64], m: usize) -> Vec<f64> {
     let largest = (0..m).map(|i| h[i * m + i]).fold(0.0f64, f64::max);
     let negligible = 1e-12 * largest;
     // order[k]: the unknown pivoted k-th. After step k, row k of h (columns k..) holds L's
-    // column k, scaled: L_kk at (k, k) and L_jk at (k, j) in the pivoted order.
+    // column k, scaled: L_kk at (k, k) and L_jk at (k, j) in the pivoted order. Only the upper
+    // triangle is kept: half the work of the trailing updates, which are most of it.
     let mut order: Vec<usize> = (0..m).collect();
     let mut rank = 0;
     for k in 0..m {
@@ -138,12 +139,18 @@ fn solve_semidefinite(h: &mut [f64], b: &[f64], m: usize) -> Vec<f64> {
             break;
         }
         if p != k {
-            // Symmetric swap of unknowns k and p.
-            for c in 0..m {
-                h.swap(k * m + c, p * m + c);
-            }
-            for r in 0..m {
+            // Symmetric swap of unknowns k and p (k < p) in the upper triangle: the factored
+            // rows' columns k and p; in the trailing block (k, c) with (c, p) between them (the
+            // entry (p, c) lies below the diagonal) and with (p, c) beyond p.
+            for r in 0..k {
                 h.swap(r * m + k, r * m + p);
+            }
+            h.swap(k * m + k, p * m + p);
+            for c in k + 1..p {
+                h.swap(k * m + c, c * m + p);
+            }
+            for c in p + 1..m {
+                h.swap(k * m + c, p * m + c);
             }
             order.swap(k, p);
         }
@@ -152,19 +159,17 @@ fn solve_semidefinite(h: &mut [f64], b: &[f64], m: usize) -> Vec<f64> {
         for j in k + 1..m {
             h[k * m + j] /= pivot;
         }
-        // The trailing block less the outer product of row k's tail (upper triangle is enough,
-        // but the swaps above read whole rows and columns, so both halves are kept).
+        // The trailing block less the outer product of row k's tail, on and above the diagonal.
         let (head, tail) = h.split_at_mut((k + 1) * m);
         let row_k = &head[k * m..];
         for (offset, row) in tail.chunks_exact_mut(m).enumerate() {
             let i = k + 1 + offset;
             let lik = row_k[i];
             if lik != 0.0 {
-                for j in k + 1..m {
-                    row[j] -= lik * row_k[j];
+                for (entry, &lkj) in row[i..].iter_mut().zip(&row_k[i..]) {
+                    *entry -= lik * lkj;
                 }
             }
-            row[k] = 0.0;
         }
         rank += 1;
     }
