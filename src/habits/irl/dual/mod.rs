@@ -25,6 +25,8 @@ mod gram;
 mod polish;
 mod wolfe;
 
+use rayon::prelude::*;
+
 use super::problem::{Problem, dot};
 use gram::Gram;
 
@@ -113,7 +115,9 @@ fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin:
         if near_origin {
             return answer(&state, z);
         }
-        let gradients: Vec<f64> = (0..k).map(|r| dot(problem.row(r), &z)).collect();
+        // Every row's gradient, on both cores where one is free (each the same dot product).
+        let gradients: Vec<f64> =
+            (0..k).into_par_iter().with_min_len(1024).map(|r| dot(problem.row(r), &z)).collect();
         let theta = state.theta(&gradients);
         let mut violators: Vec<(f64, usize)> = (0..k)
             .filter(|&r| state.place[r] != Place::Working)

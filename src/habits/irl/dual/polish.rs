@@ -1,7 +1,12 @@
 //! The descent's Newton polish: the free shares moved to the least ‖z‖² they can reach, by
 //! Cholesky with diagonal pivoting on the null space of the constraint that keeps their sum.
 
+use rayon::prelude::*;
+
 use super::State;
+
+/// The trailing block's size from which its update is split between threads.
+const PARALLEL_FROM: usize = 256;
 
 /// Tries of a polish, each with the shares the last would have taken past a bound held.
 const POLISH_ATTEMPTS: usize = 4;
@@ -160,9 +165,10 @@ fn solve_semidefinite(h: &mut [f64], b: &[f64], m: usize) -> Vec<f64> {
             h[k * m + j] /= pivot;
         }
         // The trailing block less the outer product of row k's tail, on and above the diagonal.
+        // Rows apart, on both cores where one is free and the block is large enough to pay.
         let (head, tail) = h.split_at_mut((k + 1) * m);
         let row_k = &head[k * m..];
-        for (offset, row) in tail.chunks_exact_mut(m).enumerate() {
+        let update = |(offset, row): (usize, &mut [f64])| {
             let i = k + 1 + offset;
             let lik = row_k[i];
             if lik != 0.0 {
@@ -170,6 +176,11 @@ fn solve_semidefinite(h: &mut [f64], b: &[f64], m: usize) -> Vec<f64> {
                     *entry -= lik * lkj;
                 }
             }
+        };
+        if m - k > PARALLEL_FROM {
+            tail.par_chunks_exact_mut(m).enumerate().with_min_len(PARALLEL_FROM / 4).for_each(update);
+        } else {
+            tail.chunks_exact_mut(m).enumerate().for_each(update);
         }
         rank += 1;
     }
