@@ -4,9 +4,10 @@
 //! at h — believed forward, as the robot left it (its own changes made, so they are never taken
 //! for the occupant's) — against what the occupant did by h + 1, the settings that differ then.
 //!
-//! Changes are rare in a real log, so every score stands beside two trivial ones computed by the
+//! Changes are rare in a real log, so every score stands beside references computed by the
 //! same code on the same pairs: the majority (the commonest outcome of the pairs, every time —
-//! "nothing changes" wherever changes are rare) and persistence (the settings stay as they are).
+//! "nothing changes" wherever changes are rare), persistence (the settings stay as they are) and
+//! the occupant's own schedule, as a learning thermostat would keep it (`schedule.rs`).
 
 use std::collections::BTreeMap;
 
@@ -14,7 +15,8 @@ use serde::Serialize;
 
 use super::learn::Learned;
 use super::model::HabitModel;
-use super::state::{Belief, View};
+use super::schedule::Schedule;
+use super::state::{Belief, Dimension, View};
 use crate::obslog::ObservationRecord;
 
 /// How well the model judges the home disagreeable when the occupant changes something next.
@@ -61,13 +63,16 @@ pub struct Reference {
     pub act: ActScore,
 }
 
-/// The trivial predictors.
+/// The references.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct References {
     /// The commonest outcome of the pairs, every time.
     pub majority: Reference,
     /// The next settings equal the current ones.
     pub persistence: Reference,
+    /// The occupant's changes repeated at about the same time on two earlier days of the same
+    /// kind, made again (a learning thermostat's schedule, [`Schedule`]).
+    pub schedule: Reference,
 }
 
 /// The model on the occupant's own behaviour, beside the trivial predictors.
@@ -77,13 +82,15 @@ pub struct BehaviourScore {
     pub judge: JudgeScore,
     /// The model's predicted settings.
     pub act: ActScore,
-    /// The same for the trivial predictors.
+    /// The same for the references.
     pub reference: References,
 }
 
 /// One pair: the home at h as the robot left it, and the occupant's changes by h + 1
 /// (dimension, level; sorted).
 struct Pair {
+    /// The log row of h.
+    row: usize,
     values: Vec<f64>,
     changed: Changes,
 }
@@ -109,23 +116,7 @@ pub fn score_on_behaviour(
     which: Pairs,
 ) -> BehaviourScore {
     let dims = model.dims();
-    let mut belief = Belief::default();
-    let views: Vec<Option<View>> =
-        records.iter().enumerate().map(|(row, record)| belief.update(dims, names, row, record)).collect();
-    let pairs: Vec<Pair> = views
-        .windows(2)
-        .zip(records)
-        .filter(|(_, record)| record.time_secs >= from_secs && (which == Pairs::All || record.occupant.is_some()))
-        .filter_map(|(pair, _)| {
-            let (before, after) = (pair[0].as_ref()?, pair[1].as_ref()?);
-            let values = before.left_as();
-            let changed = (0..dims.len())
-                .filter(|&d| dims[d].kind.is_setting() && values[d] != after.values[d])
-                .map(|d| (d, after.values[d] as usize))
-                .collect();
-            Some(Pair { values, changed })
-        })
-        .collect();
+    let (views, pairs) = scored_pairs(dims, names, records, from_secs, which);
     let mut outcomes: BTreeMap<&[(usize, usize)], usize> = BTreeMap::new();
     for pair in &pairs {
         *outcomes.entry(pair.changed.as_slice()).or_default() += 1;
@@ -135,25 +126,84 @@ pub fn score_on_behaviour(
         .iter()
         .max_by_key(|(outcome, n)| (**n, std::cmp::Reverse(**outcome)))
         .map_or(Vec::new(), |(o, _)| o.to_vec());
-    let model_says: Vec<Changes> = pairs
+    let model_says = model_says(model, &pairs);
+    let majority: Vec<Changes> = pairs
+        .iter()
+        .map(|pair| commonest.iter().copied().filter(|&(d, level)| pair.values[d] != level as f64).collect())
+        .collect();
+    let persistence: Vec<Changes> = vec![Vec::new(); pairs.len()];
+    let schedule = Schedule::from_log(dims, &views, records);
+    let scheduled: Vec<Changes> = pairs
+        .iter()
+        .map(|pair| match (records[pair.row].local_time, records[pair.row + 1].local_time) {
+            (Some(from), Some(to)) => schedule.changes_between(from, to, &pair.values),
+            _ => Vec::new(),
+        })
+        .collect();
+    let both = |predicted: &[Changes]| Reference { judge: judge(&pairs, predicted), act: act(&pairs, predicted) };
+    BehaviourScore {
+        judge: judge(&pairs, &model_says),
+        act: act(&pairs, &model_says),
+        reference: References {
+            majority: both(&majority),
+            persistence: both(&persistence),
+            schedule: both(&scheduled),
+        },
+    }
+}
+
+/// [`score_on_behaviour`]'s judgements of the model alone, without the references (the
+/// choice of derived cues in [`super::learn`] needs no more).
+pub fn judge_on_behaviour(
+    model: &Learned,
+    names: &[String],
+    records: &[ObservationRecord],
+    from_secs: f64,
+    which: Pairs,
+) -> JudgeScore {
+    let (_, pairs) = scored_pairs(model.dims(), names, records, from_secs, which);
+    judge(&pairs, &model_says(model, &pairs))
+}
+
+/// The rows of `records` believed forward, and the pairs of them scored.
+fn scored_pairs(
+    dims: &[Dimension],
+    names: &[String],
+    records: &[ObservationRecord],
+    from_secs: f64,
+    which: Pairs,
+) -> (Vec<Option<View>>, Vec<Pair>) {
+    let mut belief = Belief::default();
+    let views: Vec<Option<View>> =
+        records.iter().enumerate().map(|(row, record)| belief.update(dims, names, row, record)).collect();
+    let pairs = views
+        .windows(2)
+        .zip(records)
+        .enumerate()
+        .filter(|(_, (_, record))| record.time_secs >= from_secs && (which == Pairs::All || record.occupant.is_some()))
+        .filter_map(|(row, (pair, _))| {
+            let (before, after) = (pair[0].as_ref()?, pair[1].as_ref()?);
+            let values = before.left_as();
+            let changed = (0..dims.len())
+                .filter(|&d| dims[d].kind.is_setting() && values[d] != after.values[d])
+                .map(|d| (d, after.values[d] as usize))
+                .collect();
+            Some(Pair { row, values, changed })
+        })
+        .collect();
+    (views, pairs)
+}
+
+/// What the model would change at each pair.
+fn model_says(model: &Learned, pairs: &[Pair]) -> Vec<Changes> {
+    pairs
         .iter()
         .map(|pair| {
             let mut changes = model.best_action(&pair.values);
             changes.sort_unstable();
             changes
         })
-        .collect();
-    let majority: Vec<Changes> = pairs
-        .iter()
-        .map(|pair| commonest.iter().copied().filter(|&(d, level)| pair.values[d] != level as f64).collect())
-        .collect();
-    let persistence: Vec<Changes> = vec![Vec::new(); pairs.len()];
-    let both = |predicted: &[Changes]| Reference { judge: judge(&pairs, predicted), act: act(&pairs, predicted) };
-    BehaviourScore {
-        judge: judge(&pairs, &model_says),
-        act: act(&pairs, &model_says),
-        reference: References { majority: both(&majority), persistence: both(&persistence) },
-    }
+        .collect()
 }
 
 /// Changes (dimension, level), sorted.

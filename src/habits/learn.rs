@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::baseline::{Match, Memory};
 use super::basis::{Basis, BasisKind, Coding, DiscountConfig};
-use super::behaviour::{BehaviourScore, Pairs, score_on_behaviour};
+use super::behaviour::{JudgeScore, Pairs, judge_on_behaviour};
 use super::cells::{CellConfig, grow, raw_cuts};
 use super::clusters::{Abstraction, ClusterConfig};
 use super::comparisons::comparisons;
@@ -324,7 +324,7 @@ impl Learner {
     /// on or off, presence on or off, of those the config asks for — is learned from the rows
     /// of the log's first three quarters (by time) and scored on the pairs of rows of the last
     /// that saw the occupant, against what they did next (balanced accuracy of the judgement,
-    /// [`score_on_behaviour`]); the best is taken, the one with fewer cues among equals. Only
+    /// [`judge_on_behaviour`]); the best is taken, the one with fewer cues among equals. Only
     /// pairs with the occupant there: on the others nothing changes because nobody is home, and
     /// a model that knew only that would win. A cue that only fits the days it was learned from
     /// loses there. When those pairs hold fewer than [`MIN_HELD_OUT_CHANGES`] changes, nothing
@@ -374,13 +374,13 @@ impl Learner {
         if let [a, b, c, d] = order[..] {
             order = vec![a, d, b, c];
         }
-        let mut scored: Vec<(usize, Option<(LearnReport, BehaviourScore)>)> = order
+        let mut scored: Vec<(usize, Option<(LearnReport, JudgeScore)>)> = order
             .par_iter()
             .with_max_len(1)
             .map(|&c| {
                 let learned = fit.learn_configured(method, &candidates[c]).ok().map(|report| {
                     let score =
-                        score_on_behaviour(&report.model, &self.names, &self.records, split, Pairs::OccupantSeen);
+                        judge_on_behaviour(&report.model, &self.names, &self.records, split, Pairs::OccupantSeen);
                     (report, score)
                 });
                 (c, learned)
@@ -392,7 +392,6 @@ impl Learner {
         let mut best: Option<(f64, LearnConfig)> = None;
         for (candidate, scored) in candidates.into_iter().zip(scored) {
             let Some((report, score)) = scored else { continue };
-            let score = score.judge;
             if score.changes < MIN_HELD_OUT_CHANGES {
                 return (none, Vec::new());
             }

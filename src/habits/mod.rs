@@ -26,11 +26,14 @@ pub mod irl;
 pub mod learn;
 pub mod model;
 pub mod regularity;
+pub mod schedule;
 pub mod state;
 pub mod transitions;
 pub mod tree;
 
-pub use behaviour::{ActScore, BehaviourScore, JudgeScore, Pairs, Reference, References, score_on_behaviour};
+pub use behaviour::{
+    ActScore, BehaviourScore, JudgeScore, Pairs, Reference, References, judge_on_behaviour, score_on_behaviour,
+};
 pub use decide::{RowDecision, StateChange, decide_on_log};
 pub use files::LearnFileError;
 pub use irl::{

@@ -307,6 +307,63 @@ fn scoring_on_behaviour_and_deciding_need_no_truth() {
     assert!(String::from_utf8_lossy(&output.stderr).contains("no two consecutive rows from day 5"));
 }
 
+/// The schedule reference, worked by hand. Three rows a day (17:30, 18:00, 18:30) on Monday
+/// 5 January 2026, Tuesday, Wednesday, Thursday and Saturday; the AC off at 17:30 and switched
+/// on by 18:00, except on Thursday, when it stays off.
+#[test]
+fn the_schedule_reference_repeats_what_the_occupant_did_at_that_time_on_two_earlier_days() {
+    let days = [(5, true), (6, true), (7, true), (8, false), (10, true)];
+    let mut rows: Vec<Row> = Vec::new();
+    for (day, switched) in days {
+        for (k, (clock, on)) in [("17:30", false), ("18:00", switched), ("18:30", switched)].into_iter().enumerate() {
+            let secs = f64::from(day - 5) * 86_400.0 + 63_000.0 + 1_800.0 * k as f64;
+            rows.push(vec![
+                ("time_secs", format!("{secs:.1}")),
+                ("local_time", format!("2026-01-{day:02}T{clock}:00")),
+                ("occupant_seen", "1".into()),
+                ("ac", if on { "on" } else { "off" }.into()),
+                ("ac_confidence", "1.0".into()),
+            ]);
+        }
+    }
+    let dir = tempdir().unwrap();
+    let path =
+        write_log(dir.path(), "ac.csv", &["time_secs", "local_time", "occupant_seen", "ac", "ac_confidence"], &rows);
+    let (names, records) = read_observations(&path).unwrap();
+    let mut learner = Learner::new(&names);
+    learner.observe(&records[..6]);
+    let model = learner.learn(Method::BaselineExact, &LearnConfig::default()).unwrap().model;
+    // From Wednesday 17:30 on, 8 pairs, the occupant changing the AC across 3 of them.
+    let score = score_on_behaviour(&model, &names, &records, 2.0 * 86_400.0 + 63_000.0, Pairs::All);
+    let schedule = score.reference.schedule;
+    // The schedule learned from the days before each pair's second row (weekdays and weekend
+    // days apart; a change is in it once made on two such days within 30 minutes):
+    // Wed 17:30→18:00: "on at 18:00" (Mon, Tue) — switches on: caught, the change right;
+    // Wed 18:00→18:30: nothing scheduled in (18:00, 18:30] — kept, right;
+    // Wed 18:30→Thu 17:30: "off at 17:30" (Tue, Wed) — switches off: caught, right;
+    // Thu 17:30→18:00: "on at 18:00" (Mon–Wed), the occupant kept it off — a false alarm;
+    // Thu 18:00→18:30: kept, right; Thu 18:30→Sat 17:30: no earlier weekend day — kept, right;
+    // Sat 17:30→18:00: the occupant switched on, nothing scheduled yet — missed;
+    // Sat 18:00→18:30: kept, right.
+    assert_eq!(
+        [schedule.judge.pairs, schedule.judge.changes, schedule.judge.caught, schedule.judge.false_alarms],
+        [8, 3, 2, 1]
+    );
+    assert_eq!([schedule.act.changes_right, schedule.act.wrong_changes], [2, 1]);
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    // Right: 2 caught and 4 kept of 8; recalls 2/3 and 4/5.
+    assert!(close(schedule.judge.accuracy, 0.75) && close(schedule.judge.balanced_accuracy, (2.0 / 3.0 + 0.8) / 2.0));
+    assert!(close(schedule.act.accuracy, 0.75) && close(schedule.act.balanced_accuracy, (2.0 / 3.0 + 0.8) / 2.0));
+    // Persistence on the same pairs catches nothing.
+    assert_eq!(score.reference.persistence.judge.caught, 0);
+    // Without local_time there is no time of day, and the schedule changes nothing.
+    let no_clock: Vec<Row> = rows.iter().map(|r| r.iter().filter(|c| c.0 != "local_time").cloned().collect()).collect();
+    let path = write_log(dir.path(), "no_clock.csv", &["time_secs", "occupant_seen", "ac", "ac_confidence"], &no_clock);
+    let (names, records) = read_observations(&path).unwrap();
+    let score = score_on_behaviour(&model, &names, &records, 2.0 * 86_400.0 + 63_000.0, Pairs::All);
+    assert_eq!(score.reference.schedule, score.reference.persistence);
+}
+
 #[test]
 fn the_discount_is_counted_in_time_whatever_the_rows_spacing() {
     let discount = DiscountConfig::default();

@@ -116,8 +116,7 @@ fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin:
             return answer(&state, z);
         }
         // Every row's gradient, on both cores where one is free (each the same dot product).
-        let gradients: Vec<f64> =
-            (0..k).into_par_iter().with_min_len(1024).map(|r| dot(problem.row(r), &z)).collect();
+        let gradients: Vec<f64> = (0..k).into_par_iter().with_min_len(1024).map(|r| dot(problem.row(r), &z)).collect();
         let theta = state.theta(&gradients);
         let mut violators: Vec<(f64, usize)> = (0..k)
             .filter(|&r| state.place[r] != Place::Working)
