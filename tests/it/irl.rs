@@ -298,6 +298,23 @@ fn a_soft_hull_that_holds_the_origin_gives_no_direction() {
     }
 }
 
+/// A program too big to hand to the reference at the origin (2,100 × 1,000): each row and its
+/// negation, so the hull holds the origin and ω = 0 is optimal; the descent says so itself.
+#[test]
+fn a_big_program_whose_hull_holds_the_origin_is_answered_without_the_reference() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2908);
+    let mut diffs = Vec::new();
+    while diffs.len() < 2_100 {
+        let row: Vec<f64> = (0..1_000).map(|_| rng.random_range(-1.0..1.0)).collect();
+        diffs.push(row.iter().map(|v| -v).collect());
+        diffs.push(row);
+    }
+    let found = max_margin_with(&diffs, &vec![Posed::default(); diffs.len()], Solver::CoordinateDescent).unwrap();
+    assert!(found.soft_margin);
+    assert_eq!(found.status, "AtOrigin");
+    assert!(found.weights.iter().all(|&w| w == 0.0) && found.margin == 0.0, "{:?}", found.margin);
+}
+
 #[test]
 fn where_the_optimum_is_a_face_every_solver_gives_clarabels_point_of_it() {
     // (1, 0) and (−1, 0) average to the origin, and with four rows of one weight each bound is

@@ -51,6 +51,11 @@ pub const SOFT_NU: f64 = 0.2;
 /// coordinate descent crawls, and clarabel on these small values of t is the faster anyway.
 const NEAR_ORIGIN: f64 = 1e-3;
 
+/// The largest program (comparisons × basis functions, as solved) whose optimum at the origin
+/// is still left to the reference; above it the answer there is ω = 0 (status `AtOrigin`).
+/// The paper experiment's programs are far below (a week: about 600 × 300).
+const REFERENCE_AT_ORIGIN_UP_TO: usize = 2_000_000;
+
 /// What the max-margin problem gave.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct MarginSolution {
@@ -362,6 +367,23 @@ fn solve_form(
             // The least ‖z‖ is the optimum's value, ω = z/‖z‖ its direction.
             let norm = problem::dot(&found.z, &found.z).sqrt();
             if found.near_origin || norm <= near_origin {
+                // The reference's point of the optimal face costs an interior-point solve on
+                // every comparison; on a big program (an imported home of twenty objects:
+                // 18,000 × 2,950) that took gigabytes and ended in a numerical error. There ω = 0,
+                // the face's point that changes nothing, is the answer.
+                if comparisons * problem.d > REFERENCE_AT_ORIGIN_UP_TO {
+                    return Ok(Some(Found {
+                        weights: vec![0.0; problem.d],
+                        margin: 0.0,
+                        solved: true,
+                        status: "AtOrigin".into(),
+                        comparisons,
+                        rounds: found.rounds,
+                        working_set: found.largest_working_set,
+                        rows_added: found.rows_added,
+                        support: found.support,
+                    }));
+                }
                 return Ok(None);
             }
             let weights: Vec<f64> = found.z.iter().map(|v| v / norm).collect();
