@@ -14,7 +14,7 @@ use chrono::{Datelike, NaiveDate, NaiveDateTime, Timelike, Weekday};
 use super::state::{Dimension, View};
 use crate::obslog::ObservationRecord;
 
-/// How far apart two changes' times of day may be and still be the same time [s]: the
+/// How far apart two changes' times of day may be and still be the same time \[s\]: the
 /// simulator's patrols come every 30 minutes.
 pub const SAME_TIME_SECS: i64 = 1800;
 
