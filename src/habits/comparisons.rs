@@ -21,7 +21,18 @@ pub fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConfig) -> 
     type Asked = (Vec<usize>, Vec<usize>, usize, usize, bool);
     let mut diffs: Vec<Vec<f64>> = Vec::new();
     let mut posed: Vec<Posed> = Vec::new();
-    let mut seen: Map<(Vec<u64>, bool), usize> = Map::default();
+    // Comparisons posed so far by a hash of their values' bits (and how each is held), each
+    // hash with the comparisons that have it; equal only if every bit is. Keyed by the bits
+    // themselves this map held a second copy of every comparison (a year's learn: 168 MB a
+    // cue choice).
+    let mut seen: Map<(u64, bool), Vec<usize>> = Map::default();
+    let bits_hash = |diff: &[f64]| {
+        use std::hash::{BuildHasher, Hasher};
+        let mut hasher = foldhash::fast::FixedState::default().build_hasher();
+        diff.iter().for_each(|v| hasher.write_u64(v.to_bits()));
+        hasher.finish()
+    };
+    let same_bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
     // Samples at one cue bin with one choice pose the same comparisons: each (cue bins,
     // settings) is rolled out once, and each comparison it poses is found again by that key
     // rather than by its values.
@@ -50,11 +61,12 @@ pub fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConfig) -> 
                         other[s] = l;
                         let alt = mu_of(&bins, &other);
                         let diff: Vec<f64> = mu.iter().zip(&alt).map(|(a, b)| a - b).collect();
-                        let bits = (diff.iter().map(|v| v.to_bits()).collect::<Vec<u64>>(), margin);
-                        let found = seen.get(&bits).copied();
+                        let hashed = (bits_hash(&diff), margin);
+                        let found =
+                            seen.get(&hashed).and_then(|ks| ks.iter().copied().find(|&k| same_bits(&diffs[k], &diff)));
                         posed_by.insert(key, found.unwrap_or(diffs.len()));
                         if found.is_none() {
-                            seen.insert(bits, diffs.len());
+                            seen.entry(hashed).or_default().push(diffs.len());
                             diffs.push(diff);
                             posed.push(Posed { weight: 1.0, margin });
                         }
