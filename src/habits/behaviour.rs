@@ -183,12 +183,7 @@ fn scored_pairs(
         .filter(|(_, (_, record))| record.time_secs >= from_secs && (which == Pairs::All || record.occupant.is_some()))
         .filter_map(|(row, (pair, _))| {
             let (before, after) = (pair[0].as_ref()?, pair[1].as_ref()?);
-            let values = before.left_as();
-            let changed = (0..dims.len())
-                .filter(|&d| dims[d].kind.is_setting() && values[d] != after.values[d])
-                .map(|d| (d, after.values[d] as usize))
-                .collect();
-            Some(Pair { row, values, changed })
+            Some(Pair { row, values: before.left_as(), changed: before.occupant_changes(after, dims) })
         })
         .collect();
     (views, pairs)

@@ -52,12 +52,9 @@ impl Schedule {
         for (h, pair) in views.windows(2).enumerate() {
             let (Some(before), Some(after)) = (&pair[0], &pair[1]) else { continue };
             let (Some(_), Some(seen)) = (records[h].local_time, records[h + 1].local_time) else { continue };
-            let left = before.left_as();
-            for (dim, (&was, &is)) in left.iter().zip(&after.values).enumerate() {
-                if dims[dim].kind.is_setting() && was != is && is.is_finite() && was.is_finite() {
-                    let change = Change { date: seen.date(), secs: secs_of_day(seen), dim, level: is as usize };
-                    changes[usize::from(is_weekend(change.date))].push(change);
-                }
+            for (dim, level) in before.occupant_changes(after, dims) {
+                let change = Change { date: seen.date(), secs: secs_of_day(seen), dim, level };
+                changes[usize::from(is_weekend(change.date))].push(change);
             }
         }
         for of_kind in &mut changes {
@@ -95,7 +92,7 @@ impl Schedule {
             let change = &of_kind[i];
             let offset = (change.secs - start).rem_euclid(DAY_SECS);
             let offset = if offset == 0 { DAY_SECS } else { offset };
-            if change.date >= day || offset > span || !self.repeated(of_kind, i, day) {
+            if change.date >= day || !repeated(of_kind, i, day) {
                 continue;
             }
             let slot = &mut last[change.dim];
@@ -110,21 +107,21 @@ impl Schedule {
             .filter(|&(dim, level)| values[dim] != level as f64)
             .collect()
     }
+}
 
-    /// Whether change `i` of `of_kind` (sorted by time of day) was made again, to the same
-    /// level, within [`SAME_TIME_SECS`] of its time of day on another day before `day`.
-    fn repeated(&self, of_kind: &[Change], i: usize, day: NaiveDate) -> bool {
-        let this = of_kind[i];
-        let near = |other: &Change| {
-            let apart = (other.secs - this.secs).rem_euclid(DAY_SECS);
-            apart.min(DAY_SECS - apart) <= SAME_TIME_SECS
-        };
-        let same = |other: &Change| {
-            other.dim == this.dim && other.level == this.level && other.date != this.date && other.date < day
-        };
-        // Neighbours in time of day on both sides, around midnight too.
-        let n = of_kind.len();
-        (1..n).map(|step| &of_kind[(i + step) % n]).take_while(|o| near(o)).any(same)
-            || (1..n).map(|step| &of_kind[(i + n - step) % n]).take_while(|o| near(o)).any(same)
-    }
+/// Whether change `i` of `of_kind` (sorted by time of day) was made again, to the same
+/// level, within [`SAME_TIME_SECS`] of its time of day on another day before `day`.
+fn repeated(of_kind: &[Change], i: usize, day: NaiveDate) -> bool {
+    let this = of_kind[i];
+    let near = |other: &Change| {
+        let apart = (other.secs - this.secs).rem_euclid(DAY_SECS);
+        apart.min(DAY_SECS - apart) <= SAME_TIME_SECS
+    };
+    let same = |other: &Change| {
+        other.dim == this.dim && other.level == this.level && other.date != this.date && other.date < day
+    };
+    // Neighbours in time of day on both sides, around midnight too.
+    let n = of_kind.len();
+    (1..n).map(|step| &of_kind[(i + step) % n]).take_while(|o| near(o)).any(same)
+        || (1..n).map(|step| &of_kind[(i + n - step) % n]).take_while(|o| near(o)).any(same)
 }

@@ -123,6 +123,16 @@ impl View {
         }
         values
     }
+
+    /// The settings of `dims` the occupant changed between this patrol, as the robot left it,
+    /// and `next`: (dimension, level), in order of dimension.
+    pub fn occupant_changes(&self, next: &View, dims: &[Dimension]) -> Vec<(usize, usize)> {
+        let left = self.left_as();
+        (0..dims.len())
+            .filter(|&d| dims[d].kind.is_setting() && left[d] != next.values[d])
+            .map(|d| (d, next.values[d] as usize))
+            .collect()
+    }
 }
 
 /// The dimensions a log has: each weather cue and `cue:` column given at least once, the
