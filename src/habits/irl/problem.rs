@@ -192,18 +192,28 @@ impl Problem {
     }
 }
 
-/// a·b, in four running sums (which the compiler keeps in vector registers).
+/// a·b, in sixteen running sums: four vector registers of four, so that four additions are in
+/// flight at once (with one register the sum waited on each addition's latency; the solvers'
+/// descents are mostly dot products of rows of hundreds of numbers).
 pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut sums = [0.0; 4];
-    let (a4, a_rest) = a.split_at(a.len() - a.len() % 4);
-    let (b4, b_rest) = b.split_at(a4.len());
-    for (x, y) in a4.chunks_exact(4).zip(b4.chunks_exact(4)) {
-        for i in 0..4 {
+    const LANES: usize = 16;
+    let mut sums = [0.0; LANES];
+    let (a16, a_rest) = a.split_at(a.len() - a.len() % LANES);
+    let (b16, b_rest) = b.split_at(a16.len());
+    for (x, y) in a16.chunks_exact(LANES).zip(b16.chunks_exact(LANES)) {
+        for i in 0..LANES {
             sums[i] += x[i] * y[i];
         }
     }
     let rest: f64 = a_rest.iter().zip(b_rest).map(|(x, y)| x * y).sum();
-    (sums[0] + sums[1]) + (sums[2] + sums[3]) + rest
+    let mut width = LANES;
+    while width > 1 {
+        width /= 2;
+        for i in 0..width {
+            sums[i] += sums[i + width];
+        }
+    }
+    sums[0] + rest
 }
 
 /// A row's values as bits, with −0 as +0 so that a zero's negation is itself.

@@ -1,7 +1,8 @@
 //! The least-norm dual of [`super::problem`] solved by pairwise coordinate descent (SMO, as
 //! libsvm does; Platt 1998, Keerthi et al. 2001) on a working set of the comparisons; the hard
 //! form, where every support row is free and the pairs crawl, by Wolfe's algorithm first
-//! (`wolfe.rs`). The working rows' Gram matrix is kept in `gram.rs`, the polish in `polish.rs`.
+//! (`wolfe.rs`); the soft form from the shares a Gram-free coordinate descent finds
+//! (`start.rs`). The working rows' Gram matrix is kept in `gram.rs`, the polish in `polish.rs`.
 //!
 //! Every dual share α_k is in one of three places: **working** (free to move, with the Gram
 //! matrix of the working rows kept), **bound** (α_k = u_k, fixed: its u_k d_k summed into one
@@ -23,12 +24,14 @@ use std::cell::RefCell;
 
 mod gram;
 mod polish;
+mod start;
 mod wolfe;
 
 use rayon::prelude::*;
 
 use super::problem::{Problem, dot};
 use gram::Gram;
+use start::Start;
 
 /// The optimum of the dual, and how it was reached.
 #[derive(Debug, Clone)]
@@ -74,11 +77,13 @@ enum Descent {
 }
 
 /// Solves the dual of `problem` with share bounds `upper`: the hard form (no bound finite) by
-/// Wolfe's algorithm, and where rounding stalls that, or in the soft form, by the pairs from the
-/// working set `first` (the rows with the smallest gradients at the weighted mean of the margin
-/// rows when `None`; Wolfe's corral starts from one row whatever the seed). `None` when the
-/// bounds leave no feasible share (Σ u over the margin rows < 1: the soft form's t is then
-/// unbounded) or the rounds do not end. Stops early once ‖z‖² ≤ `near_origin`.
+/// Wolfe's algorithm, and where rounding stalls that, or in the soft form, by the pairs. They
+/// start from the working set `first` if given; else in the soft form from the shares of
+/// `start.rs`; else (or where that search does not settle) from the rows with the smallest
+/// gradients at the weighted mean of the margin rows (Wolfe's corral starts from one row
+/// whatever the seed). `None` when the bounds leave no feasible share (Σ u over the margin
+/// rows < 1: the soft form's t is then unbounded) or the rounds do not end. Stops early once
+/// ‖z‖² ≤ `near_origin`.
 pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin: f64) -> Option<Dual> {
     let margin_mass: f64 = (0..problem.len()).filter(|&r| problem.margin[r]).map(|r| upper[r]).sum();
     if margin_mass < 1.0 - 1e-12 {
@@ -91,7 +96,15 @@ pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>, n
 /// [`solve`] by pairwise descent on a working set.
 fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin: f64) -> Option<Dual> {
     let k = problem.len();
-    let mut state = State::start(problem, upper, first);
+    let soft = upper.iter().any(|u| u.is_finite());
+    let mut state = match (soft && first.is_none()).then(|| start::search(problem, upper, near_origin)).flatten() {
+        Some(Start::Estimate { alpha, z }) => State::from_shares(problem, upper, alpha, &z),
+        Some(Start::NearOrigin { alpha, z }) => {
+            let support = (0..k).filter(|&r| alpha[r] > 0.0).collect();
+            return Some(Dual { z, rounds: 0, largest_working_set: 0, rows_added: 0, support, near_origin: true });
+        }
+        None => State::start(problem, upper, first),
+    };
     // The gradients' scale: G = d·z with ‖z‖ ≤ the longest row (a convex combination, in the
     // hard form plus weakly held rows that only shorten it).
     let tol = 1e-12 * problem.scale();
@@ -243,6 +256,57 @@ impl<'a> State<'a> {
             }
         }
         state.join(chosen.into_iter());
+        state
+    }
+
+    /// The working set from the search's shares (see `start.rs`): a share at a bound or at
+    /// zero stays there, the free ones work. Their margin sum, within 10⁻² of 1, is made 1 by
+    /// the working margin rows (or, where they lack the room, by rows joining them in the order
+    /// of their gradient: the lowest take first, the highest give first).
+    fn from_shares(problem: &'a Problem, upper: &'a [f64], mut alpha: Vec<f64>, z: &[f64]) -> Self {
+        let k = problem.len();
+        let place: Vec<Place> = (0..k)
+            .map(|r| match alpha[r] {
+                a if a >= upper[r] => Place::Bound,
+                a if a <= 0.0 => Place::Zero,
+                _ => Place::Working,
+            })
+            .collect();
+        let mut joining: Vec<usize> = (0..k).filter(|&r| place[r] == Place::Working).collect();
+        let mut rest = 1.0 - (0..k).filter(|&r| problem.margin[r]).map(|r| alpha[r]).sum::<f64>();
+        let give = if rest < 0.0 { -1.0 } else { 1.0 };
+        let mut ranked: Vec<(bool, f64, usize)> = (0..k)
+            .filter(|&r| problem.margin[r])
+            .map(|r| (place[r] != Place::Working, give * dot(problem.row(r), z), r))
+            .collect();
+        ranked.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+        for &(_, _, r) in &ranked {
+            if rest == 0.0 {
+                break;
+            }
+            let change = if rest > 0.0 { (upper[r] - alpha[r]).min(rest) } else { -alpha[r].min(-rest) };
+            if change != 0.0 {
+                alpha[r] += change;
+                rest -= change;
+                if place[r] != Place::Working {
+                    joining.push(r);
+                }
+            }
+        }
+        let mut state = Self {
+            problem,
+            upper,
+            alpha,
+            place,
+            working: Vec::new(),
+            gram: Gram::new(problem.d),
+            largest: 0,
+            scratch: RefCell::new(Vec::new()),
+        };
+        for &r in &joining {
+            state.place[r] = Place::Zero;
+        }
+        state.join(joining.into_iter());
         state
     }
 
