@@ -365,27 +365,28 @@ pub(crate) enum FromArg {
     Events,
 }
 
-/// A learning method on the command line.
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub(crate) enum MethodArg {
-    /// Max-margin inverse reinforcement learning.
-    Irl,
-    /// The memorising baseline, exact match of the discretised cue.
-    BaselineExact,
-    /// The memorising baseline, nearest normalised cue.
-    BaselineNearest,
-    /// The supervised peer: a decision tree per setting.
-    DecisionTree,
-}
+/// A learning method on the command line: one of [`Method::ALL`], by its name.
+#[derive(Clone, Copy)]
+pub(crate) struct MethodArg(pub(crate) Method);
 
-impl From<MethodArg> for Method {
-    fn from(arg: MethodArg) -> Self {
-        match arg {
-            MethodArg::Irl => Self::Irl,
-            MethodArg::BaselineExact => Self::BaselineExact,
-            MethodArg::BaselineNearest => Self::BaselineNearest,
-            MethodArg::DecisionTree => Self::DecisionTree,
-        }
+/// [`Method::ALL`] as arguments (clap lists the values a slice of them).
+static METHOD_ARGS: [MethodArg; Method::ALL.len()] = {
+    let mut args = [MethodArg(Method::Irl); Method::ALL.len()];
+    let mut i = 0;
+    while i < args.len() {
+        args[i] = MethodArg(Method::ALL[i]);
+        i += 1;
+    }
+    args
+};
+
+impl clap::ValueEnum for MethodArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        &METHOD_ARGS
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.describe()))
     }
 }
 

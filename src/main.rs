@@ -102,7 +102,7 @@ fn interrupt_flag() -> std::sync::Arc<AtomicBool> {
 #[cfg_attr(not(feature = "sim"), expect(unused_variables, reason = "only the simulator's commands are interrupted"))]
 fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
     match cli.command {
-        Command::Learn { log, out, method, config, days } => learn(&log, &out, method.into(), config, days),
+        Command::Learn { log, out, method, config, days } => learn(&log, &out, method.0, config, days),
         Command::Import { from, mapping, every, out, suggest_mapping, files } => {
             import(from, mapping.as_deref(), &every, out.as_deref(), suggest_mapping, &files)
         }
@@ -454,7 +454,7 @@ fn patrol(args: PatrolArgs, interrupt: &AtomicBool) -> Result<(), Error> {
         truth: args.truth,
         occupant_log: args.occupant_log,
         learn: (args.learn || args.act_after_days.is_some()).then(|| habitbot::run::LearnPlan {
-            method: args.method.into(),
+            method: args.method.0,
             config: habitbot::habits::LearnConfig::default(),
             act_after_days: args.act_after_days,
             relearn_every_days: args.relearn_every_days,

@@ -63,15 +63,13 @@ impl Variant {
         self as usize
     }
 
-    /// Its name in the results and figures.
+    /// Its name in the results and figures: a method's own name, or the ablation's or
+    /// analysis's.
     pub fn name(self) -> &'static str {
         match self {
-            Self::Irl => "irl",
-            Self::BaselineExact => "baseline-exact",
-            Self::BaselineNearest => "baseline-nearest",
+            Self::Irl | Self::BaselineExact | Self::BaselineNearest | Self::DecisionTree => self.method().name(),
             Self::IrlFilter => "irl-filter",
             Self::IrlNoClusters => "irl-no-clusters",
-            Self::DecisionTree => "decision-tree",
             Self::AnalysisIrlTruthLog => "analysis-irl-truth-log",
             Self::AnalysisOraclePerceived => "analysis-oracle-perceived",
         }

@@ -39,6 +39,9 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every method: the one list the command line, the experiment and the tests read.
+    pub const ALL: [Self; 4] = [Self::Irl, Self::BaselineExact, Self::BaselineNearest, Self::DecisionTree];
+
     /// Its name on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {
@@ -46,6 +49,16 @@ impl Method {
             Self::BaselineExact => "baseline-exact",
             Self::BaselineNearest => "baseline-nearest",
             Self::DecisionTree => "decision-tree",
+        }
+    }
+
+    /// What it is, in a line (the command line's help).
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Irl => "Max-margin inverse reinforcement learning",
+            Self::BaselineExact => "The memorising baseline, exact match of the discretised cue",
+            Self::BaselineNearest => "The memorising baseline, nearest normalised cue",
+            Self::DecisionTree => "The supervised peer: a decision tree per setting",
         }
     }
 }

@@ -1,5 +1,7 @@
 //! The experiment command: reproducible, and its statistics right.
 
+use habitbot::eval::statistics::Variant;
+
 use crate::support::{habitbot, repo, rerun_cli};
 
 fn run(out: &std::path::Path) -> String {
@@ -34,18 +36,10 @@ fn the_same_experiment_gives_the_same_csv() {
     assert_eq!(lines.count(), 64);
     let summary = std::fs::read_to_string(a.path().join("summary.csv")).unwrap();
     assert_eq!(summary.lines().count(), 1 + 32);
-    let methods = [
-        "irl",
-        "baseline-exact",
-        "baseline-nearest",
-        "irl-filter",
-        "irl-no-clusters",
-        "decision-tree",
-        "analysis-irl-truth-log",
-        "analysis-oracle-perceived",
-    ];
+    // Every variant the experiment lists has its rows (a variant added there is checked too).
+    assert_eq!(Variant::ALL.len(), 8, "the counts above are for 8 variants");
     for split in ["same_weather", "new_cues"] {
-        for method in methods {
+        for method in Variant::ALL.map(Variant::name) {
             let needle = format!("cool_and_airy,without_thermometer,{split},{method},1,2,");
             assert!(summary.contains(&needle), "{needle} in {summary}");
         }
