@@ -5,13 +5,17 @@
 //! A return is explained when it lies within a tolerance of an occupied map cell: 1.5 cells plus
 //! the lidar's accuracy at that range. Unexplained returns mark their cell; a mark is cleared when
 //! a later beam passes through it (its range is longer than the mark by two cells) or when it has
-//! not been seen for `mark_lifetime_secs`. Marks are inflated like map obstacles.
+//! not been seen for `mark_lifetime_secs`. Marks are inflated like map obstacles, with a keep-off
+//! distance added to the robot's radius: what the map does not show is mostly what moves (the
+//! occupant, a door's leaf), and a robot that plans to pass it at its radius touches it as soon
+//! as either moves (the real-map sweep: grazes of a standing occupant at 0.31 m centre to centre,
+//! the robot's and the person's radii summed).
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::checks::{FieldProblem, positive};
+use crate::checks::{FieldProblem, non_negative, positive};
 use crate::map::{Cell, Costmap, InflationConfig, Map, edge_distance_m, inflation_cost};
 use crate::sim::{LidarSpec, Scan};
 
@@ -23,11 +27,15 @@ pub struct ObstacleLayerConfig {
     pub mark_range_m: f32,
     /// A mark not seen again for this long is dropped \[s\].
     pub mark_lifetime_secs: f64,
+    /// Added to the robot's radius around a mark: cells nearer a mark than the sum are never
+    /// planned through \[m\] (Nav2 pads the footprint by 0.01 m for everything; a person-aware
+    /// layer keeps its distance from people alone).
+    pub keep_off_m: f32,
 }
 
 impl Default for ObstacleLayerConfig {
     fn default() -> Self {
-        Self { mark_range_m: 2.5, mark_lifetime_secs: 30.0 }
+        Self { mark_range_m: 2.5, mark_lifetime_secs: 30.0, keep_off_m: 0.1 }
     }
 }
 
@@ -49,8 +57,9 @@ impl CostLayers {
         let static_costs = map.costmap(inscribed_radius_m, &inflation);
         let combined = static_costs.costs().to_vec();
         let res = map.grid.resolution_m();
-        let kernel_reach = (inflation.inflation_radius_m / res).ceil() as i64;
-        let kernel = inflation_kernel(res, kernel_reach, inscribed_radius_m, &inflation);
+        let kept_off_m = inscribed_radius_m + config.keep_off_m;
+        let kernel_reach = (inflation.inflation_radius_m.max(kept_off_m) / res).ceil() as i64;
+        let kernel = inflation_kernel(res, kernel_reach, kept_off_m, &inflation);
         Self { static_costs, combined, marks: BTreeMap::new(), kernel, kernel_reach, config }
     }
 
@@ -158,6 +167,72 @@ impl ObstacleLayerConfig {
     /// Checks every number, naming the field within `obstacles`.
     pub fn validate(&self) -> Result<(), FieldProblem> {
         positive("mark_range_m", f64::from(self.mark_range_m))?;
-        positive("mark_lifetime_secs", self.mark_lifetime_secs)
+        positive("mark_lifetime_secs", self.mark_lifetime_secs)?;
+        non_negative("keep_off_m", f64::from(self.keep_off_m))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::PathBuf;
+
+    use rapier2d::math::Vector;
+
+    use super::*;
+    use crate::geometry::Pose;
+    use crate::map::{INSCRIBED, MapMetadata, MapMode, OccupancyGrid};
+
+    /// An empty 4 × 4 m map at 0.05 m.
+    fn empty_map() -> Map {
+        let grid = OccupancyGrid::new(80, 80, 0.05, Vector::ZERO, vec![0; 6400]);
+        let metadata = MapMetadata {
+            image: PathBuf::new(),
+            resolution_m: 0.05,
+            origin: [0.0; 3],
+            occupied_thresh: 0.65,
+            free_thresh: 0.196,
+            negate: false,
+            mode: MapMode::Trinary,
+        };
+        Map::from_grid(PathBuf::new(), metadata, grid)
+    }
+
+    /// One return straight ahead of a robot at (1.025, 2.025) facing +x, 1 m away: a mark in the
+    /// cell centred at (2.025, 2.025),
+    /// which the empty map does not explain.
+    fn marked(keep_off_m: f32) -> (Map, CostLayers) {
+        let map = empty_map();
+        let config = ObstacleLayerConfig { keep_off_m, ..ObstacleLayerConfig::default() };
+        let mut layers = CostLayers::new(&map, 0.105, InflationConfig::default(), config);
+        let mut ranges_m = vec![f32::INFINITY; 360];
+        ranges_m[0] = 1.0;
+        let scan = Scan {
+            time_secs: 0.0,
+            pose: Pose::new(1.025, 2.025, 0.0),
+            angle_increment_rad: 1f32.to_radians(),
+            ranges_m,
+        };
+        assert!(layers.update(&map, &scan, &LidarSpec::default()));
+        assert_eq!(layers.mark_count(), 1);
+        (map, layers)
+    }
+
+    /// The cost of the cell whose centre is `cells` cells left of the mark's.
+    fn cost_beside(map: &Map, layers: &CostLayers, cells: u32) -> u8 {
+        let mark = map.grid.cell_at(Vector::new(2.025, 2.025)).unwrap();
+        layers.costs()[map.grid.index(Cell { col: mark.col - cells, row: mark.row })]
+    }
+
+    /// Four cells (0.2 m centre to centre, 0.175 m from the mark's edge: `edge_distance_m`) is
+    /// beyond the robot's 0.105 m but within 0.105 + 0.1: planned through without the keep-off,
+    /// never with it. Eight cells (0.375 m from the edge) is beyond both.
+    #[test]
+    fn a_mark_is_kept_off_by_the_distance_beyond_the_robots_radius() {
+        let (map, without) = marked(0.0);
+        let (_, with) = marked(0.1);
+        assert!(cost_beside(&map, &without, 4) < INSCRIBED, "{}", cost_beside(&map, &without, 4));
+        assert!(cost_beside(&map, &with, 4) >= INSCRIBED, "{}", cost_beside(&map, &with, 4));
+        assert!(cost_beside(&map, &with, 8) < INSCRIBED);
+        assert!(cost_beside(&map, &with, 8) > 0, "still inflated within the inflation radius");
     }
 }
