@@ -88,7 +88,7 @@ fn the_same_experiment_gives_the_same_csv() {
     // The tables the README shows, written by the command: one row per method of the summary,
     // one per habit × object set in the claims and the causes.
     let tables = |name: &str| std::fs::read_to_string(a.path().join("tables").join(name)).unwrap();
-    assert_eq!(tables("methods.md").lines().count(), 2 + methods.len());
+    assert_eq!(tables("methods.md").lines().count(), 2 + Variant::ALL.len());
     assert!(tables("methods.md").contains("| irl | "));
     assert_eq!(tables("claims.md").lines().count(), 2 + 2);
     assert!(tables("claims.md").contains("| cool_and_airy / no thermometer | "));
