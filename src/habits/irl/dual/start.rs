@@ -55,6 +55,7 @@ pub(super) fn search(problem: &Problem, upper: &[f64], near_origin: f64) -> Opti
         high: f64::INFINITY,
         low: f64::NEG_INFINITY,
         order: 0x9e37_79b9_7f4a_7c15,
+        near_origin,
     };
     // A first price: the mean gradient at which a share's own step fills its bound.
     let mut theta = upper.iter().zip(&descent.norms).map(|(u, q)| u * q).sum::<f64>() / k as f64;
@@ -62,7 +63,7 @@ pub(super) fn search(problem: &Problem, upper: &[f64], near_origin: f64) -> Opti
     let mut last: Option<(f64, f64)> = None;
     for _ in 0..MAX_PRICES {
         let sum = descent.solve(theta);
-        if sum >= 1.0 && dot(&descent.z, &descent.z) <= near_origin * sum * sum {
+        if descent.proves_near_origin() {
             let alpha = descent.alpha.iter().map(|a| a / sum).collect();
             return Some(Start::NearOrigin { alpha, z: descent.z.iter().map(|v| v / sum).collect() });
         }
@@ -115,6 +116,9 @@ struct Descent<'a> {
     low: f64,
     /// The visiting order's generator state.
     order: u64,
+    /// The caller's threshold on ‖z‖²: a descent stops as soon as its shares prove the least
+    /// norm below it (see [`search`]), converged or not.
+    near_origin: f64,
 }
 
 impl Descent<'_> {
@@ -146,7 +150,6 @@ impl Descent<'_> {
     /// touches only the rest.
     fn solve(&mut self, theta: f64) -> f64 {
         let problem = self.problem;
-        let k = problem.len();
         let tol = (EPOCH_TOLERANCE * theta).max(1e-9 * problem.scale().sqrt());
         for _ in 0..MAX_EPOCHS {
             shuffle(&mut self.active, &mut self.order);
@@ -186,13 +189,25 @@ impl Descent<'_> {
                     *z += step * v;
                 }
             }
-            if epoch_high - epoch_low <= tol {
+            if epoch_high - epoch_low <= tol || self.proves_near_origin() {
                 break;
             }
             self.high = if epoch_high > 0.0 { epoch_high } else { f64::INFINITY };
             self.low = if epoch_low < 0.0 { epoch_low } else { f64::NEG_INFINITY };
         }
-        (0..k).filter(|&r| problem.margin[r]).map(|r| self.alpha[r]).sum()
+        self.margin_sum()
+    }
+
+    /// Σ α over the rows held to the margin.
+    fn margin_sum(&self) -> f64 {
+        (0..self.problem.len()).filter(|&r| self.problem.margin[r]).map(|r| self.alpha[r]).sum()
+    }
+
+    /// Whether the shares, scaled to sum to 1, are a feasible point with ‖z‖² at most
+    /// `near_origin` (a sum below 1 cannot be scaled up: its shares would leave their bounds).
+    fn proves_near_origin(&self) -> bool {
+        let sum = self.margin_sum();
+        sum >= 1.0 && dot(&self.z, &self.z) <= self.near_origin * sum * sum
     }
 }
 
@@ -254,6 +269,7 @@ mod tests {
                 high: f64::INFINITY,
                 low: f64::NEG_INFINITY,
                 order: 1,
+                near_origin: 0.0,
             };
             // Far tighter than the search's tolerance, so that the sums are P(θ)'s to 10⁻⁶.
             for _ in 0..50 {
