@@ -105,6 +105,23 @@ impl Map {
         Self { source, metadata, grid, distance, walls }
     }
 
+    /// A map of `grid` alone, for tests: the metadata map_server's defaults would give it
+    /// (trinary, thresholds 0.65 and 0.196), no file behind it.
+    #[cfg(test)]
+    pub(crate) fn of_grid(grid: OccupancyGrid) -> Self {
+        let origin = grid.origin_m();
+        let metadata = MapMetadata {
+            image: PathBuf::new(),
+            resolution_m: f64::from(grid.resolution_m()),
+            origin: [f64::from(origin.x), f64::from(origin.y), 0.0],
+            occupied_thresh: 0.65,
+            free_thresh: 0.196,
+            negate: false,
+            mode: MapMode::Trinary,
+        };
+        Self::from_grid(PathBuf::new(), metadata, grid)
+    }
+
     /// The map with `doorways` cut into its walls: every occupied cell whose centre lies in a
     /// doorway's rectangle (within 0.1 mm, so that a centre on its edge counts) becomes free — a
     /// door's leaf, which the world adds as a body, takes the wall's place — with the number of

@@ -174,27 +174,15 @@ impl ObstacleLayerConfig {
 
 #[cfg(test)]
 mod tests {
-    use std::path::PathBuf;
-
     use rapier2d::math::Vector;
 
     use super::*;
     use crate::geometry::Pose;
-    use crate::map::{INSCRIBED, MapMetadata, MapMode, OccupancyGrid};
+    use crate::map::{INSCRIBED, OccupancyGrid};
 
     /// An empty 4 × 4 m map at 0.05 m.
     fn empty_map() -> Map {
-        let grid = OccupancyGrid::new(80, 80, 0.05, Vector::ZERO, vec![0; 6400]);
-        let metadata = MapMetadata {
-            image: PathBuf::new(),
-            resolution_m: 0.05,
-            origin: [0.0; 3],
-            occupied_thresh: 0.65,
-            free_thresh: 0.196,
-            negate: false,
-            mode: MapMode::Trinary,
-        };
-        Map::from_grid(PathBuf::new(), metadata, grid)
+        Map::of_grid(OccupancyGrid::new(80, 80, 0.05, Vector::ZERO, vec![0; 6400]))
     }
 
     /// One return straight ahead of a robot at (1.025, 2.025) facing +x, 1 m away: a mark in the

@@ -231,8 +231,7 @@ fn slab_hit((min, max): (Vector, Vector), origin: Vector, direction: Vector, max
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::map::{MapMetadata, MapMode, OccupancyGrid};
-    use std::path::PathBuf;
+    use crate::map::OccupancyGrid;
 
     /// A 40×40 map at 0.1 m with a wall column at x = 3.0–3.1 m.
     fn wall_map() -> Map {
@@ -240,17 +239,7 @@ mod tests {
         for row in 0..40 {
             cells[row * 40 + 30] = 100;
         }
-        let grid = OccupancyGrid::new(40, 40, 0.1, Vector::ZERO, cells);
-        let metadata = MapMetadata {
-            image: PathBuf::new(),
-            resolution_m: 0.1,
-            origin: [0.0; 3],
-            occupied_thresh: 0.65,
-            free_thresh: 0.196,
-            negate: false,
-            mode: MapMode::Trinary,
-        };
-        Map::from_grid(PathBuf::new(), metadata, grid)
+        Map::of_grid(OccupancyGrid::new(40, 40, 0.1, Vector::ZERO, cells))
     }
 
     #[test]

@@ -44,19 +44,7 @@ pub(super) enum Start {
 /// θ* = 0, is found by prices falling towards 0). `None` when the search does not settle.
 pub(super) fn search(problem: &Problem, upper: &[f64], near_origin: f64) -> Option<Start> {
     let k = problem.len();
-    let norms: Vec<f64> = (0..k).map(|r| dot(problem.row(r), problem.row(r))).collect();
-    let mut descent = Descent {
-        problem,
-        upper,
-        norms,
-        alpha: vec![0.0; k],
-        z: vec![0.0; problem.d],
-        active: (0..k).collect(),
-        high: f64::INFINITY,
-        low: f64::NEG_INFINITY,
-        order: 0x9e37_79b9_7f4a_7c15,
-        near_origin,
-    };
+    let mut descent = Descent::new(problem, upper, near_origin);
     // A first price: the mean gradient at which a share's own step fills its bound.
     let mut theta = upper.iter().zip(&descent.norms).map(|(u, q)| u * q).sum::<f64>() / k as f64;
     let (mut below, mut above) = (0.0f64, f64::INFINITY);
@@ -121,7 +109,24 @@ struct Descent<'a> {
     near_origin: f64,
 }
 
-impl Descent<'_> {
+impl<'a> Descent<'a> {
+    /// Every share at zero, every row active.
+    fn new(problem: &'a Problem, upper: &'a [f64], near_origin: f64) -> Self {
+        let k = problem.len();
+        Self {
+            problem,
+            upper,
+            norms: (0..k).map(|r| dot(problem.row(r), problem.row(r))).collect(),
+            alpha: vec![0.0; k],
+            z: vec![0.0; problem.d],
+            active: (0..k).collect(),
+            high: f64::INFINITY,
+            low: f64::NEG_INFINITY,
+            order: 0x9e37_79b9_7f4a_7c15,
+            near_origin,
+        }
+    }
+
     /// The free shares scaled with the price (where no bound binds, P(θ)'s shares are θ times
     /// P(1)'s), and z with them; shares at a bound stay there. Every row is taken back: at
     /// another price a row set aside may move (the last epoch's thresholds still set most of
@@ -255,22 +260,9 @@ mod tests {
     #[test]
     fn the_shares_sum_grows_with_the_price() {
         let (problem, upper) = noisy(400, 6);
-        let k = problem.len();
         let mut sums = Vec::new();
         for theta in [0.05, 0.1, 0.2, 0.4, 0.8, 1.6] {
-            let norms = (0..k).map(|r| dot(problem.row(r), problem.row(r))).collect();
-            let mut descent = Descent {
-                problem: &problem,
-                upper: &upper,
-                norms,
-                alpha: vec![0.0; k],
-                z: vec![0.0; problem.d],
-                active: (0..k).collect(),
-                high: f64::INFINITY,
-                low: f64::NEG_INFINITY,
-                order: 1,
-                near_origin: 0.0,
-            };
+            let mut descent = Descent::new(&problem, &upper, 0.0);
             // Far tighter than the search's tolerance, so that the sums are P(θ)'s to 10⁻⁶.
             for _ in 0..50 {
                 descent.solve(theta * 1e-6 / EPOCH_TOLERANCE);
