@@ -17,7 +17,8 @@ use rand::Rng;
 
 /// The allocator `habitbot` runs with (src/main.rs), so that the learn times are the command's.
 #[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+static ALLOCATOR: commonware_allocator::mimalloc::MiMalloc =
+    commonware_allocator::mimalloc::MiMalloc::new(habitbot::ALLOCATOR);
 
 /// The max-margin problem at the size habit learning will pose: 64 basis functions, 1,000
 /// comparisons (goal: no slower than libsvm at its default tolerance, in the same run).

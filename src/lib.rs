@@ -54,6 +54,16 @@ pub use run::{PatrolOptions, run_patrol};
 #[cfg(feature = "sim")]
 pub use scenario::{Scenario, ScenarioError};
 
+/// How the binary's allocator (mimalloc) is set up, for `src/main.rs` and the benches alike.
+/// Freed memory is kept for the next allocation, never handed back to the kernel: a learn
+/// allocates and frees its programs and Gram matrices (hundreds of megabytes each), and pages
+/// handed back came back zeroed one by one — on a virtual machine's host about as slow as the
+/// solve itself (docs/PERFORMANCE.md). The commands are batch jobs; their peak is what they hold.
+pub const ALLOCATOR: commonware_allocator::mimalloc::Config = commonware_allocator::mimalloc::Config {
+    purge: commonware_allocator::mimalloc::Purge::Never,
+    ..commonware_allocator::mimalloc::Config::DEFAULT
+};
+
 /// Any error of the library, by stage.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {

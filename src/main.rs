@@ -18,6 +18,7 @@ use habitbot::habits::Method;
 use cli::{Cli, Command, IrlCommand};
 #[cfg(feature = "sim")]
 use cli::{MapCommand, PatrolArgs, ScenarioCommand, WeatherCommand};
+use commonware_allocator::mimalloc::MiMalloc;
 #[cfg(feature = "sim")]
 use habitbot::{Map, PatrolOptions, Scenario, log::RecordingTarget, run_patrol};
 
@@ -25,7 +26,7 @@ use habitbot::{Map, PatrolOptions, Scenario, log::RecordingTarget, run_patrol};
 /// megabytes in a loop, which glibc maps and unmaps each time — a 90-day learn spent a third of
 /// its time in page faults, two learns side by side most of theirs (docs/PERFORMANCE.md).
 #[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+static ALLOCATOR: MiMalloc = MiMalloc::new(habitbot::ALLOCATOR);
 
 fn main() -> ExitCode {
     let cli = Cli::parse();

@@ -13,14 +13,44 @@ use super::model::IrlHabit;
 /// many as the samples that posed them. With `weak_agreeable`, only a setting the occupant
 /// changed is held to the margin; the settings they left as they were are held weakly (not
 /// worse than the alternative).
-pub fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConfig) -> (Vec<Vec<f64>>, Vec<Posed>) {
+pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConfig) -> Comparisons {
     use std::collections::HashMap;
+    use std::collections::hash_map::Entry;
     type Map<K, V> = HashMap<K, V, foldhash::fast::FixedState>;
-    // A comparison by what poses it: the cue bins, the settings chosen, the setting changed,
-    // its other level and whether it is held to the margin.
+    // What each sample asks about: its cue bins, the settings chosen, the settings met.
+    let asked_by: Vec<[Vec<usize>; 3]> = kept
+        .iter()
+        .map(|sample| {
+            let levels = |values: &[f64]| model.abstraction.setting_levels(values);
+            [model.abstraction.cue_bins(&sample.cue), levels(&sample.chosen()), levels(&sample.cue)]
+        })
+        .collect();
+    // First the comparisons by what poses them — the cue bins, the settings chosen, the setting
+    // changed, its other level and whether it is held to the margin — each with the first
+    // sample that asks it and how many do. Samples at one cue bin with one choice pose the
+    // same comparisons, and are rolled out once. Counted first, the rows are then written into
+    // one allocation of their number, not grown (a copy of every row at each doubling).
     type Asked = (Vec<usize>, Vec<usize>, usize, usize, bool);
-    let mut diffs: Vec<Vec<f64>> = Vec::new();
-    let mut posed: Vec<Posed> = Vec::new();
+    let mut asked: Map<Asked, usize> = Map::default();
+    // (sample, setting, other level, held to the margin, times asked)
+    let mut asks: Vec<(usize, usize, usize, bool, f64)> = Vec::new();
+    for (i, [bins, chosen, met]) in asked_by.iter().enumerate() {
+        for s in 0..chosen.len() {
+            for l in (0..model.basis.levels[s]).filter(|&l| l != chosen[s]) {
+                let margin = !config.weak_agreeable || chosen[s] != met[s];
+                match asked.entry((bins.clone(), chosen.clone(), s, l, margin)) {
+                    Entry::Occupied(at) => asks[*at.get()].4 += 1.0,
+                    Entry::Vacant(at) => {
+                        at.insert(asks.len());
+                        asks.push((i, s, l, margin, 1.0));
+                    }
+                }
+            }
+        }
+    }
+    drop(asked);
+    let d = model.basis.len();
+    let mut program = Comparisons { d, rows: Vec::with_capacity(asks.len() * d), posed: Vec::new() };
     // Comparisons posed so far by a hash of their values' bits (and how each is held), each
     // hash with the comparisons that have it; equal only if every bit is. Keyed by the bits
     // themselves this map held a second copy of every comparison (a year's learn: 168 MB a
@@ -33,51 +63,61 @@ pub fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConfig) -> 
         hasher.finish()
     };
     let same_bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-    // Samples at one cue bin with one choice pose the same comparisons: each (cue bins,
-    // settings) is rolled out once, and each comparison it poses is found again by that key
-    // rather than by its values.
-    let mut expectations: Map<(Vec<usize>, Vec<usize>), Vec<f64>> = Map::default();
-    let mut posed_by: Map<Asked, usize> = Map::default();
-    let mut mu_of = |bins: &[usize], levels: &[usize]| -> Vec<f64> {
-        expectations
-            .entry((bins.to_vec(), levels.to_vec()))
-            .or_insert_with(|| model.basis.expectations(&model.transitions, &model.discount, bins, levels))
-            .clone()
-    };
-    for sample in kept {
-        let bins = model.abstraction.cue_bins(&sample.cue);
-        let chosen = model.abstraction.setting_levels(&sample.chosen());
-        let met = model.abstraction.setting_levels(&sample.cue);
-        let mut mu = None;
-        for s in 0..chosen.len() {
-            for l in (0..model.basis.levels[s]).filter(|&l| l != chosen[s]) {
-                let margin = !config.weak_agreeable || chosen[s] != met[s];
-                let key = (bins.clone(), chosen.clone(), s, l, margin);
-                let k = match posed_by.get(&key) {
-                    Some(&k) => Some(k),
-                    None => {
-                        let mu = mu.get_or_insert_with(|| mu_of(&bins, &chosen));
-                        let mut other = chosen.clone();
-                        other[s] = l;
-                        let alt = mu_of(&bins, &other);
-                        let diff: Vec<f64> = mu.iter().zip(&alt).map(|(a, b)| a - b).collect();
-                        let hashed = (bits_hash(&diff), margin);
-                        let found =
-                            seen.get(&hashed).and_then(|ks| ks.iter().copied().find(|&k| same_bits(&diffs[k], &diff)));
-                        posed_by.insert(key, found.unwrap_or(diffs.len()));
-                        if found.is_none() {
-                            seen.entry(hashed).or_default().push(diffs.len());
-                            diffs.push(diff);
-                            posed.push(Posed { weight: 1.0, margin });
-                        }
-                        found
-                    }
-                };
-                if let (Some(k), true) = (k, config.count_repeats) {
-                    posed[k].weight += 1.0;
+    let expectations =
+        |bins: &[usize], levels: &[usize]| model.basis.expectations(&model.transitions, &model.discount, bins, levels);
+    // The chosen settings' μ, of the sample whose comparisons are being written. An
+    // alternative's μ is not kept: in a year's log 2 % of them are asked again.
+    let mut chosen_mu: Option<(usize, Vec<f64>)> = None;
+    for &(i, s, l, margin, times) in &asks {
+        let [bins, chosen, _] = &asked_by[i];
+        let mu = match &chosen_mu {
+            Some((of, mu)) if *of == i => mu,
+            _ => &chosen_mu.insert((i, expectations(bins, chosen))).1,
+        };
+        let mut other = chosen.clone();
+        other[s] = l;
+        let alternative = expectations(bins, &other);
+        let at = program.rows.len();
+        program.rows.extend(mu.iter().zip(&alternative).map(|(a, b)| a - b));
+        let row = &program.rows[at..];
+        let hashed = (bits_hash(row), margin);
+        let found = seen.get(&hashed).and_then(|ks| ks.iter().copied().find(|&k| same_bits(program.row(k), row)));
+        let weight = if config.count_repeats { times } else { 1.0 };
+        match found {
+            Some(k) => {
+                program.rows.truncate(at);
+                if config.count_repeats {
+                    program.posed[k].weight += times;
                 }
+            }
+            None => {
+                seen.entry(hashed).or_default().push(program.len());
+                program.posed.push(Posed { weight, margin });
             }
         }
     }
-    (diffs, posed)
+    program
+}
+
+/// The comparisons of one max-margin program, stored row after row (a year's log poses
+/// hundreds of megabytes of them: one allocation, handed to the solver without a copy).
+pub(super) struct Comparisons {
+    /// The number of basis functions, each row's length.
+    pub d: usize,
+    /// Row k is `rows[k·d .. (k+1)·d]`.
+    pub rows: Vec<f64>,
+    /// How each is posed.
+    pub posed: Vec<Posed>,
+}
+
+impl Comparisons {
+    /// The number of comparisons.
+    pub(super) fn len(&self) -> usize {
+        self.posed.len()
+    }
+
+    /// Comparison `k`.
+    fn row(&self, k: usize) -> &[f64] {
+        &self.rows[k * self.d..(k + 1) * self.d]
+    }
 }

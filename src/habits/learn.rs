@@ -16,7 +16,7 @@ use super::cells::{CellConfig, grow, raw_cuts};
 use super::clusters::{Abstraction, ClusterConfig};
 use super::comparisons::comparisons;
 use super::footprints::{Sample, samples};
-use super::irl::{IrlError, MarginSolution, Solver, max_margin_with};
+use super::irl::{IrlError, MarginSolution, Solver, max_margin_of_rows};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
 use super::state::{DerivedCues, Dimension, View, dimensions, missing, views};
@@ -561,13 +561,14 @@ fn fit_irl(
     let transitions = Transitions::fit(&abstraction, views, &config.transitions);
     let discount = config.discount.per_step(step_hours);
     let mut model = IrlHabit { abstraction, basis, transitions, discount, weights: Vec::new(), better_by: 0.0 };
-    let (diffs, posed) = comparisons(&model, kept, config);
-    let solution = max_margin_with(&diffs, &posed, config.solver)?;
+    let program = comparisons(&model, kept, config);
+    let posed = program.len();
+    let solution = max_margin_of_rows(program.d, program.rows, &program.posed, config.solver)?;
     model.weights.clone_from(&solution.weights);
     // Within rounding of t: the support vectors' own gains are t.
     model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);
     let basis = model.basis.describe(&model.abstraction);
-    Ok((model, IrlFit { solution, comparisons: diffs.len(), basis }))
+    Ok((model, IrlFit { solution, comparisons: posed, basis }))
 }
 
 /// The log's step: the median spacing of its consecutive rows \[h\] (0 for fewer than two).

@@ -37,8 +37,8 @@ pub use behaviour::{
 pub use decide::{RowDecision, StateChange, decide_on_log};
 pub use files::LearnFileError;
 pub use irl::{
-    IrlError, MarginSolution, Posed, Solver, max_margin, max_margin_posed, max_margin_seeded, max_margin_with,
-    read_diffs,
+    IrlError, MarginSolution, Posed, Solver, max_margin, max_margin_of_rows, max_margin_posed, max_margin_seeded,
+    max_margin_with, read_diffs,
 };
 pub use learn::{LearnConfig, LearnError, LearnReport, Learned, Learner, Method};
 pub use model::HabitModel;

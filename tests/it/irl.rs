@@ -4,7 +4,8 @@
 //! degenerate inputs.
 
 use habitbot::habits::{
-    IrlError, MarginSolution, Posed, Solver, max_margin, max_margin_posed, max_margin_seeded, max_margin_with,
+    IrlError, MarginSolution, Posed, Solver, max_margin, max_margin_of_rows, max_margin_posed, max_margin_seeded,
+    max_margin_with,
 };
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
@@ -110,6 +111,27 @@ fn degenerate_inputs_are_errors_not_panics() {
     assert!(matches!(max_margin(&[]), Err(IrlError::Empty)));
     assert!(matches!(max_margin(&[vec![1.0, 2.0], vec![1.0]]), Err(IrlError::Ragged { row: 1, got: 1, expected: 2 })));
     assert!(matches!(max_margin(&[vec![1.0, f64::NAN]]), Err(IrlError::NotFinite { row: 0 })));
+    // Rows stored one after another: five numbers are not two rows of two, and the value that
+    // is not finite is named by its row.
+    let posed = [Posed::default(); 2];
+    let of_rows = |rows: Vec<f64>, posed: &[Posed]| max_margin_of_rows(2, rows, posed, Solver::default());
+    assert!(matches!(of_rows(vec![1.0; 5], &posed), Err(IrlError::Posed { posed: 2, comparisons: 2 })));
+    assert!(matches!(of_rows(vec![1.0, 2.0, 3.0, f64::INFINITY], &posed), Err(IrlError::NotFinite { row: 1 })));
+    assert!(matches!(of_rows(Vec::new(), &[]), Err(IrlError::Empty)));
+}
+
+#[test]
+fn rows_stored_one_after_another_pose_the_same_program() {
+    // By hand: rows (1, 0) and (0, 1), and two beyond them ((2, 1)·(½, ½) and (1, 3)·(½, ½) are
+    // above ½); the least-norm point of the hull is (½, ½), so ω = (1, 1)/√2 and t = 1/√2.
+    let rows = vec![vec![1.0, 0.0], vec![0.0, 1.0], vec![2.0, 1.0], vec![1.0, 3.0]];
+    let posed = [Posed::default(); 4];
+    let flat = max_margin_of_rows(2, rows.concat(), &posed, Solver::default()).unwrap();
+    let half = 1.0 / 2f64.sqrt();
+    assert_same(&flat, &[half, half], half, "rows one after another");
+    let nested = max_margin_posed(&rows, &posed).unwrap();
+    assert_eq!(flat.weights, nested.weights);
+    assert_eq!(flat.margin, nested.margin);
 }
 
 /// ω within cosine 1 − 1e-9 of `weights` and t within 1e-6 of `margin` (issue 29's bar).

@@ -236,7 +236,22 @@ pub fn max_margin_seeded(
     solver: Solver,
     seed: &[usize],
 ) -> Result<MarginSolution, IrlError> {
-    let problem = Problem::new(diffs, posed)?;
+    solve_program(Problem::new(diffs, posed)?, solver, seed)
+}
+
+/// [`max_margin_with`] on comparisons stored row after row in `rows`, `d` numbers each: taken,
+/// not copied (a year's log poses hundreds of megabytes of them).
+pub fn max_margin_of_rows(
+    d: usize,
+    rows: Vec<f64>,
+    posed: &[Posed],
+    solver: Solver,
+) -> Result<MarginSolution, IrlError> {
+    solve_program(Problem::of_rows(d, rows, posed)?, solver, &[])
+}
+
+/// [`max_margin_seeded`] on the program as checked.
+fn solve_program(problem: Problem, solver: Solver, seed: &[usize]) -> Result<MarginSolution, IrlError> {
     let total_weight: f64 = problem.weight.iter().sum();
     let started = Instant::now();
     let merged = |soft: bool| -> (Cow<'_, Problem>, Vec<usize>) {

@@ -10,7 +10,7 @@
 //! hull; comparisons held only weakly, w·d_k ≥ 0, are outside the sum: a cone added to the hull).
 //! At the optimum ω = z/‖z‖; the hard form's margin is t = ‖z‖.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 
 use foldhash::fast::FixedState;
 
@@ -38,18 +38,29 @@ impl Problem {
         }
         let Some(first) = diffs.first() else { return Err(IrlError::Empty) };
         let d = first.len();
-        for (row, diff) in diffs.iter().enumerate() {
-            if diff.len() != d {
-                return Err(IrlError::Ragged { row, got: diff.len(), expected: d });
-            }
-            if diff.iter().any(|v| !v.is_finite()) {
-                return Err(IrlError::NotFinite { row });
-            }
+        if let Some(row) = diffs.iter().position(|diff| diff.len() != d) {
+            return Err(IrlError::Ragged { row, got: diffs[row].len(), expected: d });
+        }
+        Self::of_rows(d, diffs.concat(), posed)
+    }
+
+    /// The program of the comparisons stored row after row in `data`, `d` numbers each, posed
+    /// as `posed` and checked as [`Self::new`] checks; the rows are taken, not copied (a year's
+    /// log poses hundreds of megabytes of them).
+    pub fn of_rows(d: usize, data: Vec<f64>, posed: &[Posed]) -> Result<Self, IrlError> {
+        if data.len() != posed.len() * d {
+            return Err(IrlError::Posed { posed: posed.len(), comparisons: data.len() / d.max(1) });
+        }
+        if posed.is_empty() {
+            return Err(IrlError::Empty);
+        }
+        if let Some(at) = data.iter().position(|v| !v.is_finite()) {
+            return Err(IrlError::NotFinite { row: at / d });
         }
         let any_margin = posed.iter().any(|p| p.margin);
         Ok(Self {
             d,
-            data: diffs.concat(),
+            data,
             margin: posed.iter().map(|p| p.margin || !any_margin).collect(),
             weight: posed.iter().map(|p| p.weight).collect(),
         })
@@ -81,16 +92,22 @@ impl Problem {
     /// `None` when no two rows merge (the program is its own, and is not copied).
     pub fn merged(&self, soft: bool) -> Option<(Self, Vec<usize>)> {
         let mut stands_for = Vec::with_capacity(self.len());
-        // Key → kept row. Soft: the exact bits and how it is posed. Hard: the ray.
-        let mut index: HashMap<(Vec<u64>, bool), usize, FixedState> = HashMap::default();
+        // The key of a row. Soft: the exact bits and how it is posed. Hard: the ray. Rows are
+        // found by the key's hash and told apart by the key itself, recomputed: keys kept whole
+        // would be a second copy of every row.
+        let key = |k: usize| -> Box<dyn Iterator<Item = u64> + '_> {
+            if soft { Box::new(exact_bits(self.row(k))) } else { Box::new(ray(self.row(k))) }
+        };
+        let held = |k: usize| !soft || self.margin[k];
+        let mut index: HashMap<(u64, bool), Vec<usize>, FixedState> = HashMap::default();
         // Each kept row: the row of `self` it is, how it is posed, its weight and squared length.
         let mut kept: Vec<(usize, bool, f64, f64)> = Vec::new();
         for k in 0..self.len() {
-            let row = self.row(k);
-            let key = if soft { (exact_bits(row), self.margin[k]) } else { (ray(row), true) };
-            let norm = dot(row, row);
-            match index.get(&key) {
-                Some(&at) => {
+            let hashed = (hash_of(key(k)), held(k));
+            let norm = dot(self.row(k), self.row(k));
+            let candidates = index.entry(hashed).or_default();
+            match candidates.iter().copied().find(|&at| key(kept[at].0).eq(key(k))) {
+                Some(at) => {
                     stands_for.push(at);
                     let (rep, margin, weight, shortest) = &mut kept[at];
                     *weight += self.weight[k];
@@ -104,7 +121,7 @@ impl Problem {
                 }
                 None => {
                     stands_for.push(kept.len());
-                    index.insert(key, kept.len());
+                    candidates.push(kept.len());
                     kept.push((k, self.margin[k], self.weight[k], norm));
                 }
             }
@@ -134,10 +151,12 @@ impl Problem {
     /// need not be solved to find out. (The occupant's "don't care" states pose exactly this: the
     /// door left open at a cue on one day and left closed at the same cue on another.)
     pub fn contradicted(&self) -> bool {
-        let rows: HashSet<Vec<u64>, FixedState> = (0..self.len()).map(|k| exact_bits(self.row(k))).collect();
-        (0..self.len()).any(|k| {
-            let negated: Vec<f64> = self.row(k).iter().map(|v| -v).collect();
-            self.margin[k] && rows.contains(&exact_bits(&negated))
+        // Rows by the hash of their bits, told apart by the bits.
+        let mut rows: HashMap<u64, Vec<usize>, FixedState> = HashMap::default();
+        (0..self.len()).for_each(|k| rows.entry(hash_of(exact_bits(self.row(k)))).or_default().push(k));
+        (0..self.len()).filter(|&k| self.margin[k]).any(|k| {
+            let negated = || self.row(k).iter().map(|v| (-v + 0.0).to_bits());
+            rows.get(&hash_of(negated())).is_some_and(|ks| ks.iter().any(|&j| exact_bits(self.row(j)).eq(negated())))
         })
     }
 
@@ -217,25 +236,30 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// A row's values as bits, with −0 as +0 so that a zero's negation is itself.
-fn exact_bits(row: &[f64]) -> Vec<u64> {
-    row.iter().map(|v| (v + 0.0).to_bits()).collect()
+fn exact_bits(row: &[f64]) -> impl Iterator<Item = u64> + '_ {
+    row.iter().map(|v| (v + 0.0).to_bits())
 }
 
 /// A key shared by the rows on one ray from the origin: the row over its largest magnitude, each
 /// value's mantissa rounded to 40 bits (rows a scale apart differ in the last bits after the
-/// division; rows that differ by less than 10⁻¹² of their size would be taken as one).
-fn ray(row: &[f64]) -> Vec<u64> {
-    let largest = row.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    if largest == 0.0 {
-        return exact_bits(row);
-    }
+/// division; rows that differ by less than 10⁻¹² of their size would be taken as one). The zero
+/// row is its own.
+fn ray(row: &[f64]) -> impl Iterator<Item = u64> + '_ {
     const DROP: u32 = 12;
-    row.iter()
-        .map(|v| {
-            let bits = (v / largest + 0.0).to_bits();
-            bits.wrapping_add(1 << (DROP - 1)) >> DROP
-        })
-        .collect()
+    let largest = row.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale = if largest == 0.0 { 1.0 } else { largest };
+    row.iter().map(move |v| {
+        let bits = (v / scale + 0.0).to_bits();
+        bits.wrapping_add(1 << (DROP - 1)) >> DROP
+    })
+}
+
+/// The hash of a key's values.
+fn hash_of(values: impl Iterator<Item = u64>) -> u64 {
+    use std::hash::{BuildHasher, Hasher};
+    let mut hasher = FixedState::default().build_hasher();
+    values.for_each(|v| hasher.write_u64(v));
+    hasher.finish()
 }
 
 #[cfg(test)]

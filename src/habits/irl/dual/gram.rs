@@ -35,9 +35,9 @@ struct Spare {
 
 thread_local! {
     /// The largest buffers a Gram matrix on this thread left. A learn solves several programs
-    /// one after another on each thread; freed, their hundreds of megabytes went back to the
-    /// kernel and came back zeroed page by page at the next solve — a year's learn spent more
-    /// time in the kernel than in the solver. Every entry read is written first (rows and
+    /// one after another on each thread; each would otherwise grow its matrix again from
+    /// nothing, a copy of the whole at each growth (and, before the allocator kept freed memory,
+    /// pages zeroed anew by the kernel: a year's learn spent more time there than in the solver). Every entry read is written first (rows and
     /// columns beyond `n` are never read), so what a buffer held before does not matter.
     static SPARE: RefCell<Option<Spare>> = const { RefCell::new(None) };
 }
@@ -57,22 +57,32 @@ impl Gram {
     /// Rows of `problem` join, their products with every row held found by one blocked matrix
     /// product (row by row, each new row would stream all the held rows through the cache).
     pub(super) fn join(&mut self, problem: &Problem, joining: &[usize]) {
-        let (d, before, joined) = (self.d, self.n, joining.len());
-        if joined == 0 {
-            return;
-        }
-        for &r in joining {
-            self.rows.extend_from_slice(problem.row(r));
-        }
-        let n = before + joined;
+        // A few hundred at a time: the start's support joins at once, thousands of rows whose
+        // block and products, copied whole, were fresh pages as large as the matrix itself.
+        const AT_ONCE: usize = 256;
+        self.make_room(self.n + joining.len());
+        joining.chunks(AT_ONCE).for_each(|block| self.join_block(problem, block));
+    }
+
+    /// Room for `n` rows of products, grown by half at least (so that rows joining one round at
+    /// a time copy the matrix a few times, not every round).
+    fn make_room(&mut self, n: usize) {
         if n > self.stride {
-            let stride = n.max(self.stride + self.stride / 2);
+            let (before, stride) = (self.n, n.max(self.stride + self.stride / 2));
             let mut products = vec![0.0; stride * stride];
             for a in 0..before {
                 products[a * stride..a * stride + before].copy_from_slice(&self.products[a * self.stride..][..before]);
             }
             (self.products, self.stride) = (products, stride);
         }
+    }
+
+    fn join_block(&mut self, problem: &Problem, joining: &[usize]) {
+        let (d, before, joined) = (self.d, self.n, joining.len());
+        for &r in joining {
+            self.rows.extend_from_slice(problem.row(r));
+        }
+        let n = before + joined;
         // The new rows' block (joined × d) times every row held read as columns (`rows` is d × n
         // column-major): column a of the product is row a against each new row. Only plain
         // column-major operands: nalgebra 0.35's path for small sizes (gemv, then axcpy) walks a
