@@ -23,6 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use super::cells::Cell;
 use super::clusters::Abstraction;
+use super::rollouts::{Rollout, Rollouts};
 use super::transitions::Transitions;
 
 /// How far ahead feature expectations look, in time: a log's rows may be 30-minute patrols,
@@ -157,7 +158,7 @@ impl Basis {
         (self.levels[..s].iter().sum::<usize>() + l) * self.bins.iter().sum::<usize>().max(1)
     }
 
-    /// μ for settings `levels` from cue bins `cue_bins`.
+    /// μ for settings `levels` from cue bins `cue_bins`, each cue cluster rolled out.
     pub fn expectations(
         &self,
         transitions: &Transitions,
@@ -165,79 +166,77 @@ impl Basis {
         cue_bins: &[usize],
         levels: &[usize],
     ) -> Vec<f64> {
+        let keep_steps = !self.cells.is_empty();
+        let rollouts: Vec<Rollout> = (0..self.bins.len())
+            .map(|c| {
+                Rollout::new(transitions, discount, self.coding, keep_steps, (c, self.bins[c], cue_bins[c]), levels)
+            })
+            .collect();
+        self.put_together(|c| &rollouts[c], discount, levels)
+    }
+
+    /// Every roll-out [`Self::expectations_from`] can be asked for.
+    pub fn rollouts(&self, transitions: &Transitions, discount: &Discount) -> Rollouts {
+        Rollouts::new(transitions, discount, self.coding, !self.cells.is_empty(), &self.bins)
+    }
+
+    /// [`Self::expectations`] from roll-outs made before (`rollouts` of the same transitions
+    /// and discount): the same numbers, bit for bit.
+    pub fn expectations_from(
+        &self,
+        rollouts: &Rollouts,
+        discount: &Discount,
+        cue_bins: &[usize],
+        levels: &[usize],
+    ) -> Vec<f64> {
+        self.put_together(|c| rollouts.get(c, cue_bins[c], levels), discount, levels)
+    }
+
+    /// μ from each cue cluster's roll-out: its occupancy laid out for each setting's chosen
+    /// level (the pairs), and each cell's probability at each step, discounted.
+    fn put_together<'a>(
+        &self,
+        rollout: impl Fn(usize) -> &'a Rollout,
+        discount: &Discount,
+        levels: &[usize],
+    ) -> Vec<f64> {
         let mut mu = vec![0.0; self.len()];
         let per_setting: usize = self.bins.iter().sum();
-        // Each cue cluster's distribution at each step, kept only for the cells.
-        let keep = !self.cells.is_empty();
-        let mut steps: Vec<Vec<Vec<f64>>> = vec![Vec::new(); if keep { discount.horizon } else { 0 }];
-        if per_setting == 0 {
-            let total: f64 = (0..discount.horizon).map(|t| discount.gamma.powi(t as i32)).sum();
-            if self.pairs {
+        if self.pairs {
+            if per_setting == 0 {
+                let total: f64 = (0..discount.horizon).map(|t| discount.gamma.powi(t as i32)).sum();
                 for (s, &l) in levels.iter().enumerate() {
                     mu[self.start(s, l)] = total;
                 }
             }
-            self.cell_expectations(&mut mu, &steps, discount, levels);
-            return mu;
-        }
-        // The discounted occupancy of each cue cluster's bins, laid out as the pairs are.
-        let mut occupancy = vec![0.0; per_setting];
-        let mut offset = 0;
-        for (c, &n) in self.bins.iter().enumerate() {
-            let mut p = vec![0.0; n];
-            p[cue_bins[c]] = 1.0;
-            let mut weight = 1.0;
-            for t in 0..discount.horizon {
-                if t > 0 {
-                    p = transitions.step(c, levels, &p);
-                    weight *= discount.gamma;
-                }
-                for (o, pb) in occupancy[offset..offset + n].iter_mut().zip(&p) {
-                    *o += weight * pb;
-                }
-                if let Some(step) = steps.get_mut(t) {
-                    step.push(p.clone());
-                }
-            }
-            if self.coding == Coding::Steps {
-                // Entry 0 of the cluster: the constant (all the occupancy); entry k: the
-                // occupancy above edge k − 1, a suffix sum.
-                let block = &mut occupancy[offset..offset + n];
-                let total: f64 = block.iter().sum();
-                for k in (1..n.saturating_sub(1)).rev() {
-                    block[k] += block[k + 1];
-                }
-                block[0] = total;
-            }
-            offset += n;
-        }
-        if self.pairs {
             for (s, &l) in levels.iter().enumerate() {
-                let start = self.start(s, l);
-                mu[start..start + per_setting].copy_from_slice(&occupancy);
+                let mut at = self.start(s, l);
+                for c in 0..self.bins.len() {
+                    mu[at..at + self.bins[c]].copy_from_slice(&rollout(c).occupancy);
+                    at += self.bins[c];
+                }
             }
         }
-        self.cell_expectations(&mut mu, &steps, discount, levels);
-        mu
-    }
-
-    /// The cell functions' part of μ: Σ_t γ^t P(cue_t ∈ cell) for each cell of each setting's
-    /// chosen level, `steps[t][c]` cluster c's distribution at step t.
-    fn cell_expectations(&self, mu: &mut [f64], steps: &[Vec<Vec<f64>>], discount: &Discount, levels: &[usize]) {
+        // The cell functions: Σ_t γ^t P(cue_t ∈ cell) for each cell of each setting's chosen
+        // level, the clusters' distributions at step t taken as independent.
+        let mut at_step: Vec<&[f64]> = Vec::with_capacity(self.bins.len());
         for (s, &l) in levels.iter().enumerate().filter(|(s, _)| *s < self.cells.len()) {
             let start = self.cell_start(s, l);
             for (j, cell) in self.cells[s].iter().enumerate() {
                 let mut weight = 1.0;
                 let mut sum = 0.0;
-                for (t, p) in steps.iter().enumerate() {
+                for t in 0..discount.horizon {
                     if t > 0 {
                         weight *= discount.gamma;
                     }
-                    sum += weight * cell.probability(p);
+                    at_step.clear();
+                    at_step.extend((0..self.bins.len()).map(|c| rollout(c).steps[t].as_slice()));
+                    sum += weight * cell.probability(&at_step);
                 }
                 mu[start + j] = sum;
             }
         }
+        mu
     }
 
     /// What each basis function is, in words: `front_door=open & outdoor_c bin 2 (21.7 … 24.4)`.

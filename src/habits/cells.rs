@@ -76,7 +76,7 @@ impl Cell {
 
     /// The probability that the cue lies in it when each cluster's bin is distributed as
     /// `p[c]`, the clusters independently (as the cue model moves them).
-    pub fn probability(&self, p: &[Vec<f64>]) -> f64 {
+    pub fn probability(&self, p: &[&[f64]]) -> f64 {
         p.iter().enumerate().map(|(c, pc)| pc[self.low[c]..=self.high[c]].iter().sum::<f64>()).product()
     }
 }

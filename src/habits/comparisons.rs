@@ -63,8 +63,7 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         hasher.finish()
     };
     let same_bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-    let expectations =
-        |bins: &[usize], levels: &[usize]| model.basis.expectations(&model.transitions, &model.discount, bins, levels);
+    let expectations = |bins: &[usize], levels: &[usize]| model.expectations(bins, levels);
     // The chosen settings' μ, of the sample whose comparisons are being written. An
     // alternative's μ is not kept: in a year's log 2 % of them are asked again.
     let mut chosen_mu: Option<(usize, Vec<f64>)> = None;

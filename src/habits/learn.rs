@@ -19,6 +19,7 @@ use super::footprints::{Sample, samples};
 use super::irl::{IrlError, MarginSolution, Solver, max_margin_of_rows};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
+use super::rollouts::Kept;
 use super::state::{DerivedCues, Dimension, View, dimensions, missing, views};
 use super::transitions::{TransitionConfig, Transitions};
 use super::tree::{TreeError, TreeHabit};
@@ -560,7 +561,15 @@ fn fit_irl(
     }
     let transitions = Transitions::fit(&abstraction, views, &config.transitions);
     let discount = config.discount.per_step(step_hours);
-    let mut model = IrlHabit { abstraction, basis, transitions, discount, weights: Vec::new(), better_by: 0.0 };
+    let mut model = IrlHabit {
+        abstraction,
+        basis,
+        transitions,
+        discount,
+        weights: Vec::new(),
+        better_by: 0.0,
+        rollouts: Kept::default(),
+    };
     let program = comparisons(&model, kept, config);
     let posed = program.len();
     let solution = max_margin_of_rows(program.d, program.rows, &program.posed, config.solver)?;

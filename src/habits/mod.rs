@@ -26,6 +26,7 @@ pub mod irl;
 pub mod learn;
 pub mod model;
 pub mod regularity;
+pub mod rollouts;
 pub mod schedule;
 pub mod state;
 pub mod transitions;

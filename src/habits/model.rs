@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::basis::{Basis, Discount};
 use super::cells::Cell;
 use super::clusters::Abstraction;
+use super::rollouts::Kept;
 use super::transitions::Transitions;
 
 /// A learned habit: what to change in a home state.
@@ -49,12 +50,21 @@ pub struct IrlHabit {
     /// A change must raise V by more than this: the learned margin t times
     /// [`super::LearnConfig::decision`].
     pub better_by: f64,
+    /// The cue model's roll-outs, made at the first question.
+    #[serde(skip)]
+    pub(super) rollouts: Kept,
 }
 
 impl IrlHabit {
+    /// μ of holding settings `levels` from cue bins `cue_bins`.
+    pub fn expectations(&self, cue_bins: &[usize], levels: &[usize]) -> Vec<f64> {
+        let rollouts = self.rollouts.get_or_make(|| self.basis.rollouts(&self.transitions, &self.discount));
+        self.basis.expectations_from(rollouts, &self.discount, cue_bins, levels)
+    }
+
     /// V = ω·μ of holding settings `levels` from cue bins `cue_bins`.
     pub fn value(&self, cue_bins: &[usize], levels: &[usize]) -> f64 {
-        let mu = self.basis.expectations(&self.transitions, &self.discount, cue_bins, levels);
+        let mu = self.expectations(cue_bins, levels);
         mu.iter().zip(&self.weights).map(|(m, w)| m * w).sum()
     }
 

@@ -380,6 +380,56 @@ fn feature_expectations_match_the_hand_computed_chain() {
 }
 
 #[test]
+fn feature_expectations_from_kept_rollouts_are_the_rolled_out_ones() {
+    // The conditioned chain above, by the table a model keeps: the same hand-computed numbers.
+    let (basis, transitions) = chain(vec![vec![vec![0.5, 0.5], vec![0.0, 1.0]], vec![vec![1.0, 0.0], vec![0.5, 0.5]]]);
+    let discount = Discount { gamma: 0.9, horizon: 3, step_hours: 0.5 };
+    let kept = basis.rollouts(&transitions, &discount);
+    assert_close(&basis.expectations_from(&kept, &discount, &[1], &[1]), &[0.0, 0.0, 1.0575, 1.6525]);
+    assert_close(&basis.expectations_from(&kept, &discount, &[1], &[0]), &[0.0, 2.71, 0.0, 0.0]);
+
+    // Two cue clusters (3 and 2 bins), two settings (2 and 3 levels), transitions conditioned
+    // on all six combinations and drawn at random, cells and both codings: every cue and every
+    // setting gives the same numbers bit for bit (a table indexed wrongly, by cluster, bin or
+    // combination, gives another cluster's or combination's roll-out).
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let bins = [3, 2];
+    let mut stochastic = |n: usize| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|_| {
+                let row: Vec<f64> = (0..n).map(|_| rng.random_range(0.05..1.0)).collect();
+                let total: f64 = row.iter().sum();
+                row.iter().map(|v| v / total).collect()
+            })
+            .collect()
+    };
+    let matrices = bins.iter().map(|&n| (0..6).map(|_| stochastic(n)).collect()).collect();
+    let transitions = Transitions { setting_levels: vec![2, 3], conditioned: true, matrices };
+    let cells = vec![
+        vec![
+            Cell { low: vec![0, 0], high: vec![1, 1], moves: Vec::new() },
+            Cell { low: vec![2, 0], high: vec![2, 1], moves: Vec::new() },
+        ],
+        vec![Cell::whole(&bins)],
+    ];
+    let discount = Discount { gamma: 0.8, horizon: 4, step_hours: 0.5 };
+    for coding in [Coding::Bins, Coding::Steps] {
+        let basis = Basis { levels: vec![2, 3], bins: bins.to_vec(), coding, pairs: true, cells: cells.clone() };
+        let kept = basis.rollouts(&transitions, &discount);
+        for cue in [[0, 0], [0, 1], [1, 0], [1, 1], [2, 0], [2, 1]] {
+            for levels in [[0, 0], [0, 1], [0, 2], [1, 0], [1, 1], [1, 2]] {
+                let rolled = basis.expectations(&transitions, &discount, &cue, &levels);
+                assert_eq!(
+                    basis.expectations_from(&kept, &discount, &cue, &levels),
+                    rolled,
+                    "{coding:?} {cue:?} {levels:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn the_transition_model_counts_what_it_saw() {
     let dims = vec![
         Dimension { name: "ac".into(), kind: DimensionKind::Switch },
