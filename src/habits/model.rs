@@ -50,7 +50,9 @@ pub struct IrlHabit {
     /// A change must raise V by more than this: the learned margin t times
     /// [`super::LearnConfig::decision`].
     pub better_by: f64,
-    /// The cue model's roll-outs, made at the first question.
+    /// The cue model's roll-outs, made at the first question from `basis`, `transitions` and
+    /// `discount` as they are then (a model changed in those afterwards must be built anew;
+    /// the weights and the threshold may change).
     #[serde(skip)]
     pub(super) rollouts: Kept,
 }
