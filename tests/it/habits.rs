@@ -260,15 +260,7 @@ fn cell_expectations_match_a_brute_force_roll_out_of_the_cue_model() {
     // (the product of the clusters' matrices), independently of the per-cluster code.
     let mut rng = ChaCha8Rng::seed_from_u64(31);
     let bins = [3usize, 2];
-    let stochastic = |n: usize, rng: &mut ChaCha8Rng| -> Vec<Vec<f64>> {
-        (0..n)
-            .map(|_| {
-                let row: Vec<f64> = (0..n).map(|_| rng.random_range(0.05..1.0)).collect();
-                let total: f64 = row.iter().sum();
-                row.iter().map(|v| v / total).collect()
-            })
-            .collect()
-    };
+    let stochastic = random_stochastic;
     let matrices: Vec<Vec<Vec<Vec<f64>>>> =
         bins.iter().map(|&n| (0..2).map(|_| stochastic(n, &mut rng)).collect()).collect();
     let transitions = Transitions { setting_levels: vec![2], conditioned: true, matrices: matrices.clone() };
@@ -329,6 +321,17 @@ fn cell_expectations_match_a_brute_force_roll_out_of_the_cue_model() {
             assert_close(&mu[10 + other * 3..10 + other * 3 + 3], &[0.0; 3]);
         }
     }
+}
+
+/// An n × n row-stochastic matrix of random entries, none near 0.
+fn random_stochastic(n: usize, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
+    (0..n)
+        .map(|_| {
+            let row: Vec<f64> = (0..n).map(|_| rng.random_range(0.05..1.0)).collect();
+            let total: f64 = row.iter().sum();
+            row.iter().map(|v| v / total).collect()
+        })
+        .collect()
 }
 
 /// One cue cluster of two bins and one switch: a chain small enough to work out by hand.
@@ -394,15 +397,7 @@ fn feature_expectations_from_kept_rollouts_are_the_rolled_out_ones() {
     // combination, gives another cluster's or combination's roll-out).
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let bins = [3, 2];
-    let mut stochastic = |n: usize| -> Vec<Vec<f64>> {
-        (0..n)
-            .map(|_| {
-                let row: Vec<f64> = (0..n).map(|_| rng.random_range(0.05..1.0)).collect();
-                let total: f64 = row.iter().sum();
-                row.iter().map(|v| v / total).collect()
-            })
-            .collect()
-    };
+    let mut stochastic = |n: usize| random_stochastic(n, &mut rng);
     let matrices = bins.iter().map(|&n| (0..6).map(|_| stochastic(n)).collect()).collect();
     let transitions = Transitions { setting_levels: vec![2, 3], conditioned: true, matrices };
     let cells = vec![
