@@ -26,7 +26,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use serde::{Deserialize, Serialize};
 
 use super::OccupantChange;
-use super::score::{Judged, action_text, home_state, verdict_text};
+use super::score::{Judged, OccupantAnswers, action_text};
+use crate::habits::asking::Asking;
 use crate::habits::footprints::samples;
 use crate::habits::state::views;
 use crate::habits::{DimensionKind, Learned};
@@ -154,14 +155,15 @@ pub struct Footprints {
 }
 
 impl Evidence {
-    /// The evidence of the observed patrols `observed` (the model's object set) and the run's
-    /// `truth` log (row for row), with `kept_rows` the rows of the samples the model learned from and
-    /// `occupant` the occupant's log (changes after the last observed patrol are ignored).
+    /// The evidence of the observed patrols `observed` (the model's object set) and the
+    /// occupant's `answers` on the run's truth log (row for row), with `kept_rows` the rows of
+    /// the samples the model learned from and `occupant` the occupant's log (changes after the
+    /// last observed patrol are ignored).
     pub fn gather(
         model: &Learned,
         names: &[String],
         observed: &[ObservationRecord],
-        truth: &[ObservationRecord],
+        answers: &OccupantAnswers,
         kept_rows: &BTreeSet<usize>,
         occupant: &[OccupantChange],
         habit: &Habit,
@@ -198,8 +200,10 @@ impl Evidence {
             }
         }
         for view in &seen {
-            let Some(state) = truth.get(view.row).and_then(home_state) else { continue };
-            let verdict = verdict_text(habit, &state);
+            if answers.homes.get(view.row).is_none_or(Option::is_none) {
+                continue;
+            }
+            let verdict = &answers.verdicts[view.row];
             for dim in dims.iter().filter(|d| d.kind.is_setting()) {
                 let answer = verdict.iter().find(|c| object_of(c) == dim.name).cloned().unwrap_or_default();
                 let cell = Self::cell_of(model, habit, &dim.name, &view.values);
@@ -255,24 +259,25 @@ pub struct Answered<'a> {
     pub judged: &'a Judged,
     /// The true home.
     pub truth: &'a HomeState,
-    /// The home as perceived (`None`: not every object seen yet).
-    pub perceived: Option<&'a HomeState>,
+    /// The occupant's verdict on it (`object=state`, sorted; empty: agreeable).
+    pub occupant: &'a [String],
+    /// The occupant's verdict on the home as perceived (`None`: not every object seen yet).
+    pub perceived: Option<&'a [String]>,
     /// Whether it is a decision point (the occupant home, something they would change).
     pub decision_point: bool,
 }
 
 /// The cause of each wrong answer among `answered`.
-pub fn decompose(model: &Learned, evidence: &Evidence, habit: &Habit, answered: &[Answered]) -> ErrorCauses {
+pub fn decompose(asking: &mut Asking, evidence: &Evidence, habit: &Habit, answered: &[Answered]) -> ErrorCauses {
     let mut causes = ErrorCauses::default();
     for a in answered {
-        let occupant = verdict_text(habit, a.truth);
-        let perceived = a.perceived.map(|p| verdict_text(habit, p));
+        let (occupant, perceived) = (a.occupant, a.perceived);
         let model_says = &a.judged.decided;
         if model_says.is_empty() != occupant.is_empty() {
-            let misread = perceived.as_ref().is_none_or(|p| p.is_empty() != occupant.is_empty());
-            causes.misjudged.add(cause(model, evidence, habit, a, &occupant, misread));
+            let misread = perceived.is_none_or(|p| p.is_empty() != occupant.is_empty());
+            causes.misjudged.add(cause(asking, evidence, habit, a, occupant, misread));
         }
-        if a.decision_point && *model_says != occupant {
+        if a.decision_point && model_says.as_slice() != occupant {
             // Perception explains a wrong decision when, on the objects the model and the
             // occupant disagree about, the occupant's rules on the perceived home disagree too.
             let at_issue: BTreeSet<&str> = model_says
@@ -284,8 +289,8 @@ pub fn decompose(model: &Learned, evidence: &Evidence, habit: &Habit, answered: 
             let on = |changes: &[String]| -> Vec<String> {
                 changes.iter().filter(|c| at_issue.contains(object_of(c))).cloned().collect()
             };
-            let misread = perceived.as_ref().is_none_or(|p| on(p) != on(&occupant));
-            causes.misdecided.add(cause(model, evidence, habit, a, &occupant, misread));
+            let misread = perceived.is_none_or(|p| on(p) != on(occupant));
+            causes.misdecided.add(cause(asking, evidence, habit, a, occupant, misread));
         }
     }
     causes
@@ -293,7 +298,7 @@ pub fn decompose(model: &Learned, evidence: &Evidence, habit: &Habit, answered: 
 
 /// The first cause that explains the model answering `a` otherwise than `occupant`.
 fn cause(
-    model: &Learned,
+    asking: &mut Asking,
     evidence: &Evidence,
     habit: &Habit,
     a: &Answered,
@@ -303,6 +308,7 @@ fn cause(
     if misread {
         return Cause::Perception;
     }
+    let model = asking.model();
     let model_says = &a.judged.decided;
     let spurious: Vec<&String> = model_says.iter().filter(|c| !occupant.contains(c)).collect();
     let missed: Vec<&String> = occupant.iter().filter(|c| !model_says.contains(c)).collect();
@@ -335,9 +341,10 @@ fn cause(
     if mixed {
         return Cause::Basis;
     }
-    if let Learned::Irl(irl) = model
-        && !missed.is_empty()
-        && action_text(model.dims(), &irl.best_action_gaining(&a.judged.values, 0.0)) == occupant
+    if !missed.is_empty()
+        && asking
+            .best_action_gaining(&a.judged.values, 0.0)
+            .is_some_and(|any_gain| action_text(model.dims(), &any_gain) == occupant)
     {
         return Cause::Threshold;
     }

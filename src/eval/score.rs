@@ -9,7 +9,8 @@
 
 use serde::Serialize;
 
-use crate::habits::{Dimension, HabitModel, Learned, state::Belief};
+use crate::habits::asking::{Asking, believed_forward};
+use crate::habits::{Dimension, Learned};
 use crate::household::{Cues, Habit, HomeState};
 use crate::obslog::{ObservationRecord, Percept};
 use crate::vocab::{ObjectKind, ObjectState};
@@ -126,11 +127,11 @@ pub struct Judged {
     pub decided: Vec<String>,
 }
 
-/// Every patrol at or after `from_secs` that the model can judge — every setting seen and a
-/// full true state — as it judges it; `observed` and `truth` are the same run's logs, row for
-/// row.
+/// Every patrol at or after `from_secs` that the model `asking` asks can judge — every setting
+/// seen and a full true state — as it judges it; `observed` and `truth` are the same run's
+/// logs, row for row.
 pub fn judge(
-    model: &Learned,
+    asking: &mut Asking,
     names: &[String],
     observed: &[ObservationRecord],
     truth: &[ObservationRecord],
@@ -139,23 +140,22 @@ pub fn judge(
     if observed.len() != truth.len() {
         return Err(ScoreError::Lengths { observed: observed.len(), truth: truth.len() });
     }
+    if let Some(row) =
+        observed.iter().zip(truth).position(|(seen, true_record)| (seen.time_secs - true_record.time_secs).abs() > 1.0)
+    {
+        return Err(ScoreError::Times { line: row + 2 });
+    }
+    let model = asking.model();
     let mut judged = Vec::new();
-    let mut belief = Belief::default();
-    for (row, (seen, true_record)) in observed.iter().zip(truth).enumerate() {
-        if (seen.time_secs - true_record.time_secs).abs() > 1.0 {
-            return Err(ScoreError::Times { line: row + 2 });
-        }
-        belief.update(model.dims(), names, row, seen);
-        // Every setting must have been seen; a cue the feed does not give (no rain in the
-        // file) is taken as the model's typical value, as when acting.
-        let settings_known =
-            model.dims().iter().enumerate().all(|(d, dim)| !dim.kind.is_setting() || belief.is_known(d));
-        if seen.time_secs < from_secs || !settings_known || home_state(true_record).is_none() {
+    // Every setting must have been seen; a cue the feed does not give (no rain in the file) is
+    // taken as the model's typical value, as when acting.
+    for believed in believed_forward(model.dims(), names, observed, &model.abstraction().scale.median) {
+        let seen = &observed[believed.row];
+        if seen.time_secs < from_secs || !believed.settings_known || !shows_home(&truth[believed.row]) {
             continue;
         }
-        let values = belief.values_or(&model.abstraction().scale.median);
-        let decided = action_text(model.dims(), &model.best_action(&values));
-        judged.push(Judged { row, values, decided });
+        let decided = action_text(model.dims(), &asking.best_action(&believed.values));
+        judged.push(Judged { row: believed.row, values: believed.values, decided });
     }
     Ok(judged)
 }
@@ -178,17 +178,41 @@ pub fn score_habit(
     habit: &Habit,
     from_secs: f64,
 ) -> Result<HabitScore, ScoreError> {
-    Ok(score_judged(&judge(model, names, observed, truth, from_secs)?, truth, habit))
+    let judged = judge(&mut Asking::new(model), names, observed, truth, from_secs)?;
+    Ok(score_judged(&judged, truth, &OccupantAnswers::of(habit, truth)))
 }
 
-/// Scores patrols as [`judge`] judged them against `truth` (the log they were judged on).
-pub fn score_judged(judged: &[Judged], truth: &[ObservationRecord], habit: &Habit) -> HabitScore {
+/// The occupant's side of a log, the same for every model judged on it: at each patrol the
+/// home (none where the record does not show all of it) and the occupant's verdict on it
+/// (`object=state`, sorted; empty: agreeable, or no home).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OccupantAnswers {
+    /// The home at each patrol.
+    pub homes: Vec<Option<HomeState>>,
+    /// The occupant's verdict on it.
+    pub verdicts: Vec<Vec<String>>,
+}
+
+impl OccupantAnswers {
+    /// The answers at each patrol of `truth`.
+    pub fn of(habit: &Habit, truth: &[ObservationRecord]) -> Self {
+        Self::of_homes(habit, truth.iter().map(home_state).collect())
+    }
+
+    /// The answers on `homes` (the home as perceived, say).
+    pub fn of_homes(habit: &Habit, homes: Vec<Option<HomeState>>) -> Self {
+        let verdicts =
+            homes.iter().map(|home| home.as_ref().map(|h| verdict_text(habit, h)).unwrap_or_default()).collect();
+        Self { homes, verdicts }
+    }
+}
+
+/// Scores patrols as [`judge`] judged them against `truth` (the log they were judged on) and
+/// the occupant's `answers` there.
+pub fn score_judged(judged: &[Judged], truth: &[ObservationRecord], answers: &OccupantAnswers) -> HabitScore {
     let mut score = HabitScore::default();
-    for judged in judged {
-        let record = &truth[judged.row];
-        if let Some(state) = home_state(record) {
-            score.tally(judged.row, record, &state, habit, judged.decided.clone());
-        }
+    for judged in judged.iter().filter(|j| answers.homes[j.row].is_some()) {
+        score.tally(judged.row, &truth[judged.row], &answers.verdicts[judged.row], judged.decided.clone());
     }
     score.finish()
 }
@@ -214,7 +238,7 @@ pub fn score_oracle_on_perception(
         if record.time_secs < from_secs {
             continue;
         }
-        score.tally(row, record, &true_state, habit, verdict_text(habit, &seen));
+        score.tally(row, record, &verdict_text(habit, &true_state), verdict_text(habit, &seen));
     }
     Ok(score.finish())
 }
@@ -255,23 +279,15 @@ pub fn score_robot_decisions(truth: &[ObservationRecord], habit: &Habit, from_se
     for (row, record) in truth.iter().enumerate() {
         let Some(state) = home_state(record).filter(|_| record.time_secs >= from_secs) else { continue };
         let decided = record.robot_changes.iter().map(|(object, state)| format!("{object}={state}")).collect();
-        score.tally(row, record, &state, habit, decided);
+        score.tally(row, record, &verdict_text(habit, &state), decided);
     }
     score.finish()
 }
 
 impl HabitScore {
     /// Counts one patrol: `decided` (`object=state` each; none: "agreeable") against the
-    /// occupant's verdict on the true `state` of `record`.
-    fn tally(
-        &mut self,
-        row: usize,
-        record: &ObservationRecord,
-        state: &HomeState,
-        habit: &Habit,
-        mut decided: Vec<String>,
-    ) {
-        let occupant = verdict_text(habit, state);
+    /// occupant's verdict `occupant` on the true state of `record`.
+    fn tally(&mut self, row: usize, record: &ObservationRecord, occupant: &[String], mut decided: Vec<String>) {
         let truly = occupant.is_empty();
         let judged = decided.is_empty();
         decided.sort();
@@ -312,6 +328,14 @@ impl HabitScore {
 /// in the home they would change (`agreeable` false).
 pub fn is_decision_point(record: &ObservationRecord, agreeable: bool) -> bool {
     record.occupant.is_some() && !agreeable
+}
+
+/// Whether a record shows the full home state: [`home_state`] is some.
+fn shows_home(record: &ObservationRecord) -> bool {
+    let thermometer = |p: &Option<Percept>| matches!(p, Some(Percept::Thermometer { .. }));
+    record.weather.outdoor().is_some()
+        && record.objects.iter().all(|(_, p)| p.is_some())
+        && record.objects.iter().any(|(_, p)| thermometer(p))
 }
 
 /// The full home state a record shows, if it shows every object and the weather.

@@ -13,8 +13,8 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use super::asking::Asking;
 use super::learn::Learned;
-use super::model::HabitModel;
 use super::schedule::Schedule;
 use super::state::{Belief, Dimension, View};
 use crate::obslog::ObservationRecord;
@@ -191,10 +191,11 @@ fn scored_pairs(
 
 /// What the model would change at each pair.
 fn model_says(model: &Learned, pairs: &[Pair]) -> Vec<Changes> {
+    let mut asking = Asking::new(model);
     pairs
         .iter()
         .map(|pair| {
-            let mut changes = model.best_action(&pair.values);
+            let mut changes = asking.best_action(&pair.values);
             changes.sort_unstable();
             changes
         })

@@ -137,14 +137,18 @@ impl Abstraction {
                 settings.push(SettingCluster { members, levels, follow });
             } else if matches!(config.edges_at, EdgesAt::Actions | EdgesAt::ActionsAndChanges) {
                 let mut edges: Vec<f64> = Vec::new();
+                // The samples in the order of this cue, once for every label: where they tie on
+                // the cue, their order does not matter to the splits, which fall only between
+                // values.
+                let mut by_cue: Vec<&Sample> = kept.to_vec();
+                by_cue.sort_by(|a, b| a.cue[rep].total_cmp(&b.cue[rep]));
                 for d in (0..n).filter(|&d| dims[d].kind.is_setting()) {
-                    let left_at = |s: &Sample| s.chosen()[d].max(0.0) as usize;
+                    let left_at = |s: &Sample| s.chosen_at(d).max(0.0) as usize;
                     let changed = |s: &Sample| s.changes.iter().find(|c| c.0 == d).map_or(0, |c| 1 + c.1);
                     let labels: &[&dyn Fn(&Sample) -> usize] =
                         if config.edges_at == EdgesAt::Actions { &[&left_at] } else { &[&left_at, &changed] };
                     for label in labels {
-                        let mut points: Vec<(f64, usize)> = kept.iter().map(|s| (s.cue[rep], label(s))).collect();
-                        points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                        let points: Vec<(f64, usize)> = by_cue.iter().map(|s| (s.cue[rep], label(s))).collect();
                         mdl_splits(&points, &mut edges);
                     }
                 }
@@ -242,20 +246,22 @@ fn mdl_splits(points: &[(f64, usize)], edges: &mut Vec<f64>) {
     let distinct = |c: &[usize]| c.iter().filter(|&&x| x > 0).count() as f64;
     let whole = entropy(&total, n);
     let mut left = vec![0usize; classes];
-    let mut best: Option<(f64, usize, Vec<usize>)> = None;
+    let mut right = total.clone();
+    let mut best: Option<(f64, usize)> = None;
     for i in 1..n {
         left[points[i - 1].1] += 1;
+        right[points[i - 1].1] -= 1;
         if points[i - 1].0 == points[i].0 {
             continue;
         }
-        let right: Vec<usize> = total.iter().zip(&left).map(|(t, l)| t - l).collect();
         let split = (i as f64 * entropy(&left, i) + (n - i) as f64 * entropy(&right, n - i)) / n as f64;
-        if best.as_ref().is_none_or(|b| split < b.0) {
-            best = Some((split, i, left.clone()));
+        if best.is_none_or(|b| split < b.0) {
+            best = Some((split, i));
         }
     }
-    let Some((split, i, left)) = best else { return };
-    let right: Vec<usize> = total.iter().zip(&left).map(|(t, l)| t - l).collect();
+    let Some((split, i)) = best else { return };
+    let left = count(&points[..i]);
+    let right = count(&points[i..]);
     let (k, k1, k2) = (distinct(&total), distinct(&left), distinct(&right));
     let delta = (3f64.powf(k) - 2.0).log2() - (k * whole - k1 * entropy(&left, i) - k2 * entropy(&right, n - i));
     if whole - split <= ((n as f64 - 1.0).log2() + delta) / n as f64 {

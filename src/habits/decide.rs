@@ -4,9 +4,8 @@
 
 use serde::Serialize;
 
+use super::asking::{Asking, believed_forward};
 use super::learn::Learned;
-use super::model::HabitModel;
-use super::state::Belief;
 use crate::obslog::ObservationRecord;
 
 /// One change, as the log writes it.
@@ -40,21 +39,14 @@ pub fn decide_on_log(
     from_secs: f64,
 ) -> Vec<RowDecision> {
     let dims = model.dims();
-    let mut belief = Belief::default();
+    let mut asking = Asking::new(model);
     let mut decisions = Vec::new();
-    for (row, record) in records.iter().enumerate() {
-        belief.update(dims, names, row, record);
-        if record.time_secs < from_secs {
+    for believed in believed_forward(dims, names, records, &model.abstraction().scale.median) {
+        let time_secs = records[believed.row].time_secs;
+        if time_secs < from_secs {
             continue;
         }
-        let values = belief.values_or(&model.abstraction().scale.median);
-        let (action, gain) = match model {
-            Learned::Irl(irl) => {
-                let (action, gain) = irl.best_action_and_gain(&values, irl.better_by);
-                (action, Some(gain))
-            }
-            _ => (model.best_action(&values), None),
-        };
+        let (action, gain) = asking.best_action_and_gain(&believed.values);
         let changes: Vec<StateChange> = action
             .into_iter()
             .map(|(d, level)| StateChange {
@@ -62,7 +54,7 @@ pub fn decide_on_log(
                 state: dims[d].kind.level_name(level).to_string(),
             })
             .collect();
-        decisions.push(RowDecision { time_secs: record.time_secs, agreeable: changes.is_empty(), gain, changes });
+        decisions.push(RowDecision { time_secs, agreeable: changes.is_empty(), gain, changes });
     }
     decisions
 }

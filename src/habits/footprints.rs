@@ -41,6 +41,11 @@ impl Sample {
         chosen
     }
 
+    /// [`Self::chosen`] of dimension `d` alone.
+    pub fn chosen_at(&self, d: usize) -> f64 {
+        self.changes.iter().rev().find(|c| c.0 == d).map_or(self.cue[d], |c| c.1 as f64)
+    }
+
     /// The behaviour A = (E_i, E_j) as text: `front_door closed→open, living_room_ac off→on`.
     pub fn behaviour(&self, dims: &[Dimension]) -> String {
         if self.changes.is_empty() {
@@ -116,6 +121,7 @@ mod tests {
         assert_eq!((found[0].row, found[0].changes.clone(), found[0].cue[2]), (1, vec![(0, 2)], 26.0));
         assert_eq!(found[0].behaviour(&dims()), "door closed→open");
         assert_eq!(found[0].chosen(), vec![2.0, 0.0, 26.0]);
+        assert_eq!((0..3).map(|d| found[0].chosen_at(d)).collect::<Vec<_>>(), found[0].chosen());
         assert!(found[1].agreeable() && found[1].row == 2 && found[1].cue[2] == 26.5);
         assert_eq!((found[2].row, found[2].changes.clone(), found[2].cue[2]), (3, vec![(1, 1)], 27.4));
     }

@@ -6,15 +6,16 @@
 //! [`Learner::learn`] re-solves with the old samples kept (the filter and clusters must see all
 //! samples anyway).
 
-use rayon::prelude::*;
+use std::sync::{Mutex, PoisonError};
+
 use serde::{Deserialize, Serialize};
 
 use super::baseline::{Match, Memory};
 use super::basis::{Basis, BasisKind, Coding, DiscountConfig};
-use super::behaviour::{JudgeScore, Pairs, judge_on_behaviour};
 use super::cells::{CellConfig, grow, raw_cuts};
 use super::clusters::{Abstraction, ClusterConfig};
 use super::comparisons::comparisons;
+use super::cue_choice::choose_cues;
 use super::footprints::{Sample, samples};
 use super::irl::{IrlError, MarginSolution, Solver, max_margin_of_rows};
 use super::model::{HabitModel, IrlHabit};
@@ -309,8 +310,8 @@ pub struct LearnReport {
 /// Learns from observation logs of one home, given in order.
 #[derive(Debug, Clone)]
 pub struct Learner {
-    names: Vec<String>,
-    records: Vec<ObservationRecord>,
+    pub(super) names: Vec<String>,
+    pub(super) records: Vec<ObservationRecord>,
 }
 
 impl Learner {
@@ -327,129 +328,50 @@ impl Learner {
     /// Learns a model by `method` from every patrol observed, with the derived cues chosen as
     /// [`DerivedCues::select`] says.
     pub fn learn(&self, method: Method, config: &LearnConfig) -> Result<LearnReport, LearnError> {
-        let (chosen, choices) = self.choose_cues(method, config);
-        let mut report = self.learn_configured(method, &chosen)?;
+        self.learn_with(method, config, None)
+    }
+
+    /// [`Self::learn`], fitting no model twice that `fits` holds: one made before from the same
+    /// inputs (the experiment's ablations learn on the same log, and a clustering that joins
+    /// nothing or a filter that drops nothing leaves the fit as it was).
+    pub fn learn_sharing(&self, method: Method, config: &LearnConfig, fits: &Fits) -> Result<LearnReport, LearnError> {
+        self.learn_with(method, config, Some(fits))
+    }
+
+    fn learn_with(&self, method: Method, config: &LearnConfig, fits: Option<&Fits>) -> Result<LearnReport, LearnError> {
+        let (chosen, choices) = choose_cues(self, method, config, fits);
+        let mut report = self.learn_configured(method, &chosen, fits)?;
         report.config.cues.select = config.cues.select;
         report.cue_choices = choices;
         Ok(report)
     }
 
-    /// The derived cues to learn with. Each choice — the clock's cues (time of day and weekday)
-    /// on or off, presence on or off, of those the config asks for — is learned from the rows
-    /// of the log's first three quarters (by time) and scored on the pairs of rows of the last
-    /// that saw the occupant, against what they did next (balanced accuracy of the judgement,
-    /// [`judge_on_behaviour`]); the best is taken, the one with fewer cues among equals. Only
-    /// pairs with the occupant there: on the others nothing changes because nobody is home, and
-    /// a model that knew only that would win. A cue that only fits the days it was learned from
-    /// loses there. When those pairs hold fewer than [`MIN_HELD_OUT_CHANGES`] changes, nothing
-    /// can be told apart and no derived cue is taken.
-    fn choose_cues(&self, method: Method, config: &LearnConfig) -> (LearnConfig, Vec<CueChoice>) {
-        let asked = config.cues;
-        let clock = asked.time_of_day || asked.weekday;
-        if !asked.select || !(clock || asked.presence) {
-            return (*config, Vec::new());
-        }
-        let with = |clock_on: bool, presence_on: bool| LearnConfig {
-            cues: DerivedCues {
-                time_of_day: asked.time_of_day && clock_on,
-                weekday: asked.weekday && clock_on,
-                presence: asked.presence && presence_on,
-                select: false,
-            },
-            ..*config
-        };
-        let none = with(false, false);
-        let (Some(first), Some(last)) = (self.records.first(), self.records.last()) else { return (none, Vec::new()) };
-        let split = first.time_secs + 0.75 * (last.time_secs - first.time_secs);
-        let mut fit = Learner::new(&self.names);
-        fit.observe(&self.records.iter().filter(|r| r.time_secs < split).cloned().collect::<Vec<_>>());
-        let mut candidates = vec![none];
-        for (clock_on, presence_on) in [(false, true), (true, false), (true, true)] {
-            if (!clock_on || clock) && (!presence_on || asked.presence) {
-                candidates.push(with(clock_on, presence_on));
-            }
-        }
-        // A choice the log cannot tell from one tried (no local time, say) is not learned again.
-        let mut tried: Vec<Vec<Dimension>> = Vec::new();
-        candidates.retain(|candidate| {
-            let dims = dimensions(&fit.names, &fit.records, &candidate.cues);
-            let new = !tried.contains(&dims);
-            if new {
-                tried.push(dims);
-            }
-            new
-        });
-        // Each choice learned apart, two at a time; judged in order, as one after the other
-        // would. The larger (more cues) learn longer: the largest is paired with the smallest,
-        // the next two together, so that the two halves rayon splits the list into take about
-        // as long.
-        let mut order: Vec<usize> = (0..candidates.len()).collect();
-        order.sort_by_key(|&c| std::cmp::Reverse(tried[c].len()));
-        if let [a, b, c, d] = order[..] {
-            order = vec![a, d, b, c];
-        }
-        let mut scored: Vec<(usize, Option<(LearnReport, JudgeScore)>)> = order
-            .par_iter()
-            .with_max_len(1)
-            .map(|&c| {
-                let learned = fit.learn_configured(method, &candidates[c]).ok().map(|report| {
-                    let score =
-                        judge_on_behaviour(&report.model, &self.names, &self.records, split, Pairs::OccupantSeen);
-                    (report, score)
-                });
-                (c, learned)
-            })
-            .collect();
-        scored.sort_by_key(|s| s.0);
-        let scored = scored.into_iter().map(|s| s.1);
-        let mut choices = Vec::new();
-        let mut best: Option<(f64, LearnConfig)> = None;
-        for (candidate, scored) in candidates.into_iter().zip(scored) {
-            let Some((report, score)) = scored else { continue };
-            if score.changes < MIN_HELD_OUT_CHANGES {
-                return (none, Vec::new());
-            }
-            choices.push(CueChoice {
-                cues: report.cues.clone(),
-                held_out_pairs: score.pairs,
-                balanced_accuracy: score.balanced_accuracy,
-            });
-            if best.as_ref().is_none_or(|b| score.balanced_accuracy > b.0) {
-                best = Some((score.balanced_accuracy, candidate));
-            }
-        }
-        (best.map_or(none, |b| b.1), choices)
-    }
-
     /// Learns a model by `method` from every patrol observed, with the derived cues `config`
     /// names (no choosing).
-    fn learn_configured(&self, method: Method, config: &LearnConfig) -> Result<LearnReport, LearnError> {
+    pub(super) fn learn_configured(
+        &self,
+        method: Method,
+        config: &LearnConfig,
+        fits: Option<&Fits>,
+    ) -> Result<LearnReport, LearnError> {
         let prepared = self.prepare(config)?;
+        let step_hours = row_spacing_hours(&self.records);
+        let inputs = fits.map(|_| FitInputs::of(method, config, step_hours, &prepared));
+        let made_before = fits.zip(inputs.as_ref()).and_then(|(fits, inputs)| fits.find(inputs));
         let Prepared { dims, views, samples, kept, dropped, counts, behaviours, abstraction } = prepared;
         let kept: Vec<&Sample> = kept.iter().map(|&i| &samples[i]).collect();
         let clusters = cluster_report(&abstraction);
         let kept_report =
             kept.iter().map(|s| KeptSample { row: s.row, time_secs: s.time_secs, behaviour: s.behaviour(&dims) });
         let kept_report: Vec<KeptSample> = kept_report.collect();
-        let (model, fit) = match method {
-            Method::BaselineExact | Method::BaselineNearest => {
-                let matching = if method == Method::BaselineExact { Match::Exact } else { Match::Nearest };
-                (Learned::Baseline(Memory::new(matching, abstraction, &kept)), IrlFit::default())
-            }
-            Method::DecisionTree => {
-                if kept.is_empty() {
-                    return Err(LearnError::AllIrregular { footprints: counts.footprints });
+        let (model, fit) = match made_before {
+            Some(made) => made,
+            None => {
+                let made = fit(method, abstraction, &views, &kept, counts, config, step_hours)?;
+                if let (Some(fits), Some(inputs)) = (fits, inputs) {
+                    fits.keep(inputs, &made);
                 }
-                let model = TreeHabit::fit(abstraction, &kept).map_err(LearnError::Tree)?;
-                (Learned::DecisionTree(model), IrlFit::default())
-            }
-            Method::Irl => {
-                if kept.is_empty() {
-                    return Err(LearnError::AllIrregular { footprints: counts.footprints });
-                }
-                let step_hours = row_spacing_hours(&self.records);
-                let (model, fit) = fit_irl(abstraction, &views, &kept, config, step_hours)?;
-                (Learned::Irl(model), fit)
+                made
             }
         };
         let decision_gain = if let Learned::Irl(m) = &model { m.better_by } else { 0.0 };
@@ -520,6 +442,38 @@ impl Learner {
     }
 }
 
+/// Fits a model by `method` on the `kept` samples of `views` in `abstraction`.
+fn fit(
+    method: Method,
+    abstraction: Abstraction,
+    views: &[View],
+    kept: &[&Sample],
+    counts: SampleCounts,
+    config: &LearnConfig,
+    step_hours: f64,
+) -> Result<(Learned, IrlFit), LearnError> {
+    Ok(match method {
+        Method::BaselineExact | Method::BaselineNearest => {
+            let matching = if method == Method::BaselineExact { Match::Exact } else { Match::Nearest };
+            (Learned::Baseline(Memory::new(matching, abstraction, kept)), IrlFit::default())
+        }
+        Method::DecisionTree => {
+            if kept.is_empty() {
+                return Err(LearnError::AllIrregular { footprints: counts.footprints });
+            }
+            let model = TreeHabit::fit(abstraction, kept).map_err(LearnError::Tree)?;
+            (Learned::DecisionTree(model), IrlFit::default())
+        }
+        Method::Irl => {
+            if kept.is_empty() {
+                return Err(LearnError::AllIrregular { footprints: counts.footprints });
+            }
+            let (model, fit) = fit_irl(abstraction, views, kept, config, step_hours)?;
+            (Learned::Irl(model), fit)
+        }
+    })
+}
+
 /// What learning has before it fits a model.
 struct Prepared {
     dims: Vec<Dimension>,
@@ -535,11 +489,64 @@ struct Prepared {
 
 /// The max-margin fit of an IRL model: the solution, the comparisons it separated, and the
 /// basis functions in words (all empty for the baseline).
-#[derive(Default)]
+#[derive(Debug, Clone, Default)]
 struct IrlFit {
     solution: MarginSolution,
     comparisons: usize,
     basis: Vec<String>,
+}
+
+/// Everything a fit is made from. The filter's, the regularity's and the clustering's
+/// parameters act only through the kept samples and the abstraction, so they are left out: two
+/// configs that keep the same samples and cluster alike fit the same model.
+#[derive(PartialEq)]
+struct FitInputs {
+    method: Method,
+    config: LearnConfig,
+    step_hours: f64,
+    views: Vec<View>,
+    kept: Vec<usize>,
+    abstraction: Abstraction,
+}
+
+impl FitInputs {
+    fn of(method: Method, config: &LearnConfig, step_hours: f64, prepared: &Prepared) -> Self {
+        let config = LearnConfig {
+            filter: false,
+            regularity: RegularityConfig::default(),
+            clusters: ClusterConfig::default(),
+            ..*config
+        };
+        Self {
+            method,
+            config,
+            step_hours,
+            views: prepared.views.clone(),
+            kept: prepared.kept.clone(),
+            abstraction: prepared.abstraction.clone(),
+        }
+    }
+}
+
+/// The fits made so far, for [`Learner::learn_sharing`]: each kept with all it was made from,
+/// and handed out again only for inputs equal in every part.
+#[derive(Default)]
+pub struct Fits(Mutex<Vec<(FitInputs, (Learned, IrlFit))>>);
+
+impl Fits {
+    /// How many fits were made.
+    pub fn made(&self) -> usize {
+        self.0.lock().unwrap_or_else(PoisonError::into_inner).len()
+    }
+
+    fn find(&self, inputs: &FitInputs) -> Option<(Learned, IrlFit)> {
+        let fits = self.0.lock().unwrap_or_else(PoisonError::into_inner);
+        fits.iter().find(|(made_from, _)| made_from == inputs).map(|(_, made)| made.clone())
+    }
+
+    fn keep(&self, inputs: FitInputs, made: &(Learned, IrlFit)) {
+        self.0.lock().unwrap_or_else(PoisonError::into_inner).push((inputs, made.clone()));
+    }
 }
 
 /// Fits the IRL reward on the kept samples: basis functions, the cue transitions, the feature

@@ -13,12 +13,14 @@
 //! The stage depends on [`crate::vocab`] and [`crate::obslog`] only, so it learns from a real
 //! home's log without the simulator.
 
+pub mod asking;
 pub mod baseline;
 pub mod basis;
 pub mod behaviour;
 pub mod cells;
 pub mod clusters;
 pub mod comparisons;
+mod cue_choice;
 pub mod decide;
 mod files;
 pub mod footprints;

@@ -74,21 +74,25 @@ impl IrlHabit {
     /// over the settings as they are. With grown cells that count their samples, a setting moves
     /// only to a level some sample in the cue's cell chose.
     pub fn best_levels(&self, values: &[f64]) -> (Vec<usize>, f64) {
-        let bins = self.abstraction.cue_bins(values);
-        let now = self.abstraction.setting_levels(values);
+        self.best_levels_at(&self.abstraction.cue_bins(values), &self.abstraction.setting_levels(values))
+    }
+
+    /// [`Self::best_levels`] of a state with cue bins `bins` and settings at levels `now`: all
+    /// the answer depends on.
+    pub fn best_levels_at(&self, bins: &[usize], now: &[usize]) -> (Vec<usize>, f64) {
         // Each setting's cell at this cue (none without cells).
         let cell: Vec<Option<&Cell>> = (0..now.len())
-            .map(|s| self.basis.cells.get(s).and_then(|cells| cells.iter().find(|c| c.holds(&bins))))
+            .map(|s| self.basis.cells.get(s).and_then(|cells| cells.iter().find(|c| c.holds(bins))))
             .collect();
         let allowed = |s: usize, l: usize| l == now[s] || cell[s].is_none_or(|c| c.allows(now[s], l));
-        let current = self.value(&bins, &now);
-        let mut best = (current, now.clone());
+        let current = self.value(bins, now);
+        let mut best = (current, now.to_vec());
         let combos: usize = self.basis.levels.iter().product();
         if combos <= MAX_ENUMERATED {
             let mut levels = vec![0; now.len()];
             for _ in 0..combos {
                 if levels.iter().enumerate().all(|(s, &l)| allowed(s, l)) {
-                    let v = self.value(&bins, &levels);
+                    let v = self.value(bins, &levels);
                     if v > best.0 + TIE {
                         best = (v, levels.clone());
                     }
@@ -100,7 +104,7 @@ impl IrlHabit {
                 for l in (0..self.basis.levels[s]).filter(|&l| allowed(s, l)) {
                     let mut levels = best.1.clone();
                     levels[s] = l;
-                    let v = self.value(&bins, &levels);
+                    let v = self.value(bins, &levels);
                     if v > best.0 + TIE {
                         best = (v, levels);
                     }
@@ -121,11 +125,17 @@ impl IrlHabit {
     /// [`Self::best_action_gaining`], and the gain in V of the best settings over the settings
     /// as they are (whether or not it is enough to act on).
     pub fn best_action_and_gain(&self, values: &[f64], better_by: f64) -> (Vec<(usize, usize)>, f64) {
-        let now = self.abstraction.setting_levels(values);
         let (best, gain) = self.best_levels(values);
+        (self.changes_to(values, &best, gain, better_by), gain)
+    }
+
+    /// The changes (dimension, level) that put `values` in settings `best`, which gain `gain`
+    /// in V over them, if that is more than `better_by`; none otherwise.
+    pub fn changes_to(&self, values: &[f64], best: &[usize], gain: f64, better_by: f64) -> Vec<(usize, usize)> {
         if gain <= better_by {
-            return (Vec::new(), gain);
+            return Vec::new();
         }
+        let now = self.abstraction.setting_levels(values);
         let mut changes = Vec::new();
         for (s, (&b, &n)) in best.iter().zip(&now).enumerate() {
             if b != n {
@@ -133,7 +143,7 @@ impl IrlHabit {
             }
         }
         changes.sort_unstable();
-        (changes, gain)
+        changes
     }
 }
 

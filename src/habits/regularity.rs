@@ -105,11 +105,14 @@ impl Ranks {
         (below as f64 + 0.5 * (not_above - below) as f64) / values.len() as f64
     }
 
-    /// The share of patrols whose rank in `d` lies in [low, high].
+    /// The share of patrols whose rank in `d` lies in [low, high]. A patrol's rank never falls
+    /// as its value rises, so those patrols are one run of the sorted values, found by two
+    /// binary searches.
     fn coverage(&self, d: usize, low: f64, high: f64) -> f64 {
         let values = &self.sorted[d];
-        let inside = values.iter().filter(|v| (low..=high).contains(&self.rank(d, **v))).count();
-        inside as f64 / values.len().max(1) as f64
+        let from = values.partition_point(|v| self.rank(d, *v) < low);
+        let to = values.partition_point(|v| self.rank(d, *v) <= high);
+        to.saturating_sub(from) as f64 / values.len().max(1) as f64
     }
 }
 

@@ -4,7 +4,9 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use habitbot::eval::causes::{Evidence, Footprints};
+use habitbot::eval::score::{OccupantAnswers, verdict_text};
 use habitbot::eval::{Answered, Cause, ErrorCauses, Judged, OccupantChange, decompose};
+use habitbot::habits::asking::Asking;
 use habitbot::habits::{LearnConfig, Learned, Learner, Method};
 use habitbot::household::{Cues, Habit, HabitFile, HomeState};
 use habitbot::obslog::{ObservationRecord, Percept};
@@ -116,6 +118,14 @@ fn only(cause: Cause, model: &Learned, evidence: &Evidence, values: Vec<f64>, de
     only_perceived(cause, model, evidence, values, decided, truth.clone(), truth);
 }
 
+/// [`decompose`] on one decision point: the model's answer `judged`, the true home and the home
+/// as perceived.
+fn explain(model: &Learned, evidence: &Evidence, judged: &Judged, truth: &HomeState, seen: &HomeState) -> ErrorCauses {
+    let (occupant, perceived) = (verdict_text(&habit(), truth), verdict_text(&habit(), seen));
+    let answered = Answered { judged, truth, occupant: &occupant, perceived: Some(&perceived), decision_point: true };
+    decompose(&mut Asking::new(model), evidence, &habit(), &[answered])
+}
+
 fn only_perceived(
     cause: Cause,
     model: &Learned,
@@ -126,8 +136,7 @@ fn only_perceived(
     perceived: HomeState,
 ) {
     let judged = Judged { row: 0, values, decided: decided.iter().map(|s| s.to_string()).collect() };
-    let answered = Answered { judged: &judged, truth: &truth, perceived: Some(&perceived), decision_point: true };
-    let causes: ErrorCauses = decompose(model, evidence, &habit(), &[answered]);
+    let causes: ErrorCauses = explain(model, evidence, &judged, &truth, &perceived);
     assert_eq!(causes.misjudged.total(), 1, "{cause:?}: one wrong judgement: {causes:?}");
     assert_eq!(causes.misjudged.get(cause), 1, "{cause:?}: {causes:?}");
     // The decision is wrong too where the occupant wants a change (a decision point).
@@ -155,8 +164,7 @@ fn a_misread_elsewhere_does_not_explain_a_wrong_decision() {
     let seen = home(22.0, DoorState::Open, false, 28.0);
     let state = values(22.0, DoorState::Open, false, 28.0);
     let judged = Judged { row: 0, values: state, decided: vec!["door=closed".into()] };
-    let answered = Answered { judged: &judged, truth: &truth, perceived: Some(&seen), decision_point: true };
-    let causes = decompose(&model, &plenty(), &habit(), &[answered]);
+    let causes = explain(&model, &plenty(), &judged, &truth, &seen);
     // The model would close the door and leave the AC: wrong on both, and on the door the
     // misread explains it — perception.
     assert_eq!(causes.misdecided.total(), 1);
@@ -165,8 +173,7 @@ fn a_misread_elsewhere_does_not_explain_a_wrong_decision() {
     // right — not perception (plenty of footprints, no mixed cell: the model's own fault).
     let judged =
         Judged { row: 0, values: values(22.0, DoorState::Open, false, 28.0), decided: vec!["door=open".into()] };
-    let answered = Answered { judged: &judged, truth: &truth, perceived: Some(&seen), decision_point: true };
-    let causes = decompose(&model, &plenty(), &habit(), &[answered]);
+    let causes = explain(&model, &plenty(), &judged, &truth, &seen);
     assert_eq!(causes.misdecided.total(), 1);
     assert_eq!(causes.misdecided.get(Cause::Reward), 1, "{causes:?}");
 }
@@ -256,8 +263,7 @@ fn right_answers_have_no_cause() {
     let model = learn(Method::BaselineExact);
     let truth = home(22.0, DoorState::Open, false, 28.0);
     let judged = Judged { row: 0, values: values(22.0, DoorState::Open, false, 28.0), decided: vec!["ac=on".into()] };
-    let answered = Answered { judged: &judged, truth: &truth, perceived: Some(&truth), decision_point: true };
-    let causes = decompose(&model, &plenty(), &habit(), &[answered]);
+    let causes = explain(&model, &plenty(), &judged, &truth, &truth);
     assert_eq!((causes.misjudged.total(), causes.misdecided.total()), (0, 0));
 }
 
@@ -291,7 +297,8 @@ fn the_evidence_is_read_from_the_log_the_filter_and_the_occupants_own_log() {
     let model = learn(Method::BaselineExact);
     // The filter kept the door's footprint (row 4) and dropped the AC's (row 2).
     let kept = BTreeSet::from([4]);
-    let evidence = Evidence::gather(&model, &names(), &rows, &rows, &kept, &occupant, &habit());
+    let answers = OccupantAnswers::of(&habit(), &rows);
+    let evidence = Evidence::gather(&model, &names(), &rows, &answers, &kept, &occupant, &habit());
     assert_eq!(evidence.footprints["ac=on"], Footprints { found: 1, kept: 0, kept_irregular: 0 });
     assert_eq!(evidence.footprints["door=half_open"], Footprints { found: 1, kept: 1, kept_irregular: 1 });
     assert_eq!(evidence.footprints.len(), 2, "{:?}", evidence.footprints);

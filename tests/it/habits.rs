@@ -6,10 +6,11 @@ use habitbot::habits::basis::{Basis, BasisKind, Coding, Discount, DiscountConfig
 use habitbot::habits::cells::Cell;
 use habitbot::habits::clusters::{Abstraction, ClusterConfig, CueCluster, EdgesAt};
 use habitbot::habits::footprints::Sample;
+use habitbot::habits::learn::Fits;
 use habitbot::habits::regularity::{RegularityConfig, filter};
 use habitbot::habits::state::{Dimension, DimensionKind, View};
 use habitbot::habits::transitions::{TransitionConfig, Transitions};
-use habitbot::habits::{HabitModel, LearnConfig, LearnError, Learned, Learner, Method};
+use habitbot::habits::{HabitModel, LearnConfig, LearnError, LearnReport, Learned, Learner, Method};
 use habitbot::obslog::{ObservationRecord, Percept};
 use habitbot::vocab::DoorState;
 use habitbot::vocab::OutdoorState;
@@ -736,6 +737,41 @@ fn learning_in_two_steps_is_learning_once() {
     );
     assert_eq!(a.weights, b.weights);
     assert!(b.samples.kept > early.samples.kept, "the old samples are kept and new ones added");
+}
+
+#[test]
+fn a_shared_fit_is_the_fit_made_alone_and_made_once() {
+    let no_clusters =
+        LearnConfig { clusters: ClusterConfig { relation: 2.0, ..ClusterConfig::default() }, ..LearnConfig::default() };
+    let filtered = LearnConfig { filter: true, ..LearnConfig::default() };
+    let without_time = |mut report: LearnReport| {
+        report.solve_secs = 0.0;
+        report
+    };
+    let joined = home_log(|_, _, ac_on, _| vec![("ac_2", switch(ac_on))]);
+    let apart = home_log(|_, _, _, _| vec![]);
+    // The second AC, switched with the first, is clustered with it: the ablation without
+    // clustering learns another model, which sharing must not hand out; in the home without it
+    // clustering joins nothing, and the ablation is the fit made before.
+    for (objects, log, same_without_clusters) in [
+        (&["door", "ac", "thermometer", "ac_2"][..], &joined, false),
+        (&["door", "ac", "thermometer"][..], &apart, true),
+    ] {
+        let mut learner = Learner::new(&names(objects));
+        learner.observe(log);
+        let fits = Fits::default();
+        let mut made = Vec::new();
+        let mut models = Vec::new();
+        for config in [LearnConfig::default(), no_clusters, filtered] {
+            let shared = without_time(learner.learn_sharing(Method::Irl, &config, &fits).unwrap());
+            made.push(fits.made());
+            assert_eq!(shared, without_time(learner.learn(Method::Irl, &config).unwrap()), "{objects:?} {config:?}");
+            models.push(shared.model);
+        }
+        assert_eq!(models[0] == models[1], same_without_clusters, "{objects:?}");
+        assert_eq!(made[1] == made[0], same_without_clusters, "{objects:?}: fits made {made:?}");
+        assert!(made[0] > 0);
+    }
 }
 
 #[test]

@@ -6,13 +6,15 @@ use std::collections::BTreeSet;
 
 use super::{ExperimentConfig, Logs, NotLearned};
 use crate::Error;
-use crate::eval::score::{home_state, is_decision_point};
+use crate::eval::score::{OccupantAnswers, is_decision_point};
 use crate::eval::{
     Answered, Cause, ErrorCauses, Evidence, HabitScore, ResultRow, Split, Variant, decompose, judge, perceived_states,
     score_judged, score_oracle_on_perception,
 };
+use crate::habits::asking::Asking;
+use crate::habits::learn::Fits;
 use crate::habits::{Learned, Learner};
-use crate::household::{Habit, HomeState};
+use crate::household::Habit;
 use crate::obslog::ObservationRecord;
 
 /// `records` without the object `without` (the names and each record's column).
@@ -61,7 +63,10 @@ pub(super) fn evaluate(
             .map_err(|error| Error::ScoreLogs { path: logs.truth_path.clone(), error })
     };
     let oracles = [oracle(seen, observe_secs)?, oracle(unseen, 0.0)?];
-    let perceived = [perceived_states(&seen.names, &seen.observed), perceived_states(&unseen.names, &unseen.observed)];
+    // The occupant's answers on the true and on the perceived home, the same for every model.
+    let answers = [OccupantAnswers::of(habit, &seen.truth), OccupantAnswers::of(habit, &unseen.truth)];
+    let perceived = |logs: &Logs| OccupantAnswers::of_homes(habit, perceived_states(&logs.names, &logs.observed));
+    let perceived = [perceived(seen), perceived(unseen)];
     let mut evaluated = Evaluated::default();
     for (objects, without) in &object_sets {
         let view = |logs: &Logs, records: &[ObservationRecord]| match without {
@@ -96,13 +101,20 @@ pub(super) fn evaluate(
             // Each method learns from what the robot perceived; the analysis row
             // `analysis-irl-truth-log` learns from the truth log and judges true states.
             let models = Variant::LEARNED.iter().map(|&m| (m, false)).chain([(Variant::AnalysisIrlTruthLog, true)]);
+            let learner = |records: &[ObservationRecord]| {
+                let mut learner = Learner::new(&names);
+                learner.observe(&records[..observed_days]);
+                learner
+            };
+            let learners = [learner(&seen_observed), learner(&seen_truth)];
+            // The ablations often fit what IRL did (a clustering that joins nothing): made once.
+            let fits = Fits::default();
             for (method, from_truth) in models {
                 let (seen_input, unseen_input) =
                     if from_truth { (&seen_truth, &unseen_truth) } else { (&seen_observed, &unseen_observed) };
                 let training = &seen_input[..observed_days];
-                let mut learner = Learner::new(&names);
-                learner.observe(training);
-                let report = match learner.learn(method.method(), &method.config(config.learn)) {
+                let learner = &learners[usize::from(from_truth)];
+                let report = match learner.learn_sharing(method.method(), &method.config(config.learn), &fits) {
                     Ok(report) => report,
                     Err(error) => {
                         let (habit, objects, reason) = (habit.name.clone(), objects.clone(), error.to_string());
@@ -112,15 +124,15 @@ pub(super) fn evaluate(
                 };
                 let kept_rows: BTreeSet<usize> = report.kept.iter().map(|k| k.row).collect();
                 let evidence =
-                    Evidence::gather(&report.model, &names, training, &seen.truth, &kept_rows, &seen.occupant, habit);
+                    Evidence::gather(&report.model, &names, training, &answers[0], &kept_rows, &seen.occupant, habit);
                 let splits = [
                     (Split::SameWeather, &names, seen_input, seen, observe_secs, 0),
                     (Split::NewCues, &unseen_names, unseen_input, unseen, 0.0, 1),
                 ];
                 for (split, split_names, observed, logs, from_secs, k) in splits {
                     // The truth-log learner perceives the truth.
-                    let perceived = (!from_truth).then_some(perceived[k].as_slice());
-                    let test = Test { names: split_names, observed, logs, from_secs, perceived };
+                    let perceived = (!from_truth).then_some(&perceived[k]);
+                    let test = Test { names: split_names, observed, logs, from_secs, answers: &answers[k], perceived };
                     let (score, causes) = score_and_explain(&report.model, &evidence, habit, &test)?;
                     row(method, report.samples.kept, score, causes, split);
                 }
@@ -148,8 +160,11 @@ struct Test<'a> {
     logs: &'a Logs,
     /// The first test patrol's time.
     from_secs: f64,
-    /// The home as perceived at each patrol; `None`: the model perceives the truth.
-    perceived: Option<&'a [Option<HomeState>]>,
+    /// The occupant's answers at each patrol of the run's truth log.
+    answers: &'a OccupantAnswers,
+    /// Their answers on the home as perceived at each patrol; `None`: the model perceives the
+    /// truth.
+    perceived: Option<&'a OccupantAnswers>,
 }
 
 /// A model's score on the test days, and the cause of each of its wrong answers.
@@ -160,22 +175,22 @@ fn score_and_explain(
     test: &Test,
 ) -> Result<(HabitScore, ErrorCauses), Error> {
     let truth = &test.logs.truth;
-    let judged = judge(model, test.names, test.observed, truth, test.from_secs)
+    let mut asking = Asking::new(model);
+    let judged = judge(&mut asking, test.names, test.observed, truth, test.from_secs)
         .map_err(|error| Error::ScoreLogs { path: test.logs.truth_path.clone(), error })?;
-    let score = score_judged(&judged, truth, habit);
-    let truths: Vec<Option<HomeState>> = judged.iter().map(|j| home_state(&truth[j.row])).collect();
+    let score = score_judged(&judged, truth, test.answers);
     let answered: Vec<Answered> = judged
         .iter()
-        .zip(&truths)
-        .filter_map(|(j, true_state)| {
-            let true_state = true_state.as_ref()?;
+        .filter_map(|j| {
+            let true_state = test.answers.homes[j.row].as_ref()?;
+            let occupant = test.answers.verdicts[j.row].as_slice();
             let perceived = match test.perceived {
-                Some(perceived) => perceived[j.row].as_ref(),
-                None => Some(true_state),
+                Some(perceived) => perceived.homes[j.row].is_some().then_some(perceived.verdicts[j.row].as_slice()),
+                None => Some(occupant),
             };
-            let decision_point = is_decision_point(&truth[j.row], habit.verdict(true_state).agreeable());
-            Some(Answered { judged: j, truth: true_state, perceived, decision_point })
+            let decision_point = is_decision_point(&truth[j.row], occupant.is_empty());
+            Some(Answered { judged: j, truth: true_state, occupant, perceived, decision_point })
         })
         .collect();
-    Ok((score, decompose(model, evidence, habit, &answered)))
+    Ok((score, decompose(&mut asking, evidence, habit, &answered)))
 }
