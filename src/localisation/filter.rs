@@ -277,8 +277,8 @@ impl ParticleFilter {
         }
     }
 
-    /// The share of new particles augmented MCL asks for: max(0, 1 − w_fast/w_slow) — all of
-    /// them at the first update of a global start.
+    /// The share of new particles augmented MCL asks for: max(0, 1 − w_fast/w_slow), none while
+    /// that is no more than `WOBBLE` — all of them at the first update of a global start.
     fn injection(&self, field: &LikelihoodField) -> f64 {
         if field.free_cells().is_empty() {
             0.0
@@ -288,6 +288,7 @@ impl ParticleFilter {
             0.0
         } else {
             let asked = if self.w_slow > 0.0 { (1.0 - self.w_fast / self.w_slow).max(0.0) } else { 0.0 };
+            let asked = if asked <= WOBBLE { 0.0 } else { asked };
             if self.searching > 0 { asked.max(SEARCH_INJECTION) } else { asked }
         }
     }
@@ -529,6 +530,10 @@ const CONFIDENT_DEG: f32 = 2.0;
 /// A scan with fewer usable beams than this share of those asked for weighs the particles but
 /// neither moves the likelihood's averages nor draws new particles (a quarter: 15 of Nav2's 60).
 const WEAK_SCAN_SHARE: f32 = 0.25;
+
+/// A share of new particles asked for at most this is the likelihood's own wobble, not a sign of
+/// being lost: no new particle is drawn for it.
+const WOBBLE: f64 = 0.1;
 
 /// Above this share of new particles asked for, the filter takes itself to be lost.
 const LOST_INJECTION: f64 = 0.2;

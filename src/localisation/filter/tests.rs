@@ -108,6 +108,28 @@ fn a_scan_that_sees_too_little_of_the_map_neither_judges_the_filter_nor_draws_ne
 }
 
 #[test]
+fn the_likelihoods_wobble_draws_no_new_particle_and_a_real_drop_does() {
+    let config = LocalisationConfig::default();
+    let map = room();
+    let field = LikelihoodField::new(&map, &config, 0.105, 3.5);
+    let truth = Pose::new(2.0, 2.0, 0.0);
+    let mut filter = ParticleFilter::around(config, truth, ChaCha8Rng::seed_from_u64(3));
+    filter.correct(&scan(truth, 0.0), &field);
+    let slow = filter.w_slow;
+    // The fast average 8 % below the slow one, as when the ipa apartment's week lost itself:
+    // augmented MCL would ask for 8 % new particles, and none is drawn.
+    filter.w_fast = 0.92 * slow;
+    assert_eq!(filter.injection(&field), 0.0);
+    // 30 % below: the share augmented MCL asks for, 1 − w_fast/w_slow.
+    filter.w_fast = 0.7 * slow;
+    assert!((filter.injection(&field) - 0.3).abs() < 1e-9, "{}", filter.injection(&field));
+    // While searching, the search's own share still holds.
+    filter.w_fast = slow;
+    filter.searching = 1;
+    assert_eq!(filter.injection(&field), SEARCH_INJECTION);
+}
+
+#[test]
 fn a_filter_sure_of_itself_weighs_on_the_confident_beams_and_one_that_is_not_on_all() {
     let config = LocalisationConfig::default();
     let map = room();
