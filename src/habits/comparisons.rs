@@ -2,7 +2,7 @@
 //! expectations of what the occupant chose against each alternative.
 
 use super::footprints::Sample;
-use super::irl::Posed;
+use super::irl::{Posed, Row, SpanRows};
 use super::learn::LearnConfig;
 use super::model::IrlHabit;
 
@@ -49,20 +49,19 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         }
     }
     drop(asked);
-    let d = model.basis.len();
-    let mut program = Comparisons { d, rows: Vec::with_capacity(asks.len() * d), posed: Vec::new() };
+    let mut program = Comparisons { rows: SpanRows::new(model.basis.len()), posed: Vec::new() };
     // Comparisons posed so far by a hash of their values' bits (and how each is held), each
     // hash with the comparisons that have it; equal only if every bit is. Keyed by the bits
     // themselves this map held a second copy of every comparison (a year's learn: 168 MB a
     // cue choice).
     let mut seen: Map<(u64, bool), Vec<usize>> = Map::default();
-    let bits_hash = |diff: &[f64]| {
+    let bits_hash = |row: Row<'_>| {
         use std::hash::{BuildHasher, Hasher};
         let mut hasher = foldhash::fast::FixedState::default().build_hasher();
-        diff.iter().for_each(|v| hasher.write_u64(v.to_bits()));
+        row.key().for_each(|v| hasher.write_u64(v));
         hasher.finish()
     };
-    let same_bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    let mut row = Vec::new();
     let expectations = |bins: &[usize], levels: &[usize]| model.expectations(bins, levels);
     // The chosen settings' μ, of the sample whose comparisons are being written. An
     // alternative's μ is not kept: in a year's log 2 % of them are asked again.
@@ -76,15 +75,18 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         let mut other = chosen.clone();
         other[s] = l;
         let alternative = expectations(bins, &other);
-        let at = program.rows.len();
-        program.rows.extend(mu.iter().zip(&alternative).map(|(a, b)| a - b));
-        let row = &program.rows[at..];
-        let hashed = (bits_hash(row), margin);
-        let found = seen.get(&hashed).and_then(|ks| ks.iter().copied().find(|&k| same_bits(program.row(k), row)));
+        row.clear();
+        row.extend(mu.iter().zip(&alternative).map(|(a, b)| a - b));
+        // Written, then taken back if it was posed before.
+        program.rows.push(&row);
+        let new = program.rows.row(program.len());
+        let hashed = (bits_hash(new), margin);
+        let found =
+            seen.get(&hashed).and_then(|ks| ks.iter().copied().find(|&k| program.rows.row(k).key().eq(new.key())));
         let weight = if config.count_repeats { times } else { 1.0 };
         match found {
             Some(k) => {
-                program.rows.truncate(at);
+                program.rows.pop();
                 if config.count_repeats {
                     program.posed[k].weight += times;
                 }
@@ -98,13 +100,12 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
     program
 }
 
-/// The comparisons of one max-margin program, stored row after row (a year's log poses
-/// hundreds of megabytes of them: one allocation, handed to the solver without a copy).
+/// The comparisons of one max-margin program, each held as the span of functions it touches
+/// (a comparison changes one setting: its row is that setting's block), handed to the solver
+/// without a copy.
 pub(super) struct Comparisons {
-    /// The number of basis functions, each row's length.
-    pub d: usize,
-    /// Row k is `rows[k·d .. (k+1)·d]`.
-    pub rows: Vec<f64>,
+    /// The comparisons.
+    pub rows: SpanRows,
     /// How each is posed.
     pub posed: Vec<Posed>,
 }
@@ -113,10 +114,5 @@ impl Comparisons {
     /// The number of comparisons.
     pub(super) fn len(&self) -> usize {
         self.posed.len()
-    }
-
-    /// Comparison `k`.
-    fn row(&self, k: usize) -> &[f64] {
-        &self.rows[k * self.d..(k + 1) * self.d]
     }
 }

@@ -17,7 +17,7 @@ use super::clusters::{Abstraction, ClusterConfig};
 use super::comparisons::comparisons;
 use super::cue_choice::choose_cues;
 use super::footprints::{Sample, samples};
-use super::irl::{IrlError, MarginSolution, Solver, max_margin_of_rows};
+use super::irl::{IrlError, MarginSolution, Solver, max_margin_of_span_rows};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
 use super::rollouts::Kept;
@@ -579,7 +579,7 @@ fn fit_irl(
     };
     let program = comparisons(&model, kept, config);
     let posed = program.len();
-    let solution = max_margin_of_rows(program.d, program.rows, &program.posed, config.solver)?;
+    let solution = max_margin_of_span_rows(program.rows, &program.posed, config.solver)?;
     model.weights.clone_from(&solution.weights);
     // Within rounding of t: the support vectors' own gains are t.
     model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);

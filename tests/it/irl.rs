@@ -114,7 +114,7 @@ fn degenerate_inputs_are_errors_not_panics() {
     // Rows stored one after another: five numbers are not two rows of two, and the value that
     // is not finite is named by its row.
     let posed = [Posed::default(); 2];
-    let of_rows = |rows: Vec<f64>, posed: &[Posed]| max_margin_of_rows(2, rows, posed, Solver::default());
+    let of_rows = |rows: Vec<f64>, posed: &[Posed]| max_margin_of_rows(2, &rows, posed, Solver::default());
     assert!(matches!(of_rows(vec![1.0; 5], &posed), Err(IrlError::Posed { posed: 2, comparisons: 2 })));
     assert!(matches!(of_rows(vec![1.0, 2.0, 3.0, f64::INFINITY], &posed), Err(IrlError::NotFinite { row: 1 })));
     assert!(matches!(of_rows(Vec::new(), &[]), Err(IrlError::Empty)));
@@ -126,7 +126,7 @@ fn rows_stored_one_after_another_pose_the_same_program() {
     // above ½); the least-norm point of the hull is (½, ½), so ω = (1, 1)/√2 and t = 1/√2.
     let rows = vec![vec![1.0, 0.0], vec![0.0, 1.0], vec![2.0, 1.0], vec![1.0, 3.0]];
     let posed = [Posed::default(); 4];
-    let flat = max_margin_of_rows(2, rows.concat(), &posed, Solver::default()).unwrap();
+    let flat = max_margin_of_rows(2, &rows.concat(), &posed, Solver::default()).unwrap();
     let half = 1.0 / 2f64.sqrt();
     assert_same(&flat, &[half, half], half, "rows one after another");
     let nested = max_margin_posed(&rows, &posed).unwrap();

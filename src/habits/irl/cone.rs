@@ -14,7 +14,7 @@ use clarabel::solver::{
     SupportedConeT::SecondOrderConeT,
 };
 
-use super::problem::{Problem, dot};
+use super::problem::Problem;
 use super::{IrlError, Posed, SOFT_NU};
 
 /// A solution of the cone program.
@@ -60,11 +60,9 @@ pub(super) fn working_set(problem: &Problem, soft: bool, total_weight: f64, firs
     let d = problem.d;
     let mut mean = vec![0.0; d];
     for r in (0..k).filter(|&r| problem.margin[r]) {
-        for (m, v) in mean.iter_mut().zip(problem.row(r)) {
-            *m += problem.weight[r] * v;
-        }
+        problem.row(r).add_to(problem.weight[r], &mut mean);
     }
-    let mut ranked: Vec<(f64, usize)> = (0..k).map(|r| (dot(problem.row(r), &mean), r)).collect();
+    let mut ranked: Vec<(f64, usize)> = (0..k).map(|r| (problem.row(r).dot(&mean), r)).collect();
     ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut rows = first.to_vec();
     let mut weight = 0.0;
@@ -128,6 +126,7 @@ fn solve_rows(
     accuracy: Accuracy,
 ) -> Result<(Vec<f64>, SolverStatus), IrlError> {
     let (diffs, posed) = problem.rows_posed(rows);
+    let diffs: Vec<&[f64]> = diffs.iter().map(Vec::as_slice).collect();
     solve(&diffs, &posed, problem.d, soft, total_weight, accuracy)
 }
 

@@ -27,6 +27,7 @@
 mod cone;
 mod dual;
 mod problem;
+mod rows;
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
@@ -35,6 +36,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use problem::Problem;
+pub use rows::{Row, SpanRows};
 
 /// Margins at or below this are "not separable".
 pub const SEPARABLE_ABOVE: f64 = 1e-6;
@@ -239,15 +241,15 @@ pub fn max_margin_seeded(
     solve_program(Problem::new(diffs, posed)?, solver, seed)
 }
 
-/// [`max_margin_with`] on comparisons stored row after row in `rows`, `d` numbers each: taken,
-/// not copied (a year's log poses hundreds of megabytes of them).
-pub fn max_margin_of_rows(
-    d: usize,
-    rows: Vec<f64>,
-    posed: &[Posed],
-    solver: Solver,
-) -> Result<MarginSolution, IrlError> {
+/// [`max_margin_with`] on comparisons stored row after row in `rows`, `d` numbers each.
+pub fn max_margin_of_rows(d: usize, rows: &[f64], posed: &[Posed], solver: Solver) -> Result<MarginSolution, IrlError> {
     solve_program(Problem::of_rows(d, rows, posed)?, solver, &[])
+}
+
+/// [`max_margin_with`] on comparisons held by their spans: taken, not copied (a year's log
+/// poses hundreds of megabytes of them).
+pub fn max_margin_of_span_rows(rows: SpanRows, posed: &[Posed], solver: Solver) -> Result<MarginSolution, IrlError> {
+    solve_program(Problem::of_span_rows(rows, posed)?, solver, &[])
 }
 
 /// [`max_margin_seeded`] on the program as checked.

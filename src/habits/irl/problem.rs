@@ -14,15 +14,18 @@ use std::collections::HashMap;
 
 use foldhash::fast::FixedState;
 
+use super::rows::{Row, SpanRows};
 use super::{IrlError, Posed, SOFT_NU};
 
-/// The comparisons of one max-margin program, stored row after row.
+pub(super) use super::rows::dot;
+
+/// The comparisons of one max-margin program, each row held as the span it touches.
 #[derive(Debug, Clone)]
 pub(super) struct Problem {
     /// The number of basis functions.
     pub d: usize,
-    /// Row k is `data[k·d .. (k+1)·d]`.
-    pub data: Vec<f64>,
+    /// The comparisons.
+    pub rows: SpanRows,
     /// Whether row k is held to the margin (w·d_k ≥ t) rather than weakly (w·d_k ≥ 0).
     pub margin: Vec<bool>,
     /// Its weight in the soft form's slack cost (rows merged into it add theirs).
@@ -41,26 +44,36 @@ impl Problem {
         if let Some(row) = diffs.iter().position(|diff| diff.len() != d) {
             return Err(IrlError::Ragged { row, got: diffs[row].len(), expected: d });
         }
-        Self::of_rows(d, diffs.concat(), posed)
+        let mut rows = SpanRows::new(d);
+        diffs.iter().for_each(|diff| rows.push(diff));
+        Self::of_span_rows(rows, posed)
     }
 
     /// The program of the comparisons stored row after row in `data`, `d` numbers each, posed
-    /// as `posed` and checked as [`Self::new`] checks; the rows are taken, not copied (a year's
-    /// log poses hundreds of megabytes of them).
-    pub fn of_rows(d: usize, data: Vec<f64>, posed: &[Posed]) -> Result<Self, IrlError> {
+    /// as `posed` and checked as [`Self::new`] checks.
+    pub fn of_rows(d: usize, data: &[f64], posed: &[Posed]) -> Result<Self, IrlError> {
         if data.len() != posed.len() * d {
             return Err(IrlError::Posed { posed: posed.len(), comparisons: data.len() / d.max(1) });
+        }
+        Self::of_span_rows(SpanRows::from_dense(d, data), posed)
+    }
+
+    /// The program of `rows`, posed as `posed` and checked as [`Self::new`] checks; the rows are
+    /// taken, not copied (a year's log poses hundreds of megabytes of them).
+    pub fn of_span_rows(rows: SpanRows, posed: &[Posed]) -> Result<Self, IrlError> {
+        if rows.len() != posed.len() {
+            return Err(IrlError::Posed { posed: posed.len(), comparisons: rows.len() });
         }
         if posed.is_empty() {
             return Err(IrlError::Empty);
         }
-        if let Some(at) = data.iter().position(|v| !v.is_finite()) {
-            return Err(IrlError::NotFinite { row: at / d });
+        if let Some(row) = rows.first_not_finite() {
+            return Err(IrlError::NotFinite { row });
         }
         let any_margin = posed.iter().any(|p| p.margin);
         Ok(Self {
-            d,
-            data,
+            d: rows.d(),
+            rows,
             margin: posed.iter().map(|p| p.margin || !any_margin).collect(),
             weight: posed.iter().map(|p| p.weight).collect(),
         })
@@ -72,14 +85,14 @@ impl Problem {
     }
 
     /// Comparison `k`.
-    pub fn row(&self, k: usize) -> &[f64] {
-        &self.data[k * self.d..(k + 1) * self.d]
+    pub fn row(&self, k: usize) -> Row<'_> {
+        self.rows.row(k)
     }
 
-    /// The comparisons as the cone program takes them, and how each is posed.
-    pub fn rows_posed(&self, rows: &[usize]) -> (Vec<&[f64]>, Vec<Posed>) {
+    /// The comparisons as the cone program takes them (whole rows), and how each is posed.
+    pub fn rows_posed(&self, rows: &[usize]) -> (Vec<Vec<f64>>, Vec<Posed>) {
         let posed = rows.iter().map(|&k| Posed { weight: self.weight[k], margin: self.margin[k] }).collect();
-        (rows.iter().map(|&k| self.row(k)).collect(), posed)
+        (rows.iter().map(|&k| self.row(k).to_dense()).collect(), posed)
     }
 
     /// The same program with each comparison posed once. Identical rows posed alike are one row
@@ -96,7 +109,7 @@ impl Problem {
         // found by the key's hash and told apart by the key itself, recomputed: keys kept whole
         // would be a second copy of every row.
         let key = |k: usize| -> Box<dyn Iterator<Item = u64> + '_> {
-            if soft { Box::new(exact_bits(self.row(k))) } else { Box::new(ray(self.row(k))) }
+            if soft { Box::new(self.row(k).key()) } else { Box::new(ray(self.row(k))) }
         };
         let held = |k: usize| !soft || self.margin[k];
         let mut index: HashMap<(u64, bool), Vec<usize>, FixedState> = HashMap::default();
@@ -104,7 +117,7 @@ impl Problem {
         let mut kept: Vec<(usize, bool, f64, f64)> = Vec::new();
         for k in 0..self.len() {
             let hashed = (hash_of(key(k)), held(k));
-            let norm = dot(self.row(k), self.row(k));
+            let norm = self.row(k).norm_squared();
             let candidates = index.entry(hashed).or_default();
             match candidates.iter().copied().find(|&at| key(kept[at].0).eq(key(k))) {
                 Some(at) => {
@@ -129,11 +142,11 @@ impl Problem {
         if kept.len() == self.len() {
             return None;
         }
-        let mut data = Vec::with_capacity(kept.len() * self.d);
-        kept.iter().for_each(|&(rep, ..)| data.extend_from_slice(self.row(rep)));
+        let mut rows = SpanRows::new(self.d);
+        kept.iter().for_each(|&(rep, ..)| rows.push_row(self.row(rep)));
         let merged = Self {
             d: self.d,
-            data,
+            rows,
             margin: kept.iter().map(|k| k.1).collect(),
             weight: kept.iter().map(|k| k.2).collect(),
         };
@@ -153,10 +166,10 @@ impl Problem {
     pub fn contradicted(&self) -> bool {
         // Rows by the hash of their bits, told apart by the bits.
         let mut rows: HashMap<u64, Vec<usize>, FixedState> = HashMap::default();
-        (0..self.len()).for_each(|k| rows.entry(hash_of(exact_bits(self.row(k)))).or_default().push(k));
+        (0..self.len()).for_each(|k| rows.entry(hash_of(self.row(k).key())).or_default().push(k));
         (0..self.len()).filter(|&k| self.margin[k]).any(|k| {
-            let negated = || self.row(k).iter().map(|v| (-v + 0.0).to_bits());
-            rows.get(&hash_of(negated())).is_some_and(|ks| ks.iter().any(|&j| exact_bits(self.row(j)).eq(negated())))
+            let negated = || self.row(k).key_of(|v| -v);
+            rows.get(&hash_of(negated())).is_some_and(|ks| ks.iter().any(|&j| self.row(j).key().eq(negated())))
         })
     }
 
@@ -166,7 +179,7 @@ impl Problem {
     /// optimal, and the middle is taken (an interior-point solver lands inside it too).
     pub fn soft_margin_of(&self, weights: &[f64], upper: &[f64]) -> f64 {
         let mut values: Vec<(f64, f64)> =
-            (0..self.len()).filter(|&k| self.margin[k]).map(|k| (dot(weights, self.row(k)), upper[k])).collect();
+            (0..self.len()).filter(|&k| self.margin[k]).map(|k| (self.row(k).dot(weights), upper[k])).collect();
         values.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut sum = 0.0;
         for (i, &(value, u)) in values.iter().enumerate() {
@@ -188,7 +201,7 @@ impl Problem {
         let slacks: f64 = (0..self.len())
             .map(|k| {
                 let floor = if self.margin[k] { margin } else { 0.0 };
-                upper[k] * (floor - dot(weights, self.row(k))).max(0.0)
+                upper[k] * (floor - self.row(k).dot(weights)).max(0.0)
             })
             .sum();
         margin - slacks
@@ -200,58 +213,31 @@ impl Problem {
     pub fn violated(&self, weights: &[f64], margin: f64, tol: f64, rows: impl Iterator<Item = usize>) -> Vec<usize> {
         rows.filter(|&k| {
             let floor = if self.margin[k] { margin } else { 0.0 };
-            dot(weights, self.row(k)) < floor - tol
+            self.row(k).dot(weights) < floor - tol
         })
         .collect()
     }
 
     /// The largest squared length of a comparison: the scale of every dual gradient.
     pub fn scale(&self) -> f64 {
-        (0..self.len()).map(|k| dot(self.row(k), self.row(k))).fold(f64::MIN_POSITIVE, f64::max)
+        (0..self.len()).map(|k| self.row(k).norm_squared()).fold(f64::MIN_POSITIVE, f64::max)
     }
-}
-
-/// a·b, in sixteen running sums: four vector registers of four, so that four additions are in
-/// flight at once (with one register the sum waited on each addition's latency; the solvers'
-/// descents are mostly dot products of rows of hundreds of numbers).
-pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    const LANES: usize = 16;
-    let mut sums = [0.0; LANES];
-    let (a16, a_rest) = a.split_at(a.len() - a.len() % LANES);
-    let (b16, b_rest) = b.split_at(a16.len());
-    for (x, y) in a16.chunks_exact(LANES).zip(b16.chunks_exact(LANES)) {
-        for i in 0..LANES {
-            sums[i] += x[i] * y[i];
-        }
-    }
-    let rest: f64 = a_rest.iter().zip(b_rest).map(|(x, y)| x * y).sum();
-    let mut width = LANES;
-    while width > 1 {
-        width /= 2;
-        for i in 0..width {
-            sums[i] += sums[i + width];
-        }
-    }
-    sums[0] + rest
-}
-
-/// A row's values as bits, with −0 as +0 so that a zero's negation is itself.
-fn exact_bits(row: &[f64]) -> impl Iterator<Item = u64> + '_ {
-    row.iter().map(|v| (v + 0.0).to_bits())
 }
 
 /// A key shared by the rows on one ray from the origin: the row over its largest magnitude, each
 /// value's mantissa rounded to 40 bits (rows a scale apart differ in the last bits after the
 /// division; rows that differ by less than 10⁻¹² of their size would be taken as one). The zero
 /// row is its own.
-fn ray(row: &[f64]) -> impl Iterator<Item = u64> + '_ {
+fn ray(row: Row<'_>) -> impl Iterator<Item = u64> + '_ {
     const DROP: u32 = 12;
-    let largest = row.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let largest = row.span().iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let scale = if largest == 0.0 { 1.0 } else { largest };
-    row.iter().map(move |v| {
+    // A scale keeps every zero a zero: the rows of one ray have one span.
+    let header = [row.first() as u64, row.span().len() as u64];
+    header.into_iter().chain(row.span().iter().map(move |v| {
         let bits = (v / scale + 0.0).to_bits();
         bits.wrapping_add(1 << (DROP - 1)) >> DROP
-    })
+    }))
 }
 
 /// The hash of a key's values.
@@ -280,12 +266,29 @@ mod tests {
         let (hard, stands_for) = p.merged(false).unwrap();
         assert_eq!(stands_for, vec![0, 0, 0, 0, 1]);
         assert_eq!(hard.len(), 2);
-        assert_eq!(hard.row(0), &[1.0, 2.0]);
+        assert_eq!(hard.row(0).to_dense(), vec![1.0, 2.0]);
         assert!(hard.margin[0]);
         // The soft form merges only the identical pair (their weights summed).
         let (soft, _) = p.merged(true).unwrap();
         assert_eq!(soft.len(), 4);
         assert_eq!(soft.weight, vec![1.0, 2.0, 1.0, 1.0]);
+    }
+
+    /// Rows are told apart by where their numbers are, not only by the numbers their spans hold:
+    /// e₃ and e₁₉ of 40 columns both store (0, 0, 0, 1), from columns 0 and 16.
+    #[test]
+    fn rows_whose_spans_hold_the_same_numbers_at_other_columns_are_other_rows() {
+        let unit = |c: usize| (0..40).map(|i| if i == c { 1.0 } else { 0.0 }).collect::<Vec<f64>>();
+        let mut signed_zero = unit(3);
+        signed_zero[1] = -0.0;
+        let negated = |row: Vec<f64>| row.iter().map(|v| -v).collect::<Vec<f64>>();
+        let p = problem(&[unit(3), unit(19), signed_zero.clone()], &[true; 3]);
+        // e₃ and e₃ with a −0 are one row; e₁₉ is another, in either form.
+        assert_eq!(p.merged(true).unwrap().1, vec![0, 1, 0]);
+        assert_eq!(p.merged(false).unwrap().1, vec![0, 1, 0]);
+        assert!(!p.contradicted());
+        assert!(!problem(&[unit(3), negated(unit(19))], &[true; 2]).contradicted());
+        assert!(problem(&[unit(3), negated(signed_zero)], &[true; 2]).contradicted());
     }
 
     #[test]

@@ -80,7 +80,9 @@ impl Gram {
     fn join_block(&mut self, problem: &Problem, joining: &[usize]) {
         let (d, before, joined) = (self.d, self.n, joining.len());
         for &r in joining {
-            self.rows.extend_from_slice(problem.row(r));
+            let at = self.rows.len();
+            self.rows.resize(at + d, 0.0);
+            problem.row(r).write_to(&mut self.rows[at..]);
         }
         let n = before + joined;
         // The new rows' block (joined × d) times every row held read as columns (`rows` is d × n

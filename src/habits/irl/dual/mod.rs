@@ -129,7 +129,7 @@ fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin:
             return answer(&state, z);
         }
         // Every row's gradient, on both cores where one is free (each the same dot product).
-        let gradients: Vec<f64> = (0..k).into_par_iter().with_min_len(1024).map(|r| dot(problem.row(r), &z)).collect();
+        let gradients: Vec<f64> = (0..k).into_par_iter().with_min_len(1024).map(|r| problem.row(r).dot(&z)).collect();
         let theta = state.theta(&gradients);
         let mut violators: Vec<(f64, usize)> = (0..k)
             .filter(|&r| state.place[r] != Place::Working)
@@ -198,11 +198,9 @@ impl<'a> State<'a> {
         let weight: f64 = margin_rows.iter().map(|&r| problem.weight[r]).sum();
         let mut mean = vec![0.0; d];
         for &r in &margin_rows {
-            for (m, v) in mean.iter_mut().zip(problem.row(r)) {
-                *m += problem.weight[r] / weight * v;
-            }
+            problem.row(r).add_to(problem.weight[r] / weight, &mut mean);
         }
-        let mut ranked: Vec<(f64, usize)> = margin_rows.iter().map(|&r| (dot(problem.row(r), &mean), r)).collect();
+        let mut ranked: Vec<(f64, usize)> = margin_rows.iter().map(|&r| (problem.row(r).dot(&mean), r)).collect();
         ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let soft = upper.iter().any(|u| u.is_finite());
         let least = (d / 4).clamp(8, 256);
@@ -277,7 +275,7 @@ impl<'a> State<'a> {
         let give = if rest < 0.0 { -1.0 } else { 1.0 };
         let mut ranked: Vec<(bool, f64, usize)> = (0..k)
             .filter(|&r| problem.margin[r])
-            .map(|r| (place[r] != Place::Working, give * dot(problem.row(r), z), r))
+            .map(|r| (place[r] != Place::Working, give * problem.row(r).dot(z), r))
             .collect();
         ranked.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
         for &(_, _, r) in &ranked {
@@ -354,9 +352,7 @@ impl<'a> State<'a> {
     fn fixed(&self) -> Vec<f64> {
         let mut fixed = vec![0.0; self.problem.d];
         for r in (0..self.problem.len()).filter(|&r| self.place[r] == Place::Bound) {
-            for (f, v) in fixed.iter_mut().zip(self.problem.row(r)) {
-                *f += self.alpha[r] * v;
-            }
+            self.problem.row(r).add_to(self.alpha[r], &mut fixed);
         }
         fixed
     }
@@ -365,9 +361,7 @@ impl<'a> State<'a> {
     fn z(&self, fixed: &[f64]) -> Vec<f64> {
         let mut z = fixed.to_vec();
         for &r in &self.working {
-            for (f, v) in z.iter_mut().zip(self.problem.row(r)) {
-                *f += self.alpha[r] * v;
-            }
+            self.problem.row(r).add_to(self.alpha[r], &mut z);
         }
         z
     }
@@ -397,7 +391,7 @@ impl<'a> State<'a> {
     fn descend(&mut self, fixed: &[f64], tol: f64, near_origin: f64) -> Descent {
         let n = self.working.len();
         let fixed_norm = dot(fixed, fixed);
-        let offset: Vec<f64> = self.working.iter().map(|&r| dot(self.problem.row(r), fixed)).collect();
+        let offset: Vec<f64> = self.working.iter().map(|&r| self.problem.row(r).dot(fixed)).collect();
         let alpha: Vec<f64> = self.working.iter().map(|&r| self.alpha[r]).collect();
         let upper: Vec<f64> = self.working.iter().map(|&r| self.upper[r]).collect();
         let margin: Vec<bool> = self.working.iter().map(|&r| self.problem.margin[r]).collect();

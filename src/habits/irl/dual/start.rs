@@ -116,7 +116,7 @@ impl<'a> Descent<'a> {
         Self {
             problem,
             upper,
-            norms: (0..k).map(|r| dot(problem.row(r), problem.row(r))).collect(),
+            norms: (0..k).map(|r| problem.row(r).norm_squared()).collect(),
             alpha: vec![0.0; k],
             z: vec![0.0; problem.d],
             active: (0..k).collect(),
@@ -141,9 +141,7 @@ impl<'a> Descent<'a> {
         self.z.iter_mut().for_each(|v| *v = 0.0);
         for (r, &a) in self.alpha.iter().enumerate() {
             if a != 0.0 {
-                for (z, v) in self.z.iter_mut().zip(self.problem.row(r)) {
-                    *z += a * v;
-                }
+                self.problem.row(r).add_to(a, &mut self.z);
             }
         }
     }
@@ -164,7 +162,7 @@ impl<'a> Descent<'a> {
                 let r = self.active[i];
                 let row = problem.row(r);
                 let price = if problem.margin[r] { theta } else { 0.0 };
-                let gradient = dot(row, &self.z) - price;
+                let gradient = row.dot(&self.z) - price;
                 let (a, u) = (self.alpha[r], self.upper[r]);
                 let projected = if a <= 0.0 {
                     if gradient > self.high {
@@ -190,9 +188,7 @@ impl<'a> Descent<'a> {
                 let next = (a - gradient / self.norms[r]).clamp(0.0, u);
                 let step = next - a;
                 self.alpha[r] = next;
-                for (z, v) in self.z.iter_mut().zip(row) {
-                    *z += step * v;
-                }
+                row.add_to(step, &mut self.z);
             }
             if epoch_high - epoch_low <= tol || self.proves_near_origin() {
                 break;
@@ -281,8 +277,9 @@ mod tests {
     #[test]
     fn where_the_hull_holds_the_origin_the_search_returns_feasible_shares_that_show_it() {
         let (half, _) = noisy(100, 5);
-        let rows: Vec<Vec<f64>> =
-            (0..half.len()).flat_map(|r| [half.row(r).to_vec(), half.row(r).iter().map(|v| -v).collect()]).collect();
+        let rows: Vec<Vec<f64>> = (0..half.len())
+            .flat_map(|r| [half.row(r).to_dense(), half.row(r).values().map(|v| -v).collect()])
+            .collect();
         let problem = Problem::new(&rows, &vec![Posed::default(); rows.len()]).unwrap();
         let upper = problem.upper(true, rows.len() as f64);
         let near_origin = 1e-10;
@@ -292,7 +289,7 @@ mod tests {
                 assert!(alpha.iter().zip(&upper).all(|(a, u)| (0.0..=*u).contains(a)));
                 let mut again = vec![0.0; problem.d];
                 for (r, a) in alpha.iter().enumerate() {
-                    again.iter_mut().zip(problem.row(r)).for_each(|(z, v)| *z += a * v);
+                    problem.row(r).add_to(*a, &mut again);
                 }
                 assert!(dot(&again, &again) <= near_origin, "{again:?}");
                 assert!(again.iter().zip(&z).all(|(a, b)| (a - b).abs() < 1e-9));

@@ -31,11 +31,11 @@ pub(super) fn solve(problem: &Problem, near_origin: f64) -> Option<Dual> {
     let mu = problem.scale();
     let lift = |r: usize| if problem.margin[r] { mu.sqrt() } else { 0.0 };
     // The first corral: the shortest margin row.
-    let first = (0..k).filter(|&r| problem.margin[r]).min_by(|&a, &b| {
-        dot(problem.row(a), problem.row(a)).total_cmp(&dot(problem.row(b), problem.row(b))).then(a.cmp(&b))
-    })?;
+    let first = (0..k)
+        .filter(|&r| problem.margin[r])
+        .min_by(|&a, &b| problem.row(a).norm_squared().total_cmp(&problem.row(b).norm_squared()).then(a.cmp(&b)))?;
     let mut corral = Corral { rows: vec![first], alpha: vec![1.0], factor: Vec::new() };
-    corral.factor.push(vec![(dot(problem.row(first), problem.row(first)) + mu).sqrt()]);
+    corral.factor.push(vec![(problem.row(first).norm_squared() + mu).sqrt()]);
     let tol = 2e-12 * mu;
     let most_majors = MAJOR_STEPS_PER_DIMENSION * (problem.d + 1) + 100;
     // ‖z‖² falls at every major step (by less than it can show, near the end); where it rises,
@@ -65,7 +65,7 @@ pub(super) fn solve(problem: &Problem, near_origin: f64) -> Option<Dual> {
         let mut worst = tol;
         for r in (0..k).filter(|&r| !in_corral[r]) {
             let floor = if problem.margin[r] { norm } else { 0.0 };
-            let violation = floor - dot(problem.row(r), &z);
+            let violation = floor - problem.row(r).dot(&z);
             if violation > worst {
                 (worst, entering) = (violation, Some(r));
             }
@@ -120,9 +120,7 @@ impl Corral {
     fn point(&self, problem: &Problem) -> Vec<f64> {
         let mut z = vec![0.0; problem.d];
         for (&r, &a) in self.rows.iter().zip(&self.alpha) {
-            for (v, x) in z.iter_mut().zip(problem.row(r)) {
-                *v += a * x;
-            }
+            problem.row(r).add_to(a, &mut z);
         }
         z
     }
@@ -131,12 +129,13 @@ impl Corral {
     /// is (numerically) in the span of the corral's.
     fn join(&mut self, problem: &Problem, r: usize, lift: impl Fn(usize) -> f64) -> bool {
         let row = problem.row(r);
-        let mut l: Vec<f64> = self.rows.iter().map(|&q| dot(problem.row(q), row) + lift(q) * lift(r)).collect();
+        let whole = row.to_dense();
+        let mut l: Vec<f64> = self.rows.iter().map(|&q| problem.row(q).dot(&whole) + lift(q) * lift(r)).collect();
         for i in 0..l.len() {
             let sum: f64 = self.factor[i][..i].iter().zip(&l[..i]).map(|(a, b)| a * b).sum();
             l[i] = (l[i] - sum) / self.factor[i][i];
         }
-        let diagonal = dot(row, row) + lift(r) * lift(r);
+        let diagonal = row.norm_squared() + lift(r) * lift(r);
         let pivot = diagonal - dot(&l, &l);
         if pivot <= 1e-14 * diagonal {
             return false;
