@@ -146,7 +146,7 @@ impl<'a> Row<'a> {
         header.into_iter().chain(self.values.iter().map(move |v| (f(*v) + 0.0).to_bits()))
     }
 
-    /// The row's product with a whole row `other` of `d` numbers: [`dot`] of the whole row.
+    /// The row's product with a whole row `other` of `d` numbers: the product of the whole row, bit for bit.
     pub fn dot(&self, other: &[f64]) -> f64 {
         debug_assert_eq!(other.len(), self.d);
         span_dot(self.first, self.values, other)
