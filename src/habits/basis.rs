@@ -153,6 +153,30 @@ impl Basis {
         self.len() == 0
     }
 
+    /// The functions of setting cluster `s` at level `l`: its pairs, then its cells (either
+    /// range empty where the basis has none).
+    pub fn blocks(&self, s: usize, l: usize) -> [std::ops::Range<usize>; 2] {
+        let per_setting = self.bins.iter().sum::<usize>().max(1);
+        let pairs = if self.pairs { self.start(s, l)..self.start(s, l) + per_setting } else { 0..0 };
+        let cells = match self.cells.get(s) {
+            Some(cells) => self.cell_start(s, l)..self.cell_start(s, l) + cells.len(),
+            None => 0..0,
+        };
+        [pairs, cells]
+    }
+
+    /// A range that holds every function of setting cluster `s`, at any level.
+    pub fn setting_span(&self, s: usize) -> std::ops::Range<usize> {
+        let (first, last) = (self.blocks(s, 0), self.blocks(s, self.levels[s].saturating_sub(1)));
+        first
+            .into_iter()
+            .zip(last)
+            .filter(|(a, _)| !a.is_empty())
+            .map(|(a, b)| a.start..b.end)
+            .reduce(|x, y| x.start.min(y.start)..x.end.max(y.end))
+            .unwrap_or(0..0)
+    }
+
     /// The index of the first function of setting cluster `s` at level `l` (its cue pairs follow).
     fn start(&self, s: usize, l: usize) -> usize {
         (self.levels[..s].iter().sum::<usize>() + l) * self.bins.iter().sum::<usize>().max(1)
@@ -284,5 +308,34 @@ impl Basis {
             }
         }
         names
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Settings of 2 and 3 levels, cue clusters of 2 and 1 bins (3 pairs a level), the second
+    /// setting with two cells: 15 pairs, then 0 cells of the first setting and 3 × 2 of the
+    /// second. By hand: setting 1 at level 2 has pairs 12..15 ((2 + 2) · 3) and cells 19..21
+    /// (15 + 2 · 2); all of setting 1 lies in 6..21, all of setting 0 in 0..6.
+    #[test]
+    fn a_settings_blocks_are_where_its_functions_are_laid_out() {
+        let cell = Cell { low: vec![0, 0], high: vec![1, 0], moves: Vec::new() };
+        let basis = Basis {
+            levels: vec![2, 3],
+            bins: vec![2, 1],
+            coding: Coding::Bins,
+            pairs: true,
+            cells: vec![Vec::new(), vec![cell.clone(), cell]],
+        };
+        assert_eq!(basis.len(), 21);
+        assert_eq!(basis.blocks(1, 2), [12..15, 19..21]);
+        assert_eq!(basis.blocks(0, 1), [3..6, 15..15]);
+        assert_eq!(basis.setting_span(1), 6..21);
+        assert_eq!(basis.setting_span(0), 0..6);
+        let cells_only = Basis { pairs: false, ..basis };
+        assert_eq!(cells_only.blocks(1, 0), [0..0, 0..2]);
+        assert_eq!(cells_only.setting_span(1), 0..6);
     }
 }

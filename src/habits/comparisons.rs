@@ -61,7 +61,13 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         row.key().for_each(|v| hasher.write_u64(v));
         hasher.finish()
     };
-    let mut row = Vec::new();
+    // Where the cue model does not read the settings, a cue cluster rolls out alike under any
+    // settings, and μ of the alternative is μ of the choice with setting s's functions moved
+    // from its chosen level to the other: the comparison is +μ on the first block, 0 − μ on the
+    // second (the numbers the subtraction gives, bit for bit) and 0 elsewhere, x − x. A home of
+    // many objects (more than 64 setting combinations) learns only these two blocks a row.
+    let unconditioned = !model.transitions.conditioned;
+    let mut row = vec![0.0; model.basis.len()];
     let expectations = |bins: &[usize], levels: &[usize]| model.expectations(bins, levels);
     // The chosen settings' μ, of the sample whose comparisons are being written. An
     // alternative's μ is not kept: in a year's log 2 % of them are asked again.
@@ -72,13 +78,23 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
             Some((of, mu)) if *of == i => mu,
             _ => &chosen_mu.insert((i, expectations(bins, chosen))).1,
         };
-        let mut other = chosen.clone();
-        other[s] = l;
-        let alternative = expectations(bins, &other);
-        row.clear();
-        row.extend(mu.iter().zip(&alternative).map(|(a, b)| a - b));
         // Written, then taken back if it was posed before.
-        program.rows.push(&row);
+        if unconditioned {
+            let (from, to) = (model.basis.blocks(s, chosen[s]), model.basis.blocks(s, l));
+            for (from, to) in from.into_iter().zip(to) {
+                row[from.clone()].copy_from_slice(&mu[from.clone()]);
+                row[to.clone()].iter_mut().zip(&mu[from]).for_each(|(r, m)| *r = 0.0 - m);
+            }
+            let within = model.basis.setting_span(s);
+            program.rows.push_within(&row, within.clone());
+            row[within].fill(0.0);
+        } else {
+            let mut other = chosen.clone();
+            other[s] = l;
+            let alternative = expectations(bins, &other);
+            row.iter_mut().zip(mu.iter().zip(&alternative)).for_each(|(r, (a, b))| *r = a - b);
+            program.rows.push(&row);
+        }
         let new = program.rows.row(program.len());
         let hashed = (bits_hash(new), margin);
         let found =

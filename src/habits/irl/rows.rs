@@ -74,10 +74,17 @@ impl SpanRows {
     /// # Panics
     /// If `row` is not `d` long, or `d` does not fit 32 bits.
     pub fn push(&mut self, row: &[f64]) {
+        self.push_within(row, 0..row.len());
+    }
+
+    /// [`Self::push`] of a row known to be zero outside `within` (only that part is read).
+    pub fn push_within(&mut self, row: &[f64], within: std::ops::Range<usize>) {
         assert_eq!(row.len(), self.d, "a row of {} numbers among rows of {}", row.len(), self.d);
+        debug_assert!(row[..within.start].iter().chain(&row[within.end..]).all(|v| *v == 0.0));
+        let part = &row[within.clone()];
         let nonzero = |v: &f64| *v != 0.0;
-        let (first, end) = match (row.iter().position(nonzero), row.iter().rposition(nonzero)) {
-            (Some(first), Some(last)) => (lane_start(first, self.d), last + 1),
+        let (first, end) = match (part.iter().position(nonzero), part.iter().rposition(nonzero)) {
+            (Some(first), Some(last)) => (lane_start(within.start + first, self.d), within.start + last + 1),
             _ => (0, 0),
         };
         self.values.extend_from_slice(&row[first..end]);
