@@ -117,7 +117,7 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
 }
 
 /// The comparisons of one max-margin program, each held as the span of functions it touches
-/// (a comparison changes one setting: its row is that setting's block), handed to the solver
+/// (where the cue model does not read the settings, one setting's block), handed to the solver
 /// without a copy.
 pub(super) struct Comparisons {
     /// The comparisons.

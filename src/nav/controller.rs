@@ -6,13 +6,6 @@
 //! tight turns (radius 1/κ below `regulated_min_radius_m`), near obstacles, and on the final
 //! approach to the goal. If the lookahead point lies far off the heading, the robot first turns
 //! in place.
-//!
-//! Before a command is given, the robot's disc is swept along its arc as far as the lookahead
-//! point against the map's walls (Nav2's `use_collision_detection`). An arc that would touch one
-//! is given up for the arc to a nearer point of the path, which follows the path more tightly
-//! (a path round a wall's end keeps its clearance; the chord to a point beyond the end cuts the
-//! corner), down to turning on the spot. Nav2 stops and fails the goal there instead: its
-//! behaviour tree then clears, re-plans and recovers; here the nearer arc is that recovery.
 
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
@@ -45,13 +38,6 @@ pub struct ControllerConfig {
     pub near_obstacle_distance_m: f32,
     /// Smallest speed factor near obstacles.
     pub near_obstacle_min_scale: f32,
-    /// Whether each command's arc is checked against the map's walls (Nav2:
-    /// `use_collision_detection`, true).
-    pub collision_check: bool,
-    /// An arc that brings the robot's edge closer than this to a wall (and closer than it is
-    /// now) touches it \[m\]: the estimate's own error — the turtlebot3_house week touched a wall's
-    /// end with the estimate 9 mm off, at 5 mm — and the simulator's 1 mm.
-    pub collision_margin_m: f32,
 }
 
 impl Default for ControllerConfig {
@@ -67,8 +53,6 @@ impl Default for ControllerConfig {
             min_approach_mps: 0.05,
             near_obstacle_distance_m: 0.35,
             near_obstacle_min_scale: 0.4,
-            collision_check: true,
-            collision_margin_m: 0.015,
         }
     }
 }
@@ -101,48 +85,31 @@ impl PurePursuit {
     }
 
     /// The command toward `path` from `pose` at current speed `current`, with the nearest
-    /// obstacle `obstacle_distance_m` from the robot's centre; `walls` is the distance from a
-    /// point to the nearest wall's surface, exact where it is below the bound given, at least
-    /// the bound elsewhere.
+    /// obstacle `obstacle_distance_m` from the robot's centre.
     pub fn command(
         &mut self,
         pose: Pose,
         current: Twist,
         path: &[Vector],
         obstacle_distance_m: f32,
-        walls: &dyn Fn(Vector, f32) -> f32,
         spec: &RobotSpec,
     ) -> Twist {
         let c = self.config;
         let Some(&goal) = path.last() else { return Twist::default() };
         self.advance(pose.position(), path);
 
-        let rotate = |bearing: f32| {
-            let rate = c.rotate_to_heading_radps.min(spec.max_angular_radps);
-            Twist::new(0.0, rate.copysign(bearing))
-        };
-        let mut lookahead_m =
+        let lookahead_m =
             (current.linear_mps.abs() * c.lookahead_time_secs).clamp(c.min_lookahead_m, c.max_lookahead_m);
-        let touching = spec.radius_m + c.collision_margin_m;
-        let curvature = loop {
-            let target = lookahead_point(path, self.progress, pose.position(), lookahead_m).unwrap_or(goal);
-            let local = pose.local_from_world(target);
-            let bearing = local.y.atan2(local.x);
-            if bearing.abs() > c.rotate_to_heading_min_angle_rad {
-                return rotate(bearing);
-            }
-            let curvature = 2.0 * local.y / local.length_squared().max(1e-6);
-            if !c.collision_check || !arc_touches(pose, curvature, local, touching, walls) {
-                break curvature;
-            }
-            // A nearer point of the path; at a few centimetres the chord is the path itself, and
-            // an arc that still touches is not driven: the robot turns towards it instead.
-            lookahead_m *= 0.5;
-            if lookahead_m < MIN_CHECKED_LOOKAHEAD_M {
-                return rotate(bearing);
-            }
-        };
+        let target = lookahead_point(path, self.progress, pose.position(), lookahead_m).unwrap_or(goal);
+        let local = pose.local_from_world(target);
+        let bearing = local.y.atan2(local.x);
+        if bearing.abs() > c.rotate_to_heading_min_angle_rad {
+            let rate = c.rotate_to_heading_radps.min(spec.max_angular_radps);
+            return Twist::new(0.0, rate.copysign(bearing));
+        }
 
+        let distance_sq = local.length_squared().max(1e-6);
+        let curvature = 2.0 * local.y / distance_sq;
         let mut speed = spec.max_linear_mps;
         if curvature.abs() > 1e-3 {
             let radius = 1.0 / curvature.abs();
@@ -182,33 +149,6 @@ impl PurePursuit {
         }
         self.progress = best.0;
     }
-}
-
-/// The shortest lookahead an arc is shortened to before the robot turns on the spot instead \[m\].
-const MIN_CHECKED_LOOKAHEAD_M: f32 = 0.04;
-
-/// Whether the robot's disc, driven from `pose` along the arc of `curvature` to the point
-/// `local` (in the robot's frame), comes within `touching` of a wall somewhere it is nearer
-/// than where it starts (a robot already that close may still drive away). Sampled every
-/// centimetre of the arc.
-fn arc_touches(pose: Pose, curvature: f32, local: Vector, touching: f32, walls: &dyn Fn(Vector, f32) -> f32) -> bool {
-    const STEP_M: f32 = 0.01;
-    // The arc's length: the chord's angle off the heading is half the arc's turn.
-    let turn = 2.0 * local.y.atan2(local.x);
-    let length = if curvature.abs() < 1e-4 { local.length() } else { (turn / curvature).abs() };
-    let start = walls(pose.position(), touching);
-    let steps = (length / STEP_M).ceil() as usize;
-    (1..=steps).any(|i| {
-        let s = (i as f32 * STEP_M).min(length);
-        let (sin, cos) = (curvature * s).sin_cos();
-        let ahead = if curvature.abs() < 1e-4 {
-            Vector::new(s, 0.0)
-        } else {
-            Vector::new(sin / curvature, (1.0 - cos) / curvature)
-        };
-        let clearance = walls(pose.world_from_local(ahead), touching);
-        clearance < touching && clearance < start
-    })
 }
 
 /// The point `lookahead_m` from `position` along the path, searching from `start`.
@@ -256,7 +196,6 @@ impl ControllerConfig {
         }
         non_negative("rotate_to_heading_min_angle_rad", f64::from(self.rotate_to_heading_min_angle_rad))?;
         non_negative("min_approach_mps", f64::from(self.min_approach_mps))?;
-        non_negative("collision_margin_m", f64::from(self.collision_margin_m))?;
         within("near_obstacle_min_scale", f64::from(self.near_obstacle_min_scale), 0.0, 1.0)?;
         // Both are finite here (min checked above, max compared with it), so `<` is the negation.
         if !self.max_lookahead_m.is_finite() || self.max_lookahead_m < self.min_lookahead_m {
@@ -274,11 +213,6 @@ mod tests {
     use super::*;
     use crate::sim::RobotModel;
 
-    /// No wall anywhere near.
-    fn far(_: Vector, within_m: f32) -> f32 {
-        within_m
-    }
-
     fn straight_path() -> Vec<Vector> {
         (0..=60).map(|i| Vector::new(i as f32 * 0.05, 0.0)).collect()
     }
@@ -287,7 +221,7 @@ mod tests {
     fn drives_straight_at_top_speed_on_a_straight_path() {
         let spec = RobotModel::Burger.spec();
         let mut pp = PurePursuit::new(ControllerConfig::default());
-        let cmd = pp.command(Pose::default(), Twist::new(0.22, 0.0), &straight_path(), 10.0, &far, &spec);
+        let cmd = pp.command(Pose::default(), Twist::new(0.22, 0.0), &straight_path(), 10.0, &spec);
         assert!((cmd.linear_mps - 0.22).abs() < 1e-6 && cmd.angular_radps.abs() < 1e-6);
     }
 
@@ -296,7 +230,7 @@ mod tests {
         let spec = RobotModel::Burger.spec();
         let mut pp = PurePursuit::new(ControllerConfig::default());
         let facing_back = Pose::new(0.0, 0.0, std::f32::consts::PI);
-        let cmd = pp.command(facing_back, Twist::default(), &straight_path(), 10.0, &far, &spec);
+        let cmd = pp.command(facing_back, Twist::default(), &straight_path(), 10.0, &spec);
         assert_eq!(cmd.linear_mps, 0.0);
         assert!((cmd.angular_radps.abs() - 1.8).abs() < 1e-6);
     }
@@ -306,39 +240,11 @@ mod tests {
         let spec = RobotModel::Burger.spec();
         let mut pp = PurePursuit::new(ControllerConfig::default());
         // The robot 0.1 m right of the path: the lookahead point (L = 0.3 m) is to its left.
-        let cmd = pp.command(Pose::new(0.0, -0.1, 0.0), Twist::default(), &straight_path(), 10.0, &far, &spec);
+        let cmd = pp.command(Pose::new(0.0, -0.1, 0.0), Twist::default(), &straight_path(), 10.0, &spec);
         // Target at (0.283, 0.1) in the robot frame: κ = 2·0.1/0.09 = 2.22 1/m, radius 0.45 m
         // < 0.9 m, so v = 0.22·0.45/0.9 = 0.11 m/s and ω = v·κ = 0.244 rad/s.
         assert!((cmd.linear_mps - 0.11).abs() < 2e-3, "{cmd:?}");
         assert!((cmd.angular_radps - 0.244).abs() < 5e-3, "{cmd:?}");
-    }
-
-    /// A path along y = 0 that turns up x = 0.35 round the corner (0.2, 0.13) of a wall filling
-    /// x ≤ 0.2, y ≥ 0.13. From (0.1, 0) the lookahead point 0.3 m away is (0.35, 0.166) (by
-    /// hand: 0.25 m along, then √(0.3² − 0.25²) up); the arc to it has radius 0.27 m about
-    /// (0.1, 0.27), 0.172 m from the corner, so it passes 0.098 m from it — inside the robot.
-    /// Half the lookahead, (0.25, 0), is straight ahead, 0.13 m from the wall all the way.
-    #[test]
-    fn an_arc_that_would_cut_a_walls_corner_gives_way_to_the_path_itself() {
-        let spec = RobotModel::Burger.spec();
-        let mut path: Vec<Vector> = (0..=7).map(|i| Vector::new(i as f32 * 0.05, 0.0)).collect();
-        path.extend((1..=20).map(|i| Vector::new(0.35, i as f32 * 0.05)));
-        let wall = |p: Vector, _: f32| {
-            let dx = (p.x - 0.2).max(0.0);
-            let dy = (0.13 - p.y).max(0.0);
-            (dx * dx + dy * dy).sqrt()
-        };
-        let start = Pose::new(0.1, 0.0, 0.0);
-        let unchecked =
-            PurePursuit::new(ControllerConfig::default()).command(start, Twist::default(), &path, 10.0, &far, &spec);
-        // κ = 2·0.166/0.3² = 3.69 1/m, v = 0.22·0.271/0.9 = 0.066 m/s, ω = 0.245 rad/s.
-        assert!((unchecked.angular_radps - 0.245).abs() < 5e-3, "without walls it turns for the corner: {unchecked:?}");
-        let checked =
-            PurePursuit::new(ControllerConfig::default()).command(start, Twist::default(), &path, 10.0, &wall, &spec);
-        assert!(checked.linear_mps > 0.0 && checked.angular_radps.abs() < 1e-6, "{checked:?}");
-        let off = ControllerConfig { collision_check: false, ..ControllerConfig::default() };
-        let ignored = PurePursuit::new(off).command(start, Twist::default(), &path, 10.0, &wall, &spec);
-        assert_eq!(ignored, unchecked);
     }
 
     #[test]
@@ -346,11 +252,11 @@ mod tests {
         let spec = RobotModel::Burger.spec();
         let mut pp = PurePursuit::new(ControllerConfig::default());
         let near_goal = Pose::new(2.7, 0.0, 0.0);
-        let cmd = pp.command(near_goal, Twist::new(0.2, 0.0), &straight_path(), 10.0, &far, &spec);
+        let cmd = pp.command(near_goal, Twist::new(0.2, 0.0), &straight_path(), 10.0, &spec);
         // 0.3 m left of a 0.6 m approach: half speed.
         assert!((cmd.linear_mps - 0.11).abs() < 2e-3, "{cmd:?}");
         let mut pp = PurePursuit::new(ControllerConfig::default());
-        let cmd = pp.command(Pose::default(), Twist::new(0.2, 0.0), &straight_path(), 0.2, &far, &spec);
+        let cmd = pp.command(Pose::default(), Twist::new(0.2, 0.0), &straight_path(), 0.2, &spec);
         // Margin 0.095 of 0.245 m: factor 0.388, clamped to 0.4 -> 0.088 m/s.
         assert!((cmd.linear_mps - 0.088).abs() < 1e-3, "{cmd:?}");
     }
