@@ -168,14 +168,7 @@ impl<'a> Row<'a> {
 
     /// The squared length.
     pub fn norm_squared(&self) -> f64 {
-        let mut sums = [0.0; LANES];
-        let lanes_end = (self.d - self.d % LANES).max(self.first);
-        let in_lanes = (lanes_end - self.first).min(self.values.len());
-        for (i, v) in self.values[..in_lanes].iter().enumerate() {
-            sums[i % LANES] += v * v;
-        }
-        let rest: f64 = self.values[in_lanes..].iter().map(|v| v * v).sum();
-        reduce(sums, rest)
+        aligned_dot(self.values, self.values, in_lanes(self.first, self.values.len(), self.d))
     }
 
     /// Every one of its `d` numbers, zeros outside the span included.
@@ -208,10 +201,20 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// boundary unless past the last whole set of lanes) with the whole row `other`: the columns of
 /// whole sets of lanes into sixteen running sums, the rest in order.
 fn span_dot(first: usize, values: &[f64], other: &[f64]) -> f64 {
-    let lanes_end = (other.len() - other.len() % LANES).max(first);
-    let in_lanes = (lanes_end - first).min(values.len());
-    let (a, a_rest) = values.split_at(in_lanes);
-    let b = &other[first..first + in_lanes];
+    aligned_dot(values, &other[first..first + values.len()], in_lanes(first, values.len(), other.len()))
+}
+
+/// How many of a span's `len` numbers from column `first` of `d` fall in whole sets of lanes.
+fn in_lanes(first: usize, len: usize, d: usize) -> usize {
+    let lanes_end = (d - d % LANES).max(first);
+    (lanes_end - first).min(len)
+}
+
+/// a·b of two spans of one length starting on one lane boundary: the first `in_lanes` numbers
+/// into the running sums, the rest in order.
+fn aligned_dot(a: &[f64], b: &[f64], in_lanes: usize) -> f64 {
+    let (a, a_rest) = a.split_at(in_lanes);
+    let (b, b_rest) = b.split_at(in_lanes);
     let whole = in_lanes - in_lanes % LANES;
     let mut sums = [0.0; LANES];
     for (x, y) in a[..whole].chunks_exact(LANES).zip(b[..whole].chunks_exact(LANES)) {
@@ -222,7 +225,7 @@ fn span_dot(first: usize, values: &[f64], other: &[f64]) -> f64 {
     for (i, (x, y)) in a[whole..].iter().zip(&b[whole..]).enumerate() {
         sums[i] += x * y;
     }
-    let rest: f64 = a_rest.iter().zip(&other[first + in_lanes..]).map(|(x, y)| x * y).sum();
+    let rest: f64 = a_rest.iter().zip(b_rest).map(|(x, y)| x * y).sum();
     reduce(sums, rest)
 }
 
