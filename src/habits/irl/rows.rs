@@ -87,17 +87,20 @@ impl SpanRows {
             (Some(first), Some(last)) => (lane_start(within.start + first, self.d), within.start + last + 1),
             _ => (0, 0),
         };
-        self.values.extend_from_slice(&row[first..end]);
-        self.ends.push(self.values.len());
-        self.firsts.push(u32::try_from(first).expect("a row's columns fit 32 bits"));
+        self.append(first, &row[first..end]);
     }
 
     /// Appends a row of other rows of the same `d`.
     pub fn push_row(&mut self, row: Row<'_>) {
         debug_assert_eq!(row.d, self.d);
-        self.values.extend_from_slice(row.values);
+        self.append(row.first, row.values);
+    }
+
+    /// Appends the row whose span is `values` from column `first`.
+    fn append(&mut self, first: usize, values: &[f64]) {
+        self.values.extend_from_slice(values);
         self.ends.push(self.values.len());
-        self.firsts.push(row.first as u32);
+        self.firsts.push(u32::try_from(first).expect("a row's columns fit 32 bits"));
     }
 
     /// Takes the last row off.
