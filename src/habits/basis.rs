@@ -182,12 +182,14 @@ impl Basis {
         (self.levels[..s].iter().sum::<usize>() + l) * self.bins.iter().sum::<usize>().max(1)
     }
 
-    /// μ for settings `levels` from cue bins `cue_bins`, each cue cluster rolled out.
+    /// μ for settings `levels` from cue bins `cue_bins`, each cue cluster rolled out, the
+    /// settings found at `found` before the choice (read only by cells cut on the level found).
     pub fn expectations(
         &self,
         transitions: &Transitions,
         discount: &Discount,
         cue_bins: &[usize],
+        found: &[usize],
         levels: &[usize],
     ) -> Vec<f64> {
         let keep_steps = !self.cells.is_empty();
@@ -196,7 +198,7 @@ impl Basis {
                 Rollout::new(transitions, discount, self.coding, keep_steps, (c, self.bins[c], cue_bins[c]), levels)
             })
             .collect();
-        self.put_together(|c| &rollouts[c], discount, levels)
+        self.put_together(|c| &rollouts[c], discount, found, levels)
     }
 
     /// Every roll-out [`Self::expectations_from`] can be asked for.
@@ -211,17 +213,27 @@ impl Basis {
         rollouts: &Rollouts,
         discount: &Discount,
         cue_bins: &[usize],
+        found: &[usize],
         levels: &[usize],
     ) -> Vec<f64> {
-        self.put_together(|c| rollouts.get(c, cue_bins[c], levels), discount, levels)
+        self.put_together(|c| rollouts.get(c, cue_bins[c], levels), discount, found, levels)
+    }
+
+    /// Whether some cell is cut on the level its setting was found at (then μ depends on it,
+    /// and an alternative's μ is not the choice's moved to another level).
+    pub fn reads_found(&self) -> bool {
+        self.cells.iter().flatten().any(|cell| cell.found.is_some())
     }
 
     /// μ from each cue cluster's roll-out: its occupancy laid out for each setting's chosen
-    /// level (the pairs), and each cell's probability at each step, discounted.
+    /// level (the pairs), and each cell's probability at each step, discounted — a cell cut on
+    /// the level found counting at the first step if its setting was found in its range, and
+    /// at the later ones if it was set in it.
     fn put_together<'a>(
         &self,
         rollout: impl Fn(usize) -> &'a Rollout,
         discount: &Discount,
+        found: &[usize],
         levels: &[usize],
     ) -> Vec<f64> {
         let mut mu = vec![0.0; self.len()];
@@ -252,6 +264,9 @@ impl Basis {
                 for t in 0..discount.horizon {
                     if t > 0 {
                         weight *= discount.gamma;
+                    }
+                    if !cell.found_at(if t == 0 { found[s] } else { l }) {
+                        continue;
                     }
                     at_step.clear();
                     at_step.extend((0..self.bins.len()).map(|c| rollout(c).steps[t].as_slice()));
@@ -303,6 +318,10 @@ impl Basis {
                             name.push_str(&format!(" & {}", bin_range(cue, cell.low[c], cell.high[c])));
                         }
                     }
+                    if let Some([low, high]) = cell.found {
+                        let found: Vec<&str> = (low..=high).map(|f| kind.level_name(f)).collect();
+                        name.push_str(&format!(" & found {}", found.join(" or ")));
+                    }
                     names.push(name);
                 }
             }
@@ -321,7 +340,7 @@ mod tests {
     /// (15 + 2 · 2); all of setting 1 lies in 6..21, all of setting 0 in 0..6.
     #[test]
     fn a_settings_blocks_are_where_its_functions_are_laid_out() {
-        let cell = Cell { low: vec![0, 0], high: vec![1, 0], moves: Vec::new() };
+        let cell = Cell { low: vec![0, 0], high: vec![1, 0], moves: Vec::new(), found: None };
         let basis = Basis {
             levels: vec![2, 3],
             bins: vec![2, 1],

@@ -36,11 +36,16 @@ pub struct CellConfig {
     /// cue's cell changed it to from there: no change where the samples show nobody asked for
     /// it.
     pub supported_only: bool,
+    /// A cell may also be cut on the level its setting is found at, before the occupant's
+    /// choice: the state then holds the level just before, and the reward can say "here, leave
+    /// it as it is" where the occupant leaves either level alone — an inertia that a reward of
+    /// the settings after the choice alone cannot hold (it prefers one level in every cell).
+    pub found_level: bool,
 }
 
 impl Default for CellConfig {
     fn default() -> Self {
-        Self { depth: 3, min_samples: 3, raw_cuts: true, supported_only: true }
+        Self { depth: 3, min_samples: 3, raw_cuts: true, supported_only: true, found_level: false }
     }
 }
 
@@ -55,12 +60,26 @@ pub struct Cell {
     /// `moves[a][b]` (empty: not counted, every change allowed).
     #[serde(default)]
     pub moves: Vec<Vec<usize>>,
+    /// The levels its setting may have been found at, `low ..= high` (none: any). At the
+    /// decision that is the level before the choice; at every later step the level chosen.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub found: Option<[usize; 2]>,
 }
 
 impl Cell {
     /// Every bin of clusters with `bins` bins each.
     pub fn whole(bins: &[usize]) -> Self {
-        Self { low: vec![0; bins.len()], high: bins.iter().map(|n| n.saturating_sub(1)).collect(), moves: Vec::new() }
+        Self {
+            low: vec![0; bins.len()],
+            high: bins.iter().map(|n| n.saturating_sub(1)).collect(),
+            moves: Vec::new(),
+            found: None,
+        }
+    }
+
+    /// Whether a setting found at level `level` lies in it.
+    pub fn found_at(&self, level: usize) -> bool {
+        self.found.is_none_or(|[low, high]| (low..=high).contains(&level))
     }
 
     /// Whether the samples support changing its setting from level `from` to `to` here: some
@@ -71,6 +90,15 @@ impl Cell {
 
     /// Whether cue bins `cue_bins` lie in it.
     pub fn holds(&self, cue_bins: &[usize]) -> bool {
+        self.holds_found(cue_bins, None)
+    }
+
+    /// [`Self::holds`], and its setting found at `found` (if given) in its range of levels.
+    pub fn holds_found(&self, cue_bins: &[usize], found: Option<usize>) -> bool {
+        found.is_none_or(|level| self.found_at(level)) && self.holds_cue(cue_bins)
+    }
+
+    fn holds_cue(&self, cue_bins: &[usize]) -> bool {
         cue_bins.iter().enumerate().all(|(c, &b)| (self.low[c]..=self.high[c]).contains(&b))
     }
 
@@ -82,24 +110,34 @@ impl Cell {
 }
 
 /// For each setting cluster of `abstraction`, the cells of its tree's leaves grown on `samples`
-/// over the cue clusters' bins (the whole cue space alone where no cut helps).
+/// over the cue clusters' bins, and with `found_level` the level the setting was found at (the
+/// whole cue space alone where no cut helps).
 pub fn grow(abstraction: &Abstraction, samples: &[&Sample], config: &CellConfig) -> Vec<Vec<Cell>> {
     let bins = abstraction.cue_bin_counts();
     let features = |s: &Sample| abstraction.cue_bins(&s.cue).iter().map(|&b| b as f64).collect();
     leaves(abstraction, samples, config, features)
         .into_iter()
-        .map(|leaves| {
+        .zip(&abstraction.settings)
+        .map(|(leaves, setting)| {
             leaves
                 .into_iter()
                 .map(|(path, moves)| {
                     let mut cell = Cell::whole(&bins);
-                    // A cut between bins k and k + 1 sits at k + ½.
+                    // A cut between bins (or levels) k and k + 1 sits at k + ½; the feature after
+                    // the cue clusters' is the level found.
                     for (c, at, low_side) in path {
                         let k = at.floor() as usize;
+                        let (low, high) = match c.checked_sub(bins.len()) {
+                            None => (&mut cell.low[c], &mut cell.high[c]),
+                            Some(_) => {
+                                let [low, high] = cell.found.get_or_insert([0, setting.levels - 1]);
+                                (low, high)
+                            }
+                        };
                         if low_side {
-                            cell.high[c] = cell.high[c].min(k);
+                            *high = (*high).min(k);
                         } else {
-                            cell.low[c] = cell.low[c].max(k + 1);
+                            *low = (*low).max(k + 1);
                         }
                     }
                     if config.supported_only {
@@ -121,8 +159,11 @@ pub fn raw_cuts(abstraction: &Abstraction, samples: &[&Sample], config: &CellCon
     let mut cuts = vec![Vec::new(); abstraction.cues.len()];
     for leaves in leaves(abstraction, samples, config, features) {
         for (path, _) in leaves {
+            // Cuts on the level found (the feature after the cue clusters') are no cue's.
             for (c, at, _) in path {
-                cuts[c].push(at);
+                if let Some(cut) = cuts.get_mut(c) {
+                    cut.push(at);
+                }
             }
         }
     }
@@ -137,7 +178,8 @@ pub fn raw_cuts(abstraction: &Abstraction, samples: &[&Sample], config: &CellCon
 /// of its samples found the setting at level a and left it at b, `[a][b]`.
 type Leaf = (Vec<(usize, f64, bool)>, Vec<Vec<usize>>);
 
-/// Each setting cluster's tree over the samples' `features`, as its leaves.
+/// Each setting cluster's tree over the samples' `features` (and, with `found_level`, the level
+/// the setting was found at, as one more feature after them), as its leaves.
 fn leaves(
     abstraction: &Abstraction,
     samples: &[&Sample],
@@ -155,7 +197,8 @@ fn leaves(
     let all: Vec<usize> = (0..points.len()).collect();
     (0..abstraction.settings.len())
         .map(|s| {
-            let grower = Grower { points: &points, setting: s, levels: abstraction.settings[s].levels, config };
+            let levels = abstraction.settings[s].levels;
+            let grower = Grower { points: &points, setting: s, levels, config };
             let mut out = Vec::new();
             grower.split(&all, &mut Vec::new(), config.depth, &mut out);
             out
@@ -182,6 +225,13 @@ struct Grower<'a> {
 }
 
 impl Grower<'_> {
+    /// Point `m`'s feature `c`: one of its features, or past them the level its setting was
+    /// found at.
+    fn feature(&self, m: usize, c: usize) -> f64 {
+        let point = &self.points[m];
+        point.features.get(c).copied().unwrap_or(point.found[self.setting] as f64)
+    }
+
     /// How many of `members` chose each level.
     fn counts(&self, members: &[usize]) -> Vec<usize> {
         let mut counts = vec![0usize; self.levels];
@@ -219,18 +269,16 @@ impl Grower<'_> {
             return;
         }
         // The best cut (feature, value), the first of equals: midway between two values held.
-        let features = self.points.first().map_or(0, |p| p.features.len());
+        let features = self.points.first().map_or(0, |p| p.features.len()) + usize::from(self.config.found_level);
         let mut best: Option<(f64, usize, f64)> = None;
         for c in 0..features {
             // A value not known (not finite) is no place to cut; its sample goes to the high side.
-            let mut values: Vec<f64> =
-                members.iter().map(|&m| self.points[m].features[c]).filter(|v| v.is_finite()).collect();
+            let mut values: Vec<f64> = members.iter().map(|&m| self.feature(m, c)).filter(|v| v.is_finite()).collect();
             values.sort_by(f64::total_cmp);
             values.dedup();
             for pair in values.windows(2) {
                 let at = 0.5 * (pair[0] + pair[1]);
-                let (low, high): (Vec<usize>, Vec<usize>) =
-                    members.iter().partition(|&&m| self.points[m].features[c] <= at);
+                let (low, high): (Vec<usize>, Vec<usize>) = members.iter().partition(|&&m| self.feature(m, c) <= at);
                 if low.len() < min || high.len() < min {
                     continue;
                 }
@@ -244,7 +292,7 @@ impl Grower<'_> {
             out.push((path.clone(), self.moves(members)));
             return;
         };
-        let (low, high): (Vec<usize>, Vec<usize>) = members.iter().partition(|&&m| self.points[m].features[c] <= at);
+        let (low, high): (Vec<usize>, Vec<usize>) = members.iter().partition(|&&m| self.feature(m, c) <= at);
         for (side, on_low) in [(low, true), (high, false)] {
             path.push((c, at, on_low));
             self.split(&side, path, depth - 1, out);

@@ -30,7 +30,9 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
     // sample that asks it and how many do. Samples at one cue bin with one choice pose the
     // same comparisons, and are rolled out once. Counted first, the rows are then written into
     // one allocation of their number, not grown (a copy of every row at each doubling).
-    type Asked = (Vec<usize>, Vec<usize>, usize, usize, bool);
+    // With cells cut on the level found, what the occupant met is asked about too.
+    let reads_found = model.basis.reads_found();
+    type Asked = (Vec<usize>, Vec<usize>, Vec<usize>, usize, usize, bool);
     let mut asked: Map<Asked, usize> = Map::default();
     // (sample, setting, other level, held to the margin, times asked)
     let mut asks: Vec<(usize, usize, usize, bool, f64)> = Vec::new();
@@ -38,7 +40,8 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         for s in 0..chosen.len() {
             for l in (0..model.basis.levels[s]).filter(|&l| l != chosen[s]) {
                 let margin = !config.weak_agreeable || chosen[s] != met[s];
-                match asked.entry((bins.clone(), chosen.clone(), s, l, margin)) {
+                let met = if reads_found { met.clone() } else { Vec::new() };
+                match asked.entry((bins.clone(), chosen.clone(), met, s, l, margin)) {
                     Entry::Occupied(at) => asks[*at.get()].4 += 1.0,
                     Entry::Vacant(at) => {
                         at.insert(asks.len());
@@ -66,17 +69,17 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
     // from its chosen level to the other: the comparison is +μ on the first block, 0 − μ on the
     // second (the numbers the subtraction gives, bit for bit) and 0 elsewhere, x − x. A home of
     // many objects (more than 64 setting combinations) learns only these two blocks a row.
-    let unconditioned = !model.transitions.conditioned;
+    let unconditioned = !model.transitions.conditioned && !reads_found;
     let mut row = vec![0.0; model.basis.len()];
-    let expectations = |bins: &[usize], levels: &[usize]| model.expectations(bins, levels);
+    let expectations = |bins: &[usize], met: &[usize], levels: &[usize]| model.expectations(bins, met, levels);
     // The chosen settings' μ, of the sample whose comparisons are being written. An
     // alternative's μ is not kept: in a year's log 2 % of them are asked again.
     let mut chosen_mu: Option<(usize, Vec<f64>)> = None;
     for &(i, s, l, margin, times) in &asks {
-        let [bins, chosen, _] = &asked_by[i];
+        let [bins, chosen, met] = &asked_by[i];
         let mu = match &chosen_mu {
             Some((of, mu)) if *of == i => mu,
-            _ => &chosen_mu.insert((i, expectations(bins, chosen))).1,
+            _ => &chosen_mu.insert((i, expectations(bins, met, chosen))).1,
         };
         // Written, then taken back if it was posed before.
         if unconditioned {
@@ -91,7 +94,7 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         } else {
             let mut other = chosen.clone();
             other[s] = l;
-            let alternative = expectations(bins, &other);
+            let alternative = expectations(bins, met, &other);
             row.iter_mut().zip(mu.iter().zip(&alternative)).for_each(|(r, (a, b))| *r = a - b);
             program.rows.push(&row);
         }

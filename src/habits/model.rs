@@ -58,15 +58,16 @@ pub struct IrlHabit {
 }
 
 impl IrlHabit {
-    /// μ of holding settings `levels` from cue bins `cue_bins`.
-    pub fn expectations(&self, cue_bins: &[usize], levels: &[usize]) -> Vec<f64> {
+    /// μ of holding settings `levels` from cue bins `cue_bins`, the settings found at `found`.
+    pub fn expectations(&self, cue_bins: &[usize], found: &[usize], levels: &[usize]) -> Vec<f64> {
         let rollouts = self.rollouts.get_or_make(|| self.basis.rollouts(&self.transitions, &self.discount));
-        self.basis.expectations_from(rollouts, &self.discount, cue_bins, levels)
+        self.basis.expectations_from(rollouts, &self.discount, cue_bins, found, levels)
     }
 
-    /// V = ω·μ of holding settings `levels` from cue bins `cue_bins`.
-    pub fn value(&self, cue_bins: &[usize], levels: &[usize]) -> f64 {
-        let mu = self.expectations(cue_bins, levels);
+    /// V = ω·μ of putting the settings found at `found` to `levels` and holding them, from cue
+    /// bins `cue_bins`.
+    pub fn value(&self, cue_bins: &[usize], found: &[usize], levels: &[usize]) -> f64 {
+        let mu = self.expectations(cue_bins, found, levels);
         mu.iter().zip(&self.weights).map(|(m, w)| m * w).sum()
     }
 
@@ -82,17 +83,17 @@ impl IrlHabit {
     pub fn best_levels_at(&self, bins: &[usize], now: &[usize]) -> (Vec<usize>, f64) {
         // Each setting's cell at this cue (none without cells).
         let cell: Vec<Option<&Cell>> = (0..now.len())
-            .map(|s| self.basis.cells.get(s).and_then(|cells| cells.iter().find(|c| c.holds(bins))))
+            .map(|s| self.basis.cells.get(s).and_then(|cells| cells.iter().find(|c| c.holds_found(bins, Some(now[s])))))
             .collect();
         let allowed = |s: usize, l: usize| l == now[s] || cell[s].is_none_or(|c| c.allows(now[s], l));
-        let current = self.value(bins, now);
+        let current = self.value(bins, now, now);
         let mut best = (current, now.to_vec());
         let combos: usize = self.basis.levels.iter().product();
         if combos <= MAX_ENUMERATED {
             let mut levels = vec![0; now.len()];
             for _ in 0..combos {
                 if levels.iter().enumerate().all(|(s, &l)| allowed(s, l)) {
-                    let v = self.value(bins, &levels);
+                    let v = self.value(bins, now, &levels);
                     if v > best.0 + TIE {
                         best = (v, levels.clone());
                     }
@@ -104,7 +105,7 @@ impl IrlHabit {
                 for l in (0..self.basis.levels[s]).filter(|&l| allowed(s, l)) {
                     let mut levels = best.1.clone();
                     levels[s] = l;
-                    let v = self.value(bins, &levels);
+                    let v = self.value(bins, now, &levels);
                     if v > best.0 + TIE {
                         best = (v, levels);
                     }

@@ -253,12 +253,95 @@ fn a_habit_no_pair_basis_can_express_is_learned_by_the_grown_basis() {
     assert!(grown_wrong <= 0.10, "the grown basis decided otherwise than the occupant at {grown_wrong}");
 }
 
+/// An occupant of habit and inertia: the door opened when it is warm, shut when it is cool, and
+/// left as it is when it is mild, open or shut (humidity, wind and rain are noise). A reward of
+/// the door's level after the choice ranks the two levels the same way whatever it found, so it
+/// can hold this only by a tie at the mild cues (here, where nothing else weighs on them, the
+/// contradicting comparisons may well give one; on the development split they did not, docs/
+/// METHOD.md). A cell that reads the level found holds it outright: "found shut, keep it shut;
+/// found open, keep it open".
+struct Inertia;
+
+impl Inertia {
+    fn wanted(cue: &[usize; 4], found: usize) -> usize {
+        match cue[0] {
+            0 => 0,
+            2 => 2,
+            _ => found,
+        }
+    }
+
+    fn log(patrols: usize, rng: &mut ChaCha8Rng) -> Vec<ObservationRecord> {
+        let mut level = 0;
+        (0..patrols)
+            .map(|k| {
+                let cue = Sultry::cue(rng);
+                let r = record(k as f64 * 1800.0, Sultry::weather(&cue), vec![("door", door(level))], true);
+                level = Self::wanted(&cue, level);
+                r
+            })
+            .collect()
+    }
+
+    /// The share of (cue, door) states, drawn afresh, on which `model` judges or changes the
+    /// door otherwise than the occupant, and that share among the mild cues alone.
+    fn decided_otherwise(model: &Learned, rng: &mut ChaCha8Rng, n: usize) -> (f64, f64) {
+        let (mut wrong, mut mild, mut mild_wrong) = (0, 0, 0);
+        for _ in 0..n {
+            let cue = Sultry::cue(rng);
+            let level = [0, 2][rng.random_range(0..2)];
+            let values: Vec<f64> = Sultry::weather(&cue).iter().map(|v| f64::from(*v)).chain([level as f64]).collect();
+            let wanted = Self::wanted(&cue, level);
+            let after = model.best_action(&values).last().map_or(level, |&(_, l)| l);
+            let otherwise = model.agreeable(&values) != (level == wanted) || after != wanted;
+            wrong += usize::from(otherwise);
+            if cue[0] == 1 {
+                mild += 1;
+                mild_wrong += usize::from(otherwise);
+            }
+        }
+        (wrong as f64 / n as f64, mild_wrong as f64 / mild as f64)
+    }
+}
+
+#[test]
+fn cells_that_read_the_level_found_keep_what_the_occupant_leaves_alone() {
+    let mut rng = ChaCha8Rng::seed_from_u64(25);
+    let log = Inertia::log(1500, &mut rng);
+    let config = |found_level| LearnConfig {
+        filter: false,
+        discount: DiscountConfig { gamma_per_hour: 0.81, horizon_hours: 0.5 },
+        basis: BasisKind::Cells,
+        cells: habitbot::habits::cells::CellConfig { found_level, supported_only: false, ..Default::default() },
+        ..LearnConfig::default()
+    };
+    let mut learner = Learner::new(&names(&["door"]));
+    learner.observe(&log);
+    let report = learner.learn(Method::Irl, &config(true)).unwrap();
+    assert!(
+        report.basis.iter().any(|b| b.contains("& found closed"))
+            && report.basis.iter().any(|b| b.contains("& found open")),
+        "the cells must be cut on the level found: {:?}",
+        report.basis
+    );
+    let after_only = learn(&["door"], &log, Method::Irl, &config(false));
+    let (found_wrong, found_mild) = Inertia::decided_otherwise(&report.model, &mut rng, 3000);
+    let (after_wrong, after_mild) = Inertia::decided_otherwise(&after_only, &mut rng, 3000);
+    println!(
+        "decided otherwise: reading the level found {found_wrong:.3} (mild {found_mild:.3}), \
+         the level after only {after_wrong:.3} (mild {after_mild:.3})"
+    );
+    assert!(found_wrong <= 0.05 && found_mild <= 0.05, "with the level found: {found_wrong} (mild {found_mild})");
+}
+
 #[test]
 #[allow(clippy::needless_range_loop)] // the joint chain's states, indexed as written by hand
 fn cell_expectations_match_a_brute_force_roll_out_of_the_cue_model() {
     // Two cue clusters (3 and 2 bins), one switch, transitions conditioned on it, random; the
     // expectation of [cue ∈ cell] computed by rolling out the joint chain over all 6 cue states
-    // (the product of the clusters' matrices), independently of the per-cluster code.
+    // (the product of the clusters' matrices), independently of the per-cluster code. The last
+    // cell reads the level found: at the first step it counts if the switch was found on, at
+    // the later ones if it was set on.
     let mut rng = ChaCha8Rng::seed_from_u64(31);
     let bins = [3usize, 2];
     let stochastic = random_stochastic;
@@ -266,21 +349,22 @@ fn cell_expectations_match_a_brute_force_roll_out_of_the_cue_model() {
         bins.iter().map(|&n| (0..2).map(|_| stochastic(n, &mut rng)).collect()).collect();
     let transitions = Transitions { setting_levels: vec![2], conditioned: true, matrices: matrices.clone() };
     let cells = vec![
-        Cell { low: vec![0, 0], high: vec![2, 1], moves: Vec::new() },
-        Cell { low: vec![1, 0], high: vec![2, 0], moves: Vec::new() },
-        Cell { low: vec![0, 1], high: vec![0, 1], moves: Vec::new() },
+        Cell { low: vec![0, 0], high: vec![2, 1], moves: Vec::new(), found: None },
+        Cell { low: vec![1, 0], high: vec![2, 0], moves: Vec::new(), found: None },
+        Cell { low: vec![0, 1], high: vec![0, 1], moves: Vec::new(), found: None },
+        Cell { low: vec![1, 0], high: vec![2, 1], moves: Vec::new(), found: Some([1, 1]) },
     ];
     let basis =
         Basis { levels: vec![2], bins: bins.to_vec(), coding: Coding::Bins, pairs: true, cells: vec![cells.clone()] };
     let discount = Discount { gamma: 0.8, horizon: 4, step_hours: 0.5 };
-    for start in [[0usize, 0], [2, 1], [1, 0]] {
+    for (start, found) in [[0usize, 0], [2, 1], [1, 0]].into_iter().flat_map(|s| [(s, 0), (s, 1)]) {
         for level in 0..2 {
-            let mu = basis.expectations(&transitions, &discount, &start, &[level]);
-            assert_eq!(mu.len(), 2 * 5 + 2 * 3);
+            let mu = basis.expectations(&transitions, &discount, &start, &[found], &[level]);
+            assert_eq!(mu.len(), 2 * 5 + 2 * 4);
             // The joint chain: state (a, b), next (a′, b′) with P = M₀[a][a′]·M₁[b][b′].
             let mut p = [[0.0f64; 2]; 3];
             p[start[0]][start[1]] = 1.0;
-            let mut want_cells = [0.0; 3];
+            let mut want_cells = [0.0; 4];
             let mut want_pairs = [0.0; 5];
             let mut weight = 1.0;
             for t in 0..discount.horizon {
@@ -298,7 +382,11 @@ fn cell_expectations_match_a_brute_force_roll_out_of_the_cue_model() {
                     p = next;
                     weight *= discount.gamma;
                 }
+                let switch_then = if t == 0 { found } else { level };
                 for (j, cell) in cells.iter().enumerate() {
+                    if j == 3 && switch_then != 1 {
+                        continue;
+                    }
                     for a in 0..3 {
                         for b in 0..2 {
                             if cell.holds(&[a, b]) {
@@ -318,8 +406,8 @@ fn cell_expectations_match_a_brute_force_roll_out_of_the_cue_model() {
             let other = 1 - level;
             assert_close(&mu[level * 5..level * 5 + 5], &want_pairs);
             assert_close(&mu[other * 5..other * 5 + 5], &[0.0; 5]);
-            assert_close(&mu[10 + level * 3..10 + level * 3 + 3], &want_cells);
-            assert_close(&mu[10 + other * 3..10 + other * 3 + 3], &[0.0; 3]);
+            assert_close(&mu[10 + level * 4..10 + level * 4 + 4], &want_cells);
+            assert_close(&mu[10 + other * 4..10 + other * 4 + 4], &[0.0; 4]);
         }
     }
 }
@@ -354,7 +442,7 @@ fn feature_expectations_match_the_hand_computed_chain() {
     // The cue leaves bin 0 with probability ½ each step and never leaves bin 1.
     let (basis, transitions) = chain(vec![vec![vec![0.5, 0.5], vec![0.0, 1.0]]]);
     let mu = |gamma: f64, levels: &[usize]| {
-        basis.expectations(&transitions, &Discount { gamma, horizon: 3, step_hours: 0.5 }, &[0], levels)
+        basis.expectations(&transitions, &Discount { gamma, horizon: 3, step_hours: 0.5 }, &[0], levels, levels)
     };
     // Bin occupancy from bin 0: t0 (1, 0), t1 (½, ½), t2 (¼, ¾). Basis order: (off, bin 0),
     // (off, bin 1), (on, bin 0), (on, bin 1).
@@ -366,21 +454,21 @@ fn feature_expectations_match_the_hand_computed_chain() {
     // 0.81 = 2.71) and the second the occupancy above the edge, the same 1.0575.
     let steps = Basis { coding: Coding::Steps, ..basis.clone() };
     let discount = Discount { gamma: 0.9, horizon: 3, step_hours: 0.5 };
-    assert_close(&steps.expectations(&transitions, &discount, &[0], &[1]), &[0.0, 0.0, 2.71, 1.0575]);
+    assert_close(&steps.expectations(&transitions, &discount, &[0], &[1], &[1]), &[0.0, 0.0, 2.71, 1.0575]);
     // Three bins, one step ahead: in bin b the steps read [1, b ≥ 1, b ≥ 2].
     let three = Basis { levels: vec![1], bins: vec![3], coding: Coding::Steps, pairs: true, cells: Vec::new() };
     let stay = Transitions { setting_levels: vec![1], conditioned: false, matrices: vec![vec![vec![vec![1.0; 3]; 3]]] };
     let now = Discount { gamma: 0.9, horizon: 1, step_hours: 0.5 };
     for (bin, want) in [(0, [1.0, 0.0, 0.0]), (1, [1.0, 1.0, 0.0]), (2, [1.0, 1.0, 1.0])] {
-        assert_close(&three.expectations(&stay, &now, &[bin], &[0]), &want);
+        assert_close(&three.expectations(&stay, &now, &[bin], &[0], &[0]), &want);
     }
 
     // Conditioned on the switch: off, the cue stays warm (bin 1); on, it cools half the time.
     let (basis, transitions) = chain(vec![vec![vec![0.5, 0.5], vec![0.0, 1.0]], vec![vec![1.0, 0.0], vec![0.5, 0.5]]]);
     let discount = Discount { gamma: 0.9, horizon: 3, step_hours: 0.5 };
-    assert_close(&basis.expectations(&transitions, &discount, &[1], &[0]), &[0.0, 2.71, 0.0, 0.0]);
+    assert_close(&basis.expectations(&transitions, &discount, &[1], &[0], &[0]), &[0.0, 2.71, 0.0, 0.0]);
     // On: t0 (0, 1), t1 (½, ½), t2 (¾, ¼): 0.45 + 0.6075 and 1 + 0.45 + 0.2025.
-    assert_close(&basis.expectations(&transitions, &discount, &[1], &[1]), &[0.0, 0.0, 1.0575, 1.6525]);
+    assert_close(&basis.expectations(&transitions, &discount, &[1], &[1], &[1]), &[0.0, 0.0, 1.0575, 1.6525]);
 }
 
 #[test]
@@ -389,8 +477,8 @@ fn feature_expectations_from_kept_rollouts_are_the_rolled_out_ones() {
     let (basis, transitions) = chain(vec![vec![vec![0.5, 0.5], vec![0.0, 1.0]], vec![vec![1.0, 0.0], vec![0.5, 0.5]]]);
     let discount = Discount { gamma: 0.9, horizon: 3, step_hours: 0.5 };
     let kept = basis.rollouts(&transitions, &discount);
-    assert_close(&basis.expectations_from(&kept, &discount, &[1], &[1]), &[0.0, 0.0, 1.0575, 1.6525]);
-    assert_close(&basis.expectations_from(&kept, &discount, &[1], &[0]), &[0.0, 2.71, 0.0, 0.0]);
+    assert_close(&basis.expectations_from(&kept, &discount, &[1], &[1], &[1]), &[0.0, 0.0, 1.0575, 1.6525]);
+    assert_close(&basis.expectations_from(&kept, &discount, &[1], &[0], &[0]), &[0.0, 2.71, 0.0, 0.0]);
 
     // Two cue clusters (3 and 2 bins), two settings (2 and 3 levels), transitions conditioned
     // on all six combinations and drawn at random, cells and both codings: every cue and every
@@ -403,8 +491,8 @@ fn feature_expectations_from_kept_rollouts_are_the_rolled_out_ones() {
     let transitions = Transitions { setting_levels: vec![2, 3], conditioned: true, matrices };
     let cells = vec![
         vec![
-            Cell { low: vec![0, 0], high: vec![1, 1], moves: Vec::new() },
-            Cell { low: vec![2, 0], high: vec![2, 1], moves: Vec::new() },
+            Cell { low: vec![0, 0], high: vec![1, 1], moves: Vec::new(), found: None },
+            Cell { low: vec![2, 0], high: vec![2, 1], moves: Vec::new(), found: None },
         ],
         vec![Cell::whole(&bins)],
     ];
@@ -414,9 +502,9 @@ fn feature_expectations_from_kept_rollouts_are_the_rolled_out_ones() {
         let kept = basis.rollouts(&transitions, &discount);
         for cue in [[0, 0], [0, 1], [1, 0], [1, 1], [2, 0], [2, 1]] {
             for levels in [[0, 0], [0, 1], [0, 2], [1, 0], [1, 1], [1, 2]] {
-                let rolled = basis.expectations(&transitions, &discount, &cue, &levels);
+                let rolled = basis.expectations(&transitions, &discount, &cue, &levels, &levels);
                 assert_eq!(
-                    basis.expectations_from(&kept, &discount, &cue, &levels),
+                    basis.expectations_from(&kept, &discount, &cue, &levels, &levels),
                     rolled,
                     "{coding:?} {cue:?} {levels:?}"
                 );
