@@ -237,45 +237,70 @@ impl Basis {
         levels: &[usize],
     ) -> Vec<f64> {
         let mut mu = vec![0.0; self.len()];
-        let per_setting: usize = self.bins.iter().sum();
-        if self.pairs {
-            if per_setting == 0 {
-                let total: f64 = (0..discount.horizon).map(|t| discount.gamma.powi(t as i32)).sum();
-                for (s, &l) in levels.iter().enumerate() {
-                    mu[self.start(s, l)] = total;
-                }
-            }
-            for (s, &l) in levels.iter().enumerate() {
-                let mut at = self.start(s, l);
-                for c in 0..self.bins.len() {
-                    mu[at..at + self.bins[c]].copy_from_slice(&rollout(c).occupancy);
-                    at += self.bins[c];
-                }
-            }
-        }
-        // The cell functions: Σ_t γ^t P(cue_t ∈ cell) for each cell of each setting's chosen
-        // level, the clusters' distributions at step t taken as independent.
-        let mut at_step: Vec<&[f64]> = Vec::with_capacity(self.bins.len());
-        for (s, &l) in levels.iter().enumerate().filter(|(s, _)| *s < self.cells.len()) {
-            let start = self.cell_start(s, l);
-            for (j, cell) in self.cells[s].iter().enumerate() {
-                let mut weight = 1.0;
-                let mut sum = 0.0;
-                for t in 0..discount.horizon {
-                    if t > 0 {
-                        weight *= discount.gamma;
-                    }
-                    if !cell.found_at(if t == 0 { found[s] } else { l }) {
-                        continue;
-                    }
-                    at_step.clear();
-                    at_step.extend((0..self.bins.len()).map(|c| rollout(c).steps[t].as_slice()));
-                    sum += weight * cell.probability(&at_step);
-                }
-                mu[start + j] = sum;
-            }
+        for (s, &l) in levels.iter().enumerate() {
+            self.write_setting(&rollout, discount, (s, found[s], l), &mut mu);
         }
         mu
+    }
+
+    /// μ of [`Self::expectations_from`] for settings `levels`, made μ of the same settings
+    /// with setting cluster `s` at level `to`: its functions at its level now cleared, those at
+    /// `to` written — the numbers [`Self::expectations_from`] gives for the new settings, bit
+    /// for bit, where the cue model does not read the settings (`rollouts` then hold one
+    /// roll-out for all of them; a model whose cue model reads them must roll out anew).
+    pub fn move_setting(
+        &self,
+        rollouts: &Rollouts,
+        discount: &Discount,
+        (cue_bins, found): (&[usize], &[usize]),
+        (levels, s, to): (&[usize], usize, usize),
+        mu: &mut [f64],
+    ) {
+        for block in self.blocks(s, levels[s]) {
+            mu[block].fill(0.0);
+        }
+        self.write_setting(&|c| rollouts.get(c, cue_bins[c], levels), discount, (s, found[s], to), mu);
+    }
+
+    /// Writes the functions of setting cluster `s`, found at level `found` and set to `l`, into
+    /// `mu`: the pairs' occupancies and the cells' sums Σ_t γ^t P(cue_t ∈ cell), the clusters'
+    /// distributions at step t taken as independent.
+    fn write_setting<'a>(
+        &self,
+        rollout: &impl Fn(usize) -> &'a Rollout,
+        discount: &Discount,
+        (s, found, l): (usize, usize, usize),
+        mu: &mut [f64],
+    ) {
+        if self.pairs {
+            if self.bins.is_empty() {
+                mu[self.start(s, l)] = (0..discount.horizon).map(|t| discount.gamma.powi(t as i32)).sum();
+            }
+            let mut at = self.start(s, l);
+            for c in 0..self.bins.len() {
+                mu[at..at + self.bins[c]].copy_from_slice(&rollout(c).occupancy);
+                at += self.bins[c];
+            }
+        }
+        let Some(cells) = self.cells.get(s) else { return };
+        let start = self.cell_start(s, l);
+        let mut at_step: Vec<&[f64]> = Vec::with_capacity(self.bins.len());
+        for (j, cell) in cells.iter().enumerate() {
+            let mut weight = 1.0;
+            let mut sum = 0.0;
+            for t in 0..discount.horizon {
+                if t > 0 {
+                    weight *= discount.gamma;
+                }
+                if !cell.found_at(if t == 0 { found } else { l }) {
+                    continue;
+                }
+                at_step.clear();
+                at_step.extend((0..self.bins.len()).map(|c| rollout(c).steps[t].as_slice()));
+                sum += weight * cell.probability(&at_step);
+            }
+            mu[start + j] = sum;
+        }
     }
 
     /// What each basis function is, in words: `front_door=open & outdoor_c bin 2 (21.7 … 24.4)`.

@@ -127,6 +127,20 @@ impl Abstraction {
                 None => groups.push(vec![d]),
             }
         }
+        // Every kept sample's labels for the cut points, per setting dimension: the level it
+        // was left at, then whether and to what it was changed. Read here once, and not once
+        // per cue cluster from each sample's own vectors (a year's log: 49,516 samples, whose
+        // scattered reads were a quarter of its learn).
+        let by_actions = matches!(config.edges_at, EdgesAt::Actions | EdgesAt::ActionsAndChanges);
+        let labels: Vec<[Vec<usize>; 2]> = (0..n)
+            .filter(|&d| by_actions && dims[d].kind.is_setting())
+            .map(|d| {
+                let left_at = kept.iter().map(|s| s.chosen_at(d).max(0.0) as usize).collect();
+                let changed = kept.iter().map(|s| s.changes.iter().find(|c| c.0 == d).map_or(0, |c| 1 + c.1)).collect();
+                [left_at, changed]
+            })
+            .collect();
+        let label_kinds = if config.edges_at == EdgesAt::Actions { 1 } else { 2 };
         let mut cues = Vec::new();
         let mut settings = Vec::new();
         for members in groups {
@@ -135,22 +149,18 @@ impl Abstraction {
                 let levels = dims[rep].kind.levels();
                 let follow = members.iter().map(|&m| follow(views, rep, m, levels, dims[m].kind.levels())).collect();
                 settings.push(SettingCluster { members, levels, follow });
-            } else if matches!(config.edges_at, EdgesAt::Actions | EdgesAt::ActionsAndChanges) {
+            } else if by_actions {
                 let mut edges: Vec<f64> = Vec::new();
                 // The samples in the order of this cue, once for every label: where they tie on
                 // the cue, their order does not matter to the splits, which fall only between
                 // values.
-                let mut by_cue: Vec<&Sample> = kept.to_vec();
-                by_cue.sort_by(|a, b| a.cue[rep].total_cmp(&b.cue[rep]));
-                for d in (0..n).filter(|&d| dims[d].kind.is_setting()) {
-                    let left_at = |s: &Sample| s.chosen_at(d).max(0.0) as usize;
-                    let changed = |s: &Sample| s.changes.iter().find(|c| c.0 == d).map_or(0, |c| 1 + c.1);
-                    let labels: &[&dyn Fn(&Sample) -> usize] =
-                        if config.edges_at == EdgesAt::Actions { &[&left_at] } else { &[&left_at, &changed] };
-                    for label in labels {
-                        let points: Vec<(f64, usize)> = by_cue.iter().map(|s| (s.cue[rep], label(s))).collect();
-                        mdl_splits(&points, &mut edges);
-                    }
+                let mut by_cue: Vec<(f64, usize)> = kept.iter().enumerate().map(|(i, s)| (s.cue[rep], i)).collect();
+                by_cue.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let runs = Runs::of(by_cue.iter().map(|p| p.0));
+                for label in labels.iter().flat_map(|of_setting| &of_setting[..label_kinds]) {
+                    let classes = label.iter().max().map_or(1, |m| m + 1);
+                    let counts = runs.counts(classes, by_cue.iter().map(|&(_, i)| label[i]));
+                    split_runs(&runs.values, &counts, classes, &mut edges);
                 }
                 edges.sort_by(f64::total_cmp);
                 edges.dedup();
@@ -225,21 +235,64 @@ impl Abstraction {
 /// The cut points of `points` (value, class; sorted by value) by recursive minimum-entropy
 /// splits, each accepted only if its information gain passes Fayyad and Irani's (1993) MDL
 /// criterion: gain > (log2(n − 1) + log2(3^k − 2) − (k·E − k1·E1 − k2·E2)) / n. A cut lies midway
-/// between the two values it separates.
+/// between the two values it separates. (`Abstraction::partition` counts its runs itself.)
+#[cfg(test)]
 fn mdl_splits(points: &[(f64, usize)], edges: &mut Vec<f64>) {
-    let n = points.len();
-    if n < 2 {
-        return;
-    }
+    let runs = Runs::of(points.iter().map(|p| p.0));
     let classes = points.iter().map(|p| p.1).max().unwrap_or(0) + 1;
-    let count = |part: &[(f64, usize)]| {
+    split_runs(&runs.values, &runs.counts(classes, points.iter().map(|p| p.1)), classes, edges);
+}
+
+/// Sorted values as runs of equal ones: a cut can fall only between two runs, so the splits
+/// count each run's classes once (a year's log: 49,516 samples, a few hundred temperatures).
+struct Runs {
+    /// Each run's value.
+    values: Vec<f64>,
+    /// Each value's run, in order.
+    run_of: Vec<usize>,
+}
+
+impl Runs {
+    fn of(sorted: impl Iterator<Item = f64>) -> Self {
+        let (mut values, mut run_of): (Vec<f64>, Vec<usize>) = (Vec::new(), Vec::new());
+        for value in sorted {
+            // As the splits compare: a value not equal to the one before (NaN to NaN too)
+            // starts a run.
+            if values.last().is_none_or(|&last| last != value) {
+                values.push(value);
+            }
+            run_of.push(values.len() - 1);
+        }
+        Self { values, run_of }
+    }
+
+    /// How many of each run's values have each class, `[run · classes + class]`, the classes
+    /// given in the values' order.
+    fn counts(&self, classes: usize, labels: impl Iterator<Item = usize>) -> Vec<usize> {
+        let mut counts = vec![0; self.values.len() * classes];
+        for (&run, label) in self.run_of.iter().zip(labels) {
+            counts[run * classes + label] += 1;
+        }
+        counts
+    }
+}
+
+/// [`mdl_splits`] on runs of values (`counts[run · classes + class]`): the same cuts, by the
+/// same sums — at each cut the classes counted on each side are those of its points.
+fn split_runs(values: &[f64], counts: &[usize], classes: usize, edges: &mut Vec<f64>) {
+    let runs = values.len();
+    let count = |part: &[usize]| {
         let mut c = vec![0usize; classes];
-        for p in part {
-            c[p.1] += 1;
+        for run in part.chunks(classes) {
+            c.iter_mut().zip(run).for_each(|(c, r)| *c += r);
         }
         c
     };
-    let total = count(points);
+    let total = count(counts);
+    let n: usize = total.iter().sum();
+    if n < 2 {
+        return;
+    }
     let entropy = |c: &[usize], m: usize| -> f64 {
         c.iter().filter(|&&x| x > 0).map(|&x| x as f64 / m as f64).map(|p| -p * p.log2()).sum()
     };
@@ -247,29 +300,30 @@ fn mdl_splits(points: &[(f64, usize)], edges: &mut Vec<f64>) {
     let whole = entropy(&total, n);
     let mut left = vec![0usize; classes];
     let mut right = total.clone();
-    let mut best: Option<(f64, usize)> = None;
-    for i in 1..n {
-        left[points[i - 1].1] += 1;
-        right[points[i - 1].1] -= 1;
-        if points[i - 1].0 == points[i].0 {
-            continue;
-        }
+    let mut i = 0;
+    // (entropy of the split, the run it starts the high side at, points below)
+    let mut best: Option<(f64, usize, usize)> = None;
+    for r in 1..runs {
+        let run = &counts[(r - 1) * classes..r * classes];
+        left.iter_mut().zip(run).for_each(|(l, k)| *l += k);
+        right.iter_mut().zip(run).for_each(|(h, k)| *h -= k);
+        i += run.iter().sum::<usize>();
         let split = (i as f64 * entropy(&left, i) + (n - i) as f64 * entropy(&right, n - i)) / n as f64;
         if best.is_none_or(|b| split < b.0) {
-            best = Some((split, i));
+            best = Some((split, r, i));
         }
     }
-    let Some((split, i)) = best else { return };
-    let left = count(&points[..i]);
-    let right = count(&points[i..]);
+    let Some((split, r, i)) = best else { return };
+    let left = count(&counts[..r * classes]);
+    let right = count(&counts[r * classes..]);
     let (k, k1, k2) = (distinct(&total), distinct(&left), distinct(&right));
     let delta = (3f64.powf(k) - 2.0).log2() - (k * whole - k1 * entropy(&left, i) - k2 * entropy(&right, n - i));
     if whole - split <= ((n as f64 - 1.0).log2() + delta) / n as f64 {
         return;
     }
-    edges.push((points[i - 1].0 + points[i].0) / 2.0);
-    mdl_splits(&points[..i], edges);
-    mdl_splits(&points[i..], edges);
+    edges.push((values[r - 1] + values[r]) / 2.0);
+    split_runs(&values[..r], &counts[..r * classes], classes, edges);
+    split_runs(&values[r..], &counts[r * classes..], classes, edges);
 }
 
 /// The root of `d` in the union-find forest, compressing the path.

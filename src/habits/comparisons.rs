@@ -28,30 +28,40 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
     // First the comparisons by what poses them — the cue bins, the settings chosen, the setting
     // changed, its other level and whether it is held to the margin — each with the first
     // sample that asks it and how many do. Samples at one cue bin with one choice pose the
-    // same comparisons, and are rolled out once. Counted first, the rows are then written into
-    // one allocation of their number, not grown (a copy of every row at each doubling).
-    // With cells cut on the level found, what the occupant met is asked about too.
+    // same comparisons, and are rolled out once: they are grouped first, one key a sample and
+    // not one for each comparison it poses (a year's log: 49,516 samples, 2 million
+    // comparisons asked, whose keys' hashing was a fifth of its learn). Where what they met
+    // decides how a comparison is held (`weak_agreeable`) or what it is (cells cut on the level
+    // found), it is part of the key; two groups that differ only in it then pose some
+    // comparisons twice, and the second is taken back below, as any comparison posed before.
+    // Counted first, the rows are then written into one allocation of their number, not grown
+    // (a copy of every row at each doubling).
     let reads_found = model.basis.reads_found();
-    type Asked = (Vec<usize>, Vec<usize>, Vec<usize>, usize, usize, bool);
-    let mut asked: Map<Asked, usize> = Map::default();
-    // (sample, setting, other level, held to the margin, times asked)
-    let mut asks: Vec<(usize, usize, usize, bool, f64)> = Vec::new();
+    // (cue bins, settings chosen, settings met where they count)
+    type Group<'a> = (&'a [usize], &'a [usize], &'a [usize]);
+    let mut groups: Map<Group<'_>, usize> = Map::default();
+    // (first sample, samples) of each group, in the order of their first samples.
+    let mut firsts: Vec<(usize, f64)> = Vec::new();
     for (i, [bins, chosen, met]) in asked_by.iter().enumerate() {
-        for s in 0..chosen.len() {
-            for l in (0..model.basis.levels[s]).filter(|&l| l != chosen[s]) {
-                let margin = !config.weak_agreeable || chosen[s] != met[s];
-                let met = if reads_found { met.clone() } else { Vec::new() };
-                match asked.entry((bins.clone(), chosen.clone(), met, s, l, margin)) {
-                    Entry::Occupied(at) => asks[*at.get()].4 += 1.0,
-                    Entry::Vacant(at) => {
-                        at.insert(asks.len());
-                        asks.push((i, s, l, margin, 1.0));
-                    }
-                }
+        let met: &[usize] = if reads_found || config.weak_agreeable { met } else { &[] };
+        match groups.entry((bins, chosen, met)) {
+            Entry::Occupied(at) => firsts[*at.get()].1 += 1.0,
+            Entry::Vacant(at) => {
+                at.insert(firsts.len());
+                firsts.push((i, 1.0));
             }
         }
     }
-    drop(asked);
+    drop(groups);
+    // (sample, setting, other level, held to the margin, times asked)
+    let mut asks: Vec<(usize, usize, usize, bool, f64)> = Vec::new();
+    for &(i, times) in &firsts {
+        let [_, chosen, met] = &asked_by[i];
+        for s in 0..chosen.len() {
+            let margin = !config.weak_agreeable || chosen[s] != met[s];
+            asks.extend((0..model.basis.levels[s]).filter(|&l| l != chosen[s]).map(|l| (i, s, l, margin, times)));
+        }
+    }
     let mut program = Comparisons { rows: SpanRows::new(model.basis.len()), posed: Vec::new() };
     // Comparisons posed so far by a hash of their values' bits (and how each is held), each
     // hash with the comparisons that have it; equal only if every bit is. Keyed by the bits
@@ -70,6 +80,11 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
     // second (the numbers the subtraction gives, bit for bit) and 0 elsewhere, x − x. A home of
     // many objects (more than 64 setting combinations) learns only these two blocks a row.
     let unconditioned = !model.transitions.conditioned && !reads_found;
+    // Each setting's functions at each level, and all of its functions, looked up once.
+    let blocks: Vec<Vec<_>> = (0..model.basis.levels.len())
+        .map(|s| (0..model.basis.levels[s]).map(|l| model.basis.blocks(s, l)).collect())
+        .collect();
+    let spans: Vec<_> = (0..model.basis.levels.len()).map(|s| model.basis.setting_span(s)).collect();
     let mut row = vec![0.0; model.basis.len()];
     let expectations = |bins: &[usize], met: &[usize], levels: &[usize]| model.expectations(bins, met, levels);
     // The chosen settings' μ, of the sample whose comparisons are being written. An
@@ -83,12 +98,11 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         };
         // Written, then taken back if it was posed before.
         if unconditioned {
-            let (from, to) = (model.basis.blocks(s, chosen[s]), model.basis.blocks(s, l));
-            for (from, to) in from.into_iter().zip(to) {
+            for (from, to) in blocks[s][chosen[s]].iter().zip(&blocks[s][l]) {
                 row[from.clone()].copy_from_slice(&mu[from.clone()]);
-                row[to.clone()].iter_mut().zip(&mu[from]).for_each(|(r, m)| *r = 0.0 - m);
+                row[to.clone()].iter_mut().zip(&mu[from.clone()]).for_each(|(r, m)| *r = 0.0 - m);
             }
-            let within = model.basis.setting_span(s);
+            let within = spans[s].clone();
             program.rows.push_within(&row, within.clone());
             row[within].fill(0.0);
         } else {

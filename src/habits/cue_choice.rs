@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use super::behaviour::{JudgeScore, Pairs, judge_on_behaviour};
-use super::learn::{CueChoice, Fits, LearnConfig, LearnReport, Learner, MIN_HELD_OUT_CHANGES, Method};
+use super::learn::{CueChoice, Fits, LearnConfig, LearnReport, Learner, MIN_HELD_OUT_CHANGES, Method, Report};
 use super::state::{DerivedCues, Dimension, dimensions};
 
 /// The derived cues to learn with. Each choice — the clock's cues (time of day and weekday)
@@ -72,7 +72,7 @@ pub(super) fn choose_cues(
         .par_iter()
         .with_max_len(1)
         .map(|&c| {
-            let learned = fit.learn_configured(method, &candidates[c], fits).ok().map(|report| {
+            let learned = fit.learn_configured(method, &candidates[c], fits, Report::ForChoice).ok().map(|report| {
                 let score =
                     judge_on_behaviour(&report.model, &learner.names, &learner.records, split, Pairs::OccupantSeen);
                 (report, score)

@@ -19,7 +19,7 @@ use super::cue_choice::choose_cues;
 use super::footprints::{Sample, samples};
 use super::irl::{IrlError, MarginSolution, Solver, max_margin_of_span_rows};
 use super::model::{HabitModel, IrlHabit};
-use super::regularity::{BehaviourRegularity, RegularityConfig, filter};
+use super::regularity::{BehaviourRegularity, Filtered, RegularityConfig, filter};
 use super::rollouts::Kept;
 use super::state::{DerivedCues, Dimension, View, dimensions, missing, views};
 use super::transitions::{TransitionConfig, Transitions};
@@ -340,7 +340,7 @@ impl Learner {
 
     fn learn_with(&self, method: Method, config: &LearnConfig, fits: Option<&Fits>) -> Result<LearnReport, LearnError> {
         let (chosen, choices) = choose_cues(self, method, config, fits);
-        let mut report = self.learn_configured(method, &chosen, fits)?;
+        let mut report = self.learn_configured(method, &chosen, fits, Report::Whole)?;
         report.config.cues.select = config.cues.select;
         report.cue_choices = choices;
         Ok(report)
@@ -353,8 +353,9 @@ impl Learner {
         method: Method,
         config: &LearnConfig,
         fits: Option<&Fits>,
+        report: Report,
     ) -> Result<LearnReport, LearnError> {
-        let prepared = self.prepare(config)?;
+        let prepared = self.prepare(config, report)?;
         let step_hours = row_spacing_hours(&self.records);
         let inputs = fits.map(|_| FitInputs::of(method, config, step_hours, &prepared));
         let made_before = fits.zip(inputs.as_ref()).and_then(|(fits, inputs)| fits.find(inputs));
@@ -400,8 +401,9 @@ impl Learner {
     }
 
     /// The steps before fitting a model: the log's dimensions and views, the samples, the
-    /// regularity filter (if on) and the clusters of the kept samples.
-    fn prepare(&self, config: &LearnConfig) -> Result<Prepared, LearnError> {
+    /// regularity filter (if on, or for the report's `behaviours`) and the clusters of the kept
+    /// samples.
+    fn prepare(&self, config: &LearnConfig, report: Report) -> Result<Prepared, LearnError> {
         let dims = dimensions(&self.names, &self.records, &config.cues);
         let views = views(&dims, &self.names, &self.records);
         if views.is_empty() {
@@ -414,7 +416,11 @@ impl Learner {
         if all.is_empty() {
             return Err(LearnError::NoSamples { patrols: self.records.len() });
         }
-        let filtered = filter(&dims, &all, &views, &config.regularity);
+        let filtered = if config.filter || report == Report::Whole {
+            filter(&dims, &all, &views, &config.regularity)
+        } else {
+            Filtered { dropped: vec![None; all.len()], behaviours: Vec::new() }
+        };
         let kept: Vec<usize> = (0..all.len()).filter(|&i| !config.filter || filtered.dropped[i].is_none()).collect();
         let kept_samples: Vec<&Sample> = kept.iter().map(|&i| &all[i]).collect();
         let abstraction = Abstraction::partition(&dims, &views, &kept_samples, &config.clusters);
@@ -440,6 +446,17 @@ impl Learner {
         };
         Ok(Prepared { dims, views, samples: all, kept, dropped, counts, behaviours: filtered.behaviours, abstraction })
     }
+}
+
+/// How much of a [`LearnReport`] is wanted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Report {
+    /// All of it.
+    Whole,
+    /// The model and what it was learned with, but not what the regularity filter would make of
+    /// each behaviour where it is off (`behaviours` empty): a derived-cue choice's model is
+    /// scored and dropped, and the filter was a seventh of a year's learn.
+    ForChoice,
 }
 
 /// Fits a model by `method` on the `kept` samples of `views` in `abstraction`.

@@ -100,6 +100,29 @@ impl IrlHabit {
                 }
                 advance(&mut levels, &self.basis.levels);
             }
+        } else if !self.transitions.conditioned {
+            // Setting by setting, as below; the cue model does not read the settings, so μ of
+            // each alternative is μ of the best so far with one setting's functions rewritten
+            // (the same numbers, and V the same sum), not put together again (a year's log:
+            // judging its last quarter asked this 40 times a row, a third of its learn).
+            let rollouts = self.rollouts.get_or_make(|| self.basis.rollouts(&self.transitions, &self.discount));
+            let mut mu = self.expectations(bins, now, now);
+            let value = |mu: &[f64]| -> f64 { mu.iter().zip(&self.weights).map(|(m, w)| m * w).sum() };
+            for s in 0..now.len() {
+                for l in (0..self.basis.levels[s]).filter(|&l| allowed(s, l)) {
+                    let was = best.1[s];
+                    self.basis.move_setting(rollouts, &self.discount, (bins, now), (&best.1, s, l), &mut mu);
+                    let v = value(&mu);
+                    if v > best.0 + TIE {
+                        best.0 = v;
+                        best.1[s] = l;
+                    } else {
+                        let mut moved = best.1.clone();
+                        moved[s] = l;
+                        self.basis.move_setting(rollouts, &self.discount, (bins, now), (&moved, s, was), &mut mu);
+                    }
+                }
+            }
         } else {
             for s in 0..now.len() {
                 for l in (0..self.basis.levels[s]).filter(|&l| allowed(s, l)) {
