@@ -90,8 +90,25 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
     // The chosen settings' μ, of the sample whose comparisons are being written. An
     // alternative's μ is not kept: in a year's log 2 % of them are asked again.
     let mut chosen_mu: Option<(usize, Vec<f64>)> = None;
+    // There, too, a comparison of setting s is its cue bins, s's chosen level and the other
+    // one, whatever the other settings are: one asked again under other settings is the row
+    // already posed, bit for bit, and is not written again (a year's log: most of them). Keyed
+    // by (cue bins' number, s, its chosen level, the other, how it is held); each with the
+    // comparison it was posed as.
+    let mut bins_number: Map<&[usize], usize> = Map::default();
+    let mut posed_as: Map<(usize, usize, usize, usize, bool), usize> = Map::default();
     for &(i, s, l, margin, times) in &asks {
         let [bins, chosen, met] = &asked_by[i];
+        let asked_before = unconditioned.then(|| {
+            let next = bins_number.len();
+            (*bins_number.entry(bins).or_insert(next), s, chosen[s], l, margin)
+        });
+        if let Some(&k) = asked_before.as_ref().and_then(|key| posed_as.get(key)) {
+            if config.count_repeats {
+                program.posed[k].weight += times;
+            }
+            continue;
+        }
         let mu = match &chosen_mu {
             Some((of, mu)) if *of == i => mu,
             _ => &chosen_mu.insert((i, expectations(bins, met, chosen))).1,
@@ -117,17 +134,22 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         let found =
             seen.get(&hashed).and_then(|ks| ks.iter().copied().find(|&k| program.rows.row(k).key().eq(new.key())));
         let weight = if config.count_repeats { times } else { 1.0 };
-        match found {
+        let posed = match found {
             Some(k) => {
                 program.rows.pop();
                 if config.count_repeats {
                     program.posed[k].weight += times;
                 }
+                k
             }
             None => {
                 seen.entry(hashed).or_default().push(program.len());
                 program.posed.push(Posed { weight, margin });
+                program.len() - 1
             }
+        };
+        if let Some(key) = asked_before {
+            posed_as.insert(key, posed);
         }
     }
     program
