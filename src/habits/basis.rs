@@ -273,7 +273,7 @@ impl Basis {
         mu: &mut [f64],
     ) {
         if self.pairs {
-            if self.bins.is_empty() {
+            if self.bins.iter().sum::<usize>() == 0 {
                 mu[self.start(s, l)] = (0..discount.horizon).map(|t| discount.gamma.powi(t as i32)).sum();
             }
             let mut at = self.start(s, l);

@@ -277,8 +277,9 @@ impl Runs {
     }
 }
 
-/// [`mdl_splits`] on runs of values (`counts[run · classes + class]`): the same cuts, by the
-/// same sums — at each cut the classes counted on each side are those of its points.
+/// The recursive MDL splits on runs of sorted values (`counts[run · classes + class]`): each
+/// candidate cut lies between two runs, and the classes counted on each side of it are those of
+/// its points, so the runs give the cuts the points would, by the same sums.
 fn split_runs(values: &[f64], counts: &[usize], classes: usize, edges: &mut Vec<f64>) {
     let runs = values.len();
     let count = |part: &[usize]| {

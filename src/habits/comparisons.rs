@@ -27,7 +27,7 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         .collect();
     // First the comparisons by what poses them — the cue bins, the settings chosen, the setting
     // changed, its other level and whether it is held to the margin — each with the first
-    // sample that asks it and how many do. Samples at one cue bin with one choice pose the
+    // sample of its group and how many the group holds. Samples at one cue bin with one choice pose the
     // same comparisons, and are rolled out once: they are grouped first, one key a sample and
     // not one for each comparison it poses (a year's log: 49,516 samples, 2 million
     // comparisons asked, whose keys' hashing was a fifth of its learn). Where what they met

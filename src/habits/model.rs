@@ -111,15 +111,18 @@ impl IrlHabit {
             for s in 0..now.len() {
                 for l in (0..self.basis.levels[s]).filter(|&l| allowed(s, l)) {
                     let was = best.1[s];
+                    // The level it is at gains nothing over itself.
+                    if l == was {
+                        continue;
+                    }
                     self.basis.move_setting(rollouts, &self.discount, (bins, now), (&best.1, s, l), &mut mu);
+                    best.1[s] = l;
                     let v = value(&mu);
                     if v > best.0 + TIE {
                         best.0 = v;
-                        best.1[s] = l;
                     } else {
-                        let mut moved = best.1.clone();
-                        moved[s] = l;
-                        self.basis.move_setting(rollouts, &self.discount, (bins, now), (&moved, s, was), &mut mu);
+                        self.basis.move_setting(rollouts, &self.discount, (bins, now), (&best.1, s, was), &mut mu);
+                        best.1[s] = was;
                     }
                 }
             }

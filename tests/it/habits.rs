@@ -514,6 +514,43 @@ fn feature_expectations_from_kept_rollouts_are_the_rolled_out_ones() {
 }
 
 #[test]
+fn one_setting_moved_in_mu_is_mu_rolled_out_for_the_new_settings() {
+    // A cue model that does not read the settings (one matrix for all three combinations of
+    // levels), two cue clusters, settings of 2 and 3 levels, pairs and cells (one reading the
+    // level found): μ with setting s rewritten from its level to l must be, bit for bit, μ
+    // put together for the new settings (the greedy search in a big home relies on it).
+    let mut rng = ChaCha8Rng::seed_from_u64(33);
+    let bins = [3, 2];
+    let matrices = bins.iter().map(|&n| vec![random_stochastic(n, &mut rng)]).collect();
+    let transitions = Transitions { setting_levels: vec![2, 3], conditioned: false, matrices };
+    let cells = vec![
+        vec![Cell::whole(&bins)],
+        vec![
+            Cell { low: vec![0, 0], high: vec![1, 1], moves: Vec::new(), found: Some([1, 2]) },
+            Cell { low: vec![2, 0], high: vec![2, 1], moves: Vec::new(), found: None },
+        ],
+    ];
+    let basis = Basis { levels: vec![2, 3], bins: bins.to_vec(), coding: Coding::Bins, pairs: true, cells };
+    let discount = Discount { gamma: 0.8, horizon: 4, step_hours: 0.5 };
+    let kept = basis.rollouts(&transitions, &discount);
+    for cue in [[0, 0], [1, 1], [2, 0]] {
+        for found in [[0, 0], [1, 2]] {
+            for levels in [[0, 0], [0, 2], [1, 1]] {
+                for (s, l) in [(0, 0), (0, 1), (1, 0), (1, 1), (1, 2)] {
+                    let mut mu = basis.expectations_from(&kept, &discount, &cue, &found, &levels);
+                    basis.move_setting(&kept, &discount, (&cue, &found), (&levels, s, l), &mut mu);
+                    let mut moved = levels;
+                    moved[s] = l;
+                    let fresh = basis.expectations(&transitions, &discount, &cue, &found, &moved);
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&mu), bits(&fresh), "{cue:?} found {found:?} {levels:?}, {s} to {l}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
 fn the_transition_model_counts_what_it_saw() {
     let dims = vec![
         Dimension { name: "ac".into(), kind: DimensionKind::Switch },
