@@ -128,19 +128,20 @@ impl Abstraction {
             }
         }
         // Every kept sample's labels for the cut points, per setting dimension: the level it
-        // was left at, then whether and to what it was changed. Read here once, and not once
+        // was left at, then (`ActionsAndChanges`) whether and to what it was changed. Read here once, and not once
         // per cue cluster from each sample's own vectors (a year's log: 49,516 samples, whose
         // scattered reads were a quarter of its learn).
         let by_actions = matches!(config.edges_at, EdgesAt::Actions | EdgesAt::ActionsAndChanges);
-        let labels: Vec<[Vec<usize>; 2]> = (0..n)
+        let changes_too = config.edges_at == EdgesAt::ActionsAndChanges;
+        let labels: Vec<Vec<usize>> = (0..n)
             .filter(|&d| by_actions && dims[d].kind.is_setting())
-            .map(|d| {
+            .flat_map(|d| {
                 let left_at = kept.iter().map(|s| s.chosen_at(d).max(0.0) as usize).collect();
-                let changed = kept.iter().map(|s| s.changes.iter().find(|c| c.0 == d).map_or(0, |c| 1 + c.1)).collect();
-                [left_at, changed]
+                let changed = changes_too
+                    .then(|| kept.iter().map(|s| s.changes.iter().find(|c| c.0 == d).map_or(0, |c| 1 + c.1)).collect());
+                std::iter::once(left_at).chain(changed)
             })
             .collect();
-        let label_kinds = if config.edges_at == EdgesAt::Actions { 1 } else { 2 };
         let mut cues = Vec::new();
         let mut settings = Vec::new();
         for members in groups {
@@ -157,7 +158,7 @@ impl Abstraction {
                 let mut by_cue: Vec<(f64, usize)> = kept.iter().enumerate().map(|(i, s)| (s.cue[rep], i)).collect();
                 by_cue.sort_by(|a, b| a.0.total_cmp(&b.0));
                 let runs = Runs::of(by_cue.iter().map(|p| p.0));
-                for label in labels.iter().flat_map(|of_setting| &of_setting[..label_kinds]) {
+                for label in &labels {
                     let classes = label.iter().max().map_or(1, |m| m + 1);
                     let counts = runs.counts(classes, by_cue.iter().map(|&(_, i)| label[i]));
                     split_runs(&runs.values, &counts, classes, &mut edges);

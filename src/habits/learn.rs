@@ -11,18 +11,17 @@ use std::sync::{Mutex, PoisonError};
 use serde::{Deserialize, Serialize};
 
 use super::baseline::{Match, Memory};
-use super::basis::{Basis, BasisKind, Coding, DiscountConfig};
-use super::cells::{CellConfig, grow, raw_cuts};
+use super::basis::{BasisKind, Coding, DiscountConfig};
+use super::cells::CellConfig;
 use super::clusters::{Abstraction, ClusterConfig};
-use super::comparisons::comparisons;
 use super::cue_choice::choose_cues;
 use super::footprints::{Sample, samples};
-use super::irl::{IrlError, MarginSolution, Solver, max_margin_of_span_rows};
+use super::irl::{IrlError, Solver};
+use super::irl_fit::{IrlFit, fit_irl};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, Filtered, RegularityConfig, filter};
-use super::rollouts::Kept;
 use super::state::{DerivedCues, Dimension, View, dimensions, missing, views};
-use super::transitions::{TransitionConfig, Transitions};
+use super::transitions::TransitionConfig;
 use super::tree::{TreeError, TreeHabit};
 use crate::obslog::ObservationRecord;
 
@@ -504,15 +503,6 @@ struct Prepared {
     abstraction: Abstraction,
 }
 
-/// The max-margin fit of an IRL model: the solution, the comparisons it separated, and the
-/// basis functions in words (all empty for the baseline).
-#[derive(Debug, Clone, Default)]
-struct IrlFit {
-    solution: MarginSolution,
-    comparisons: usize,
-    basis: Vec<String>,
-}
-
 /// Everything a fit is made from. The filter's, the regularity's and the clustering's
 /// parameters act only through the kept samples and the abstraction, so they are left out: two
 /// configs that keep the same samples and cluster alike fit the same model.
@@ -564,44 +554,6 @@ impl Fits {
     fn keep(&self, inputs: FitInputs, made: &(Learned, IrlFit)) {
         self.0.lock().unwrap_or_else(PoisonError::into_inner).push((inputs, made.clone()));
     }
-}
-
-/// Fits the IRL reward on the kept samples: basis functions, the cue transitions, the feature
-/// expectations' comparisons and the max-margin weights.
-fn fit_irl(
-    mut abstraction: Abstraction,
-    views: &[View],
-    kept: &[&Sample],
-    config: &LearnConfig,
-    step_hours: f64,
-) -> Result<(IrlHabit, IrlFit), LearnError> {
-    if config.basis != BasisKind::Pairs && config.cells.raw_cuts {
-        abstraction.add_edges(&raw_cuts(&abstraction, kept, &config.cells));
-    }
-    let mut basis = Basis::of(&abstraction, config.coding);
-    if config.basis != BasisKind::Pairs {
-        basis.cells = grow(&abstraction, kept, &config.cells);
-        basis.pairs = config.basis == BasisKind::Grown;
-    }
-    let transitions = Transitions::fit(&abstraction, views, &config.transitions);
-    let discount = config.discount.per_step(step_hours);
-    let mut model = IrlHabit {
-        abstraction,
-        basis,
-        transitions,
-        discount,
-        weights: Vec::new(),
-        better_by: 0.0,
-        rollouts: Kept::default(),
-    };
-    let program = comparisons(&model, kept, config);
-    let posed = program.len();
-    let solution = max_margin_of_span_rows(program.rows, &program.posed, config.solver)?;
-    model.weights.clone_from(&solution.weights);
-    // Within rounding of t: the support vectors' own gains are t.
-    model.better_by = config.decision * solution.margin.max(0.0) * (1.0 - 1e-6);
-    let basis = model.basis.describe(&model.abstraction);
-    Ok((model, IrlFit { solution, comparisons: posed, basis }))
 }
 
 /// The log's step: the median spacing of its consecutive rows \[h\] (0 for fewer than two).

@@ -7,7 +7,7 @@
 //! samples) → [`regularity`] (irregular behaviour dropped) → [`clusters`] (correlated dimensions
 //! merged, cues discretised) → [`basis`] and [`transitions`] (basis functions, feature
 //! expectations) → [`irl`] (the max-margin cone program) → [`model`] (choosing actions);
-//! [`baseline`] memorises instead; [`learn`] runs them all.
+//! [`baseline`] memorises instead; [`learn`] runs them all (one IRL program's fit in `irl_fit.rs`).
 //!
 //! In: observation records ([`crate::obslog`]). Out: a [`LearnReport`] with the learned model.
 //! The stage depends on [`crate::vocab`] and [`crate::obslog`] only, so it learns from a real
@@ -25,6 +25,7 @@ pub mod decide;
 mod files;
 pub mod footprints;
 pub mod irl;
+mod irl_fit;
 pub mod learn;
 pub mod model;
 pub mod regularity;

@@ -308,30 +308,25 @@ impl Inertia {
 fn cells_that_read_the_level_found_keep_what_the_occupant_leaves_alone() {
     let mut rng = ChaCha8Rng::seed_from_u64(25);
     let log = Inertia::log(1500, &mut rng);
-    let config = |found_level| LearnConfig {
+    let config = LearnConfig {
         filter: false,
         discount: DiscountConfig { gamma_per_hour: 0.81, horizon_hours: 0.5 },
         basis: BasisKind::Cells,
-        cells: habitbot::habits::cells::CellConfig { found_level, supported_only: false, ..Default::default() },
+        cells: habitbot::habits::cells::CellConfig { found_level: true, supported_only: false, ..Default::default() },
         ..LearnConfig::default()
     };
     let mut learner = Learner::new(&names(&["door"]));
     learner.observe(&log);
-    let report = learner.learn(Method::Irl, &config(true)).unwrap();
+    let report = learner.learn(Method::Irl, &config).unwrap();
     assert!(
         report.basis.iter().any(|b| b.contains("& found closed"))
             && report.basis.iter().any(|b| b.contains("& found open")),
         "the cells must be cut on the level found: {:?}",
         report.basis
     );
-    let after_only = learn(&["door"], &log, Method::Irl, &config(false));
-    let (found_wrong, found_mild) = Inertia::decided_otherwise(&report.model, &mut rng, 3000);
-    let (after_wrong, after_mild) = Inertia::decided_otherwise(&after_only, &mut rng, 3000);
-    println!(
-        "decided otherwise: reading the level found {found_wrong:.3} (mild {found_mild:.3}), \
-         the level after only {after_wrong:.3} (mild {after_mild:.3})"
-    );
-    assert!(found_wrong <= 0.05 && found_mild <= 0.05, "with the level found: {found_wrong} (mild {found_mild})");
+    let (wrong, mild) = Inertia::decided_otherwise(&report.model, &mut rng, 3000);
+    println!("decided otherwise than the occupant: {wrong:.3} (at mild cues {mild:.3})");
+    assert!(wrong <= 0.05 && mild <= 0.05, "with the level found: {wrong} (mild {mild})");
 }
 
 #[test]
