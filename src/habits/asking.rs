@@ -9,7 +9,7 @@
 use std::collections::HashMap;
 
 use super::learn::Learned;
-use super::model::{HabitModel, IrlHabit};
+use super::model::{HabitModel, IrlHabit, SettingChoices};
 use super::state::{Belief, Dimension};
 use crate::obslog::ObservationRecord;
 
@@ -47,6 +47,8 @@ pub struct Asking<'m> {
     model: &'m Learned,
     /// IRL's best settings and their gain, by (cue bins, setting levels).
     searched: HashMap<(Vec<usize>, Vec<usize>), BestLevels>,
+    /// Where a search goes setting by setting, each setting's choices.
+    choices: SettingChoices,
 }
 
 /// The best settings (a level per setting cluster) and how much they gain in V.
@@ -55,7 +57,7 @@ type BestLevels = (Vec<usize>, f64);
 impl<'m> Asking<'m> {
     /// A pass of questions to `model`.
     pub fn new(model: &'m Learned) -> Self {
-        Self { model, searched: HashMap::new() }
+        Self { model, searched: HashMap::new(), choices: SettingChoices::default() }
     }
 
     /// The model asked.
@@ -92,7 +94,7 @@ impl<'m> Asking<'m> {
         let (best, gain) = match self.searched.get(&key) {
             Some(found) => found,
             None => {
-                let found = irl.best_levels_at(&key.0, &key.1);
+                let found = irl.best_levels_with(&key.0, &key.1, &mut self.choices);
                 self.searched.entry(key).or_insert(found)
             }
         };

@@ -96,6 +96,18 @@ pub enum BasisKind {
     Cells,
 }
 
+/// The probability of each setting cluster's cells at each step of the roll-out from one cue,
+/// each made when first read ([`Basis::cell_steps`]): writing a setting's functions at several
+/// levels, or for several alternatives at one cue, reads the same ones (judging a year's log:
+/// half of its learn made them again). Valid for one cue's bins only (and, for a cue model
+/// that reads the settings, one combination of them).
+#[derive(Debug, Clone)]
+pub struct CellSteps {
+    horizon: usize,
+    /// Per setting cluster, cell j's at step t at `j · horizon + t`; NaN: not made yet.
+    p: Vec<Vec<f64>>,
+}
+
 /// The basis: which index each (setting cluster, level, cue cluster, bin) has, then each
 /// (setting cluster, level, cell).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -198,7 +210,7 @@ impl Basis {
                 Rollout::new(transitions, discount, self.coding, keep_steps, (c, self.bins[c], cue_bins[c]), levels)
             })
             .collect();
-        self.put_together(|c| &rollouts[c], discount, found, levels)
+        self.put_together(|c| &rollouts[c], discount, &mut self.cell_steps(discount), found, levels)
     }
 
     /// Every roll-out [`Self::expectations_from`] can be asked for.
@@ -216,7 +228,38 @@ impl Basis {
         found: &[usize],
         levels: &[usize],
     ) -> Vec<f64> {
-        self.put_together(|c| rollouts.get(c, cue_bins[c], levels), discount, found, levels)
+        let mut steps = self.cell_steps(discount);
+        self.expectations_with(rollouts, discount, &mut steps, (cue_bins, found, levels))
+    }
+
+    /// [`Self::expectations_from`] keeping the cells' probabilities it made in `steps` (made by
+    /// [`Self::cell_steps`] for these cue bins, or kept from a question at the same ones) for
+    /// the next questions at the same cue.
+    pub fn expectations_with(
+        &self,
+        rollouts: &Rollouts,
+        discount: &Discount,
+        steps: &mut CellSteps,
+        (cue_bins, found, levels): (&[usize], &[usize], &[usize]),
+    ) -> Vec<f64> {
+        self.put_together(|c| rollouts.get(c, cue_bins[c], levels), discount, steps, found, levels)
+    }
+
+    /// Room for the cells' probabilities at each step of one cue's roll-out, none made yet.
+    pub fn cell_steps(&self, discount: &Discount) -> CellSteps {
+        CellSteps {
+            horizon: discount.horizon,
+            p: self.cells.iter().map(|c| vec![f64::NAN; c.len() * discount.horizon]).collect(),
+        }
+    }
+
+    /// The cue clusters setting cluster `s`'s functions read: every one with the pairs, else
+    /// those some cell of s cuts (the others' bins change none of its functions).
+    pub fn clusters_read(&self, s: usize) -> Vec<usize> {
+        let cells = self.cells.get(s).map_or(&[][..], Vec::as_slice);
+        (0..self.bins.len())
+            .filter(|&c| self.pairs || cells.iter().any(|cell| cell.low[c] != 0 || cell.high[c] + 1 != self.bins[c]))
+            .collect()
     }
 
     /// Whether some cell is cut on the level its setting was found at (then μ depends on it,
@@ -233,12 +276,13 @@ impl Basis {
         &self,
         rollout: impl Fn(usize) -> &'a Rollout,
         discount: &Discount,
+        steps: &mut CellSteps,
         found: &[usize],
         levels: &[usize],
     ) -> Vec<f64> {
         let mut mu = vec![0.0; self.len()];
         for (s, &l) in levels.iter().enumerate() {
-            self.write_setting(&rollout, discount, (s, found[s], l), &mut mu);
+            self.write_setting(&rollout, discount, steps, (s, found[s], l), &mut mu);
         }
         mu
     }
@@ -250,8 +294,7 @@ impl Basis {
     /// roll-out for all of them; a model whose cue model reads them must roll out anew).
     pub fn move_setting(
         &self,
-        rollouts: &Rollouts,
-        discount: &Discount,
+        (rollouts, discount, steps): (&Rollouts, &Discount, &mut CellSteps),
         (cue_bins, found): (&[usize], &[usize]),
         (levels, s, to): (&[usize], usize, usize),
         mu: &mut [f64],
@@ -259,16 +302,32 @@ impl Basis {
         for block in self.blocks(s, levels[s]) {
             mu[block].fill(0.0);
         }
-        self.write_setting(&|c| rollouts.get(c, cue_bins[c], levels), discount, (s, found[s], to), mu);
+        self.setting_expectations((rollouts, discount, steps), (cue_bins, levels), (s, found[s], to), mu);
+    }
+
+    /// Writes setting cluster `s`'s functions, found at level `found` and set to `l`, into `mu`
+    /// (zero there before): the numbers [`Self::expectations_from`] gives them, rolled out
+    /// from cue bins `cue_bins` under settings `levels`. Where the cue model does not read the
+    /// settings, they are all of μ that depends on s, whatever the other settings are.
+    pub fn setting_expectations(
+        &self,
+        (rollouts, discount, steps): (&Rollouts, &Discount, &mut CellSteps),
+        (cue_bins, levels): (&[usize], &[usize]),
+        (s, found, l): (usize, usize, usize),
+        mu: &mut [f64],
+    ) {
+        self.write_setting(&|c| rollouts.get(c, cue_bins[c], levels), discount, steps, (s, found, l), mu);
     }
 
     /// Writes the functions of setting cluster `s`, found at level `found` and set to `l`, into
     /// `mu`: the pairs' occupancies and the cells' sums Σ_t γ^t P(cue_t ∈ cell), the clusters'
-    /// distributions at step t taken as independent.
+    /// distributions at step t taken as independent (each cell's, at each step, taken from
+    /// `steps` where made before, and kept there).
     fn write_setting<'a>(
         &self,
         rollout: &impl Fn(usize) -> &'a Rollout,
         discount: &Discount,
+        steps: &mut CellSteps,
         (s, found, l): (usize, usize, usize),
         mu: &mut [f64],
     ) {
@@ -284,22 +343,41 @@ impl Basis {
         }
         let Some(cells) = self.cells.get(s) else { return };
         let start = self.cell_start(s, l);
-        let mut at_step: Vec<&[f64]> = Vec::with_capacity(self.bins.len());
-        for (j, cell) in cells.iter().enumerate() {
-            let mut weight = 1.0;
-            let mut sum = 0.0;
-            for t in 0..discount.horizon {
-                if t > 0 {
-                    weight *= discount.gamma;
-                }
-                if !cell.found_at(if t == 0 { found } else { l }) {
-                    continue;
-                }
-                at_step.clear();
-                at_step.extend((0..self.bins.len()).map(|c| rollout(c).steps[t].as_slice()));
-                sum += weight * cell.probability(&at_step);
+        let sums = &mut mu[start..start + cells.len()];
+        sums.fill(0.0);
+        debug_assert_eq!(steps.horizon, discount.horizon);
+        let made = &mut steps.p[s];
+        // The cells whose probability is made at a step, and their products so far: made
+        // cluster by cluster for all of them at once (each cell's product in the clusters'
+        // order, as [`Cell::probability`] takes it, but no cell waits on its own last product).
+        let (mut making, mut products) = (Vec::with_capacity(cells.len()), Vec::with_capacity(cells.len()));
+        let mut weight = 1.0;
+        for t in 0..discount.horizon {
+            if t > 0 {
+                weight *= discount.gamma;
             }
-            mu[start + j] = sum;
+            let level = if t == 0 { found } else { l };
+            let at = |j: usize| j * discount.horizon + t;
+            making.clear();
+            making.extend((0..cells.len()).filter(|&j| cells[j].found_at(level) && made[at(j)].is_nan()));
+            if !making.is_empty() {
+                products.clear();
+                products.resize(making.len(), 1.0);
+                for c in 0..self.bins.len() {
+                    let (p, total) = (rollout(c).steps[t].as_slice(), rollout(c).totals[t]);
+                    for (product, &j) in products.iter_mut().zip(&making) {
+                        *product *= cells[j].factor(c, p, total);
+                    }
+                }
+                for (&product, &j) in products.iter().zip(&making) {
+                    made[at(j)] = product;
+                }
+            }
+            for (j, (sum, cell)) in sums.iter_mut().zip(cells).enumerate() {
+                if cell.found_at(level) {
+                    *sum += weight * made[at(j)];
+                }
+            }
         }
     }
 

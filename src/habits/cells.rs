@@ -103,9 +103,17 @@ impl Cell {
     }
 
     /// The probability that the cue lies in it when each cluster's bin is distributed as
-    /// `p[c]`, the clusters independently (as the cue model moves them).
-    pub fn probability(&self, p: &[&[f64]]) -> f64 {
-        p.iter().enumerate().map(|(c, pc)| pc[self.low[c]..=self.high[c]].iter().sum::<f64>()).product()
+    /// `p[c].0`, the clusters independently (as the cue model moves them): the product of the
+    /// clusters' [`Self::factor`]s, in their order; `p[c].1` is the sum of all of `p[c].0`.
+    pub fn probability(&self, p: &[(&[f64], f64)]) -> f64 {
+        p.iter().enumerate().map(|(c, &(pc, total))| self.factor(c, pc, total)).product()
+    }
+
+    /// The probability that cue cluster `c`, its bin distributed as `p` (summing to `total`),
+    /// lies in the cell's range of it: `total` where the cell spans the whole cluster (most
+    /// do: a cell cuts a few), summed once for all cells.
+    pub fn factor(&self, c: usize, p: &[f64], total: f64) -> f64 {
+        if self.low[c] == 0 && self.high[c] + 1 == p.len() { total } else { p[self.low[c]..=self.high[c]].iter().sum() }
     }
 }
 
@@ -186,19 +194,31 @@ fn leaves(
     config: &CellConfig,
     features: impl Fn(&Sample) -> Vec<f64>,
 ) -> Vec<Vec<Leaf>> {
-    let points: Vec<Point> = samples
-        .iter()
-        .map(|s| Point {
-            features: features(s),
-            found: abstraction.setting_levels(&s.cue),
-            chosen: abstraction.setting_levels(&s.chosen()),
-        })
-        .collect();
-    let all: Vec<usize> = (0..points.len()).collect();
+    let mut columns: Vec<Vec<f64>> = Vec::new();
+    for (m, sample) in samples.iter().enumerate() {
+        for (c, value) in features(sample).into_iter().enumerate() {
+            if m == 0 {
+                columns.push(Vec::with_capacity(samples.len()));
+            }
+            columns[c].push(value);
+        }
+    }
+    let levels_of = |values: &[f64]| abstraction.setting_levels(values);
+    let found: Vec<Vec<usize>> = samples.iter().map(|s| levels_of(&s.cue)).collect();
+    let chosen: Vec<Vec<usize>> = samples.iter().map(|s| levels_of(&s.chosen())).collect();
+    let all: Vec<usize> = (0..samples.len()).collect();
     (0..abstraction.settings.len())
         .map(|s| {
             let levels = abstraction.settings[s].levels;
-            let grower = Grower { points: &points, setting: s, levels, config };
+            let found: Vec<usize> = found.iter().map(|f| f[s]).collect();
+            let grower = Grower {
+                columns: &columns,
+                found_column: found.iter().map(|&l| l as f64).collect(),
+                found,
+                chosen: chosen.iter().map(|c| c[s]).collect(),
+                levels,
+                config,
+            };
             let mut out = Vec::new();
             grower.split(&all, &mut Vec::new(), config.depth, &mut out);
             out
@@ -206,37 +226,34 @@ fn leaves(
         .collect()
 }
 
-/// One sample as the trees see it.
-struct Point {
-    /// What it is cut on.
-    features: Vec<f64>,
-    /// The settings' levels at its cue.
-    found: Vec<usize>,
-    /// The levels the occupant left them at.
-    chosen: Vec<usize>,
-}
-
-/// The samples, and the setting whose tree is grown.
+/// The samples as one setting cluster's tree sees them: a column per feature (read at the
+/// samples a node holds, in order: one array, not a vector per sample), and the setting's
+/// levels.
 struct Grower<'a> {
-    points: &'a [Point],
-    setting: usize,
+    /// What the samples are cut on, `columns[feature][sample]`.
+    columns: &'a [Vec<f64>],
+    /// The level the setting was found at, as a feature.
+    found_column: Vec<f64>,
+    /// The level the setting was found at, each sample.
+    found: Vec<usize>,
+    /// The level the occupant left it at.
+    chosen: Vec<usize>,
     levels: usize,
     config: &'a CellConfig,
 }
 
 impl Grower<'_> {
-    /// Point `m`'s feature `c`: one of its features, or past them the level its setting was
+    /// Sample `m`'s feature `c`: one of its features, or past them the level its setting was
     /// found at.
     fn feature(&self, m: usize, c: usize) -> f64 {
-        let point = &self.points[m];
-        point.features.get(c).copied().unwrap_or(point.found[self.setting] as f64)
+        self.columns.get(c).unwrap_or(&self.found_column)[m]
     }
 
     /// How many of `members` chose each level.
     fn counts(&self, members: &[usize]) -> Vec<usize> {
         let mut counts = vec![0usize; self.levels];
         for &m in members {
-            counts[self.points[m].chosen[self.setting]] += 1;
+            counts[self.chosen[m]] += 1;
         }
         counts
     }
@@ -245,19 +262,14 @@ impl Grower<'_> {
     fn moves(&self, members: &[usize]) -> Vec<Vec<usize>> {
         let mut moves = vec![vec![0usize; self.levels]; self.levels];
         for &m in members {
-            moves[self.points[m].found[self.setting]][self.points[m].chosen[self.setting]] += 1;
+            moves[self.found[m]][self.chosen[m]] += 1;
         }
         moves
     }
 
     /// Gini impurity of the chosen levels of `members`, times their number (so that sides add).
     fn weighted_gini(&self, members: &[usize]) -> f64 {
-        let counts = self.counts(members);
-        let n = members.len() as f64;
-        if n == 0.0 {
-            return 0.0;
-        }
-        n - counts.iter().map(|&k| (k * k) as f64).sum::<f64>() / n
+        weighted_gini(&self.counts(members), members.len())
     }
 
     /// Cuts `members` (reached by `path`) while a cut lowers the impurity, the leaves into `out`.
@@ -269,20 +281,32 @@ impl Grower<'_> {
             return;
         }
         // The best cut (feature, value), the first of equals: midway between two values held.
-        let features = self.points.first().map_or(0, |p| p.features.len()) + usize::from(self.config.found_level);
+        let features = self.columns.len() + usize::from(self.config.found_level);
         let mut best: Option<(f64, usize, f64)> = None;
+        let all = self.counts(members);
         for c in 0..features {
-            // A value not known (not finite) is no place to cut; its sample goes to the high side.
-            let mut values: Vec<f64> = members.iter().map(|&m| self.feature(m, c)).filter(|v| v.is_finite()).collect();
-            values.sort_by(f64::total_cmp);
+            // A value not known (not finite) is no place to cut; its sample goes to the high side
+            // (NaN is never ≤ a cut, −∞ always is). The cuts are swept in order over the
+            // samples sorted by value: each side's counts are those of a partition at the cut.
+            let mut sorted: Vec<(f64, usize)> =
+                members.iter().map(|&m| (self.feature(m, c), self.chosen[m])).filter(|(v, _)| !v.is_nan()).collect();
+            // Equal values' order is no matter: the sweep counts them all at once.
+            sorted.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            let mut values: Vec<f64> = sorted.iter().map(|p| p.0).filter(|v| v.is_finite()).collect();
             values.dedup();
+            let (mut low, mut below) = (vec![0usize; self.levels], 0);
             for pair in values.windows(2) {
                 let at = 0.5 * (pair[0] + pair[1]);
-                let (low, high): (Vec<usize>, Vec<usize>) = members.iter().partition(|&&m| self.feature(m, c) <= at);
-                if low.len() < min || high.len() < min {
+                while below < sorted.len() && sorted[below].0 <= at {
+                    low[sorted[below].1] += 1;
+                    below += 1;
+                }
+                let above = members.len() - below;
+                if below < min || above < min {
                     continue;
                 }
-                let impurity = self.weighted_gini(&low) + self.weighted_gini(&high);
+                let high: Vec<usize> = all.iter().zip(&low).map(|(a, l)| a - l).collect();
+                let impurity = weighted_gini(&low, below) + weighted_gini(&high, above);
                 if best.is_none_or(|b| impurity < b.0 - 1e-12) {
                     best = Some((impurity, c, at));
                 }
@@ -299,4 +323,14 @@ impl Grower<'_> {
             path.pop();
         }
     }
+}
+
+/// Gini impurity of `n` samples that chose the levels `counts` times each, times n (so that
+/// sides add).
+fn weighted_gini(counts: &[usize], n: usize) -> f64 {
+    if n == 0 {
+        return 0.0;
+    }
+    let n = n as f64;
+    n - counts.iter().map(|&k| (k * k) as f64).sum::<f64>() / n
 }

@@ -75,33 +75,38 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         hasher.finish()
     };
     // Where the cue model does not read the settings, a cue cluster rolls out alike under any
-    // settings, and μ of the alternative is μ of the choice with setting s's functions moved
-    // from its chosen level to the other: the comparison is +μ on the first block, 0 − μ on the
-    // second (the numbers the subtraction gives, bit for bit) and 0 elsewhere, x − x. A home of
-    // many objects (more than 64 setting combinations) learns only these two blocks a row.
-    let unconditioned = !model.transitions.conditioned && !reads_found;
-    // Each setting's functions at each level, and all of its functions, looked up once.
-    let blocks: Vec<Vec<_>> = (0..model.basis.levels.len())
-        .map(|s| (0..model.basis.levels[s]).map(|l| model.basis.blocks(s, l)).collect())
-        .collect();
+    // settings, and μ of the alternative differs from μ of the choice only in setting s's
+    // functions (they read s's level set and found, nothing else): the comparison is the
+    // choice's minus the alternative's there — the numbers the whole subtraction gives, bit
+    // for bit — and 0 elsewhere, x − x. A home of many objects (more than 64 setting
+    // combinations) learns only that span a row, and writes only it (a year's log with cells
+    // that read the level found: three quarters of its learn went into whole μ of alternatives).
+    let unconditioned = !model.transitions.conditioned;
     let spans: Vec<_> = (0..model.basis.levels.len()).map(|s| model.basis.setting_span(s)).collect();
     let mut row = vec![0.0; model.basis.len()];
+    // The alternative's functions of the setting changed (zero elsewhere).
+    let mut alternative_part = vec![0.0; model.basis.len()];
     let expectations = |bins: &[usize], met: &[usize], levels: &[usize]| model.expectations(bins, met, levels);
     // The chosen settings' μ, of the sample whose comparisons are being written. An
     // alternative's μ is not kept: in a year's log 2 % of them are asked again.
     let mut chosen_mu: Option<(usize, Vec<f64>)> = None;
+    // The cells' probabilities at that sample's cue, made for its μ and read again by its
+    // alternatives'.
+    let mut steps = model.basis.cell_steps(&model.discount);
     // There, too, a comparison of setting s is its cue bins, s's chosen level and the other
-    // one, whatever the other settings are: one asked again under other settings is the row
-    // already posed, bit for bit, and is not written again (a year's log: most of them). Keyed
-    // by (cue bins' number, s, its chosen level, the other, how it is held); each with the
-    // comparison it was posed as.
+    // one (and, with cells cut on it, the level s was found at), whatever the other settings
+    // are: one asked again under other settings is the row already posed, bit for bit, and is
+    // not written again (a year's log: most of them). Keyed by (cue bins' number, s, its level
+    // found where read, its chosen level, the other, how it is held); each with the comparison
+    // it was posed as.
     let mut bins_number: Map<&[usize], usize> = Map::default();
-    let mut posed_as: Map<(usize, usize, usize, usize, bool), usize> = Map::default();
+    let mut posed_as: Map<(usize, usize, usize, usize, usize, bool), usize> = Map::default();
     for &(i, s, l, margin, times) in &asks {
         let [bins, chosen, met] = &asked_by[i];
         let asked_before = unconditioned.then(|| {
             let next = bins_number.len();
-            (*bins_number.entry(bins).or_insert(next), s, chosen[s], l, margin)
+            let found = if reads_found { met[s] } else { 0 };
+            (*bins_number.entry(bins).or_insert(next), s, found, chosen[s], l, margin)
         });
         if let Some(&k) = asked_before.as_ref().and_then(|key| posed_as.get(key)) {
             if config.count_repeats {
@@ -111,17 +116,23 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         }
         let mu = match &chosen_mu {
             Some((of, mu)) if *of == i => mu,
-            _ => &chosen_mu.insert((i, expectations(bins, met, chosen))).1,
+            _ => {
+                steps = model.basis.cell_steps(&model.discount);
+                &chosen_mu.insert((i, model.expectations_with(&mut steps, (bins, met, chosen)))).1
+            }
         };
         // Written, then taken back if it was posed before.
         if unconditioned {
-            for (from, to) in blocks[s][chosen[s]].iter().zip(&blocks[s][l]) {
-                row[from.clone()].copy_from_slice(&mu[from.clone()]);
-                row[to.clone()].iter_mut().zip(&mu[from.clone()]).for_each(|(r, m)| *r = 0.0 - m);
-            }
             let within = spans[s].clone();
+            model.setting_expectations(&mut steps, (bins, chosen), (s, met[s], l), &mut alternative_part);
+            for ((r, m), a) in
+                row[within.clone()].iter_mut().zip(&mu[within.clone()]).zip(&alternative_part[within.clone()])
+            {
+                *r = m - a;
+            }
             program.rows.push_within(&row, within.clone());
-            row[within].fill(0.0);
+            row[within.clone()].fill(0.0);
+            alternative_part[within].fill(0.0);
         } else {
             let mut other = chosen.clone();
             other[s] = l;

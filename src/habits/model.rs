@@ -8,9 +8,11 @@
 //! expectations of holding those settings from the current cue; it changes something only when
 //! that beats leaving the home as it is.
 
+use std::collections::HashMap;
+
 use serde::{Deserialize, Serialize};
 
-use super::basis::{Basis, Discount};
+use super::basis::{Basis, CellSteps, Discount};
 use super::cells::Cell;
 use super::clusters::Abstraction;
 use super::rollouts::Kept;
@@ -64,6 +66,35 @@ impl IrlHabit {
         self.basis.expectations_from(rollouts, &self.discount, cue_bins, found, levels)
     }
 
+    /// Setting cluster `s`'s part of μ, found at level `found` and set to `l`, from cue bins
+    /// `cue_bins`, written into `mu` (zero there before): for a cue model that does not read
+    /// the settings, whose roll-outs are alike under any settings (`levels`, whatever they are).
+    pub(super) fn setting_expectations(
+        &self,
+        steps: &mut CellSteps,
+        (cue_bins, levels): (&[usize], &[usize]),
+        (s, found, l): (usize, usize, usize),
+        mu: &mut [f64],
+    ) {
+        debug_assert!(!self.transitions.conditioned);
+        let rollouts = self.rollouts();
+        self.basis.setting_expectations((rollouts, &self.discount, steps), (cue_bins, levels), (s, found, l), mu);
+    }
+
+    /// [`Self::expectations`], the cells' probabilities kept in `steps` (of these cue bins).
+    pub(super) fn expectations_with(
+        &self,
+        steps: &mut CellSteps,
+        (cue_bins, found, levels): (&[usize], &[usize], &[usize]),
+    ) -> Vec<f64> {
+        self.basis.expectations_with(self.rollouts(), &self.discount, steps, (cue_bins, found, levels))
+    }
+
+    /// The cue model's roll-outs, made at the first question.
+    fn rollouts(&self) -> &super::rollouts::Rollouts {
+        self.rollouts.get_or_make(|| self.basis.rollouts(&self.transitions, &self.discount))
+    }
+
     /// V = ω·μ of putting the settings found at `found` to `levels` and holding them, from cue
     /// bins `cue_bins`.
     pub fn value(&self, cue_bins: &[usize], found: &[usize], levels: &[usize]) -> f64 {
@@ -81,14 +112,23 @@ impl IrlHabit {
     /// [`Self::best_levels`] of a state with cue bins `bins` and settings at levels `now`: all
     /// the answer depends on.
     pub fn best_levels_at(&self, bins: &[usize], now: &[usize]) -> (Vec<usize>, f64) {
+        self.best_levels_with(bins, now, &mut SettingChoices::default())
+    }
+
+    /// [`Self::best_levels_at`], each setting's choice kept in `choices` for the next states
+    /// asked that share what it depends on (one pass of questions to this model).
+    pub fn best_levels_with(&self, bins: &[usize], now: &[usize], choices: &mut SettingChoices) -> (Vec<usize>, f64) {
         // Each setting's cell at this cue (none without cells).
         let cell: Vec<Option<&Cell>> = (0..now.len())
             .map(|s| self.basis.cells.get(s).and_then(|cells| cells.iter().find(|c| c.holds_found(bins, Some(now[s])))))
             .collect();
         let allowed = |s: usize, l: usize| l == now[s] || cell[s].is_none_or(|c| c.allows(now[s], l));
+        let combos: usize = self.basis.levels.iter().product();
+        if combos > MAX_ENUMERATED && !self.transitions.conditioned {
+            return self.best_levels_setting_by_setting(bins, now, allowed, choices);
+        }
         let current = self.value(bins, now, now);
         let mut best = (current, now.to_vec());
-        let combos: usize = self.basis.levels.iter().product();
         if combos <= MAX_ENUMERATED {
             let mut levels = vec![0; now.len()];
             for _ in 0..combos {
@@ -100,33 +140,8 @@ impl IrlHabit {
                 }
                 advance(&mut levels, &self.basis.levels);
             }
-        } else if !self.transitions.conditioned {
-            // Setting by setting, as below; the cue model does not read the settings, so μ of
-            // each alternative is μ of the best so far with one setting's functions rewritten
-            // (the same numbers, and V the same sum), not put together again (a year's log:
-            // judging its last quarter asked this 40 times a row, a third of its learn).
-            let rollouts = self.rollouts.get_or_make(|| self.basis.rollouts(&self.transitions, &self.discount));
-            let mut mu = self.expectations(bins, now, now);
-            let value = |mu: &[f64]| -> f64 { mu.iter().zip(&self.weights).map(|(m, w)| m * w).sum() };
-            for s in 0..now.len() {
-                for l in (0..self.basis.levels[s]).filter(|&l| allowed(s, l)) {
-                    let was = best.1[s];
-                    // The level it is at gains nothing over itself.
-                    if l == was {
-                        continue;
-                    }
-                    self.basis.move_setting(rollouts, &self.discount, (bins, now), (&best.1, s, l), &mut mu);
-                    best.1[s] = l;
-                    let v = value(&mu);
-                    if v > best.0 + TIE {
-                        best.0 = v;
-                    } else {
-                        self.basis.move_setting(rollouts, &self.discount, (bins, now), (&best.1, s, was), &mut mu);
-                        best.1[s] = was;
-                    }
-                }
-            }
         } else {
+            // Setting by setting, each change kept where it raises V.
             for s in 0..now.len() {
                 for l in (0..self.basis.levels[s]).filter(|&l| allowed(s, l)) {
                     let mut levels = best.1.clone();
@@ -140,6 +155,63 @@ impl IrlHabit {
         }
         (best.1, best.0 - current)
     }
+
+    /// The best settings of a home of many where the cue model does not read the settings.
+    /// There V = Σ_s ω_s·μ_s is a sum over the settings, each term read from setting s's own
+    /// functions, which depend only on its level found and set and on the bins of the cue
+    /// clusters they read: the best settings are each setting's best level, searched apart —
+    /// each level in turn, kept where it raises V_s by more than a tie, as the search of all
+    /// settings together would keep it — and each kept by what it depends on. Judging a year's
+    /// log, most settings' cells read a few of its sixteen cue clusters, and most of the
+    /// searches are found kept.
+    fn best_levels_setting_by_setting(
+        &self,
+        bins: &[usize],
+        now: &[usize],
+        allowed: impl Fn(usize, usize) -> bool,
+        choices: &mut SettingChoices,
+    ) -> (Vec<usize>, f64) {
+        if choices.reads.is_empty() {
+            choices.reads = (0..now.len()).map(|s| self.basis.clusters_read(s)).collect();
+        }
+        let mut steps = None;
+        let mut part = vec![0.0; self.basis.len()];
+        let (mut best, mut gain) = (now.to_vec(), 0.0);
+        for s in 0..now.len() {
+            let key = (s, choices.reads[s].iter().map(|&c| bins[c]).collect::<Vec<_>>(), now[s]);
+            let (level, gained) = *choices.kept.entry(key).or_insert_with(|| {
+                let steps = steps.get_or_insert_with(|| self.basis.cell_steps(&self.discount));
+                let span = self.basis.setting_span(s);
+                let mut value_at = |l: usize| {
+                    part[span.clone()].fill(0.0);
+                    self.setting_expectations(steps, (bins, now), (s, now[s], l), &mut part);
+                    part[span.clone()].iter().zip(&self.weights[span.clone()]).map(|(m, w)| m * w).sum::<f64>()
+                };
+                let current = value_at(now[s]);
+                let mut best = (current, now[s]);
+                for l in (0..self.basis.levels[s]).filter(|&l| l != now[s] && allowed(s, l)) {
+                    let v = value_at(l);
+                    if v > best.0 + TIE {
+                        best = (v, l);
+                    }
+                }
+                (best.1, best.0 - current)
+            });
+            best[s] = level;
+            gain += gained;
+        }
+        (best, gain)
+    }
+}
+
+/// Each setting's best level at the cues asked so far, for one model (see
+/// [`IrlHabit::best_levels_with`]): by (setting, the bins of the cue clusters its functions
+/// read, its level found), the level and the V it gains.
+#[derive(Debug, Default)]
+pub struct SettingChoices {
+    /// The cue clusters each setting's functions read.
+    reads: Vec<Vec<usize>>,
+    kept: HashMap<(usize, Vec<usize>, usize), (usize, f64)>,
 }
 
 impl IrlHabit {

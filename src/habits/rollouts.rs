@@ -20,6 +20,9 @@ pub struct Rollout {
     pub occupancy: Vec<f64>,
     /// The distribution at each step t < H; empty unless asked for (the cells need it).
     pub steps: Vec<Vec<f64>>,
+    /// The sum of each step's distribution (1 but for rounding), where `steps` are kept: what
+    /// a cell that spans the whole cluster reads, summed once for all of them.
+    pub totals: Vec<f64>,
 }
 
 impl Rollout {
@@ -34,6 +37,7 @@ impl Rollout {
     ) -> Self {
         let mut occupancy = vec![0.0; bins];
         let mut steps = Vec::new();
+        let mut totals = Vec::new();
         let mut p = vec![0.0; bins];
         p[bin] = 1.0;
         let mut weight = 1.0;
@@ -46,6 +50,7 @@ impl Rollout {
                 *o += weight * pb;
             }
             if keep_steps {
+                totals.push(p.iter().sum());
                 steps.push(p.clone());
             }
         }
@@ -58,7 +63,7 @@ impl Rollout {
             }
             occupancy[0] = total;
         }
-        Self { occupancy, steps }
+        Self { occupancy, steps, totals }
     }
 }
 

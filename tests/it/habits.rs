@@ -532,8 +532,11 @@ fn one_setting_moved_in_mu_is_mu_rolled_out_for_the_new_settings() {
         for found in [[0, 0], [1, 2]] {
             for levels in [[0, 0], [0, 2], [1, 1]] {
                 for (s, l) in [(0, 0), (0, 1), (1, 0), (1, 1), (1, 2)] {
-                    let mut mu = basis.expectations_from(&kept, &discount, &cue, &found, &levels);
-                    basis.move_setting(&kept, &discount, (&cue, &found), (&levels, s, l), &mut mu);
+                    // The cells' probabilities made for μ, read again for the move.
+                    let mut steps = basis.cell_steps(&discount);
+                    let mut mu = basis.expectations_with(&kept, &discount, &mut steps, (&cue, &found, &levels));
+                    assert_eq!(mu, basis.expectations_from(&kept, &discount, &cue, &found, &levels));
+                    basis.move_setting((&kept, &discount, &mut steps), (&cue, &found), (&levels, s, l), &mut mu);
                     let mut moved = levels;
                     moved[s] = l;
                     let fresh = basis.expectations(&transitions, &discount, &cue, &found, &moved);
@@ -541,6 +544,56 @@ fn one_setting_moved_in_mu_is_mu_rolled_out_for_the_new_settings() {
                     assert_eq!(bits(&mu), bits(&fresh), "{cue:?} found {found:?} {levels:?}, {s} to {l}");
                 }
             }
+        }
+    }
+}
+
+#[test]
+fn a_big_home_s_best_settings_searched_one_setting_at_a_time_are_the_best_of_all() {
+    // Thirteen switches (8,192 combinations, more than the search enumerates, and a cue model
+    // that does not read them), each switched on by the occupant, at random, more often the
+    // warmer or wetter it is: the best settings found setting by setting must be, by V, the
+    // best of every combination (enumerated here), and their gain V(best) − V(as they are).
+    let mut rng = ChaCha8Rng::seed_from_u64(34);
+    let names: Vec<String> = (0..13).map(|i| format!("switch_{i}")).collect();
+    let mut on = [false; 13];
+    let log: Vec<ObservationRecord> = (0..600)
+        .map(|k| {
+            let cue = Sultry::cue(&mut rng);
+            let objects = names.iter().zip(&on).map(|(n, &o)| (n.as_str(), switch(o))).collect();
+            let r = record(k as f64 * 1800.0, Sultry::weather(&cue), objects, true);
+            for (i, o) in on.iter_mut().enumerate() {
+                *o = rng.random_range(0..4) < cue[i % 2] + usize::from(i % 3 == 0);
+            }
+            r
+        })
+        .collect();
+    let cells = LearnConfig {
+        basis: BasisKind::Cells,
+        cells: habitbot::habits::cells::CellConfig { found_level: true, supported_only: false, ..Default::default() },
+        ..LearnConfig::default()
+    };
+    for config in [LearnConfig::default(), cells] {
+        let mut learner = Learner::new(&names);
+        learner.observe(&log);
+        let Learned::Irl(irl) = learner.learn(Method::Irl, &config).unwrap().model else { panic!("not IRL") };
+        assert!(irl.basis.levels.iter().product::<usize>() > 4096, "settings clustered: {:?}", irl.basis.levels);
+        assert!(!irl.transitions.conditioned);
+        for _ in 0..6 {
+            let bins: Vec<usize> = irl.abstraction.cue_bin_counts().iter().map(|&n| rng.random_range(0..n)).collect();
+            let now: Vec<usize> = irl.basis.levels.iter().map(|&n| rng.random_range(0..n)).collect();
+            let (best, gain) = irl.best_levels_at(&bins, &now);
+            let mut levels = vec![0; now.len()];
+            let mut most = f64::NEG_INFINITY;
+            loop {
+                most = most.max(irl.value(&bins, &now, &levels));
+                let Some(s) = (0..levels.len()).rev().find(|&s| levels[s] + 1 < irl.basis.levels[s]) else { break };
+                levels[s] += 1;
+                levels[s + 1..].fill(0);
+            }
+            let (v_best, v_now) = (irl.value(&bins, &now, &best), irl.value(&bins, &now, &now));
+            assert!(v_best >= most - 1e-7, "{v_best} against the best of all {most}");
+            assert!((gain - (v_best - v_now)).abs() < 1e-9, "gain {gain}, V {v_best} - {v_now}");
         }
     }
 }

@@ -222,9 +222,12 @@ pub fn max_margin_posed(diffs: &[Vec<f64>], posed: &[Posed]) -> Result<MarginSol
 /// [`max_margin_posed`] by `solver`. The working-set solvers pose each comparison once: rows
 /// identical and posed alike as one of their summed weight (exact in both forms), and in the
 /// hard form of the rows equal up to a positive scale only the shortest (the others then hold
-/// whenever it does). When the coordinate descent cannot finish (the soft form's bounds leave
-/// no dual point: t unbounded, or its rounds run out) clarabel solves the whole program, and so
-/// it does for either working-set solver when the optimum is near the origin (`NEAR_ORIGIN`).
+/// whenever it does). When the coordinate descent stalls (its rounds or steps run out, or its
+/// working set outgrows what the pairs can solve) clarabel's working set takes the program on
+/// from the rows that were working; where the soft form's bounds leave no dual point (t
+/// unbounded) clarabel solves the whole program, and so it does for either working-set solver
+/// when the optimum is near the origin (`NEAR_ORIGIN`) and the program is not too big for it
+/// (`REFERENCE_AT_ORIGIN_UP_TO`; above, ω = 0).
 pub fn max_margin_with(diffs: &[Vec<f64>], posed: &[Posed], solver: Solver) -> Result<MarginSolution, IrlError> {
     max_margin_seeded(diffs, posed, solver, &[])
 }
@@ -340,6 +343,23 @@ impl Found {
         }
     }
 
+    /// What a working-set solver answers where the optimum's value is within [`NEAR_ORIGIN`]
+    /// of 0, having found this (its statistics kept): `None`, the program left to the
+    /// reference, up to [`REFERENCE_AT_ORIGIN_UP_TO`]; ω = 0 (status `AtOrigin`) above it.
+    /// The reference's point of the optimal face costs an interior-point solve on every
+    /// comparison; on a big program (an imported home of twenty objects: 18,000 × 2,950) that
+    /// took gigabytes and ended in a numerical error. There ω = 0, the face's point that
+    /// changes nothing, is the answer.
+    fn at_origin(self, d: usize) -> Option<Self> {
+        (self.comparisons * d > REFERENCE_AT_ORIGIN_UP_TO).then(|| Self {
+            weights: vec![0.0; d],
+            margin: 0.0,
+            solved: true,
+            status: "AtOrigin".into(),
+            ..self
+        })
+    }
+
     fn from_cone(cone: cone::Cone, comparisons: usize) -> Self {
         Self {
             weights: cone.weights,
@@ -368,44 +388,22 @@ fn solve_form(
     let near_origin = || NEAR_ORIGIN * problem.scale().sqrt();
     match solver {
         Solver::Clarabel => Ok(Some(Found::from_cone(cone::full(problem, soft, total_weight)?, comparisons))),
-        Solver::ClarabelWorkingSet => {
-            let upper = problem.upper(soft, total_weight);
-            let found = Found::from_cone(cone::working_set(problem, soft, total_weight, first)?, comparisons);
-            let value = if soft { problem.soft_value(&found.weights, found.margin, &upper) } else { found.margin };
-            Ok((value > near_origin()).then_some(found))
-        }
+        Solver::ClarabelWorkingSet => clarabel_working_set(problem, soft, total_weight, first, near_origin()),
         Solver::CoordinateDescent => {
             let upper = problem.upper(soft, total_weight);
             let near_origin = near_origin();
-            let first = (!first.is_empty()).then_some(first);
-            let Some(found) = dual::solve(problem, &upper, first, near_origin * near_origin) else {
-                return Ok(None);
-            };
+            let found =
+                match dual::solve(problem, &upper, (!first.is_empty()).then_some(first), near_origin * near_origin) {
+                    Ok(found) => found,
+                    Err(dual::Unsolved::Infeasible) => return Ok(None),
+                    // Clarabel takes the program on from the rows that were working.
+                    Err(dual::Unsolved::Stalled(working)) => {
+                        return clarabel_working_set(problem, soft, total_weight, &working, near_origin);
+                    }
+                };
             // The least ‖z‖ is the optimum's value, ω = z/‖z‖ its direction.
             let norm = problem::dot(&found.z, &found.z).sqrt();
-            if found.near_origin || norm <= near_origin {
-                // The reference's point of the optimal face costs an interior-point solve on
-                // every comparison; on a big program (an imported home of twenty objects:
-                // 18,000 × 2,950) that took gigabytes and ended in a numerical error. There ω = 0,
-                // the face's point that changes nothing, is the answer.
-                if comparisons * problem.d > REFERENCE_AT_ORIGIN_UP_TO {
-                    return Ok(Some(Found {
-                        weights: vec![0.0; problem.d],
-                        margin: 0.0,
-                        solved: true,
-                        status: "AtOrigin".into(),
-                        comparisons,
-                        rounds: found.rounds,
-                        working_set: found.largest_working_set,
-                        rows_added: found.rows_added,
-                        support: found.support,
-                    }));
-                }
-                return Ok(None);
-            }
-            let weights: Vec<f64> = found.z.iter().map(|v| v / norm).collect();
-            let margin = if soft { problem.soft_margin_of(&weights, &upper) } else { norm };
-            Ok(Some(Found {
+            let found_at = |weights: Vec<f64>, margin: f64| Found {
                 weights,
                 margin,
                 solved: true,
@@ -414,10 +412,31 @@ fn solve_form(
                 rounds: found.rounds,
                 working_set: found.largest_working_set,
                 rows_added: found.rows_added,
-                support: found.support,
-            }))
+                support: found.support.clone(),
+            };
+            if found.near_origin || norm <= near_origin {
+                return Ok(found_at(Vec::new(), 0.0).at_origin(problem.d));
+            }
+            let weights: Vec<f64> = found.z.iter().map(|v| v / norm).collect();
+            let margin = if soft { problem.soft_margin_of(&weights, &upper) } else { norm };
+            Ok(Some(found_at(weights, margin)))
         }
     }
+}
+
+/// [`Solver::ClarabelWorkingSet`] on one form of `problem`, from the working set `first`;
+/// `None` where its optimum's value is within `near_origin` of 0 (left to the reference).
+fn clarabel_working_set(
+    problem: &Problem,
+    soft: bool,
+    total_weight: f64,
+    first: &[usize],
+    near_origin: f64,
+) -> Result<Option<Found>, IrlError> {
+    let upper = problem.upper(soft, total_weight);
+    let found = Found::from_cone(cone::working_set(problem, soft, total_weight, first)?, problem.len());
+    let value = if soft { problem.soft_value(&found.weights, found.margin, &upper) } else { found.margin };
+    Ok(if value > near_origin { Some(found) } else { found.at_origin(problem.d) })
 }
 
 /// Reads comparisons from a CSV file: one per row, d numbers, an optional header row.

@@ -63,6 +63,25 @@ const SHRINK_ROUNDS: usize = 30;
 /// Rounds before giving up (the caller then solves with clarabel).
 const MAX_ROUNDS: usize = 200;
 
+/// The most working rows, per basis function, the soft form's descent keeps before handing
+/// them to clarabel: a Gram matrix costs n²·d to fill, an interior-point step n·d², and beyond
+/// 2·d rows the pairs also stall (a soft program near the origin, cells cut on the level found,
+/// in an imported week: a working set grown to 20,000 rows, 3 GB and 90 s, where clarabel's
+/// took 4 s). The paper's programs work on at most 120 rows of d ≥ 105. A small program may
+/// work on up to [`WORKING_AT_LEAST`] rows whatever its d (its Gram matrix is cheap). The hard
+/// form's pairs are Wolfe's fallback, and are left to their rounds.
+const WORKING_PER_DIMENSION: usize = 2;
+/// See [`WORKING_PER_DIMENSION`].
+const WORKING_AT_LEAST: usize = 256;
+
+/// The most work (pair steps × working rows) a round's descent may take before it is taken
+/// as stalled and its working set handed to clarabel. Where more shares are free than their
+/// rows have independent directions (cells cut on the level found, in an imported year: 350
+/// free of 1,450 working rows at d = 641) the polish's basic solutions leave their bounds and
+/// the pairs crawl: 2.8 million steps, 7 s, for a round clarabel solves in 0.3 s. The
+/// paper's programs take at most 2.5 million (48,000 steps on 51 rows).
+const STALLED_AFTER: usize = 100_000_000;
+
 /// How a round's descent ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Descent {
@@ -72,8 +91,17 @@ enum Descent {
     /// needs to know — and a descent towards the origin crawls (the gradients shrink with z,
     /// and where the hull holds the origin the polish's system is singular).
     NearOrigin,
-    /// The steps ran out.
+    /// The steps ran out, or their work passed [`STALLED_AFTER`].
     TooLong,
+}
+
+/// Why [`solve`] gave no optimum.
+#[derive(Debug, Clone)]
+pub(super) enum Unsolved {
+    /// The bounds leave no feasible share (the soft form's t is then unbounded).
+    Infeasible,
+    /// The descent stalled or its rounds ran out, on this working set (rows of the problem).
+    Stalled(Vec<usize>),
 }
 
 /// Solves the dual of `problem` with share bounds `upper`: the hard form (no bound finite) by
@@ -84,24 +112,32 @@ enum Descent {
 /// whatever the seed). `None` when the bounds leave no feasible share (Σ u over the margin
 /// rows < 1: the soft form's t is then unbounded) or the rounds do not end. Stops early once
 /// ‖z‖² ≤ `near_origin`.
-pub(super) fn solve(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin: f64) -> Option<Dual> {
+pub(super) fn solve(
+    problem: &Problem,
+    upper: &[f64],
+    first: Option<&[usize]>,
+    near_origin: f64,
+) -> Result<Dual, Unsolved> {
     let margin_mass: f64 = (0..problem.len()).filter(|&r| problem.margin[r]).map(|r| upper[r]).sum();
     if margin_mass < 1.0 - 1e-12 {
-        return None;
+        return Err(Unsolved::Infeasible);
     }
     let hard = upper.iter().all(|u| u.is_infinite());
-    hard.then(|| wolfe::solve(problem, near_origin)).flatten().or_else(|| pairs(problem, upper, first, near_origin))
+    match hard.then(|| wolfe::solve(problem, near_origin)).flatten() {
+        Some(dual) => Ok(dual),
+        None => pairs(problem, upper, first, near_origin),
+    }
 }
 
 /// [`solve`] by pairwise descent on a working set.
-fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin: f64) -> Option<Dual> {
+fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin: f64) -> Result<Dual, Unsolved> {
     let k = problem.len();
     let soft = upper.iter().any(|u| u.is_finite());
     let mut state = match (soft && first.is_none()).then(|| start::search(problem, upper, near_origin)).flatten() {
         Some(Start::Estimate { alpha, z }) => State::from_shares(problem, upper, alpha, &z),
         Some(Start::NearOrigin { alpha, z }) => {
             let support = (0..k).filter(|&r| alpha[r] > 0.0).collect();
-            return Some(Dual { z, rounds: 0, largest_working_set: 0, rows_added: 0, support, near_origin: true });
+            return Ok(Dual { z, rounds: 0, largest_working_set: 0, rows_added: 0, support, near_origin: true });
         }
         None => State::start(problem, upper, first),
     };
@@ -113,17 +149,20 @@ fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin:
     // largest violation the last check found (the last round, at `tol`, decides).
     let mut round_tol = 1e-6 * problem.scale();
     for round in 1..=MAX_ROUNDS {
+        if soft && state.working.len() > (WORKING_PER_DIMENSION * problem.d).max(WORKING_AT_LEAST) {
+            return Err(Unsolved::Stalled(state.working));
+        }
         // The bound rows' sum, which neither the descent nor z changes (one pass over k rows).
         let fixed = state.fixed();
         let descent = state.descend(&fixed, round_tol, near_origin);
         if descent == Descent::TooLong {
-            return None;
+            return Err(Unsolved::Stalled(state.working));
         }
         let z = state.z(&fixed);
         let near_origin = descent == Descent::NearOrigin;
         let answer = |state: &State, z: Vec<f64>| {
             let support = (0..k).filter(|&r| state.alpha[r] > 0.0).collect();
-            Some(Dual { z, rounds: round, largest_working_set: state.largest, rows_added, support, near_origin })
+            Ok(Dual { z, rounds: round, largest_working_set: state.largest, rows_added, support, near_origin })
         };
         if near_origin {
             return answer(&state, z);
@@ -159,7 +198,7 @@ fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin:
         rows_added += violators.len();
         state.join(violators.iter().map(|v| v.1));
     }
-    None
+    Err(Unsolved::Stalled(state.working))
 }
 
 /// The shares, where each sits, and the working rows' Gram matrix.
@@ -500,7 +539,7 @@ impl<'a> State<'a> {
                     return Descent::NearOrigin;
                 }
             }
-            if steps > limit {
+            if steps > limit || steps.saturating_mul(n) > STALLED_AFTER {
                 return Descent::TooLong;
             }
         }
