@@ -88,11 +88,11 @@ pub enum Coding {
 #[serde(rename_all = "kebab-case")]
 pub enum BasisKind {
     /// (setting level, one cue cluster's bin) pairs: the paper's.
-    #[default]
     Pairs,
     /// The pairs and, per setting cluster, cells grown from the samples (`cells.rs`).
     Grown,
-    /// The grown cells alone.
+    /// The grown cells alone (the default: docs/METHOD.md).
+    #[default]
     Cells,
 }
 

@@ -43,9 +43,11 @@ pub struct CellConfig {
     pub found_level: bool,
 }
 
+/// The row chosen on the development split by the rule written before its second half was
+/// looked at (docs/METHOD.md, issue 30): bins only, every change allowed, the level found read.
 impl Default for CellConfig {
     fn default() -> Self {
-        Self { depth: 3, min_samples: 3, raw_cuts: true, supported_only: true, found_level: false }
+        Self { depth: 4, min_samples: 2, raw_cuts: false, supported_only: false, found_level: true }
     }
 }
 

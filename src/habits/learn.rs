@@ -92,7 +92,7 @@ pub struct LearnConfig {
     /// How cue bins enter the basis functions: one indicator per bin, or threshold steps.
     pub coding: Coding,
     /// Which basis functions: the pairs, the pairs and cells grown from the samples, or the
-    /// cells alone.
+    /// cells alone (the default, with `decision` 0.25: docs/METHOD.md, issue 30).
     pub basis: BasisKind,
     /// How the cells are grown (`basis` other than `pairs`).
     pub cells: CellConfig,
@@ -113,10 +113,10 @@ impl Default for LearnConfig {
             transitions: TransitionConfig::default(),
             discount: DiscountConfig::default(),
             cues: DerivedCues::default(),
-            decision: 1.0,
+            decision: 0.25,
             count_repeats: false,
             coding: Coding::Bins,
-            basis: BasisKind::Pairs,
+            basis: BasisKind::Cells,
             cells: CellConfig::default(),
             weak_agreeable: false,
             solver: Solver::default(),

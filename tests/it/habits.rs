@@ -132,10 +132,12 @@ fn a_planted_reward_is_recovered_well_enough_to_judge_and_act_on_new_states() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let occupant = Planted::new(&mut rng);
     let log = occupant.log(3000, &mut rng);
-    // The planted occupant looks one patrol ahead and has no consistent cues to filter by.
+    // The planted occupant looks one patrol ahead and has no consistent cues to filter by; the
+    // reward lies in the span of the paper's pairs.
     let config = LearnConfig {
         filter: false,
         discount: DiscountConfig { gamma_per_hour: 0.81, horizon_hours: 0.5 },
+        basis: BasisKind::Pairs,
         ..LearnConfig::default()
     };
     let mut learner = Learner::new(&names(&["door", "ac", "thermometer"]));
@@ -568,12 +570,8 @@ fn a_big_home_s_best_settings_searched_one_setting_at_a_time_are_the_best_of_all
             r
         })
         .collect();
-    let cells = LearnConfig {
-        basis: BasisKind::Cells,
-        cells: habitbot::habits::cells::CellConfig { found_level: true, supported_only: false, ..Default::default() },
-        ..LearnConfig::default()
-    };
-    for config in [LearnConfig::default(), cells] {
+    let pairs = LearnConfig { basis: BasisKind::Pairs, ..LearnConfig::default() };
+    for config in [pairs, LearnConfig::default()] {
         let mut learner = Learner::new(&names);
         learner.observe(&log);
         let Learned::Irl(irl) = learner.learn(Method::Irl, &config).unwrap().model else { panic!("not IRL") };
@@ -773,7 +771,7 @@ fn home_log(
 fn basis_of(objects: &[&str], log: &[ObservationRecord]) -> Vec<String> {
     let mut learner = Learner::new(&names(objects));
     learner.observe(log);
-    learner.learn(Method::Irl, &LearnConfig::default()).unwrap().basis
+    learner.learn(Method::Irl, &LearnConfig { basis: BasisKind::Pairs, ..LearnConfig::default() }).unwrap().basis
 }
 
 #[test]
@@ -879,12 +877,21 @@ fn degenerate_logs_give_a_clear_result_or_error() {
         .collect();
     let error = learn_from(&flip).unwrap_err();
     assert!(matches!(error, LearnError::AllIrregular { footprints: 19 }), "{error}");
-    // ... and without it, the comparisons cannot be separated.
+    // ... and without it, the paper's pairs cannot separate the comparisons, which contradict
+    // each other at one cue...
     let mut learner = Learner::new(&objects);
     learner.observe(&flip);
-    let report = learner.learn(Method::Irl, &LearnConfig { filter: false, ..config }).unwrap();
+    let pairs = LearnConfig { filter: false, basis: BasisKind::Pairs, ..config };
+    let report = learner.learn(Method::Irl, &pairs).unwrap();
     assert!(report.soft_margin, "contradictions cannot be separated: {}", report.margin);
     assert!(report.weights.iter().all(|w| w.is_finite()) && report.margin.is_finite());
+    // ... while to cells that read the level a setting is found at (the default) they are one
+    // habit: the door found closed is opened, found open is closed.
+    let report = learner.learn(Method::Irl, &LearnConfig { filter: false, ..config }).unwrap();
+    assert!(!report.soft_margin && report.margin > 0.0, "the flips are a habit to the level found: {}", report.margin);
+    for (found, to) in [(0.0, 2), (2.0, 0)] {
+        assert_eq!(report.model.best_action(&[20.0, 50.0, 3.0, 0.0, found, 0.0]), [(4, to)], "door found at {found}");
+    }
     // No door or switch: nothing to learn.
     let only_weather: Vec<ObservationRecord> = (0..5)
         .map(|k| record(k as f64, [20.0, 50.0, 3.0, 0.0], vec![("thermometer", thermometer(24.0))], true))
