@@ -287,28 +287,12 @@ impl Basis {
         mu
     }
 
-    /// μ of [`Self::expectations_from`] for settings `levels`, made μ of the same settings
-    /// with setting cluster `s` at level `to`: its functions at its level now cleared, those at
-    /// `to` written — the numbers [`Self::expectations_from`] gives for the new settings, bit
-    /// for bit, where the cue model does not read the settings (`rollouts` then hold one
-    /// roll-out for all of them; a model whose cue model reads them must roll out anew).
-    pub fn move_setting(
-        &self,
-        (rollouts, discount, steps): (&Rollouts, &Discount, &mut CellSteps),
-        (cue_bins, found): (&[usize], &[usize]),
-        (levels, s, to): (&[usize], usize, usize),
-        mu: &mut [f64],
-    ) {
-        for block in self.blocks(s, levels[s]) {
-            mu[block].fill(0.0);
-        }
-        self.setting_expectations((rollouts, discount, steps), (cue_bins, levels), (s, found[s], to), mu);
-    }
-
     /// Writes setting cluster `s`'s functions, found at level `found` and set to `l`, into `mu`
     /// (zero there before): the numbers [`Self::expectations_from`] gives them, rolled out
     /// from cue bins `cue_bins` under settings `levels`. Where the cue model does not read the
-    /// settings, they are all of μ that depends on s, whatever the other settings are.
+    /// settings, they are all of μ that depends on s, whatever the other settings are: μ of
+    /// other settings for s is μ with s's functions at its level cleared and these written, bit
+    /// for bit (the comparisons and the best settings of a big home rely on it).
     pub fn setting_expectations(
         &self,
         (rollouts, discount, steps): (&Rollouts, &Discount, &mut CellSteps),

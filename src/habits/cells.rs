@@ -104,16 +104,11 @@ impl Cell {
         cue_bins.iter().enumerate().all(|(c, &b)| (self.low[c]..=self.high[c]).contains(&b))
     }
 
-    /// The probability that the cue lies in it when each cluster's bin is distributed as
-    /// `p[c].0`, the clusters independently (as the cue model moves them): the product of the
-    /// clusters' [`Self::factor`]s, in their order; `p[c].1` is the sum of all of `p[c].0`.
-    pub fn probability(&self, p: &[(&[f64], f64)]) -> f64 {
-        p.iter().enumerate().map(|(c, &(pc, total))| self.factor(c, pc, total)).product()
-    }
-
     /// The probability that cue cluster `c`, its bin distributed as `p` (summing to `total`),
     /// lies in the cell's range of it: `total` where the cell spans the whole cluster (most
-    /// do: a cell cuts a few), summed once for all cells.
+    /// do: a cell cuts a few), summed once for all cells. The cell's probability, the clusters
+    /// moving independently (as the cue model moves them), is the product of its clusters'
+    /// factors, in their order.
     pub fn factor(&self, c: usize, p: &[f64], total: f64) -> f64 {
         if self.low[c] == 0 && self.high[c] + 1 == p.len() { total } else { p[self.low[c]..=self.high[c]].iter().sum() }
     }

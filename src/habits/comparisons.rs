@@ -82,6 +82,10 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
     // combinations) learns only that span a row, and writes only it (a year's log with cells
     // that read the level found: three quarters of its learn went into whole μ of alternatives).
     let unconditioned = !model.transitions.conditioned;
+    // Each setting's functions at each level, and a range that holds all of them, looked up once.
+    let blocks: Vec<Vec<_>> = (0..model.basis.levels.len())
+        .map(|s| (0..model.basis.levels[s]).map(|l| model.basis.blocks(s, l)).collect())
+        .collect();
     let spans: Vec<_> = (0..model.basis.levels.len()).map(|s| model.basis.setting_span(s)).collect();
     let mut row = vec![0.0; model.basis.len()];
     // The alternative's functions of the setting changed (zero elsewhere).
@@ -123,13 +127,17 @@ pub(super) fn comparisons(model: &IrlHabit, kept: &[&Sample], config: &LearnConf
         };
         // Written, then taken back if it was posed before.
         if unconditioned {
-            let within = spans[s].clone();
+            // The choice's functions of s are its blocks at the chosen level, the alternative's
+            // those at l (the span between them may hold other settings' pairs: x − x there).
             model.setting_expectations(&mut steps, (bins, chosen), (s, met[s], l), &mut alternative_part);
-            for ((r, m), a) in
-                row[within.clone()].iter_mut().zip(&mu[within.clone()]).zip(&alternative_part[within.clone()])
-            {
-                *r = m - a;
+            for block in blocks[s][chosen[s]].iter().chain(&blocks[s][l]) {
+                for ((r, m), a) in
+                    row[block.clone()].iter_mut().zip(&mu[block.clone()]).zip(&alternative_part[block.clone()])
+                {
+                    *r = m - a;
+                }
             }
+            let within = spans[s].clone();
             program.rows.push_within(&row, within.clone());
             row[within.clone()].fill(0.0);
             alternative_part[within].fill(0.0);
@@ -180,5 +188,120 @@ impl Comparisons {
     /// The number of comparisons.
     pub(super) fn len(&self) -> usize {
         self.posed.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::habits::basis::BasisKind;
+    use crate::habits::cells::CellConfig;
+    use crate::habits::{Learned, Learner, Method};
+    use crate::obslog::{ObservationRecord, Percept};
+    use crate::vocab::{OutdoorState, Point};
+
+    /// Seven switches (128 combinations: a cue model that does not read them), each switched
+    /// at random, more often the warmer or wetter it is.
+    fn log(rng: &mut ChaCha8Rng) -> (Vec<String>, Vec<ObservationRecord>) {
+        let names: Vec<String> = (0..7).map(|i| format!("switch_{i}")).collect();
+        let mut on = [false; 7];
+        let records = (0..400)
+            .map(|k| {
+                let (warm, wet) = (rng.random_range(0..3), rng.random_range(0..3));
+                let weather = OutdoorState {
+                    temperature_c: [18.0, 24.0, 30.0][warm],
+                    humidity_pct: [40.0, 60.0, 90.0][wet],
+                    wind_mps: 3.0,
+                    rain_mm: Some(0.0),
+                };
+                let objects =
+                    names.iter().zip(&on).map(|(n, &o)| (n.clone(), Some(Percept::Switch { on: o, confidence: 1.0 })));
+                let record = ObservationRecord {
+                    time_secs: k as f64 * 1800.0,
+                    local_time: None,
+                    weather: weather.into(),
+                    cues: Vec::new(),
+                    objects: objects.collect(),
+                    occupant: Some(Point::new(0.0, 0.0)),
+                    robot_changes: Vec::new(),
+                };
+                for (i, o) in on.iter_mut().enumerate() {
+                    *o = rng.random_range(0..4) < [warm, wet][i % 2] + usize::from(i % 3 == 0);
+                }
+                record
+            })
+            .collect();
+        (names, records)
+    }
+
+    #[test]
+    fn a_big_home_s_comparisons_are_the_choice_s_mu_less_each_alternative_s() {
+        // Written one setting's functions at a time, each comparison must be what subtracting
+        // the two μ put together whole gives, bit for bit — with the pairs and cells together
+        // (a setting's span then holds other settings' pairs), the cells alone, and cells that
+        // read the level found — on samples drawn afresh.
+        let mut rng = ChaCha8Rng::seed_from_u64(35);
+        let (names, records) = log(&mut rng);
+        let found = CellConfig { found_level: true, ..CellConfig::default() };
+        let bins_only = CellConfig { found_level: false, ..found };
+        for (basis, cells) in [(BasisKind::Grown, found), (BasisKind::Grown, bins_only), (BasisKind::Cells, found)] {
+            let config = LearnConfig { basis, cells, ..LearnConfig::default() };
+            let mut learner = Learner::new(&names);
+            learner.observe(&records);
+            let Learned::Irl(model) = learner.learn(Method::Irl, &config).unwrap().model else { panic!("not IRL") };
+            assert!(!model.transitions.conditioned);
+            assert_eq!(model.basis.pairs, basis == BasisKind::Grown);
+            assert!(!model.basis.cells.iter().all(|c| c.len() <= 1), "no cell was cut");
+            let dims = &model.abstraction.dims;
+            let samples: Vec<Sample> = (0..60)
+                .map(|k| {
+                    let cue: Vec<f64> = dims
+                        .iter()
+                        .map(|d| {
+                            if d.kind.is_setting() {
+                                rng.random_range(0..d.kind.levels()) as f64
+                            } else {
+                                rng.random_range(15.0..95.0)
+                            }
+                        })
+                        .collect();
+                    let mut changes = Vec::new();
+                    for d in (0..dims.len()).filter(|&d| dims[d].kind.is_setting()) {
+                        if rng.random_bool(0.3) {
+                            changes.push((d, rng.random_range(0..dims[d].kind.levels())));
+                        }
+                    }
+                    Sample { row: k, time_secs: 0.0, cue, changes }
+                })
+                .collect();
+            let kept: Vec<&Sample> = samples.iter().collect();
+            let program = comparisons(&model, &kept, &config);
+            let key = |row: &[f64]| row.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            let mut written: Vec<Vec<u64>> = (0..program.len()).map(|k| key(&program.rows.row(k).to_dense())).collect();
+            let mut subtracted = Vec::new();
+            for sample in &samples {
+                let bins = model.abstraction.cue_bins(&sample.cue);
+                let met = model.abstraction.setting_levels(&sample.cue);
+                let chosen = model.abstraction.setting_levels(&sample.chosen());
+                let mu = model.expectations(&bins, &met, &chosen);
+                for s in 0..chosen.len() {
+                    for l in (0..model.basis.levels[s]).filter(|&l| l != chosen[s]) {
+                        let mut other = chosen.clone();
+                        other[s] = l;
+                        let alternative = model.expectations(&bins, &met, &other);
+                        subtracted.push(key(&mu.iter().zip(&alternative).map(|(a, b)| a - b).collect::<Vec<_>>()));
+                    }
+                }
+            }
+            for rows in [&mut written, &mut subtracted] {
+                rows.sort_unstable();
+                rows.dedup();
+            }
+            assert_eq!(written.len(), subtracted.len(), "{basis:?}, found level {}", cells.found_level);
+            assert!(written == subtracted, "{basis:?}, found level {}: rows differ", cells.found_level);
+        }
     }
 }

@@ -124,34 +124,23 @@ impl IrlHabit {
             .collect();
         let allowed = |s: usize, l: usize| l == now[s] || cell[s].is_none_or(|c| c.allows(now[s], l));
         let combos: usize = self.basis.levels.iter().product();
-        if combos > MAX_ENUMERATED && !self.transitions.conditioned {
+        if combos > MAX_ENUMERATED {
+            // A cue model reads the settings only of a home of few combinations
+            // (`transitions.rs`, MAX_CONDITIONS).
+            debug_assert!(!self.transitions.conditioned);
             return self.best_levels_setting_by_setting(bins, now, allowed, choices);
         }
         let current = self.value(bins, now, now);
         let mut best = (current, now.to_vec());
-        if combos <= MAX_ENUMERATED {
-            let mut levels = vec![0; now.len()];
-            for _ in 0..combos {
-                if levels.iter().enumerate().all(|(s, &l)| allowed(s, l)) {
-                    let v = self.value(bins, now, &levels);
-                    if v > best.0 + TIE {
-                        best = (v, levels.clone());
-                    }
-                }
-                advance(&mut levels, &self.basis.levels);
-            }
-        } else {
-            // Setting by setting, each change kept where it raises V.
-            for s in 0..now.len() {
-                for l in (0..self.basis.levels[s]).filter(|&l| allowed(s, l)) {
-                    let mut levels = best.1.clone();
-                    levels[s] = l;
-                    let v = self.value(bins, now, &levels);
-                    if v > best.0 + TIE {
-                        best = (v, levels);
-                    }
+        let mut levels = vec![0; now.len()];
+        for _ in 0..combos {
+            if levels.iter().enumerate().all(|(s, &l)| allowed(s, l)) {
+                let v = self.value(bins, now, &levels);
+                if v > best.0 + TIE {
+                    best = (v, levels.clone());
                 }
             }
+            advance(&mut levels, &self.basis.levels);
         }
         (best.1, best.0 - current)
     }
@@ -163,7 +152,8 @@ impl IrlHabit {
     /// each level in turn, kept where it raises V_s by more than a tie, as the search of all
     /// settings together would keep it — and each kept by what it depends on. Judging a year's
     /// log, most settings' cells read a few of its sixteen cue clusters, and most of the
-    /// searches are found kept.
+    /// searches are found kept. (Kept up to rounding: a cluster a cell spans whole counts by
+    /// its distribution's sum, 1 within a few ulps that depend on its bin.)
     fn best_levels_setting_by_setting(
         &self,
         bins: &[usize],

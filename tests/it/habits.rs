@@ -7,6 +7,7 @@ use habitbot::habits::cells::Cell;
 use habitbot::habits::clusters::{Abstraction, ClusterConfig, CueCluster, EdgesAt};
 use habitbot::habits::footprints::Sample;
 use habitbot::habits::learn::Fits;
+use habitbot::habits::model::SettingChoices;
 use habitbot::habits::regularity::{RegularityConfig, filter};
 use habitbot::habits::state::{Dimension, DimensionKind, View};
 use habitbot::habits::transitions::{TransitionConfig, Transitions};
@@ -514,8 +515,9 @@ fn feature_expectations_from_kept_rollouts_are_the_rolled_out_ones() {
 fn one_setting_moved_in_mu_is_mu_rolled_out_for_the_new_settings() {
     // A cue model that does not read the settings (one matrix for all three combinations of
     // levels), two cue clusters, settings of 2 and 3 levels, pairs and cells (one reading the
-    // level found): μ with setting s rewritten from its level to l must be, bit for bit, μ
-    // put together for the new settings (the greedy search in a big home relies on it).
+    // level found): μ with setting s's functions at its level cleared and those at l written
+    // apart must be, bit for bit, μ put together for the new settings (a big home's comparisons
+    // and its best settings, searched setting by setting, rely on it).
     let mut rng = ChaCha8Rng::seed_from_u64(33);
     let bins = [3, 2];
     let matrices = bins.iter().map(|&n| vec![random_stochastic(n, &mut rng)]).collect();
@@ -538,7 +540,15 @@ fn one_setting_moved_in_mu_is_mu_rolled_out_for_the_new_settings() {
                     let mut steps = basis.cell_steps(&discount);
                     let mut mu = basis.expectations_with(&kept, &discount, &mut steps, (&cue, &found, &levels));
                     assert_eq!(mu, basis.expectations_from(&kept, &discount, &cue, &found, &levels));
-                    basis.move_setting((&kept, &discount, &mut steps), (&cue, &found), (&levels, s, l), &mut mu);
+                    for block in basis.blocks(s, levels[s]) {
+                        mu[block].fill(0.0);
+                    }
+                    basis.setting_expectations(
+                        (&kept, &discount, &mut steps),
+                        (&cue, &levels),
+                        (s, found[s], l),
+                        &mut mu,
+                    );
                     let mut moved = levels;
                     moved[s] = l;
                     let fresh = basis.expectations(&transitions, &discount, &cue, &found, &moved);
@@ -577,10 +587,32 @@ fn a_big_home_s_best_settings_searched_one_setting_at_a_time_are_the_best_of_all
         let Learned::Irl(irl) = learner.learn(Method::Irl, &config).unwrap().model else { panic!("not IRL") };
         assert!(irl.basis.levels.iter().product::<usize>() > 4096, "settings clustered: {:?}", irl.basis.levels);
         assert!(!irl.transitions.conditioned);
-        for _ in 0..6 {
-            let bins: Vec<usize> = irl.abstraction.cue_bin_counts().iter().map(|&n| rng.random_range(0..n)).collect();
-            let now: Vec<usize> = irl.basis.levels.iter().map(|&n| rng.random_range(0..n)).collect();
-            let (best, gain) = irl.best_levels_at(&bins, &now);
+        let counts = irl.abstraction.cue_bin_counts();
+        let reads: Vec<Vec<usize>> = (0..irl.basis.levels.len()).map(|s| irl.basis.clusters_read(s)).collect();
+        if !irl.basis.pairs {
+            // The cells read the level found, and some setting's read some clusters, not all:
+            // what the kept choices are keyed by.
+            assert!(irl.basis.reads_found());
+            assert!(reads.iter().any(|r| !r.is_empty() && r.len() < counts.len()), "{reads:?}");
+        }
+        // One pass of questions: the choices kept from one state answer the next, which differs
+        // from it in one setting's level or in a cue cluster's bin (one some settings do not
+        // read); each answer must be a fresh search's, and the best of all.
+        let mut choices = SettingChoices::default();
+        let mut bins: Vec<usize> = counts.iter().map(|&n| rng.random_range(0..n)).collect();
+        let mut now: Vec<usize> = irl.basis.levels.iter().map(|&n| rng.random_range(0..n)).collect();
+        for k in 0..8 {
+            if k % 2 == 0 {
+                let c = rng.random_range(0..counts.len());
+                bins[c] = (bins[c] + 1) % counts[c];
+            } else {
+                let s = rng.random_range(0..now.len());
+                now[s] = (now[s] + 1) % irl.basis.levels[s];
+            }
+            let (best, gain) = irl.best_levels_with(&bins, &now, &mut choices);
+            let (fresh, fresh_gain) = irl.best_levels_at(&bins, &now);
+            assert_eq!(best, fresh, "kept choices answer otherwise than a fresh search");
+            assert!((gain - fresh_gain).abs() < 1e-12, "gain {gain}, fresh {fresh_gain}");
             let mut levels = vec![0; now.len()];
             let mut most = f64::NEG_INFINITY;
             loop {

@@ -376,7 +376,9 @@ impl Found {
 }
 
 /// Solves one form of `problem` by `solver`; `None` where it leaves the program to the
-/// reference: the optimum's value within [`NEAR_ORIGIN`] of 0, or a descent that cannot finish.
+/// reference: the optimum's value within [`NEAR_ORIGIN`] of 0 (on a program small enough for
+/// it, [`Found::at_origin`]), or bounds that leave the descent no feasible share. A descent
+/// that stalls hands its working set to clarabel's working-set solve.
 fn solve_form(
     problem: &Problem,
     soft: bool,

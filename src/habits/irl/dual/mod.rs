@@ -109,9 +109,10 @@ pub(super) enum Unsolved {
 /// start from the working set `first` if given; else in the soft form from the shares of
 /// `start.rs`; else (or where that search does not settle) from the rows with the smallest
 /// gradients at the weighted mean of the margin rows (Wolfe's corral starts from one row
-/// whatever the seed). `None` when the bounds leave no feasible share (Σ u over the margin
-/// rows < 1: the soft form's t is then unbounded) or the rounds do not end. Stops early once
-/// ‖z‖² ≤ `near_origin`.
+/// whatever the seed). [`Unsolved::Infeasible`] when the bounds leave no feasible share (Σ u
+/// over the margin rows < 1: the soft form's t is then unbounded), [`Unsolved::Stalled`] with
+/// the working set when the rounds do not end, the steps run out or the soft form's working set
+/// outgrows [`WORKING_PER_DIMENSION`]. Stops early once ‖z‖² ≤ `near_origin`.
 pub(super) fn solve(
     problem: &Problem,
     upper: &[f64],
