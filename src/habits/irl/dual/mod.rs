@@ -116,8 +116,18 @@ pub(super) fn solve(
 fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin: f64) -> Result<Dual, Unsolved> {
     let k = problem.len();
     let soft = upper.iter().any(|u| u.is_finite());
+    let most_working = (WORKING_PER_DIMENSION * problem.d).max(WORKING_AT_LEAST);
     let mut state = match (soft && first.is_none()).then(|| start::search(problem, upper, near_origin)).flatten() {
-        Some(Start::Estimate { alpha, z }) => State::from_shares(problem, upper, alpha, &z),
+        Some(Start::Estimate { alpha, z }) => {
+            // An estimate with more free shares than a working set may hold is handed on as it
+            // is, before their Gram matrix is made (with cells cut at the raw values, ten days
+            // of the imported year started from 20,000 of them: 3 GB).
+            let free: Vec<usize> = (0..k).filter(|&r| alpha[r] > 0.0 && alpha[r] < upper[r]).collect();
+            if free.len() > most_working {
+                return Err(Unsolved::Stalled(free));
+            }
+            State::from_shares(problem, upper, alpha, &z)
+        }
         Some(Start::NearOrigin { alpha, z }) => {
             let support = (0..k).filter(|&r| alpha[r] > 0.0).collect();
             return Ok(Dual { z, rounds: 0, largest_working_set: 0, rows_added: 0, support, near_origin: true });
@@ -132,7 +142,7 @@ fn pairs(problem: &Problem, upper: &[f64], first: Option<&[usize]>, near_origin:
     // largest violation the last check found (the last round, at `tol`, decides).
     let mut round_tol = 1e-6 * problem.scale();
     for round in 1..=MAX_ROUNDS {
-        if soft && state.working.len() > (WORKING_PER_DIMENSION * problem.d).max(WORKING_AT_LEAST) {
+        if soft && state.working.len() > most_working {
             return Err(Unsolved::Stalled(state.working));
         }
         // The bound rows' sum, which neither the descent nor z changes (one pass over k rows).
