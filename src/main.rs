@@ -109,19 +109,28 @@ fn run(cli: Cli, interrupt: &AtomicBool) -> Result<(), Error> {
         }
         Command::Score { model, log, truth, habit, from_day } => {
             habitbot::check_days("from-day", from_day)?;
-            match truth.zip(habit) {
+            let warnings = match truth.zip(habit) {
                 Some((truth, habit)) => {
-                    print_line(&to_json(&habitbot::run::score_from_logs(&model, &log, &truth, &habit, from_day)?)?);
+                    let (score, warnings) = habitbot::run::score_from_logs(&model, &log, &truth, &habit, from_day)?;
+                    print_line(&to_json(&score)?);
+                    warnings
                 }
-                None => print_line(&to_json(&habitbot::run::score_on_log(&model, &log, from_day)?)?),
-            }
+                None => {
+                    let (score, warnings) = habitbot::run::score_on_log(&model, &log, from_day)?;
+                    print_line(&to_json(&score)?);
+                    warnings
+                }
+            };
+            warn_of(&log, &warnings);
             Ok(())
         }
         Command::Decide { model, log, from_day } => {
             habitbot::check_days("from-day", from_day)?;
-            for decision in habitbot::run::decide_from_log(&model, &log, from_day)? {
+            let (decisions, warnings) = habitbot::run::decide_from_log(&model, &log, from_day)?;
+            for decision in decisions {
                 print_line(&serde_json::to_string(&decision).map_err(Error::Print)?);
             }
+            warn_of(&log, &warnings);
             Ok(())
         }
         Command::Irl { command: IrlCommand::Solve { diffs } } => {
@@ -289,9 +298,7 @@ fn learn(
     let config = config.map(|c| habitbot::habits::LearnConfig::from_toml_file(&c)).transpose()?.unwrap_or_default();
     let report = habitbot::run::learn_from_log(log, method, &config, days)?;
     habitbot::write_json(out, &report)?;
-    for warning in &report.warnings {
-        eprintln!("habitbot: warning: {}: {warning}", log.display());
-    }
+    warn_of(log, &report.warnings);
     eprintln!("habitbot: cues: {}", report.cues.join(", "));
     let s = &report.samples;
     eprintln!(
@@ -505,6 +512,13 @@ fn classify(kind: habitbot::vocab::ObjectKind, files: &[PathBuf]) -> Result<(), 
         }
     }
     if failed > 0 { Err(Error::Unclassified { failed, total: files.len() }) } else { Ok(()) }
+}
+
+/// Prints each of `warnings` about the log at `log` to standard error.
+fn warn_of(log: &std::path::Path, warnings: &[String]) {
+    for warning in warnings {
+        eprintln!("habitbot: warning: {}: {warning}", log.display());
+    }
 }
 
 /// Prints a line to standard output; a reader that went away (`| head`) is not an error.

@@ -41,6 +41,20 @@ pub fn believed_forward<'a>(
     })
 }
 
+/// What the model reading `dims` will take as usual in `records` (objects `names`): each dimension
+/// no row gives, with the value it stands at there (the model's median of it) — said, not
+/// silently assumed, by the commands that judge a log.
+pub fn never_given(dims: &[Dimension], names: &[String], records: &[ObservationRecord], median: &[f64]) -> Vec<String> {
+    let mut belief = Belief::default();
+    for (row, record) in records.iter().enumerate() {
+        belief.update(dims, names, row, record);
+    }
+    (0..dims.len())
+        .filter(|&d| !belief.is_known(d))
+        .map(|d| format!("{}: no value in any row; the habit reads it, taken as its usual {}", dims[d].name, median[d]))
+        .collect()
+}
+
 /// A model asked about many states in one pass, IRL's searches each made once per state that
 /// differs in what they depend on.
 pub struct Asking<'m> {

@@ -6,12 +6,13 @@ use std::path::Path;
 
 use crate::Error;
 use crate::eval::{HabitScore, ScoreError, object_kinds, score_habit};
+use crate::habits::asking::never_given;
 use crate::habits::{
     BehaviourScore, LearnConfig, LearnError, LearnReport, Learner, Method, Pairs, RowDecision, decide_on_log,
     score_on_behaviour,
 };
 use crate::household::Habit;
-use crate::obslog::read_observations;
+use crate::obslog::{ObservationRecord, read_observations};
 
 /// Learns by `method` from the log at `log`, from its first `days` days only if given.
 pub fn learn_from_log(
@@ -32,15 +33,22 @@ pub fn learn_from_log(
     })
 }
 
+/// What the model in `report` reads that no row of `records` (objects `names`) gives, as
+/// warnings.
+fn unread(report: &LearnReport, names: &[String], records: &[ObservationRecord]) -> Vec<String> {
+    never_given(report.model.dims(), names, records, &report.model.abstraction().scale.median)
+}
+
 /// Scores the model in the report file `model` on the patrols of `log` from day `from_day` on
-/// (counted from the log's first patrol), against `habit` on the true states of `truth`.
+/// (counted from the log's first patrol), against `habit` on the true states of `truth`; and
+/// what the model reads that the log never gives, as warnings.
 pub fn score_from_logs(
     model: &Path,
     log: &Path,
     truth: &Path,
     habit: &Path,
     from_day: f64,
-) -> Result<HabitScore, Error> {
+) -> Result<(HabitScore, Vec<String>), Error> {
     let report = LearnReport::from_json_file(model)?;
     let (names, observed) = read_observations(log)?;
     let (truth_names, true_records) = read_observations(truth)?;
@@ -49,13 +57,15 @@ pub fn score_from_logs(
     }
     let habit = Habit::load(habit, &object_kinds(&names, &true_records))?;
     let from_secs = observed.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
-    score_habit(&report.model, &names, &observed, &true_records, &habit, from_secs)
-        .map_err(|error| Error::ScoreLogs { path: truth.to_path_buf(), error })
+    let score = score_habit(&report.model, &names, &observed, &true_records, &habit, from_secs)
+        .map_err(|error| Error::ScoreLogs { path: truth.to_path_buf(), error })?;
+    Ok((score, unread(&report, &names, &observed)))
 }
 
 /// Scores the model in the report file `model` on the log at `log` against what the occupant
-/// did next, over the pairs of rows from day `from_day` on (no truth needed: a real home's log).
-pub fn score_on_log(model: &Path, log: &Path, from_day: f64) -> Result<BehaviourScore, Error> {
+/// did next, over the pairs of rows from day `from_day` on (no truth needed: a real home's log);
+/// and what the model reads that the log never gives, as warnings.
+pub fn score_on_log(model: &Path, log: &Path, from_day: f64) -> Result<(BehaviourScore, Vec<String>), Error> {
     let report = LearnReport::from_json_file(model)?;
     let (names, records) = read_observations(log)?;
     let from_secs = records.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
@@ -64,14 +74,14 @@ pub fn score_on_log(model: &Path, log: &Path, from_day: f64) -> Result<Behaviour
         let reads: Vec<&str> = report.model.dims().iter().map(|d| d.name.as_str()).collect();
         return Err(ScoreError::NoPairs { path: log.to_path_buf(), from_day, reads: reads.join(", ") }.into());
     }
-    Ok(score)
+    Ok((score, unread(&report, &names, &records)))
 }
 
 /// What the model in the report file `model` would do at each row of the log at `log` from day
-/// `from_day` on.
-pub fn decide_from_log(model: &Path, log: &Path, from_day: f64) -> Result<Vec<RowDecision>, Error> {
+/// `from_day` on; and what the model reads that the log never gives, as warnings.
+pub fn decide_from_log(model: &Path, log: &Path, from_day: f64) -> Result<(Vec<RowDecision>, Vec<String>), Error> {
     let report = LearnReport::from_json_file(model)?;
     let (names, records) = read_observations(log)?;
     let from_secs = records.first().map_or(0.0, |r| r.time_secs) + from_day * 86_400.0;
-    Ok(decide_on_log(&report.model, &names, &records, from_secs))
+    Ok((decide_on_log(&report.model, &names, &records, from_secs), unread(&report, &names, &records)))
 }

@@ -297,6 +297,19 @@ fn scoring_on_behaviour_and_deciding_need_no_truth() {
     assert_eq!(lines[3]["changes"], serde_json::json!([{ "object": "door", "state": "closed" }]));
     assert!(lines[0]["gain"].is_null(), "a tree ranks nothing");
     assert_eq!(lines[1]["time_secs"], 1800.0);
+    assert!(!String::from_utf8_lossy(&output.stderr).contains("no value in any row"));
+    // A log whose feed gives no temperature: the tree still answers, but says what it took as
+    // usual instead of assuming it silently.
+    let blind: Vec<Row> = door_log(&held_out)
+        .into_iter()
+        .map(|row| row.into_iter().map(|(c, v)| (c, if c == "outdoor_c" { String::new() } else { v })).collect())
+        .collect();
+    let blind = write_log(dir.path(), "blind.csv", &header, &blind);
+    let output = habitbot().args(["decide", "--model"]).arg(&model).arg("--log").arg(&blind).output().unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let said = String::from_utf8_lossy(&output.stderr);
+    assert!(said.contains("outdoor_c: no value in any row; the habit reads it, taken as its usual"), "{said}");
+    assert_eq!(String::from_utf8_lossy(&output.stdout).lines().count(), 7);
     // Without a pair to score, the error says why.
     let output = habitbot()
         .args(["score", "--model"])
