@@ -94,7 +94,8 @@ pub(super) enum Unsolved {
 /// whatever the seed). [`Unsolved::Infeasible`] when the bounds leave no feasible share (Σ u
 /// over the margin rows < 1: the soft form's t is then unbounded), [`Unsolved::Stalled`] with
 /// the working set when the rounds do not end, the steps run out or the soft form's working set
-/// (or its start's free shares) outgrows [`WORKING_PER_DIMENSION`]. Stops early once ‖z‖² ≤ `near_origin`.
+/// (or its start's free shares) outgrows [`WORKING_PER_DIMENSION`]. Stops early once
+/// ‖z‖² ≤ `near_origin`.
 pub(super) fn solve(
     problem: &Problem,
     upper: &[f64],
