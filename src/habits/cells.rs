@@ -14,15 +14,18 @@
 //! Bins alone put the occupant's thresholds inside a bin (on the development split most wrong
 //! decisions were of that kind, docs/METHOD.md); with `raw_cuts` the same trees are first grown
 //! on the clusters' raw values and their cuts join the bin edges, so that a cell can end where
-//! the occupant's answer changes.
+//! the occupant's answer changes — only where a cut parts the answers by more than a little
+//! (`raw_cut_gain`): in a large log of noise, a home with no habit, every raw value parts a few
+//! more samples one way, and cutting there makes a wide program with nothing to learn.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::clusters::Abstraction;
 use super::footprints::Sample;
 
 /// How cells are grown.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CellConfig {
     /// The most cuts from the whole cue space to a cell.
@@ -32,6 +35,11 @@ pub struct CellConfig {
     /// Cut the cue clusters at the raw values where the samples' answers change (added to their
     /// bin edges), not only between their bins.
     pub raw_cuts: bool,
+    /// With `raw_cuts`, a raw value is cut only where the cut lowers the impurity of the samples
+    /// it parts by at least this share of it: where the occupant's answer changes, not where a
+    /// large log's noise happens to part a few more samples one way (docs/METHOD.md).
+    #[serde(deserialize_with = "share")]
+    pub raw_cut_gain: f64,
     /// The model changes a setting from the level it is at only to a level some sample in the
     /// cue's cell changed it to from there: no change where the samples show nobody asked for
     /// it.
@@ -43,11 +51,22 @@ pub struct CellConfig {
     pub found_level: bool,
 }
 
-/// The row chosen on the development split by the rule written before its second half was
-/// looked at (docs/METHOD.md, issue 30): bins only, every change allowed, the level found read.
+/// A share: a number from 0 to 1.
+fn share<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    let value = f64::deserialize(deserializer)?;
+    if (0.0..=1.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(serde::de::Error::custom(format!("must be a share from 0 to 1, got {value}")))
+    }
+}
+
+/// The rows chosen on the development split by rules written before the seeds that judged them
+/// were looked at (docs/METHOD.md, issue 30): the level found read, every change allowed, and the
+/// raw values cut where a cut removes at least 5 % of its node's impurity (seeds 117–122).
 impl Default for CellConfig {
     fn default() -> Self {
-        Self { depth: 4, min_samples: 2, raw_cuts: false, supported_only: false, found_level: true }
+        Self { depth: 4, min_samples: 2, raw_cuts: true, raw_cut_gain: 0.05, supported_only: false, found_level: true }
     }
 }
 
@@ -120,7 +139,7 @@ impl Cell {
 pub fn grow(abstraction: &Abstraction, samples: &[&Sample], config: &CellConfig) -> Vec<Vec<Cell>> {
     let bins = abstraction.cue_bin_counts();
     let features = |s: &Sample| abstraction.cue_bins(&s.cue).iter().map(|&b| b as f64).collect();
-    leaves(abstraction, samples, config, features)
+    leaves(abstraction, samples, config, 0.0, features)
         .into_iter()
         .zip(&abstraction.settings)
         .map(|(leaves, setting)| {
@@ -162,7 +181,7 @@ pub fn grow(abstraction: &Abstraction, samples: &[&Sample], config: &CellConfig)
 pub fn raw_cuts(abstraction: &Abstraction, samples: &[&Sample], config: &CellConfig) -> Vec<Vec<f64>> {
     let features = |s: &Sample| abstraction.cues.iter().map(|c| s.cue[c.members[0]]).collect();
     let mut cuts = vec![Vec::new(); abstraction.cues.len()];
-    for leaves in leaves(abstraction, samples, config, features) {
+    for leaves in leaves(abstraction, samples, config, config.raw_cut_gain, features) {
         for (path, _) in leaves {
             // Cuts on the level found (the feature after the cue clusters') are no cue's.
             for (c, at, _) in path {
@@ -184,11 +203,13 @@ pub fn raw_cuts(abstraction: &Abstraction, samples: &[&Sample], config: &CellCon
 type Leaf = (Vec<(usize, f64, bool)>, Vec<Vec<usize>>);
 
 /// Each setting cluster's tree over the samples' `features` (and, with `found_level`, the level
-/// the setting was found at, as one more feature after them), as its leaves.
+/// the setting was found at, as one more feature after them), as its leaves; a cut must lower
+/// its node's impurity by `least_gain` of it.
 fn leaves(
     abstraction: &Abstraction,
     samples: &[&Sample],
     config: &CellConfig,
+    least_gain: f64,
     features: impl Fn(&Sample) -> Vec<f64>,
 ) -> Vec<Vec<Leaf>> {
     let mut columns: Vec<Vec<f64>> = Vec::new();
@@ -200,21 +221,28 @@ fn leaves(
             columns[c].push(value);
         }
     }
+    let sorted: Vec<Vec<(f64, usize)>> = columns.iter().map(|column| by_value(column)).collect();
     let levels_of = |values: &[f64]| abstraction.setting_levels(values);
     let found: Vec<Vec<usize>> = samples.iter().map(|s| levels_of(&s.cue)).collect();
     let chosen: Vec<Vec<usize>> = samples.iter().map(|s| levels_of(&s.chosen())).collect();
     let all: Vec<usize> = (0..samples.len()).collect();
+    // One tree per setting cluster, on both cores where one is free (a learn's last fit runs
+    // alone; its cue choices' fits share the cores already).
     (0..abstraction.settings.len())
+        .into_par_iter()
         .map(|s| {
             let levels = abstraction.settings[s].levels;
             let found: Vec<usize> = found.iter().map(|f| f[s]).collect();
+            let found_column: Vec<f64> = found.iter().map(|&l| l as f64).collect();
             let grower = Grower {
                 columns: &columns,
-                found_column: found.iter().map(|&l| l as f64).collect(),
+                by_value: &sorted,
+                found_column,
                 found,
                 chosen: chosen.iter().map(|c| c[s]).collect(),
                 levels,
                 config,
+                least_gain,
             };
             let mut out = Vec::new();
             grower.split(&all, &mut Vec::new(), config.depth, &mut out);
@@ -229,6 +257,10 @@ fn leaves(
 struct Grower<'a> {
     /// What the samples are cut on, `columns[feature][sample]`.
     columns: &'a [Vec<f64>],
+    /// Each column's known values and their samples, in the order of the values: sorted once
+    /// for every large node of every setting's tree (each keeps its members', in that order).
+    /// The level found, a few values, is sorted where it is read.
+    by_value: &'a [Vec<(f64, usize)>],
     /// The level the setting was found at, as a feature.
     found_column: Vec<f64>,
     /// The level the setting was found at, each sample.
@@ -237,6 +269,8 @@ struct Grower<'a> {
     chosen: Vec<usize>,
     levels: usize,
     config: &'a CellConfig,
+    /// The least share of a node's impurity a cut must remove.
+    least_gain: f64,
 }
 
 impl Grower<'_> {
@@ -269,7 +303,8 @@ impl Grower<'_> {
         weighted_gini(&self.counts(members), members.len())
     }
 
-    /// Cuts `members` (reached by `path`) while a cut lowers the impurity, the leaves into `out`.
+    /// Cuts `members` (reached by `path`) while a cut lowers the impurity by at least
+    /// `least_gain` of it, the leaves into `out`.
     fn split(&self, members: &[usize], path: &mut Vec<(usize, f64, bool)>, depth: usize, out: &mut Vec<Leaf>) {
         let min = self.config.min_samples.max(1);
         let here = self.weighted_gini(members);
@@ -281,19 +316,36 @@ impl Grower<'_> {
         let features = self.columns.len() + usize::from(self.config.found_level);
         let mut best: Option<(f64, usize, f64)> = None;
         let all = self.counts(members);
+        // A node of many samples keeps its members from the orders sorted once (a pass over every
+        // sample); a small one sorts its own.
+        let presorted = members.len() * PRESORTED_FROM >= self.chosen.len();
+        let mut member = vec![false; if presorted { self.chosen.len() } else { 0 }];
+        members.iter().filter(|_| presorted).for_each(|&m| member[m] = true);
+        // (value, level chosen) of the members, one feature after another in one buffer: a
+        // year's nodes are large, and a buffer each was most of a learn's page faults.
+        let mut sorted: Vec<(f64, usize)> = Vec::with_capacity(members.len());
         for c in 0..features {
             // A value not known (not finite) is no place to cut; its sample goes to the high side
             // (NaN is never ≤ a cut, −∞ always is). The cuts are swept in order over the
-            // samples sorted by value: each side's counts are those of a partition at the cut.
-            let mut sorted: Vec<(f64, usize)> =
-                members.iter().map(|&m| (self.feature(m, c), self.chosen[m])).filter(|(v, _)| !v.is_nan()).collect();
-            // Equal values' order is no matter: the sweep counts them all at once.
-            sorted.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-            let mut values: Vec<f64> = sorted.iter().map(|p| p.0).filter(|v| v.is_finite()).collect();
-            values.dedup();
+            // samples sorted by value: each side's counts are those of a partition at the cut
+            // (equal values in any order: the sweep counts them all at once).
+            sorted.clear();
+            if let Some(by_value) = self.by_value.get(c).filter(|_| presorted) {
+                sorted.extend(by_value.iter().filter(|(_, m)| member[*m]).map(|&(v, m)| (v, self.chosen[m])));
+            } else {
+                let values = members.iter().map(|&m| (self.feature(m, c), self.chosen[m]));
+                sorted.extend(values.filter(|(v, _)| !v.is_nan()));
+                sorted.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            }
             let (mut low, mut below) = (vec![0usize; self.levels], 0);
-            for pair in values.windows(2) {
-                let at = 0.5 * (pair[0] + pair[1]);
+            let mut finite = sorted.iter().map(|p| p.0).filter(|v| v.is_finite());
+            let Some(mut previous) = finite.next() else { continue };
+            for value in finite {
+                if value == previous {
+                    continue;
+                }
+                let at = 0.5 * (previous + value);
+                previous = value;
                 while below < sorted.len() && sorted[below].0 <= at {
                     low[sorted[below].1] += 1;
                     below += 1;
@@ -302,14 +354,14 @@ impl Grower<'_> {
                 if below < min || above < min {
                     continue;
                 }
-                let high: Vec<usize> = all.iter().zip(&low).map(|(a, l)| a - l).collect();
-                let impurity = weighted_gini(&low, below) + weighted_gini(&high, above);
+                let impurity = weighted_gini(&low, below) + weighted_gini_of_rest(&all, &low, above);
                 if best.is_none_or(|b| impurity < b.0 - 1e-12) {
                     best = Some((impurity, c, at));
                 }
             }
         }
-        let Some((_, c, at)) = best.filter(|b| b.0 < here - 1e-12) else {
+        let least_gain = (self.least_gain * here).max(1e-12);
+        let Some((_, c, at)) = best.filter(|b| b.0 < here - least_gain) else {
             out.push((path.clone(), self.moves(members)));
             return;
         };
@@ -322,6 +374,30 @@ impl Grower<'_> {
     }
 }
 
+/// [`weighted_gini`] of the `n` samples of `all` that are not in `part` (counts level by level),
+/// without making their counts.
+fn weighted_gini_of_rest(all: &[usize], part: &[usize], n: usize) -> f64 {
+    if n == 0 {
+        return 0.0;
+    }
+    let n = n as f64;
+    n - all.iter().zip(part).map(|(a, p)| ((a - p) * (a - p)) as f64).sum::<f64>() / n
+}
+
+/// A node of at least 1/`PRESORTED_FROM` of the samples reads its members' values from the
+/// orders sorted once ([`by_value`]); a smaller one sorts its own (scanning every sample costs
+/// it more than sorting its few).
+const PRESORTED_FROM: usize = 2;
+
+/// The known (not NaN) values of `column` and their samples, in the order of the values (equal
+/// values in any order: a tree's sweep counts them all at once).
+fn by_value(column: &[f64]) -> Vec<(f64, usize)> {
+    let mut sorted: Vec<(f64, usize)> =
+        column.iter().copied().enumerate().map(|(m, v)| (v, m)).filter(|(v, _)| !v.is_nan()).collect();
+    sorted.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    sorted
+}
+
 /// Gini impurity of `n` samples that chose the levels `counts` times each, times n (so that
 /// sides add).
 fn weighted_gini(counts: &[usize], n: usize) -> f64 {
@@ -330,4 +406,58 @@ fn weighted_gini(counts: &[usize], n: usize) -> f64 {
     }
     let n = n as f64;
     n - counts.iter().map(|&k| (k * k) as f64).sum::<f64>() / n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::habits::clusters::{CueCluster, SettingCluster};
+    use crate::habits::state::{Dimension, DimensionKind, Scale};
+
+    /// A door (dimension 0, closed 0 or open 1) and one cue (dimension 1) with no bin edges.
+    fn door_and_cue() -> Abstraction {
+        Abstraction {
+            dims: vec![
+                Dimension { name: "door".into(), kind: DimensionKind::Door },
+                Dimension { name: "outdoor_c".into(), kind: DimensionKind::Weather },
+            ],
+            cues: vec![CueCluster { members: vec![1], edges: Vec::new() }],
+            settings: vec![SettingCluster { members: vec![0], levels: 2, follow: vec![vec![0, 1]] }],
+            scale: Scale { mean: vec![0.0; 2], std: vec![1.0; 2], median: vec![0.0; 2] },
+        }
+    }
+
+    /// Samples that found the door closed at cue `value`: `kept` of them left it closed, `opened`
+    /// opened it.
+    fn at(value: f64, kept: usize, opened: usize) -> Vec<Sample> {
+        let sample = |changes: Vec<(usize, usize)>| Sample { row: 0, time_secs: 0.0, cue: vec![0.0, value], changes };
+        (0..kept).map(|_| sample(Vec::new())).chain((0..opened).map(|_| sample(vec![(0, 1)]))).collect()
+    }
+
+    fn cuts(samples: &[Sample], raw_cut_gain: f64) -> Vec<Vec<f64>> {
+        let samples: Vec<&Sample> = samples.iter().collect();
+        let config = CellConfig { raw_cuts: true, raw_cut_gain, ..CellConfig::default() };
+        raw_cuts(&door_and_cue(), &samples, &config)
+    }
+
+    #[test]
+    fn a_threshold_the_answers_change_at_is_cut_whatever_the_least_gain() {
+        // Left closed at 1 °C, opened at 2 °C: the cut midway parts the answers purely (all of
+        // the impurity removed, more than any share asked).
+        let samples = [at(1.0, 20, 0), at(2.0, 0, 20)].concat();
+        assert_eq!(cuts(&samples, 0.0), vec![vec![1.5]]);
+        assert_eq!(cuts(&samples, 0.05), vec![vec![1.5]]);
+    }
+
+    #[test]
+    fn a_cut_that_parts_the_answers_barely_is_made_only_without_a_least_gain() {
+        // 10 of 20 opened at 1 °C, 9 of 20 at 2 °C. By hand (Gini times n): the node 40 − (21² +
+        // 19²)/40 = 19.95; the sides 20 − (10² + 10²)/20 = 10 and 20 − (11² + 9²)/20 = 9.9. The
+        // cut removes 0.05, 0.25 % of the impurity: below 5 %, above nothing.
+        let samples = [at(1.0, 10, 10), at(2.0, 11, 9)].concat();
+        assert_eq!(cuts(&samples, 0.0), vec![vec![1.5]]);
+        assert_eq!(cuts(&samples, 0.002), vec![vec![1.5]]);
+        assert_eq!(cuts(&samples, 0.003), vec![Vec::<f64>::new()]);
+        assert_eq!(cuts(&samples, 0.05), vec![Vec::<f64>::new()]);
+    }
 }
