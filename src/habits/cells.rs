@@ -300,7 +300,7 @@ impl Grower<'_> {
 
     /// Gini impurity of the chosen levels of `members`, times their number (so that sides add).
     fn weighted_gini(&self, members: &[usize]) -> f64 {
-        weighted_gini(&self.counts(members), members.len())
+        weighted_gini(self.counts(members), members.len())
     }
 
     /// Cuts `members` (reached by `path`) while a cut lowers the impurity by at least
@@ -321,8 +321,8 @@ impl Grower<'_> {
         let presorted = members.len() * PRESORTED_FROM >= self.chosen.len();
         let mut member = vec![false; if presorted { self.chosen.len() } else { 0 }];
         members.iter().filter(|_| presorted).for_each(|&m| member[m] = true);
-        // (value, level chosen) of the members, one feature after another in one buffer: a
-        // year's nodes are large, and a buffer each was most of a learn's page faults.
+        // (value, level chosen) of the members, one feature after another in one buffer (a
+        // year's nodes are large, and each new buffer is fresh pages to fault in).
         let mut sorted: Vec<(f64, usize)> = Vec::with_capacity(members.len());
         for c in 0..features {
             // A value not known (not finite) is no place to cut; its sample goes to the high side
@@ -354,7 +354,8 @@ impl Grower<'_> {
                 if below < min || above < min {
                     continue;
                 }
-                let impurity = weighted_gini(&low, below) + weighted_gini_of_rest(&all, &low, above);
+                let rest = all.iter().zip(&low).map(|(a, l)| a - l);
+                let impurity = weighted_gini(low.iter().copied(), below) + weighted_gini(rest, above);
                 if best.is_none_or(|b| impurity < b.0 - 1e-12) {
                     best = Some((impurity, c, at));
                 }
@@ -374,16 +375,6 @@ impl Grower<'_> {
     }
 }
 
-/// [`weighted_gini`] of the `n` samples of `all` that are not in `part` (counts level by level),
-/// without making their counts.
-fn weighted_gini_of_rest(all: &[usize], part: &[usize], n: usize) -> f64 {
-    if n == 0 {
-        return 0.0;
-    }
-    let n = n as f64;
-    n - all.iter().zip(part).map(|(a, p)| ((a - p) * (a - p)) as f64).sum::<f64>() / n
-}
-
 /// A node of at least 1/`PRESORTED_FROM` of the samples reads its members' values from the
 /// orders sorted once ([`by_value`]); a smaller one sorts its own (scanning every sample costs
 /// it more than sorting its few).
@@ -400,12 +391,12 @@ fn by_value(column: &[f64]) -> Vec<(f64, usize)> {
 
 /// Gini impurity of `n` samples that chose the levels `counts` times each, times n (so that
 /// sides add).
-fn weighted_gini(counts: &[usize], n: usize) -> f64 {
+fn weighted_gini(counts: impl IntoIterator<Item = usize>, n: usize) -> f64 {
     if n == 0 {
         return 0.0;
     }
     let n = n as f64;
-    n - counts.iter().map(|&k| (k * k) as f64).sum::<f64>() / n
+    n - counts.into_iter().map(|k| (k * k) as f64).sum::<f64>() / n
 }
 
 #[cfg(test)]
