@@ -318,9 +318,11 @@ impl Grower<'_> {
         let all = self.counts(members);
         // A node of many samples keeps its members from the orders sorted once (a pass over every
         // sample); a small one sorts its own.
-        let presorted = members.len() * PRESORTED_FROM >= self.chosen.len();
-        let mut member = vec![false; if presorted { self.chosen.len() } else { 0 }];
-        members.iter().filter(|_| presorted).for_each(|&m| member[m] = true);
+        let member = (members.len() * PRESORTED_FROM >= self.chosen.len()).then(|| {
+            let mut member = vec![false; self.chosen.len()];
+            members.iter().for_each(|&m| member[m] = true);
+            member
+        });
         // (value, level chosen) of the members, one feature after another in one buffer (a
         // year's nodes are large, and each new buffer is fresh pages to fault in).
         let mut sorted: Vec<(f64, usize)> = Vec::with_capacity(members.len());
@@ -330,7 +332,7 @@ impl Grower<'_> {
             // samples sorted by value: each side's counts are those of a partition at the cut
             // (equal values in any order: the sweep counts them all at once).
             sorted.clear();
-            if let Some(by_value) = self.by_value.get(c).filter(|_| presorted) {
+            if let (Some(by_value), Some(member)) = (self.by_value.get(c), &member) {
                 sorted.extend(by_value.iter().filter(|(_, m)| member[*m]).map(|&(v, m)| (v, self.chosen[m])));
             } else {
                 let values = members.iter().map(|&m| (self.feature(m, c), self.chosen[m]));

@@ -98,25 +98,12 @@ fn learn_names_the_file_and_the_field_of_bad_input() {
         assert!(stderr.starts_with("habitbot: error: ") && stderr.contains(expected), "{args:?}: {stderr}");
         assert!(!std::path::Path::new(out).exists());
     }
-    let (_, stderr) = run(&[
-        "learn",
-        "--out",
-        out,
-        "--log",
-        "tests/fixtures/observations/two_days.csv",
-        "--config",
-        "tests/fixtures/learn/unknown_field.toml",
-    ]);
+    let with_config = |config: &str| {
+        run(&["learn", "--out", out, "--log", "tests/fixtures/observations/two_days.csv", "--config", config])
+    };
+    let (_, stderr) = with_config("tests/fixtures/learn/unknown_field.toml");
     assert!(stderr.contains("spread"), "the unknown field is named: {stderr}");
-    let (code, stderr) = run(&[
-        "learn",
-        "--out",
-        out,
-        "--log",
-        "tests/fixtures/observations/two_days.csv",
-        "--config",
-        "tests/fixtures/learn/raw_cut_gain_above_one.toml",
-    ]);
+    let (code, stderr) = with_config("tests/fixtures/learn/raw_cut_gain_above_one.toml");
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("raw_cut_gain") && stderr.contains("from 0 to 1, got 1.5"), "{stderr}");
 }
