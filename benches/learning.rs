@@ -81,12 +81,13 @@ fn irl(c: &mut Criterion) {
     learner.observe(&records);
     let config = LearnConfig::default();
     let report = learner.learn(Method::Irl, &config).unwrap();
+    let irl = report.irl().unwrap();
     println!(
         "learning 1,000 samples: {} basis functions, {} comparisons, soft margin {}, solve {:.1} ms",
-        report.weights.len(),
-        report.comparisons,
-        report.soft_margin,
-        report.solve_secs * 1e3
+        irl.weights.len(),
+        irl.comparisons,
+        irl.soft_margin,
+        irl.solve_secs * 1e3
     );
     c.bench_function("irl/learn_1000_samples_d64", |b| b.iter(|| learner.learn(Method::Irl, black_box(&config))));
 }
@@ -198,6 +199,7 @@ fn learning_at_scale(c: &mut Criterion) {
         let config = LearnConfig { solver: Solver::CoordinateDescent, ..LearnConfig::default() };
         let started = Instant::now();
         let report = learner.learn(Method::Irl, &config).unwrap();
+        let irl = report.irl().unwrap();
         println!(
             "learning {days} days ({} rows): {:.3} s; {} samples, cues {:?}, {} basis functions, {} comparisons, \
              soft margin {}, the last solve {:.1} ms",
@@ -205,10 +207,10 @@ fn learning_at_scale(c: &mut Criterion) {
             started.elapsed().as_secs_f64(),
             report.samples.kept,
             report.cues,
-            report.weights.len(),
-            report.comparisons,
-            report.soft_margin,
-            report.solve_secs * 1e3
+            irl.weights.len(),
+            irl.comparisons,
+            irl.soft_margin,
+            irl.solve_secs * 1e3
         );
         // The reference beside it, in the same run: the same learn with clarabel on every
         // comparison (the solver before issue 29); a year of it would take many minutes.
@@ -216,12 +218,13 @@ fn learning_at_scale(c: &mut Criterion) {
             let reference = LearnConfig { solver: Solver::Clarabel, ..LearnConfig::default() };
             let started = Instant::now();
             let old = learner.learn(Method::Irl, &reference).unwrap();
-            let cosine: f64 = old.weights.iter().zip(&report.weights).map(|(a, b)| a * b).sum();
+            let old = old.irl().unwrap();
+            let cosine: f64 = old.weights.iter().zip(&irl.weights).map(|(a, b)| a * b).sum();
             println!(
                 "learning {days} days with clarabel on every comparison: {:.3} s; margin {:.9} against {:.9}, cosine 1 − {:.1e}",
                 started.elapsed().as_secs_f64(),
                 old.margin,
-                report.margin,
+                irl.margin,
                 1.0 - cosine
             );
             group.bench_function(format!("irl_{days}_days_{}_rows", records.len()), |b| {

@@ -143,16 +143,19 @@ impl HabitSummary {
     /// The summary of a learning result.
     pub fn of(result: &Result<crate::habits::LearnReport, crate::habits::LearnError>) -> Self {
         match result {
-            Ok(r) => Self {
-                samples: r.samples,
-                clusters: r.clusters.len(),
-                basis_functions: r.weights.len(),
-                margin: r.margin,
-                soft_margin: r.soft_margin,
-                status: r.status.clone(),
-                solve_secs: r.solve_secs,
-                error: None,
-            },
+            Ok(r) => {
+                let irl = r.irl();
+                Self {
+                    samples: r.samples,
+                    clusters: r.clusters.len(),
+                    basis_functions: irl.map_or(0, |irl| irl.weights.len()),
+                    margin: irl.map_or(0.0, |irl| irl.margin),
+                    soft_margin: irl.is_some_and(|irl| irl.soft_margin),
+                    status: irl.map_or_else(|| "none".to_string(), |irl| irl.status.clone()),
+                    solve_secs: irl.map_or(0.0, |irl| irl.solve_secs),
+                    error: None,
+                }
+            }
             Err(e) => Self {
                 samples: crate::habits::report::SampleCounts::default(),
                 clusters: 0,

@@ -10,8 +10,20 @@
 use serde::{Deserialize, Serialize};
 
 use super::clusters::Abstraction;
+use super::fit::{Fit, FitReport, Training};
 use super::footprints::Sample;
+use super::learn::{LearnError, Learned};
 use super::model::HabitModel;
+
+/// The baseline's fit: remembering the kept samples, matched as the field says (none kept: a
+/// memory that matches nothing).
+pub struct Memorise(pub Match);
+
+impl Fit for Memorise {
+    fn fit(&self, training: Training<'_>) -> Result<(Learned, FitReport), LearnError> {
+        Ok((Learned::Baseline(Memory::new(self.0, training.abstraction, training.kept)), FitReport::Model {}))
+    }
+}
 
 /// How a state is matched to the records.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

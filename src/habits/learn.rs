@@ -10,14 +10,14 @@ use std::sync::{Mutex, PoisonError};
 
 use serde::{Deserialize, Serialize};
 
-use super::baseline::{Match, Memory};
+use super::baseline::Memory;
 use super::basis::{BasisKind, Coding, DiscountConfig};
 use super::cells::CellConfig;
 use super::clusters::{Abstraction, ClusterConfig};
 use super::cue_choice::choose_cues;
+use super::fit::{FitReport, Training};
 use super::footprints::{Sample, samples};
 use super::irl::{IrlError, Solver};
-use super::irl_fit::{IrlFit, fit_irl};
 use super::model::{HabitModel, IrlHabit};
 use super::regularity::{BehaviourRegularity, Filtered, RegularityConfig, filter};
 use super::report::{DroppedSample, KeptSample, LearnReport, SampleCounts, cluster_report};
@@ -263,15 +263,14 @@ impl Learner {
         let (model, fit) = match made_before {
             Some(made) => made,
             None => {
-                let made = fit(method, abstraction, &views, &kept, counts, config, step_hours)?;
+                let training = Training { abstraction, views: &views, kept: &kept, counts, config, step_hours };
+                let made = method.fitter().fit(training)?;
                 if let (Some(fits), Some(inputs)) = (fits, inputs) {
                     fits.keep(inputs, &made);
                 }
                 made
             }
         };
-        let decision_gain = if let Learned::Irl(m) = &model { m.better_by } else { 0.0 };
-        let IrlFit { solution, comparisons, basis } = fit;
         Ok(LearnReport {
             method,
             config: *config,
@@ -283,14 +282,7 @@ impl Learner {
             kept: kept_report,
             behaviours,
             clusters,
-            basis,
-            weights: solution.weights,
-            margin: solution.margin,
-            soft_margin: solution.soft_margin,
-            status: if comparisons > 0 { solution.status } else { "none".into() },
-            decision_gain,
-            comparisons,
-            solve_secs: solution.solve_secs,
+            fit,
             model,
         })
     }
@@ -354,38 +346,6 @@ pub(super) enum Report {
     ForChoice,
 }
 
-/// Fits a model by `method` on the `kept` samples of `views` in `abstraction`.
-fn fit(
-    method: Method,
-    abstraction: Abstraction,
-    views: &[View],
-    kept: &[&Sample],
-    counts: SampleCounts,
-    config: &LearnConfig,
-    step_hours: f64,
-) -> Result<(Learned, IrlFit), LearnError> {
-    Ok(match method {
-        Method::BaselineExact | Method::BaselineNearest => {
-            let matching = if method == Method::BaselineExact { Match::Exact } else { Match::Nearest };
-            (Learned::Baseline(Memory::new(matching, abstraction, kept)), IrlFit::default())
-        }
-        Method::DecisionTree => {
-            if kept.is_empty() {
-                return Err(LearnError::AllIrregular { footprints: counts.footprints });
-            }
-            let model = TreeHabit::fit(abstraction, kept).map_err(LearnError::Tree)?;
-            (Learned::DecisionTree(model), IrlFit::default())
-        }
-        Method::Irl => {
-            if kept.is_empty() {
-                return Err(LearnError::AllIrregular { footprints: counts.footprints });
-            }
-            let (model, fit) = fit_irl(abstraction, views, kept, config, step_hours)?;
-            (Learned::Irl(model), fit)
-        }
-    })
-}
-
 /// What learning has before it fits a model.
 struct Prepared {
     dims: Vec<Dimension>,
@@ -434,7 +394,7 @@ impl FitInputs {
 /// The fits made so far, for [`Learner::learn_sharing`]: each kept with all it was made from,
 /// and handed out again only for inputs equal in every part.
 #[derive(Default)]
-pub struct Fits(Mutex<Vec<(FitInputs, (Learned, IrlFit))>>);
+pub struct Fits(Mutex<Vec<(FitInputs, (Learned, FitReport))>>);
 
 impl Fits {
     /// How many fits were made.
@@ -442,12 +402,12 @@ impl Fits {
         self.0.lock().unwrap_or_else(PoisonError::into_inner).len()
     }
 
-    fn find(&self, inputs: &FitInputs) -> Option<(Learned, IrlFit)> {
+    fn find(&self, inputs: &FitInputs) -> Option<(Learned, FitReport)> {
         let fits = self.0.lock().unwrap_or_else(PoisonError::into_inner);
         fits.iter().find(|(made_from, _)| made_from == inputs).map(|(_, made)| made.clone())
     }
 
-    fn keep(&self, inputs: FitInputs, made: &(Learned, IrlFit)) {
+    fn keep(&self, inputs: FitInputs, made: &(Learned, FitReport)) {
         self.0.lock().unwrap_or_else(PoisonError::into_inner).push((inputs, made.clone()));
     }
 }

@@ -7,7 +7,8 @@
 //! samples) → [`regularity`] (irregular behaviour dropped) → [`clusters`] (correlated dimensions
 //! merged, cues discretised) → [`basis`] and [`transitions`] (basis functions, feature
 //! expectations) → [`irl`] (the max-margin cone program) → [`model`] (choosing actions);
-//! [`baseline`] memorises instead; [`learn`] runs them all (one IRL program's fit in `irl_fit.rs`).
+//! [`baseline`] memorises instead and [`tree`] is the supervised peer; [`learn`] prepares what they
+//! learn from and hands it to each method's [`fit`] (IRL's in `irl_fit.rs`).
 //!
 //! In: observation records ([`crate::obslog`]). Out: a [`LearnReport`] with the learned model.
 //! The stage depends on [`crate::vocab`] and [`crate::obslog`] only, so it learns from a real
@@ -23,6 +24,7 @@ pub mod comparisons;
 mod cue_choice;
 pub mod decide;
 mod files;
+pub mod fit;
 pub mod footprints;
 pub mod irl;
 mod irl_fit;
@@ -41,6 +43,7 @@ pub use behaviour::{
 };
 pub use decide::{RowDecision, StateChange, decide_on_log};
 pub use files::LearnFileError;
+pub use fit::{Fit, FitReport, IrlReport, Training};
 pub use irl::{
     IrlError, MarginSolution, Posed, Solver, max_margin, max_margin_of_rows, max_margin_posed, max_margin_seeded,
     max_margin_with, read_diffs,

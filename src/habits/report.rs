@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::clusters::Abstraction;
+use super::fit::{FitReport, IrlReport};
 use super::learn::{LearnConfig, Learned, Method};
 use super::regularity::BehaviourRegularity;
 #[cfg(doc)]
@@ -99,38 +100,37 @@ pub struct LearnReport {
     pub behaviours: Vec<BehaviourRegularity>,
     /// The clusters.
     pub clusters: Vec<ClusterReport>,
-    /// The basis functions in words (IRL only).
-    pub basis: Vec<String>,
-    /// ω (IRL only).
-    pub weights: Vec<f64>,
-    /// The margin t (IRL only).
-    pub margin: f64,
-    /// Whether the soft-margin form was needed.
-    pub soft_margin: bool,
-    /// The solver's status (`none` for the baseline).
-    pub status: String,
-    /// The gain in V above which the IRL model judges a state disagreeable.
-    pub decision_gain: f64,
-    /// Comparisons μ_chosen − μ_alternative, after removing duplicates.
-    pub comparisons: usize,
-    /// Solve time \[s\].
-    pub solve_secs: f64,
+    /// What the method reports of its fit (IRL: the basis, ω, t, the solver's status), beside
+    /// the rest.
+    #[serde(flatten)]
+    pub fit: FitReport,
     /// The model.
     pub model: Learned,
 }
 
 impl LearnReport {
+    /// IRL's fit (none for the other methods).
+    pub fn irl(&self) -> Option<&IrlReport> {
+        match &self.fit {
+            FitReport::Irl(irl) => Some(irl),
+            FitReport::Model {} => None,
+        }
+    }
+
     /// What the method fitted, in words (`habitbot learn` prints it): IRL's basis, margin and
     /// solver status; the trees grown; the pairs memorised.
     pub fn fitted(&self) -> String {
         match &self.model {
-            Learned::Irl(_) => format!(
-                "{} basis functions, margin {:.4}{} ({})",
-                self.weights.len(),
-                self.margin,
-                if self.soft_margin { " (soft margin)" } else { "" },
-                self.status
-            ),
+            Learned::Irl(_) => {
+                let irl = self.irl();
+                format!(
+                    "{} basis functions, margin {:.4}{} ({})",
+                    irl.map_or(0, |irl| irl.weights.len()),
+                    irl.map_or(0.0, |irl| irl.margin),
+                    if irl.is_some_and(|irl| irl.soft_margin) { " (soft margin)" } else { "" },
+                    irl.map_or("none", |irl| irl.status.as_str())
+                )
+            }
             Learned::DecisionTree(trees) => {
                 let (grown, clusters) = trees.grown();
                 let rest = if grown < clusters { " (the rest: one level seen)" } else { "" };

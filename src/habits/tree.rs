@@ -16,7 +16,9 @@ use smartcore::linalg::basic::matrix::DenseMatrix;
 use smartcore::tree::decision_tree_classifier::{DecisionTreeClassifier, DecisionTreeClassifierParameters};
 
 use super::clusters::Abstraction;
+use super::fit::{Fit, FitReport, Training};
 use super::footprints::Sample;
+use super::learn::{LearnError, Learned};
 use super::model::HabitModel;
 
 /// The seed of the trees' feature order (all features are tried at every split).
@@ -84,6 +86,17 @@ impl TryFrom<TreeData> for TreeHabit {
         };
         let trees = data.labels.iter().map(fit).collect::<Result<_, _>>()?;
         Ok(Self { data, trees: Arc::new(trees) })
+    }
+}
+
+/// The peer's fit: a tree per setting cluster on the kept samples.
+pub struct GrowTrees;
+
+impl Fit for GrowTrees {
+    fn fit(&self, training: Training<'_>) -> Result<(Learned, FitReport), LearnError> {
+        let kept = training.kept_or_error()?;
+        let trees = TreeHabit::fit(training.abstraction, kept).map_err(LearnError::Tree)?;
+        Ok((Learned::DecisionTree(trees), FitReport::Model {}))
     }
 }
 

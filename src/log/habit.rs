@@ -10,9 +10,10 @@ impl Recorder {
     /// A learning result at the current time.
     pub fn log_learned(&self, report: &LearnReport) -> Result<(), LogError> {
         let base = paths::HABIT;
-        if !report.weights.is_empty() {
-            self.log(&format!("{base}/weights"), &rerun::BarChart::new(report.weights.clone()))?;
-            self.log(&format!("{base}/margin"), &rerun::Scalars::single(report.margin))?;
+        let irl = report.irl();
+        if let Some(irl) = irl.filter(|irl| !irl.weights.is_empty()) {
+            self.log(&format!("{base}/weights"), &rerun::BarChart::new(irl.weights.clone()))?;
+            self.log(&format!("{base}/margin"), &rerun::Scalars::single(irl.margin))?;
         }
         let mut clusters = String::from("| cluster | kind | bin edges |\n|---|---|---|\n");
         for c in &report.clusters {
@@ -20,24 +21,23 @@ impl Recorder {
             clusters.push_str(&format!("| {} | {} | {} |\n", c.name, c.kind, edges.join(", ")));
         }
         let s = &report.samples;
+        let fitted = match irl {
+            Some(irl) => format!(
+                "Margin t = {:.4}{}, {}",
+                irl.margin,
+                if irl.soft_margin { " (soft margin: not separable)" } else { "" },
+                irl.status
+            ),
+            None => report.fitted(),
+        };
         clusters.push_str(&format!(
-            "\n{} footprints, {} agreeable samples; {} kept, {} dropped as irregular. Margin t = {:.4}{}, {}.\n",
-            s.footprints,
-            s.agreeable,
-            s.kept,
-            s.dropped,
-            report.margin,
-            if report.soft_margin { " (soft margin: not separable)" } else { "" },
-            report.status
+            "\n{} footprints, {} agreeable samples; {} kept, {} dropped as irregular. {fitted}.\n",
+            s.footprints, s.agreeable, s.kept, s.dropped,
         ));
         self.log(&format!("{base}/clusters"), &rerun::TextDocument::from_markdown(clusters))?;
-        let basis: Vec<String> = report
-            .basis
-            .iter()
-            .zip(&report.weights)
-            .enumerate()
-            .map(|(i, (b, w))| format!("{i}: {w:+.4}  {b}"))
-            .collect();
+        let Some(irl) = irl else { return Ok(()) };
+        let basis: Vec<String> =
+            irl.basis.iter().zip(&irl.weights).enumerate().map(|(i, (b, w))| format!("{i}: {w:+.4}  {b}")).collect();
         self.log(&format!("{base}/basis"), &rerun::TextDocument::new(basis.join("\n")))
     }
 }

@@ -11,7 +11,7 @@ use habitbot::habits::model::SettingChoices;
 use habitbot::habits::regularity::{RegularityConfig, filter};
 use habitbot::habits::state::{Dimension, DimensionKind, View};
 use habitbot::habits::transitions::{TransitionConfig, Transitions};
-use habitbot::habits::{HabitModel, LearnConfig, LearnError, LearnReport, Learned, Learner, Method};
+use habitbot::habits::{FitReport, HabitModel, LearnConfig, LearnError, LearnReport, Learned, Learner, Method};
 use habitbot::obslog::{ObservationRecord, Percept};
 use habitbot::vocab::DoorState;
 use habitbot::vocab::OutdoorState;
@@ -144,9 +144,10 @@ fn a_planted_reward_is_recovered_well_enough_to_judge_and_act_on_new_states() {
     let mut learner = Learner::new(&names(&["door", "ac", "thermometer"]));
     learner.observe(&log);
     let report = learner.learn(Method::Irl, &config).unwrap();
-    assert!(!report.soft_margin && report.margin > 0.0, "a planted reward separates: {}", report.margin);
+    let irl = report.irl().unwrap();
+    assert!(!irl.soft_margin && irl.margin > 0.0, "a planted reward separates: {}", irl.margin);
     // 5 cue clusters of 3, 3, 3, 2, 3 bins; door 3 + AC 2 levels.
-    assert_eq!(report.weights.len(), (3 + 2) * 14, "{:?}", report.clusters);
+    assert_eq!(irl.weights.len(), (3 + 2) * 14, "{:?}", report.clusters);
     let mut agree = 0;
     let mut same_action = 0;
     let n = 2000;
@@ -321,11 +322,10 @@ fn cells_that_read_the_level_found_keep_what_the_occupant_leaves_alone() {
     let mut learner = Learner::new(&names(&["door"]));
     learner.observe(&log);
     let report = learner.learn(Method::Irl, &config).unwrap();
+    let basis = &report.irl().unwrap().basis;
     assert!(
-        report.basis.iter().any(|b| b.contains("& found closed"))
-            && report.basis.iter().any(|b| b.contains("& found open")),
-        "the cells must be cut on the level found: {:?}",
-        report.basis
+        basis.iter().any(|b| b.contains("& found closed")) && basis.iter().any(|b| b.contains("& found open")),
+        "the cells must be cut on the level found: {basis:?}"
     );
     let (wrong, mild) = Inertia::decided_otherwise(&report.model, &mut rng, 3000);
     println!("decided otherwise than the occupant: {wrong:.3} (at mild cues {mild:.3})");
@@ -803,7 +803,9 @@ fn home_log(
 fn basis_of(objects: &[&str], log: &[ObservationRecord]) -> Vec<String> {
     let mut learner = Learner::new(&names(objects));
     learner.observe(log);
-    learner.learn(Method::Irl, &LearnConfig { basis: BasisKind::Pairs, ..LearnConfig::default() }).unwrap().basis
+    let report =
+        learner.learn(Method::Irl, &LearnConfig { basis: BasisKind::Pairs, ..LearnConfig::default() }).unwrap();
+    report.irl().unwrap().basis.clone()
 }
 
 #[test]
@@ -898,7 +900,7 @@ fn degenerate_logs_give_a_clear_result_or_error() {
     // No footprints, all agreeable: a model that leaves the home as it is.
     let report = learn_from(&quiet(true)).unwrap();
     assert_eq!((report.samples.footprints, report.samples.agreeable), (0, 19));
-    assert!(report.weights.iter().all(|w| w.is_finite()));
+    assert!(report.irl().unwrap().weights.iter().all(|w| w.is_finite()));
     assert!(report.model.agreeable(&[21.0, 50.0, 3.0, 0.0, 0.0, 0.0]));
     // Contradictory: at the same cue the door is opened, then closed, again and again. Both
     // behaviours have no consistent cue, so the filter drops them all...
@@ -915,12 +917,14 @@ fn degenerate_logs_give_a_clear_result_or_error() {
     learner.observe(&flip);
     let pairs = LearnConfig { filter: false, basis: BasisKind::Pairs, ..config };
     let report = learner.learn(Method::Irl, &pairs).unwrap();
-    assert!(report.soft_margin, "contradictions cannot be separated: {}", report.margin);
-    assert!(report.weights.iter().all(|w| w.is_finite()) && report.margin.is_finite());
+    let irl = report.irl().unwrap();
+    assert!(irl.soft_margin, "contradictions cannot be separated: {}", irl.margin);
+    assert!(irl.weights.iter().all(|w| w.is_finite()) && irl.margin.is_finite());
     // ... while to cells that read the level a setting is found at (the default) they are one
     // habit: the door found closed is opened, found open is closed.
     let report = learner.learn(Method::Irl, &LearnConfig { filter: false, ..config }).unwrap();
-    assert!(!report.soft_margin && report.margin > 0.0, "the flips are a habit to the level found: {}", report.margin);
+    let irl = report.irl().unwrap();
+    assert!(!irl.soft_margin && irl.margin > 0.0, "the flips are a habit to the level found: {}", irl.margin);
     for (found, to) in [(0.0, 2), (2.0, 0)] {
         assert_eq!(report.model.best_action(&[20.0, 50.0, 3.0, 0.0, found, 0.0]), [(4, to)], "door found at {found}");
     }
@@ -947,7 +951,7 @@ fn learning_in_two_steps_is_learning_once() {
         once.learn(Method::Irl, &LearnConfig::default()).unwrap(),
         twice.learn(Method::Irl, &LearnConfig::default()).unwrap(),
     );
-    assert_eq!(a.weights, b.weights);
+    assert_eq!(a.irl().unwrap().weights, b.irl().unwrap().weights);
     assert!(b.samples.kept > early.samples.kept, "the old samples are kept and new ones added");
 }
 
@@ -957,7 +961,9 @@ fn a_shared_fit_is_the_fit_made_alone_and_made_once() {
         LearnConfig { clusters: ClusterConfig { relation: 2.0, ..ClusterConfig::default() }, ..LearnConfig::default() };
     let filtered = LearnConfig { filter: true, ..LearnConfig::default() };
     let without_time = |mut report: LearnReport| {
-        report.solve_secs = 0.0;
+        if let FitReport::Irl(irl) = &mut report.fit {
+            irl.solve_secs = 0.0;
+        }
         report
     };
     let joined = home_log(|_, _, ac_on, _| vec![("ac_2", switch(ac_on))]);

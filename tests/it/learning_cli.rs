@@ -56,14 +56,20 @@ fn learn_writes_the_model_and_score_reads_it_back() {
     assert!(
         (r_a - correct / 48.0).abs() < 1e-12 && score["mistakes"].as_array().unwrap().len() == 48 - correct as usize
     );
-    // The baseline learns from the same log.
-    let (code, stderr) = run(&["learn", "--log", log, "--out", model_text, "--method", "baseline-nearest"]);
-    assert_eq!(code, Some(0), "{stderr}");
-    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
-    assert_eq!(
-        (report["method"].as_str(), report["model"]["matching"].as_str()),
-        (Some("baseline-nearest"), Some("nearest"))
-    );
+    // The baseline and the tree learn from the same log, and their files hold their own report
+    // only: no program, so no margin, weights or solver status; `score` reads them back.
+    for (method, its_own) in [("baseline-nearest", "matching"), ("decision-tree", "labels")] {
+        let (code, stderr) = run(&["learn", "--log", log, "--out", model_text, "--method", method]);
+        assert_eq!(code, Some(0), "{stderr}");
+        let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+        assert_eq!(report["method"].as_str(), Some(method));
+        assert!(!report["model"][its_own].is_null(), "{method}: no {its_own} in {report}");
+        for field in ["basis", "weights", "margin", "soft_margin", "status", "decision_gain", "solve_secs"] {
+            assert!(report[field].is_null(), "{method}: {field} in {report}");
+        }
+        let (code, stderr) = run(&["score", "--model", model_text, "--log", log, "--from-day", "1"]);
+        assert_eq!(code, Some(0), "{method}: {stderr}");
+    }
 }
 
 #[test]
