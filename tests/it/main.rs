@@ -12,6 +12,8 @@ mod real_homes;
 mod support;
 
 #[cfg(feature = "sim")]
+mod acting;
+#[cfg(feature = "sim")]
 mod cli_errors;
 #[cfg(feature = "sim")]
 mod door;
