@@ -257,6 +257,33 @@ fn a_habit_no_pair_basis_can_express_is_learned_by_the_grown_basis() {
     assert!(grown_wrong <= 0.10, "the grown basis decided otherwise than the occupant at {grown_wrong}");
 }
 
+/// On an additive habit — the door open when it is warm, shut otherwise, whatever the humidity,
+/// wind and rain, with one patrol in twenty finding it set at random (irregular changes) — the
+/// grown cells cut the temperature and nothing else: a conjunction with a cue the occupant does
+/// not read would be the noise's, which the trees must not take for a habit.
+#[test]
+fn on_an_additive_habit_the_grown_cells_cut_only_the_cue_it_reads() {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut level = 0;
+    let log: Vec<ObservationRecord> = (0..1500)
+        .map(|k| {
+            let cue = Sultry::cue(&mut rng);
+            let r = record(k as f64 * 1800.0, Sultry::weather(&cue), vec![("door", door(level))], true);
+            level = if rng.random_range(0..20) == 0 { [0, 1, 2][rng.random_range(0..3)] } else { [0, 0, 2][cue[0]] };
+            r
+        })
+        .collect();
+    let Learned::Irl(model) = learn(&["door"], &log, Method::Irl, &LearnConfig::default()) else { unreachable!() };
+    let names: Vec<&str> =
+        model.abstraction.cues.iter().map(|c| model.abstraction.dims[c.members[0]].name.as_str()).collect();
+    let cut: std::collections::BTreeSet<&str> = model.basis.cells[0]
+        .iter()
+        .flat_map(|cell| (0..names.len()).filter(|&c| cell.low[c] != 0 || cell.high[c] + 1 != model.basis.bins[c]))
+        .map(|c| names[c])
+        .collect();
+    assert_eq!(cut, ["outdoor_c"].into(), "the door's cells: {:?}", model.basis.cells[0]);
+}
+
 /// An occupant of habit and inertia: the door opened when it is warm, shut when it is cool, and
 /// left as it is when it is mild, open or shut (humidity, wind and rain are noise). A reward of
 /// the door's level after the choice ranks the two levels the same way whatever it found, so it
