@@ -40,6 +40,11 @@ pub struct CellConfig {
     /// large log's noise happens to part a few more samples one way (docs/METHOD.md).
     #[serde(deserialize_with = "share")]
     pub raw_cut_gain: f64,
+    /// The cells themselves (on the bins, raw cuts among their edges) are cut only where a cut
+    /// lowers the impurity of the samples it parts by at least this share of it (0: wherever it
+    /// lowers it at all).
+    #[serde(deserialize_with = "share")]
+    pub cut_gain: f64,
     /// The model changes a setting from the level it is at only to a level some sample in the
     /// cue's cell changed it to from there: no change where the samples show nobody asked for
     /// it.
@@ -66,7 +71,15 @@ fn share<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<f64, D::Er
 /// raw values cut where a cut removes at least 5 % of its node's impurity (seeds 117–122).
 impl Default for CellConfig {
     fn default() -> Self {
-        Self { depth: 4, min_samples: 2, raw_cuts: true, raw_cut_gain: 0.05, supported_only: false, found_level: true }
+        Self {
+            depth: 4,
+            min_samples: 2,
+            raw_cuts: true,
+            raw_cut_gain: 0.05,
+            cut_gain: 0.0,
+            supported_only: false,
+            found_level: true,
+        }
     }
 }
 
@@ -139,7 +152,7 @@ impl Cell {
 pub fn grow(abstraction: &Abstraction, samples: &[&Sample], config: &CellConfig) -> Vec<Vec<Cell>> {
     let bins = abstraction.cue_bin_counts();
     let features = |s: &Sample| abstraction.cue_bins(&s.cue).iter().map(|&b| b as f64).collect();
-    leaves(abstraction, samples, config, 0.0, features)
+    leaves(abstraction, samples, config, config.cut_gain, features)
         .into_iter()
         .zip(&abstraction.settings)
         .map(|(leaves, setting)| {
