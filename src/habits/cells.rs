@@ -42,7 +42,8 @@ pub struct CellConfig {
     pub raw_cut_gain: f64,
     /// The cells themselves (on the bins, raw cuts among their edges) are cut only where a cut
     /// lowers the impurity of the samples it parts by at least this share of it (0: wherever it
-    /// lowers it at all).
+    /// lowers it at all): where the occupant's answer changes, not where a few samples of noise
+    /// fall one way.
     #[serde(deserialize_with = "share")]
     pub cut_gain: f64,
     /// The model changes a setting from the level it is at only to a level some sample in the
@@ -67,8 +68,9 @@ fn share<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<f64, D::Er
 }
 
 /// The rows chosen on the development split by rules written before the seeds that judged them
-/// were looked at (docs/METHOD.md, issue 30): the level found read, every change allowed, and the
-/// raw values cut where a cut removes at least 5 % of its node's impurity (seeds 117–122).
+/// were looked at (docs/METHOD.md, issue 30): the level found read, every change allowed, the
+/// raw values cut where a cut removes at least 5 % of its node's impurity (seeds 117–122) and the
+/// cells where one removes at least 10 % (seeds 123–128).
 impl Default for CellConfig {
     fn default() -> Self {
         Self {
@@ -76,7 +78,7 @@ impl Default for CellConfig {
             min_samples: 2,
             raw_cuts: true,
             raw_cut_gain: 0.05,
-            cut_gain: 0.0,
+            cut_gain: 0.1,
             supported_only: false,
             found_level: true,
         }
@@ -444,6 +446,22 @@ mod tests {
         let samples: Vec<&Sample> = samples.iter().collect();
         let config = CellConfig { raw_cuts: true, raw_cut_gain, ..CellConfig::default() };
         raw_cuts(&door_and_cue(), &samples, &config)
+    }
+
+    #[test]
+    fn a_cell_is_cut_only_where_the_cut_removes_its_least_share() {
+        // The cue's bins part at 1.5 °C; 10 of 20 opened in bin 0, 9 of 20 in bin 1: the cut
+        // removes 0.25 % of the impurity (by hand, below).
+        let mut abstraction = door_and_cue();
+        abstraction.cues[0].edges = vec![1.5];
+        let samples = [at(1.0, 10, 10), at(2.0, 11, 9)].concat();
+        let samples: Vec<&Sample> = samples.iter().collect();
+        let cells = |cut_gain| {
+            let config = CellConfig { raw_cuts: false, found_level: false, cut_gain, ..CellConfig::default() };
+            grow(&abstraction, &samples, &config)[0].len()
+        };
+        assert_eq!((cells(0.0), cells(0.002)), (2, 2));
+        assert_eq!((cells(0.003), cells(0.1)), (1, 1));
     }
 
     #[test]
