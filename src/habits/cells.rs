@@ -41,9 +41,10 @@ pub struct CellConfig {
     #[serde(deserialize_with = "share")]
     pub raw_cut_gain: f64,
     /// The cells themselves (on the bins, raw cuts among their edges) are cut only where a cut
-    /// lowers the impurity of the samples it parts by at least this share of it (0: wherever it
-    /// lowers it at all): where the occupant's answer changes, not where a few samples of noise
-    /// fall one way.
+    /// lowers the impurity of the samples it parts by at least this share of it (0, the default:
+    /// wherever it lowers it at all). Above 0 a conjunction whose first cut alone parts no
+    /// answers (open when warm and dry or cool and humid) is never begun (docs/METHOD.md,
+    /// session 30).
     #[serde(deserialize_with = "share")]
     pub cut_gain: f64,
     /// The model changes a setting from the level it is at only to a level some sample in the
@@ -69,8 +70,9 @@ fn share<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<f64, D::Er
 
 /// The rows chosen on the development split by rules written before the seeds that judged them
 /// were looked at (docs/METHOD.md, issue 30): the level found read, every change allowed, the
-/// raw values cut where a cut removes at least 5 % of its node's impurity (seeds 117–122) and the
-/// cells where one removes at least 10 % (seeds 123–128).
+/// raw values cut where a cut removes at least 5 % of its node's impurity (seeds 117–122); the
+/// cells' own cuts ungated (a gate on each cut cannot begin a conjunction whose first cut alone
+/// parts nothing: `cut_gain`).
 impl Default for CellConfig {
     fn default() -> Self {
         Self {
@@ -78,7 +80,7 @@ impl Default for CellConfig {
             min_samples: 2,
             raw_cuts: true,
             raw_cut_gain: 0.05,
-            cut_gain: 0.1,
+            cut_gain: 0.0,
             supported_only: false,
             found_level: true,
         }
