@@ -40,11 +40,11 @@ pub struct CellConfig {
     /// large log's noise happens to part a few more samples one way (docs/METHOD.md).
     #[serde(deserialize_with = "share")]
     pub raw_cut_gain: f64,
-    /// The cells themselves (on the bins, raw cuts among their edges) are cut only where a cut
-    /// lowers the impurity of the samples it parts by at least this share of it (0, the default:
-    /// wherever it lowers it at all). Above 0 a conjunction whose first cut alone parts no
-    /// answers (open when warm and dry or cool and humid) is never begun (docs/METHOD.md,
-    /// session 30).
+    /// The cells themselves (on the bins, raw cuts among their edges) are grown in full and
+    /// pruned back where the cuts below a node lower the impurity of its samples by less than
+    /// this share of it (0, the default: none pruned). The cuts are judged together, so the first
+    /// cut of a conjunction that parts nothing by itself (open when warm and dry or cool and
+    /// humid) stays where the next parts the answers (docs/METHOD.md, session 30).
     #[serde(deserialize_with = "share")]
     pub cut_gain: f64,
     /// The model changes a setting from the level it is at only to a level some sample in the
@@ -71,8 +71,7 @@ fn share<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<f64, D::Er
 /// The rows chosen on the development split by rules written before the seeds that judged them
 /// were looked at (docs/METHOD.md, issue 30): the level found read, every change allowed, the
 /// raw values cut where a cut removes at least 5 % of its node's impurity (seeds 117–122); the
-/// cells' own cuts ungated (a gate on each cut cannot begin a conjunction whose first cut alone
-/// parts nothing: `cut_gain`).
+/// cells' own cuts not pruned.
 impl Default for CellConfig {
     fn default() -> Self {
         Self {
@@ -156,7 +155,7 @@ impl Cell {
 pub fn grow(abstraction: &Abstraction, samples: &[&Sample], config: &CellConfig) -> Vec<Vec<Cell>> {
     let bins = abstraction.cue_bin_counts();
     let features = |s: &Sample| abstraction.cue_bins(&s.cue).iter().map(|&b| b as f64).collect();
-    leaves(abstraction, samples, config, config.cut_gain, features)
+    leaves(abstraction, samples, config, Gain::Subtree(config.cut_gain), features)
         .into_iter()
         .zip(&abstraction.settings)
         .map(|(leaves, setting)| {
@@ -198,7 +197,7 @@ pub fn grow(abstraction: &Abstraction, samples: &[&Sample], config: &CellConfig)
 pub fn raw_cuts(abstraction: &Abstraction, samples: &[&Sample], config: &CellConfig) -> Vec<Vec<f64>> {
     let features = |s: &Sample| abstraction.cues.iter().map(|c| s.cue[c.members[0]]).collect();
     let mut cuts = vec![Vec::new(); abstraction.cues.len()];
-    for leaves in leaves(abstraction, samples, config, config.raw_cut_gain, features) {
+    for leaves in leaves(abstraction, samples, config, Gain::EachCut(config.raw_cut_gain), features) {
         for (path, _) in leaves {
             // Cuts on the level found (the feature after the cue clusters') are no cue's.
             for (c, at, _) in path {
@@ -219,14 +218,25 @@ pub fn raw_cuts(abstraction: &Abstraction, samples: &[&Sample], config: &CellCon
 /// of its samples found the setting at level a and left it at b, `[a][b]`.
 type Leaf = (Vec<(usize, f64, bool)>, Vec<Vec<usize>>);
 
+/// How a tree's cuts must pay for themselves, as a share of the impurity of the node they part.
+#[derive(Debug, Clone, Copy)]
+enum Gain {
+    /// Each cut removes at least the share, or is not made.
+    EachCut(f64),
+    /// The cuts below a node remove at least the share together, or are pruned once grown: a
+    /// cut that parts nothing by itself is kept where the cuts under it part the answers (the
+    /// first cut of a conjunction, as CART prunes after growing).
+    Subtree(f64),
+}
+
 /// Each setting cluster's tree over the samples' `features` (and, with `found_level`, the level
-/// the setting was found at, as one more feature after them), as its leaves; a cut must lower
-/// its node's impurity by `least_gain` of it.
+/// the setting was found at, as one more feature after them), as its leaves, its cuts paying
+/// for themselves as `gain` says.
 fn leaves(
     abstraction: &Abstraction,
     samples: &[&Sample],
     config: &CellConfig,
-    least_gain: f64,
+    gain: Gain,
     features: impl Fn(&Sample) -> Vec<f64>,
 ) -> Vec<Vec<Leaf>> {
     let mut columns: Vec<Vec<f64>> = Vec::new();
@@ -259,7 +269,7 @@ fn leaves(
                 chosen: chosen.iter().map(|c| c[s]).collect(),
                 levels,
                 config,
-                least_gain,
+                gain,
             };
             let mut out = Vec::new();
             grower.split(&all, &mut Vec::new(), config.depth, &mut out);
@@ -286,8 +296,8 @@ struct Grower<'a> {
     chosen: Vec<usize>,
     levels: usize,
     config: &'a CellConfig,
-    /// The least share of a node's impurity a cut must remove.
-    least_gain: f64,
+    /// The least share of a node's impurity its cuts must remove.
+    gain: Gain,
 }
 
 impl Grower<'_> {
@@ -320,14 +330,14 @@ impl Grower<'_> {
         weighted_gini(self.counts(members), members.len())
     }
 
-    /// Cuts `members` (reached by `path`) while a cut lowers the impurity by at least
-    /// `least_gain` of it, the leaves into `out`.
-    fn split(&self, members: &[usize], path: &mut Vec<(usize, f64, bool)>, depth: usize, out: &mut Vec<Leaf>) {
+    /// Cuts `members` (reached by `path`) as [`Gain`] allows, the leaves into `out`; returns
+    /// the impurity of the leaves (times their samples).
+    fn split(&self, members: &[usize], path: &mut Vec<(usize, f64, bool)>, depth: usize, out: &mut Vec<Leaf>) -> f64 {
         let min = self.config.min_samples.max(1);
         let here = self.weighted_gini(members);
         if depth == 0 || members.len() < 2 * min || here <= 1e-12 {
             out.push((path.clone(), self.moves(members)));
-            return;
+            return here;
         }
         // The best cut (feature, value), the first of equals: midway between two values held.
         let features = self.columns.len() + usize::from(self.config.found_level);
@@ -380,17 +390,28 @@ impl Grower<'_> {
                 }
             }
         }
-        let least_gain = (self.least_gain * here).max(1e-12);
+        let each_cut = if let Gain::EachCut(share) = self.gain { share } else { 0.0 };
+        let least_gain = (each_cut * here).max(1e-12);
         let Some((_, c, at)) = best.filter(|b| b.0 < here - least_gain) else {
             out.push((path.clone(), self.moves(members)));
-            return;
+            return here;
         };
         let (low, high): (Vec<usize>, Vec<usize>) = members.iter().partition(|&&m| self.feature(m, c) <= at);
+        let first = out.len();
+        let mut below = 0.0;
         for (side, on_low) in [(low, true), (high, false)] {
             path.push((c, at, on_low));
-            self.split(&side, path, depth - 1, out);
+            below += self.split(&side, path, depth - 1, out);
             path.pop();
         }
+        if let Gain::Subtree(share) = self.gain
+            && here - below < share * here
+        {
+            out.truncate(first);
+            out.push((path.clone(), self.moves(members)));
+            return here;
+        }
+        below
     }
 }
 
@@ -464,6 +485,41 @@ mod tests {
         };
         assert_eq!((cells(0.0), cells(0.002)), (2, 2));
         assert_eq!((cells(0.003), cells(0.1)), (1, 1));
+    }
+
+    #[test]
+    fn the_first_cut_of_a_conjunction_stays_where_the_next_parts_the_answers() {
+        // The door opened when warm and dry or cool and humid (a sultry day aired out): 10 or 11
+        // samples at each of the four (°C, %) corners. By hand (Gini times n, 41 samples, 21
+        // opened): the node 41 − (20² + 21²)/41 = 20.49; cut at 20 °C, the sides 20 − (10² + 10²)/20
+        // = 10 and 21 − (10² + 11²)/21 = 10.48 — 0.06 % of the impurity removed, so a gate on
+        // each cut of any share above it makes none; cut again at 50 %, every side is pure: the
+        // two cuts remove all of it, and pruning at a tenth keeps both.
+        let mut abstraction = door_and_cue();
+        abstraction.dims.push(Dimension { name: "humidity_pct".into(), kind: DimensionKind::Weather });
+        abstraction.cues = vec![
+            CueCluster { members: vec![1], edges: vec![20.0] },
+            CueCluster { members: vec![2], edges: vec![50.0] },
+        ];
+        for d in [&mut abstraction.scale.mean, &mut abstraction.scale.std, &mut abstraction.scale.median] {
+            d.push(0.0);
+        }
+        let corner = |c: f64, pct: f64, kept: usize, opened: usize| {
+            let sample =
+                |changes: Vec<(usize, usize)>| Sample { row: 0, time_secs: 0.0, cue: vec![0.0, c, pct], changes };
+            (0..kept).map(|_| sample(Vec::new())).chain((0..opened).map(|_| sample(vec![(0, 1)]))).collect::<Vec<_>>()
+        };
+        let samples = [
+            corner(15.0, 30.0, 10, 0),
+            corner(15.0, 80.0, 0, 11),
+            corner(25.0, 30.0, 0, 10),
+            corner(25.0, 80.0, 10, 0),
+        ]
+        .concat();
+        let samples: Vec<&Sample> = samples.iter().collect();
+        let config = CellConfig { found_level: false, cut_gain: 0.1, raw_cut_gain: 0.1, ..CellConfig::default() };
+        assert_eq!(grow(&abstraction, &samples, &config)[0].len(), 4, "pruned after growing: both cuts kept");
+        assert_eq!(raw_cuts(&abstraction, &samples, &config), vec![Vec::<f64>::new(); 2], "gated at each cut: none");
     }
 
     #[test]

@@ -608,7 +608,10 @@ fn a_big_home_s_best_settings_searched_one_setting_at_a_time_are_the_best_of_all
         })
         .collect();
     let pairs = LearnConfig { basis: BasisKind::Pairs, ..LearnConfig::default() };
-    for config in [pairs, LearnConfig::default()] {
+    // Cells grown in full: the random switching reads the level found only by chance, which
+    // pruning would cut away, and the search by setting must meet cells that read it.
+    let cells = habitbot::habits::cells::CellConfig { cut_gain: 0.0, ..Default::default() };
+    for config in [pairs, LearnConfig { cells, ..LearnConfig::default() }] {
         let mut learner = Learner::new(&names);
         learner.observe(&log);
         let Learned::Irl(irl) = learner.learn(Method::Irl, &config).unwrap().model else { panic!("not IRL") };
